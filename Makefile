@@ -1,0 +1,32 @@
+# make demo: render the walk GIF; make test: run the suite. Both set everything up first
+# (system libraries, .venv, the package with its test extra) and are quick the second time.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.skinrender-installed
+
+.PHONY: demo test bench setup system assets clean
+
+demo: setup
+	@mkdir -p out
+	$(PY) -m skinrender walk --frames 60 out/walk.gif
+	@echo "wrote out/walk.gif"
+
+test: setup
+	$(PY) -m pytest -q
+
+setup: system $(STAMP)
+
+system:
+	@PYTHON=$(PYTHON) sh scripts/setup-system.sh
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[test,build]'
+	@touch $@
+
+assets: setup
+	$(PY) -m skinrender build-assets assets
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

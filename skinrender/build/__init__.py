@@ -1,0 +1,57 @@
+"""Deterministic builders for the bundled models in ``assets/``.
+
+``skinrender build-assets`` (or ``python -m skinrender.build``) rewrites them byte for
+byte; the test suite checks that the committed files equal a fresh build.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..formats import write_bf, write_dmat, write_names, write_obj
+
+
+def write_model_folder(folder: str | os.PathLike, *, vertices, faces, parents, offsets,
+                       weights, poses, joint_names, header: str) -> None:
+    """Write a model folder in the homework's format.
+
+    vertices (V, 3), faces (F, 3), parents (J,), offsets (J, 3), weights (V, J),
+    poses (P, J, 4) quaternions w x y z, joint_names J strings.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    poses = np.asarray(poses, dtype=np.float64)
+    write_obj(folder / "mesh.obj", vertices, faces, header=header)
+    write_bf(folder / "skeleton.bf", parents, offsets)
+    write_dmat(folder / "weights.dmat", weights)
+    write_dmat(folder / "pose.dmat", poses.reshape(len(poses), -1).T)
+    write_names(folder / "joints.txt", list(joint_names))
+
+
+def builders() -> dict:
+    """Bundled model name -> function(folder) that writes it."""
+    from .capsule import build_capsule
+
+    found = {"capsule": build_capsule}
+    try:
+        from .ogre import build_ogre
+    except ImportError:  # the ogre builder is optional until it exists
+        pass
+    else:
+        found["ogre"] = build_ogre
+    return found
+
+
+def build_assets(root: str | os.PathLike, names: list[str] | None = None) -> list[Path]:
+    """Write the bundled models under ``root``; returns the folders written."""
+    written = []
+    for name, build in builders().items():
+        if names and name not in names:
+            continue
+        folder = Path(root) / name
+        build(folder)
+        written.append(folder)
+    return written

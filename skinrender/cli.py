@@ -1,0 +1,211 @@
+"""The ``skinrender`` command line: walk, pose, info and build-assets.
+
+Heavy modules (numpy's users, pyrender) are imported inside the commands, so that
+``skinrender --help`` answers at once.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import sys
+from pathlib import Path
+
+import click
+
+from .errors import SkinrenderError
+
+MAX_SIZE = 8192
+DEFAULT_MODEL = "capsule"
+
+
+class SizeType(click.ParamType):
+    """``WxH`` in pixels, e.g. 800x600."""
+
+    name = "WxH"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(value))
+        if not match:
+            self.fail(f"{value!r} is not a size like 800x600", param, ctx)
+        width, height = int(match[1]), int(match[2])
+        if not (1 <= width <= MAX_SIZE and 1 <= height <= MAX_SIZE):
+            self.fail(f"{value!r}: width and height must be 1 to {MAX_SIZE} pixels", param, ctx)
+        return width, height
+
+
+def model_option(f):
+    return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
+                        metavar="NAME|DIR",
+                        help="A bundled model (capsule, ogre) or a model folder.")(f)
+
+
+def render_options(f):
+    f = click.option("--backend", type=click.Choice(["auto", "egl", "osmesa"]), default="auto",
+                     show_default=True, help="OpenGL backend; auto tries EGL, then OSMesa.")(f)
+    f = click.option("--size", type=SizeType(), default="800x600", show_default=True,
+                     help="Image size in pixels.")(f)
+    return f
+
+
+def check_output_folder(out: str, param_hint: str = "OUT") -> Path:
+    path = Path(out)
+    parent = path.parent
+    if not parent.is_dir():
+        raise click.BadParameter(f"folder {str(parent)!r} does not exist", param_hint=param_hint)
+    return path
+
+
+def walk_target(out: str) -> Path:
+    """Check OUT for walk: ``*.gif``, an existing folder, or a ``%d`` pattern ending ``.png``."""
+    path = Path(out)
+    if path.is_dir():
+        return path
+    check_output_folder(out)
+    if path.suffix.lower() == ".gif":
+        return path
+    if path.suffix.lower() == ".png":
+        from .output import FRAME_PATTERN
+
+        if len(FRAME_PATTERN.findall(path.name)) == 1 and "%" not in FRAME_PATTERN.sub("", path.name):
+            return path
+        raise click.BadParameter(f"{out!r}: PNG frames need a folder or a pattern with one "
+                                 "frame number such as walk_%03d.png", param_hint="OUT")
+    raise click.BadParameter(f"{out!r}: unknown output type (use a .gif file, a folder, or a "
+                             "pattern such as walk_%03d.png)", param_hint="OUT")
+
+
+class Main(click.Group):
+    """Turns SkinrenderError and interruptions into one-line messages, no traceback."""
+
+    def invoke(self, ctx):
+        previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+        try:
+            return super().invoke(ctx)
+        except SkinrenderError as e:
+            click.echo(f"skinrender: error: {e}", err=True)
+            ctx.exit(1)
+        except KeyboardInterrupt:
+            click.echo("skinrender: interrupted, no output written", err=True)
+            ctx.exit(130)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+@click.group(cls=Main, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="skinrender", prog_name="skinrender")
+def main():
+    """Render skeletal animation offscreen: skinned models to GIFs and PNGs."""
+
+
+@main.command()
+@model_option
+@click.option("--frames", type=click.IntRange(min=1), default=60, show_default=True,
+              help="Frames in the animation.")
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True, max=100), default=30,
+              show_default=True, help="Frames per second (GIF timing).")
+@click.option("--cycles", type=click.FloatRange(min=0, min_open=True), default=1.0,
+              show_default=True, help="Walk cycles over all frames (whole numbers loop).")
+@render_options
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
+@click.argument("out", metavar="OUT")
+def walk(model_name, frames, fps, cycles, size, backend, quiet, out):
+    """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
+    target = walk_target(out)
+    from .model import load_model
+    from .output import open_frame_writer
+    from .pipeline import render_walk
+
+    model = load_model(model_name)
+    writer = open_frame_writer(target, fps)
+    show = not quiet and sys.stderr.isatty()
+    try:
+        with click.progressbar(length=frames, label="rendering", file=sys.stderr,
+                               hidden=not show) as bar:
+            render_walk(model, writer, frames=frames, cycles=cycles, size=size,
+                        backend=backend, progress=bar.update)
+        writer.close()
+    except BaseException:
+        writer.abort()
+        raise
+
+
+@main.command()
+@model_option
+@click.option("--pose", "pose_number", type=click.IntRange(min=1), default=None,
+              help="A key pose, counted from 1 (1 is the rest pose).")
+@click.option("--t", "t", type=click.FloatRange(-1, 1), default=None,
+              help="A point of the walk, -1 to 1 (as the walk's sin(phase)).")
+@render_options
+@click.argument("out", metavar="OUT")
+def pose(model_name, pose_number, t, size, backend, out):
+    """Render one pose to OUT.png, or write the deformed mesh to OUT.obj."""
+    if (pose_number is None) == (t is None):
+        raise click.UsageError("give exactly one of --pose K and --t T")
+    path = check_output_folder(out)
+    kind = path.suffix.lower()
+    if kind not in (".png", ".obj"):
+        raise click.BadParameter(f"{out!r}: unknown output type (use .png or .obj)",
+                                 param_hint="OUT")
+    from .animation import blend_pose, pose_rotations
+    from .model import load_model
+
+    model = load_model(model_name)
+    rotations = pose_rotations(model.poses, pose_number) if pose_number is not None \
+        else blend_pose(model.poses, t)
+    if kind == ".obj":
+        from .formats import write_obj
+        from .pipeline import Skinner
+
+        vertices, normals = Skinner(model).skin(rotations)
+        what = f"pose {pose_number}" if pose_number is not None else f"t = {t:g}"
+        write_obj(path, vertices, model.faces, normals,
+                  header=f"{model.name} at {what}, skinned by skinrender")
+    else:
+        from .output import write_png
+        from .pipeline import render_still
+
+        write_png(path, render_still(model, rotations, size, backend))
+
+
+@main.command()
+@model_option
+def info(model_name):
+    """Describe a model: vertices, faces, joints, poses, bounds."""
+    import numpy as np
+
+    from .model import load_model, resolve_model
+
+    model = load_model(model_name)
+    used = np.unique(model.faces)
+    lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
+    influences = int((model.weights > 0).sum(axis=1).max())
+    click.echo(f"model     {model.name} ({resolve_model(model_name)})")
+    click.echo(f"vertices  {len(model.vertices)} ({len(used)} used by faces)")
+    click.echo(f"faces     {len(model.faces)} triangles")
+    click.echo(f"joints    {model.joint_count} ({int((model.parents < 0).sum())} roots), "
+               f"up to {influences} influences per vertex")
+    click.echo(f"poses     {model.pose_count} (1 is the rest pose)")
+    click.echo("bounds    min ({:.4g}, {:.4g}, {:.4g})  max ({:.4g}, {:.4g}, {:.4g})".format(*lo, *hi))
+    click.echo(f"size      {hi[0] - lo[0]:.4g} x {hi[1] - lo[1]:.4g} x {hi[2] - lo[2]:.4g}")
+    click.echo("skeleton")
+    for j, (name, parent) in enumerate(zip(model.joint_names, model.parents)):
+        parent_name = "-" if parent < 0 else model.joint_names[parent]
+        click.echo(f"  {j:3d} {name:<16} parent {parent_name}")
+
+
+@main.command("build-assets")
+@click.argument("root", default="assets", metavar="[ROOT]")
+@click.option("--only", multiple=True, help="Build only this model (repeatable).")
+def build_assets_command(root, only):
+    """Regenerate the bundled models under ROOT (default: assets)."""
+    from .build import build_assets
+
+    for folder in build_assets(root, list(only) or None):
+        click.echo(f"wrote {folder}")

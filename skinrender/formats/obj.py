@@ -1,0 +1,103 @@
+"""Wavefront OBJ, as far as a skinned mesh needs it.
+
+Read: ``v`` (x y z, extra columns ignored), ``f`` with corners ``a``, ``a/b``, ``a//c``
+or ``a/b/c`` and negative (relative) indices, polygons fan-triangulated. ``vt``, ``vn``,
+comments, groups, smoothing, materials and other statements are ignored. Vertex i is the
+i-th ``v`` line, always: vertices are never reordered, merged or dropped, because row i
+of the skinning weights belongs to vertex i.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..errors import FormatError
+from ._text import parse_float, read_text, write_atomic_text
+
+
+def read_obj(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+    """Read an OBJ file.
+
+    Returns:
+        vertices: (V, 3) float64, in file order.
+        faces: (F, 3) int64, zero-based triangle corners, counter-clockwise as in the file.
+    """
+    text = read_text(path)
+    vertices: list[tuple[float, float, float]] = []
+    triangles: list[tuple[int, int, int]] = []
+    triangle_lines: list[int] = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0]
+        words = line.split()
+        if not words:
+            continue
+        keyword = words[0]
+        if keyword == "v":
+            if len(words) < 4:
+                raise FormatError(path, f"vertex needs x y z, got {line.strip()!r}", line=number)
+            vertices.append(tuple(parse_float(path, w, number, "vertex coordinate")
+                                  for w in words[1:4]))
+        elif keyword == "f":
+            corners = [_corner_index(path, w, number, len(vertices)) for w in words[1:]]
+            if len(corners) < 3:
+                raise FormatError(path, f"face needs at least 3 corners, got {len(corners)}",
+                                  line=number)
+            for k in range(1, len(corners) - 1):
+                triangles.append((corners[0], corners[k], corners[k + 1]))
+                triangle_lines.append(number)
+    if not vertices:
+        raise FormatError(path, "no vertices ('v' lines)")
+    if not triangles:
+        raise FormatError(path, "no faces ('f' lines)")
+    vertex_array = np.array(vertices, dtype=np.float64)
+    face_array = np.array(triangles, dtype=np.int64)
+    out_of_range = np.flatnonzero((face_array >= len(vertices)).any(axis=1))
+    if out_of_range.size:
+        bad = int(out_of_range[0])
+        index = int(face_array[bad].max()) + 1
+        raise FormatError(path, f"face refers to vertex {index}, but the file has only "
+                          f"{len(vertices)} vertices", line=triangle_lines[bad])
+    return vertex_array, face_array
+
+
+def _corner_index(path, word: str, line: int, vertices_so_far: int) -> int:
+    """Zero-based vertex index of one face corner (``a``, ``a/b``, ``a//c``, ``a/b/c``)."""
+    token = word.split("/", 1)[0]
+    try:
+        index = int(token)
+    except ValueError:
+        raise FormatError(path, f"face corner {word!r} does not start with a vertex index",
+                          line=line) from None
+    if index == 0:
+        raise FormatError(path, "face index 0 (OBJ indices start at 1)", line=line)
+    if index < 0:
+        resolved = vertices_so_far + index
+        if resolved < 0:
+            raise FormatError(path, f"relative face index {index} reaches before the first "
+                              f"vertex ({vertices_so_far} defined so far)", line=line)
+        return resolved
+    return index - 1
+
+
+def format_obj(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None,
+               header: str | None = None) -> str:
+    """OBJ text for (V, 3) vertices, (F, 3) zero-based faces and optional (V, 3) normals."""
+    parts = []
+    if header:
+        parts.extend(f"# {line}\n" for line in header.splitlines())
+    parts.append("".join(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in np.asarray(vertices)))
+    one_based = np.asarray(faces, dtype=np.int64) + 1
+    if normals is not None:
+        parts.append("".join(f"vn {x:.6g} {y:.6g} {z:.6g}\n" for x, y, z in np.asarray(normals)))
+        parts.append("".join(f"f {a}//{a} {b}//{b} {c}//{c}\n" for a, b, c in one_based))
+    else:
+        parts.append("".join(f"f {a} {b} {c}\n" for a, b, c in one_based))
+    return "".join(parts)
+
+
+def write_obj(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray,
+              normals: np.ndarray | None = None, header: str | None = None) -> None:
+    """Write an OBJ file atomically; vertex and face order are kept as given."""
+    write_atomic_text(path, format_obj(vertices, faces, normals, header))

@@ -1,0 +1,90 @@
+"""The stages joined up: a model's poses to skinned meshes to rendered frames.
+
+Data flows one way: rotations (animation) -> transforms (rig) -> vertices (skinning)
+-> images (rendering) -> files (output).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .animation import blend_pose, walk_parameters, walk_phases
+from .model import Model
+from .rendering import CameraPath, Renderer
+from .rig import Rig
+from .skinning import Influences, linear_blend_skinning, vertex_normals
+
+
+class Skinner:
+    """Skins one model: local joint rotations in, posed vertices and normals out."""
+
+    def __init__(self, model: Model, method: str = "lbs"):
+        if method != "lbs":
+            raise ValueError(f"unknown skinning method {method!r}")
+        self.model = model
+        self.method = method
+        self.rig = Rig.from_model(model)
+        self.influences = Influences.from_dense(model.weights)
+        self.rest_normals = vertex_normals(model.vertices, model.faces)
+
+    def skin(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(J, 4) local rotations -> posed (V, 3) vertices and (V, 3) normals."""
+        transforms = self.rig.skinning_transforms(rotations)
+        return linear_blend_skinning(self.model.vertices, self.rest_normals, transforms,
+                                     self.influences)
+
+
+def framing_points(model: Model, skinner: Skinner) -> np.ndarray:
+    """(N, 3) the drawn vertices in every key pose, so the whole animation stays in frame."""
+    used = np.unique(model.faces)
+    points = [skinner.skin(pose)[0][used] for pose in model.poses]
+    return np.concatenate(points)
+
+
+def rest_centre(model: Model) -> np.ndarray:
+    """(3,) centre of the rest pose's bounding box (of the vertices faces use)."""
+    used = model.vertices[np.unique(model.faces)]
+    return 0.5 * (used.min(axis=0) + used.max(axis=0))
+
+
+def make_camera(model: Model, skinner: Skinner, size: tuple[int, int],
+                orbit: bool = False) -> CameraPath:
+    return CameraPath.framing(framing_points(model, skinner), rest_centre(model),
+                              aspect=size[0] / size[1], orbit=orbit)
+
+
+def walk_rotations(model: Model, frames: int, cycles: float = 1.0) -> np.ndarray:
+    """(N, J, 4) each frame's local rotations along the walk cycle."""
+    return blend_pose(model.poses, walk_parameters(frames, cycles))
+
+
+def render_walk(model: Model, writer, frames: int, cycles: float, size: tuple[int, int],
+                backend: str = "auto", orbit: bool = False, progress=None) -> None:
+    """Render every frame of the walk into ``writer`` (its append(frame) method).
+
+    ``progress``, if given, is called with 1 after each frame.
+    """
+    skinner = Skinner(model)
+    camera = make_camera(model, skinner, size, orbit=orbit)
+    rotations = walk_rotations(model, frames, cycles)
+    phases = walk_phases(frames, cycles)
+    vertices, normals = skinner.skin(rotations[0])
+    with Renderer(model.faces, vertices, normals, size, backend) as renderer:
+        for k in range(frames):
+            if k:
+                vertices, normals = skinner.skin(rotations[k])
+            renderer.set_camera(camera.pose(phases[k]))
+            writer.append(renderer.render(vertices, normals))
+            if progress is not None:
+                progress(1)
+
+
+def render_still(model: Model, rotations: np.ndarray, size: tuple[int, int],
+                 backend: str = "auto") -> np.ndarray:
+    """(J, 4) rotations -> one (H, W, 3) uint8 image from the fixed camera."""
+    skinner = Skinner(model)
+    camera = make_camera(model, skinner, size)
+    vertices, normals = skinner.skin(rotations)
+    with Renderer(model.faces, vertices, normals, size, backend) as renderer:
+        renderer.set_camera(camera.pose())
+        return renderer.render()
