@@ -1,0 +1,176 @@
+"""The command line, in process (click's CliRunner) and as a real subprocess."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+from skinrender.cli import main
+from skinrender.formats import read_obj
+from skinrender.model import load_model
+from skinrender.pipeline import Skinner
+from skinrender.animation import blend_pose
+
+from .conftest import ROOT
+
+SMALL = ["--size", "160x120", "--backend", "osmesa"]
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def gif_frames(path):
+    with Image.open(path) as gif:
+        frames, durations = [], []
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            durations.append(gif.info["duration"])
+            frames.append(np.asarray(gif.convert("RGB")))
+        return frames, durations, gif.info.get("loop")
+
+
+def ink_centre_x(image):
+    """Mean x of the pixels that are not background white."""
+    ys, xs = np.nonzero(image.min(axis=2) < 200)
+    return xs.mean()
+
+
+def test_walk_writes_a_looping_gif_that_bends_both_ways(tmp_path):
+    out = tmp_path / "walk.gif"
+    result = run("walk", "--frames", 12, "--fps", 30, *SMALL, out)
+    assert result.exit_code == 0, result.output
+    frames, durations, loop = gif_frames(out)
+    assert len(frames) == 12 and loop == 0
+    assert frames[0].shape == (120, 160, 3)
+    assert sum(durations) == pytest.approx(12 / 30 * 1000, abs=10)
+    # Frame 3 is t = +1 (pose 2), frame 9 is t = -1 (pose 3): they lean opposite ways.
+    rest, forward, backward = (ink_centre_x(frames[k]) for k in (0, 3, 9))
+    assert (forward - rest) * (backward - rest) < 0
+    assert abs(forward - rest) > 5 and abs(backward - rest) > 5
+    assert not list(tmp_path.glob(".*"))                  # no temporary files left
+
+
+def test_gif_frames_match_direct_renders(tmp_path):
+    from skinrender.pipeline import render_still
+
+    out = tmp_path / "walk.gif"
+    assert run("walk", "--frames", 4, *SMALL, out).exit_code == 0
+    frames, _, _ = gif_frames(out)
+    model = load_model("capsule")
+    direct = render_still(model, blend_pose(model.poses, 1.0), (160, 120), "osmesa")
+    rms = np.sqrt(np.mean((frames[1].astype(float) - direct) ** 2))
+    assert rms < 3.0                                       # only palette quantization differs
+
+
+def test_walk_png_folder_and_pattern(tmp_path):
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    assert run("walk", "--frames", 3, *SMALL, folder).exit_code == 0
+    assert sorted(p.name for p in folder.iterdir()) == ["frame_0000.png", "frame_0001.png", "frame_0002.png"]
+    result = run("walk", "--frames", 2, *SMALL, tmp_path / "walk_%03d.png")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "walk_000.png").exists() and (tmp_path / "walk_001.png").exists()
+    assert not list(tmp_path.glob(".skinrender-*"))
+
+
+def test_pose_obj_keeps_vertex_order_and_faces(tmp_path):
+    out = tmp_path / "posed.obj"
+    result = run("pose", "--t", 0.5, out)
+    assert result.exit_code == 0, result.output
+    vertices, faces = read_obj(out)
+    model = load_model("capsule")
+    expected, _ = Skinner(model).skin(blend_pose(model.poses, 0.5))
+    np.testing.assert_allclose(vertices, expected, atol=1e-6)
+    np.testing.assert_array_equal(faces, model.faces)
+
+
+def test_pose_png(tmp_path):
+    out = tmp_path / "p.png"
+    assert run("pose", "--pose", 2, *SMALL, out).exit_code == 0
+    assert Image.open(out).size == (160, 120)
+
+
+def test_info_lists_the_model():
+    result = run("info")
+    assert result.exit_code == 0
+    model = load_model("capsule")
+    assert f"vertices  {len(model.vertices)}" in result.output
+    assert "segment3" in result.output and "poses     4" in result.output
+
+
+@pytest.mark.parametrize("args, words", [
+    (["walk", "--frames", "0", "x.gif"], "--frames"),
+    (["walk", "--frames", "-3", "x.gif"], "--frames"),
+    (["walk", "--size", "huge", "x.gif"], "--size"),
+    (["walk", "--size", "0x10", "x.gif"], "--size"),
+    (["walk", "x.mp4"], "unknown output type"),
+    (["walk", "nofolder/x.gif"], "does not exist"),
+    (["walk", "--backend", "vulkan", "x.gif"], "--backend"),
+    (["pose", "x.png"], "exactly one"),
+    (["pose", "--pose", "1", "--t", "0", "x.png"], "exactly one"),
+    (["pose", "--t", "2", "x.png"], "--t"),
+    (["pose", "--pose", "1", "x.jpg"], "unknown output type"),
+])
+def test_bad_options_are_usage_errors(tmp_path, monkeypatch, args, words):
+    monkeypatch.chdir(tmp_path)
+    result = run(*args)
+    assert result.exit_code == 2
+    assert words in result.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_input_is_one_line_and_leaves_nothing(tmp_path):
+    import shutil
+
+    model = tmp_path / "model"
+    shutil.copytree(ROOT / "assets" / "capsule", model)
+    with open(model / "skeleton.bf", "a") as f:
+        f.write("4 9 0 0 0\n")
+    out = tmp_path / "out.gif"
+    out.write_bytes(b"precious")
+    result = run("walk", "--model", model, "--frames", 2, *SMALL, out)
+    assert result.exit_code == 1
+    assert result.output.count("\n") == 1
+    assert f"{model / 'skeleton.bf'}:5: parent 9 of joint 4 is out of range" in result.output
+    assert out.read_bytes() == b"precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model", "out.gif"]
+
+
+def subprocess_run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "skinrender", *map(str, args)], cwd=cwd or ROOT,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_subprocess_pose_obj_and_error_without_traceback(tmp_path):
+    result = subprocess_run("pose", "--t", "0.5", tmp_path / "out.obj")
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "out.obj").exists()
+    result = subprocess_run("info", "--model", tmp_path)
+    assert result.returncode == 1
+    assert result.stderr.strip() == f"skinrender: error: {tmp_path / 'mesh.obj'}: file not found"
+
+
+def test_checkout_entry_point_runs_without_installing(tmp_path):
+    result = subprocess.run([sys.executable, "cli.py", "info"], cwd=ROOT, capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0 and "capsule" in result.stdout
+
+
+@pytest.mark.parametrize("backend", ["egl", "osmesa"])
+def test_both_backends_render_the_same_picture(tmp_path, backend):
+    out = tmp_path / f"{backend}.png"
+    result = subprocess_run("pose", "--pose", "2", "--size", "160x120", "--backend", backend, out)
+    if backend == "egl" and result.returncode != 0 and "not available" in result.stderr:
+        pytest.skip("EGL is not available here")
+    assert result.returncode == 0, result.stderr
+    reference = tmp_path / "reference.png"
+    assert run("pose", "--pose", 2, *SMALL, reference).exit_code == 0
+    a, b = (np.asarray(Image.open(p).convert("RGB")).astype(int) for p in (out, reference))
+    # EGL multisamples and OSMesa does not: they differ on silhouettes only.
+    assert np.mean(np.abs(a - b).max(axis=2) > 40) < 0.02
