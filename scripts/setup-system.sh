@@ -21,7 +21,11 @@ have_lib() { ldconfig -p 2>/dev/null | grep -q "$1"; }
 have_lib 'libOSMesa\.so' || missing="$missing libosmesa6"
 have_lib 'libEGL\.so\.1' || missing="$missing libegl1"
 have_lib 'libEGL_mesa\.so' || missing="$missing libegl-mesa0"
-ls /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so >/dev/null 2>&1 || missing="$missing libgl1-mesa-dri"
+have_dri=""
+for f in /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so /usr/lib64/dri/swrast_dri.so; do
+    [ -e "$f" ] && have_dri=yes
+done
+[ -n "$have_dri" ] || missing="$missing libgl1-mesa-dri"
 [ -z "$missing" ] && exit 0
 
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
