@@ -125,7 +125,8 @@ def check_weights(path, weights: np.ndarray, vertex_count: int, joint_count: int
     if off.size:
         v = int(off[0])
         raise FormatError(path, f"weights sum to {sums[v]:.6g}, not 1 (tolerance "
-                          f"{WEIGHT_SUM_TOLERANCE:g}); {off.size} vertices are off",
+                          f"{WEIGHT_SUM_TOLERANCE:g})"
+                          + (f"; {off.size} vertices are off" if off.size > 1 else ""),
                           field=f"vertex {v}")
     return weights / sums[:, None]
 

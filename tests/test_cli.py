@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -174,3 +175,13 @@ def test_both_backends_render_the_same_picture(tmp_path, backend):
     a, b = (np.asarray(Image.open(p).convert("RGB")).astype(int) for p in (out, reference))
     # EGL multisamples and OSMesa does not: they differ on silhouettes only.
     assert np.mean(np.abs(a - b).max(axis=2) > 40) < 0.02
+
+
+def test_output_files_get_the_usual_permissions(tmp_path):
+    import stat
+
+    out = tmp_path / "walk.gif"
+    assert run("walk", "--frames", 2, *SMALL, out).exit_code == 0
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~mask
