@@ -185,3 +185,25 @@ def test_output_files_get_the_usual_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~mask
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_progress_bar_only_on_a_terminal(tmp_path, quiet):
+    import pty
+
+    master, slave = pty.openpty()
+    args = [sys.executable, "-m", "skinrender", "walk", "--frames", "3", *SMALL,
+            str(tmp_path / "w.gif")] + (["--quiet"] if quiet else [])
+    with open(slave, "wb", closefd=True) as terminal:
+        done = subprocess.run(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=terminal, timeout=60)
+    os.set_blocking(master, False)
+    try:
+        shown = os.read(master, 65536).decode(errors="replace")
+    except OSError:  # EIO or EAGAIN: the terminal got nothing
+        shown = ""
+    os.close(master)
+    assert done.returncode == 0
+    assert ("rendering" in shown) != quiet
+    # Not a terminal: silent.
+    piped = subprocess.run(args[:-1] if quiet else args, cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert piped.returncode == 0 and piped.stderr == ""
