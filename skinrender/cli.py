@@ -63,6 +63,8 @@ def walk_target(out: str) -> Path:
     path = Path(out)
     if path.is_dir():
         return path
+    if out.endswith(("/", "\\")):
+        raise click.BadParameter(f"folder {out!r} does not exist", param_hint="OUT")
     check_output_folder(out)
     if path.suffix.lower() == ".gif":
         return path

@@ -112,6 +112,7 @@ def test_info_lists_the_model():
     (["walk", "--size", "0x10", "x.gif"], "--size"),
     (["walk", "x.mp4"], "unknown output type"),
     (["walk", "nofolder/x.gif"], "does not exist"),
+    (["walk", "nofolder/"], "does not exist"),
     (["walk", "--backend", "vulkan", "x.gif"], "--backend"),
     (["pose", "x.png"], "exactly one"),
     (["pose", "--pose", "1", "--t", "0", "x.png"], "exactly one"),
