@@ -9,17 +9,25 @@ from __future__ import annotations
 import numpy as np
 
 from .animation import blend_pose, walk_parameters, walk_phases
+from .dual_quaternions import dual_quaternion_skinning
 from .model import Model
+from .overlays import draw_skeleton
 from .rendering import CameraPath, Renderer
 from .rig import Rig
 from .skinning import Influences, linear_blend_skinning, vertex_normals
 
+# Each takes rest (V, 3) vertices and normals, (J, 3, 4) transforms and Influences.
+SKINNING_METHODS = {"lbs": linear_blend_skinning, "dqs": dual_quaternion_skinning}
+
 
 class Skinner:
-    """Skins one model: local joint rotations in, posed vertices and normals out."""
+    """Skins one model: local joint rotations in, posed vertices and normals out.
+
+    method: "lbs" (linear blend skinning) or "dqs" (dual quaternion skinning).
+    """
 
     def __init__(self, model: Model, method: str = "lbs"):
-        if method != "lbs":
+        if method not in SKINNING_METHODS:
             raise ValueError(f"unknown skinning method {method!r}")
         self.model = model
         self.method = method
@@ -30,8 +38,8 @@ class Skinner:
     def skin(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(J, 4) local rotations -> posed (V, 3) vertices and (V, 3) normals."""
         transforms = self.rig.skinning_transforms(rotations)
-        return linear_blend_skinning(self.model.vertices, self.rest_normals, transforms,
-                                     self.influences)
+        return SKINNING_METHODS[self.method](self.model.vertices, self.rest_normals,
+                                             transforms, self.influences)
 
 
 def framing_points(model: Model, skinner: Skinner) -> np.ndarray:
@@ -58,33 +66,52 @@ def walk_rotations(model: Model, frames: int, cycles: float = 1.0) -> np.ndarray
     return blend_pose(model.poses, walk_parameters(frames, cycles))
 
 
+def skeleton_overlay(image: np.ndarray, skinner: Skinner, rotations: np.ndarray,
+                     camera_pose: np.ndarray) -> np.ndarray:
+    """(H, W, 3) image with the skeleton at (J, 4) rotations drawn over it."""
+    return draw_skeleton(image, skinner.rig.joint_positions(rotations), skinner.rig.parents,
+                         camera_pose)
+
+
 def render_walk(model: Model, writer, frames: int, cycles: float, size: tuple[int, int],
-                backend: str = "auto", orbit: bool = False, progress=None) -> None:
+                backend: str = "auto", orbit: bool = False, progress=None,
+                method: str = "lbs", skeleton: bool = False,
+                colors: np.ndarray | None = None) -> None:
     """Render every frame of the walk into ``writer`` (its append(frame) method).
 
-    ``progress``, if given, is called with 1 after each frame.
+    ``progress``, if given, is called with 1 after each frame. method: "lbs" or "dqs";
+    skeleton: draw the skeleton over each frame; colors: (V, 3) vertex colours in [0, 1]
+    (the weights view) instead of the grey material.
     """
-    skinner = Skinner(model)
+    skinner = Skinner(model, method)
     camera = make_camera(model, skinner, size, orbit=orbit)
     rotations = walk_rotations(model, frames, cycles)
     phases = walk_phases(frames, cycles)
     vertices, normals = skinner.skin(rotations[0])
-    with Renderer(model.faces, vertices, normals, size, backend) as renderer:
+    with Renderer(model.faces, vertices, normals, size, backend, colors=colors) as renderer:
         for k in range(frames):
             if k:
                 vertices, normals = skinner.skin(rotations[k])
-            renderer.set_camera(camera.pose(phases[k]))
-            writer.append(renderer.render(vertices, normals))
+            camera_pose = camera.pose(phases[k])
+            renderer.set_camera(camera_pose)
+            frame = renderer.render(vertices, normals)
+            if skeleton:
+                frame = skeleton_overlay(frame, skinner, rotations[k], camera_pose)
+            writer.append(frame)
             if progress is not None:
                 progress(1)
 
 
 def render_still(model: Model, rotations: np.ndarray, size: tuple[int, int],
-                 backend: str = "auto") -> np.ndarray:
-    """(J, 4) rotations -> one (H, W, 3) uint8 image from the fixed camera."""
-    skinner = Skinner(model)
-    camera = make_camera(model, skinner, size)
+                 backend: str = "auto", method: str = "lbs", orbit: bool = False,
+                 skeleton: bool = False, colors: np.ndarray | None = None) -> np.ndarray:
+    """(J, 4) rotations -> one (H, W, 3) uint8 image from the fixed camera (or the orbit's
+    first view); method, skeleton and colors as for render_walk."""
+    skinner = Skinner(model, method)
+    camera = make_camera(model, skinner, size, orbit=orbit)
+    camera_pose = camera.pose()
     vertices, normals = skinner.skin(rotations)
-    with Renderer(model.faces, vertices, normals, size, backend) as renderer:
-        renderer.set_camera(camera.pose())
-        return renderer.render()
+    with Renderer(model.faces, vertices, normals, size, backend, colors=colors) as renderer:
+        renderer.set_camera(camera_pose)
+        image = renderer.render()
+    return skeleton_overlay(image, skinner, rotations, camera_pose) if skeleton else image

@@ -24,6 +24,8 @@ VIEW_DIRECTION = np.array([2.0, 1.0, 2.0])   # from the model's centre towards t
 BACKGROUND = (1.0, 1.0, 1.0)
 MATERIAL_GREY = 0.8
 FRAME_FILL = 0.9                              # the model spans at most this share of the frame
+ORBIT_START = 0.2                             # the homework's orbit: eye angle 0.1·time + 0.2
+ORBIT_RATE = 0.1
 
 
 # --- backends -------------------------------------------------------------------------
@@ -151,7 +153,8 @@ class CameraPath:
                 orbit: bool = False) -> "CameraPath":
         """Fit the distance so that points (N, 3) show whole from every view used."""
         if orbit:
-            directions = [orbit_direction(a) for a in np.linspace(0, 2 * np.pi, 24, endpoint=False)]
+            directions = [orbit_direction(orbit_angle(p))
+                          for p in np.linspace(0, 2 * np.pi, 24, endpoint=False)]
         else:
             directions = [VIEW_DIRECTION]
         distance = max(fit_distance(points, centre, d / np.linalg.norm(d), aspect)
@@ -160,9 +163,19 @@ class CameraPath:
 
     def pose(self, phase: float = 0.0) -> np.ndarray:
         """(4, 4) camera pose at walk phase ``phase`` (radians; one cycle is 2π)."""
-        direction = orbit_direction(phase) if self.orbit else VIEW_DIRECTION
+        direction = orbit_direction(orbit_angle(phase)) if self.orbit else VIEW_DIRECTION
         direction = direction / np.linalg.norm(direction)
         return look_at(self.centre + self.distance * direction, self.centre)
+
+
+def orbit_angle(phase: float) -> float:
+    """The orbit's eye angle at walk phase ``phase``: the homework's 0.1·time + 0.2.
+
+    Time runs 1/ORBIT_RATE = 10 units per radian of phase, so one walk cycle (2π) is one
+    revolution and a whole number of cycles loops seamlessly.
+    """
+    time = phase / ORBIT_RATE
+    return ORBIT_RATE * time + ORBIT_START
 
 
 def orbit_direction(angle: float) -> np.ndarray:

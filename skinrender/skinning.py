@@ -73,8 +73,16 @@ def linear_blend_skinning(vertices: np.ndarray, normals: np.ndarray, transforms:
     vertices, normals: (V, 3) rest pose; transforms: (J, 3, 4) from Rig.skinning_transforms.
     Returns posed (V, 3) vertices and (V, 3) unit normals.
     """
-    blended = blend_transforms(transforms, influences)
-    linear = blended[:, :, :3]
-    posed = np.einsum("vij,vj->vi", linear, vertices) + blended[:, :, 3]
+    return apply_vertex_transforms(blend_transforms(transforms, influences), vertices, normals)
+
+
+def apply_vertex_transforms(transforms: np.ndarray, vertices: np.ndarray,
+                            normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each vertex through its own transform: v' = M v + t, n' = normalize(M n).
+
+    transforms: (V, 3, 4); vertices, normals: (V, 3). Returns (V, 3) vertices and normals.
+    """
+    linear = transforms[:, :, :3]
+    posed = np.einsum("vij,vj->vi", linear, vertices) + transforms[:, :, 3]
     posed_normals = normalize_rows(np.einsum("vij,vj->vi", linear, normals))
     return posed, posed_normals
