@@ -1,4 +1,4 @@
-"""The ``skinrender`` command line: walk, pose, info and build-assets.
+"""The ``skinrender`` command line: walk, pose, compare, info and build-assets.
 
 Heavy modules (numpy's users, pyrender) are imported inside the commands, so that
 ``skinrender --help`` answers at once.
@@ -48,6 +48,50 @@ def render_options(f):
     f = click.option("--size", type=SizeType(), default="800x600", show_default=True,
                      help="Image size in pixels.")(f)
     return f
+
+
+def method_option(f):
+    return click.option("--method", type=click.Choice(["lbs", "dqs"]), default="lbs",
+                        show_default=True,
+                        help="Skinning: linear blend (lbs) or dual quaternion (dqs).")(f)
+
+
+ALL_JOINTS = ""   # --weights given without a joint
+
+
+def view_options(f):
+    f = click.option("--camera", type=click.Choice(["fixed", "orbit"]), default="fixed",
+                     show_default=True,
+                     help="fixed: the (2, 1, 2) view; orbit: circle the model once a walk "
+                          "cycle (a still uses the orbit's first view).")(f)
+    f = click.option("--weights", "weights_joint", is_flag=False, flag_value=ALL_JOINTS,
+                     default=None, metavar="[JOINT]",
+                     help="Colour the mesh by its skinning weights, or by one joint's "
+                          "weights (a name or an index) as a heat map.")(f)
+    f = click.option("--skeleton", is_flag=True,
+                     help="Draw the joints and bones over the mesh.")(f)
+    return f
+
+
+def joint_index(model, text: str) -> int:
+    """A joint by name or index, else a usage error that lists the choices."""
+    if text in model.joint_names:
+        return model.joint_names.index(text)
+    if text.isdigit() and int(text) < model.joint_count:
+        return int(text)
+    raise click.BadParameter(f"{text!r} is not a joint of {model.name}; give a name or an "
+                             f"index 0..{model.joint_count - 1}: {', '.join(model.joint_names)}",
+                             param_hint="'--weights'")
+
+
+def weights_view(model, weights_joint: str | None):
+    """(V, 3) vertex colours for --weights [JOINT], or None without it."""
+    if weights_joint is None:
+        return None
+    from .overlays import weights_view_colours
+
+    joint = None if weights_joint == ALL_JOINTS else joint_index(model, weights_joint)
+    return weights_view_colours(model.weights, joint)
 
 
 def check_output_folder(out: str, param_hint: str = "OUT") -> Path:
@@ -113,9 +157,12 @@ def main():
 @click.option("--cycles", type=click.FloatRange(min=0, min_open=True), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @render_options
+@method_option
+@view_options
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT")
-def walk(model_name, frames, fps, cycles, size, backend, quiet, out):
+def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weights_joint,
+         camera, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
     target = walk_target(out)
     from .model import load_model
@@ -123,13 +170,15 @@ def walk(model_name, frames, fps, cycles, size, backend, quiet, out):
     from .pipeline import render_walk
 
     model = load_model(model_name)
+    colors = weights_view(model, weights_joint)
     writer = open_frame_writer(target, fps)
     show = not quiet and sys.stderr.isatty()
     try:
         with click.progressbar(length=frames, label="rendering", file=sys.stderr,
                                hidden=not show) as bar:
             render_walk(model, writer, frames=frames, cycles=cycles, size=size,
-                        backend=backend, progress=bar.update)
+                        backend=backend, orbit=camera == "orbit", progress=bar.update,
+                        method=method, skeleton=skeleton, colors=colors)
         writer.close()
     except BaseException:
         writer.abort()
@@ -143,8 +192,11 @@ def walk(model_name, frames, fps, cycles, size, backend, quiet, out):
 @click.option("--t", "t", type=click.FloatRange(-1, 1), default=None,
               help="A point of the walk, -1 to 1 (as the walk's sin(phase)).")
 @render_options
+@method_option
+@view_options
 @click.argument("out", metavar="OUT")
-def pose(model_name, pose_number, t, size, backend, out):
+def pose(model_name, pose_number, t, size, backend, method, skeleton, weights_joint, camera,
+         out):
     """Render one pose to OUT.png, or write the deformed mesh to OUT.obj."""
     if (pose_number is None) == (t is None):
         raise click.UsageError("give exactly one of --pose K and --t T")
@@ -153,6 +205,8 @@ def pose(model_name, pose_number, t, size, backend, out):
     if kind not in (".png", ".obj"):
         raise click.BadParameter(f"{out!r}: unknown output type (use .png or .obj)",
                                  param_hint="OUT")
+    if kind == ".obj" and (skeleton or weights_joint is not None or camera != "fixed"):
+        raise click.UsageError("--skeleton, --weights and --camera apply to .png output only")
     from .animation import blend_pose, pose_rotations
     from .model import load_model
 
@@ -163,15 +217,37 @@ def pose(model_name, pose_number, t, size, backend, out):
         from .formats import write_obj
         from .pipeline import Skinner
 
-        vertices, normals = Skinner(model).skin(rotations)
+        vertices, normals = Skinner(model, method).skin(rotations)
         what = f"pose {pose_number}" if pose_number is not None else f"t = {t:g}"
         write_obj(path, vertices, model.faces, normals,
-                  header=f"{model.name} at {what}, skinned by skinrender")
+                  header=f"{model.name} at {what}, skinned by skinrender ({method})")
     else:
         from .output import write_png
         from .pipeline import render_still
 
-        write_png(path, render_still(model, rotations, size, backend))
+        colors = weights_view(model, weights_joint)
+        write_png(path, render_still(model, rotations, size, backend, method=method,
+                                     orbit=camera == "orbit", skeleton=skeleton,
+                                     colors=colors))
+
+
+@main.command()
+@model_option
+@click.option("--size", type=SizeType(), default="320x240", show_default=True,
+              help="Size of each cell in pixels.")
+@click.option("--backend", type=click.Choice(["auto", "egl", "osmesa"]), default="auto",
+              show_default=True, help="OpenGL backend; auto tries EGL, then OSMesa.")
+@click.argument("out", metavar="OUT.png")
+def compare(model_name, size, backend, out):
+    """Write a contact sheet to OUT.png: every key pose with LBS, with DQS, and the weights."""
+    path = check_output_folder(out)
+    if path.suffix.lower() != ".png":
+        raise click.BadParameter(f"{out!r}: the sheet is a .png", param_hint="OUT.png")
+    from .compare import compare_sheet
+    from .model import load_model
+    from .output import write_png
+
+    write_png(path, compare_sheet(load_model(model_name), size, backend))
 
 
 @main.command()

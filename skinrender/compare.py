@@ -1,0 +1,95 @@
+"""The comparison sheet: a model's key poses skinned with LBS and with DQS side by side,
+and the weights view with the skeleton, one labelled row per pose, one camera for all."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model import Model
+from .overlays import weight_colours
+from .pipeline import Skinner, framing_points, rest_centre, skeleton_overlay
+from .rendering import CameraPath, Renderer
+
+# (column title, skinning method, weights view with the skeleton?)
+COLUMNS = (("LBS", "lbs", False), ("DQS", "dqs", False),
+           ("weights + skeleton (DQS)", "dqs", True))
+BACKGROUND = (255, 255, 255)
+TEXT = (0, 0, 0)
+RULE = (200, 200, 200)
+
+
+def compared_poses(model: Model) -> list[int]:
+    """Pose numbers (from 1) on the sheet: every key pose but the rest pose, where both
+    methods agree; the rest pose alone for a model without others."""
+    return list(range(2, model.pose_count + 1)) or [1]
+
+
+def render_cells(model: Model, size: tuple[int, int], backend: str = "auto") -> list[list[np.ndarray]]:
+    """(rows, columns) of (H, W, 3) uint8 images, rows as compared_poses, columns as COLUMNS."""
+    poses = [model.poses[k - 1] for k in compared_poses(model)]
+    skinners = {method: Skinner(model, method) for method in ("lbs", "dqs")}
+    points = np.concatenate([framing_points(model, s) for s in skinners.values()])
+    camera_pose = CameraPath.framing(points, rest_centre(model), aspect=size[0] / size[1]).pose()
+    columns = []
+    for _title, method, weights_view in COLUMNS:
+        skinner = skinners[method]
+        colors = weight_colours(model.weights) if weights_view else None
+        images = render_poses(skinner, poses, size, backend, camera_pose, colors)
+        if weights_view:
+            images = [skeleton_overlay(image, skinner, rotations, camera_pose)
+                      for image, rotations in zip(images, poses)]
+        columns.append(images)
+    return [list(row) for row in zip(*columns)]
+
+
+def render_poses(skinner: Skinner, poses: list[np.ndarray], size: tuple[int, int], backend: str,
+                 camera_pose: np.ndarray, colors: np.ndarray | None = None) -> list[np.ndarray]:
+    """Each (J, 4) pose skinned and rendered from one (4, 4) camera pose, in one context."""
+    meshes = [skinner.skin(rotations) for rotations in poses]
+    faces = skinner.model.faces
+    with Renderer(faces, *meshes[0], size, backend, colors=colors) as renderer:
+        renderer.set_camera(camera_pose)
+        return [renderer.render(vertices, normals) for vertices, normals in meshes]
+
+
+def compare_sheet(model: Model, size: tuple[int, int] = (320, 240),
+                  backend: str = "auto") -> np.ndarray:
+    """The labelled sheet as one (H, W, 3) uint8 image; ``size`` is each cell's (w, h)."""
+    return assemble_sheet(render_cells(model, size, backend), model.name,
+                          [title for title, _, _ in COLUMNS],
+                          [f"pose {k}" for k in compared_poses(model)])
+
+
+def assemble_sheet(cells: list[list[np.ndarray]], title: str, column_titles: list[str],
+                   row_titles: list[str]) -> np.ndarray:
+    """Lay out equal-sized (H, W, 3) cells under a title band and a column-title band,
+    each cell captioned with its row's title in its top-left corner."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    height, width = cells[0][0].shape[:2]
+    font = ImageFont.load_default(size=max(10, height // 14))
+    band = round(1.8 * font.size)
+    sheet = Image.new("RGB", (width * len(column_titles), 2 * band + height * len(cells)),
+                      BACKGROUND)
+    draw = ImageDraw.Draw(sheet)
+    _centred_text(draw, f"{title}: linear blend (LBS) vs dual quaternion skinning (DQS)",
+                  (0, 0, sheet.width, band), font)
+    for c, column_title in enumerate(column_titles):
+        _centred_text(draw, column_title, (c * width, band, (c + 1) * width, 2 * band), font)
+    for r, (row, row_title) in enumerate(zip(cells, row_titles)):
+        top = 2 * band + r * height
+        for c, cell in enumerate(row):
+            sheet.paste(Image.fromarray(cell), (c * width, top))
+            draw.text((c * width + font.size // 2, top + font.size // 3), row_title,
+                      fill=TEXT, font=font)
+        draw.line([(0, top), (sheet.width, top)], fill=RULE)
+    for c in range(1, len(column_titles)):
+        draw.line([(c * width, band), (c * width, sheet.height)], fill=RULE)
+    return np.asarray(sheet)
+
+
+def _centred_text(draw, text: str, box: tuple[int, int, int, int], font) -> None:
+    left, top, right, bottom = draw.textbbox((0, 0), text, font=font)
+    x = box[0] + (box[2] - box[0] - (right - left)) / 2 - left
+    y = box[1] + (box[3] - box[1] - (bottom - top)) / 2 - top
+    draw.text((x, y), text, fill=TEXT, font=font)

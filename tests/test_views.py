@@ -1,0 +1,186 @@
+"""The diagnostic views: skeleton overlay, weights colours, the orbit camera, the compare
+sheet, and their CLI options."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+from conftest import GOLDEN_SIZE
+from skinrender.cli import main
+from skinrender.model import load_model
+from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
+                                 joint_colours, project_points, weight_colours)
+from skinrender.pipeline import Skinner, make_camera, render_still
+from skinrender.rendering import VIEW_DIRECTION, CameraPath, look_at
+from skinrender.animation import walk_phases
+
+MAGENTA = (255, 0, 255)
+
+
+@pytest.fixture(scope="module")
+def capsule():
+    return load_model("capsule")
+
+
+def camera_pose(model, method="lbs", orbit=False, phase=0.0):
+    return make_camera(model, Skinner(model, method), GOLDEN_SIZE, orbit=orbit).pose(phase)
+
+
+def covered_box(image: np.ndarray) -> np.ndarray:
+    """(4,) x0, y0, x1, y1 of the pixels that are not background white."""
+    ys, xs = np.nonzero((image < 250).any(axis=2))
+    return np.array([xs.min(), ys.min(), xs.max(), ys.max()])
+
+
+# --- projection and the skeleton --------------------------------------------------------
+
+def test_projection_matches_the_renderer(capsule):
+    """The projected mesh covers the same pixels' box as the rendered one."""
+    image = render_still(capsule, capsule.poses[1], GOLDEN_SIZE, backend="osmesa")
+    vertices, _ = Skinner(capsule).skin(capsule.poses[1])
+    pixels, in_front = project_points(vertices, camera_pose(capsule), GOLDEN_SIZE)
+    assert in_front.all()
+    projected = np.concatenate([pixels.min(axis=0), pixels.max(axis=0)])
+    assert np.abs(projected - covered_box(image)).max() <= 1.5
+
+
+def test_skeleton_overlay_marks_joints_and_bones(capsule):
+    rotations = capsule.poses[1]
+    plain = render_still(capsule, rotations, GOLDEN_SIZE, backend="osmesa")
+    image = render_still(capsule, rotations, GOLDEN_SIZE, backend="osmesa", skeleton=True)
+    joints = Skinner(capsule).rig.joint_positions(rotations)
+    pixels, _ = project_points(joints, camera_pose(capsule), GOLDEN_SIZE)
+    for x, y in np.round(pixels).astype(int):
+        assert tuple(image[y, x]) == MAGENTA
+        assert tuple(plain[y, x]) != MAGENTA
+    # Bone j-1 -> j is coloured by its parent's index mod 3; look near its midpoint.
+    for child, colour in ((1, (255, 0, 0)), (2, (0, 255, 0)), (3, (0, 0, 255))):
+        x, y = np.round((pixels[child - 1] + pixels[child]) / 2).astype(int)
+        window = image[y - 1:y + 2, x - 1:x + 2].reshape(-1, 3)
+        assert any(tuple(p) == colour for p in window), (child, window)
+    changed = (image != plain).any(axis=2)
+    assert changed.mean() < 0.05       # an overlay, not a repaint
+
+
+def test_skeleton_skips_joints_behind_the_camera():
+    pose = look_at(np.array([0.0, 0.0, 5.0]), np.zeros(3))
+    image = np.full((60, 80, 3), 255, np.uint8)
+    drawn = draw_skeleton(image, np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 10.0]]),
+                          np.array([-1, 0]), pose)
+    magenta = np.all(drawn == MAGENTA, axis=2)
+    assert magenta[30, 40] or magenta[29, 39]       # the joint at the centre
+    assert magenta.sum() < 60                       # just that one dot, no bone
+    assert not np.all(drawn == (255, 0, 0), axis=2).any()      # no red bone to it
+
+
+def test_golden_skeleton(golden, capsule):
+    golden("capsule_pose2_skeleton", render_still(capsule, capsule.poses[1], GOLDEN_SIZE,
+                                                  backend="osmesa", skeleton=True))
+
+
+# --- weights ------------------------------------------------------------------------------
+
+def test_weight_colours_blend_joint_colours():
+    weights = np.array([[1.0, 0, 0, 0], [0, 0, 0, 1.0], [0.5, 0.5, 0, 0], [0.2, 0.3, 0.1, 0.4]])
+    colours = weight_colours(weights)
+    palette = joint_colours(4)
+    assert np.allclose(colours[0], JOINT_PALETTE[0]) and np.allclose(colours[1], JOINT_PALETTE[3])
+    assert np.allclose(colours[2], (palette[0] + palette[1]) / 2)
+    assert np.allclose(colours[3], weights[3] @ palette)
+    assert len(np.unique(JOINT_PALETTE, axis=0)) == len(JOINT_PALETTE)
+    assert np.allclose(joint_colours(9)[7], JOINT_PALETTE[0])   # the palette repeats
+
+
+def test_heat_colours_run_along_viridis():
+    colours = heat_colours(np.array([0.0, 0.5, 1.0, -1.0, 2.0, 1 / 16]))
+    assert np.allclose(colours[:3], VIRIDIS[[0, 4, 8]])
+    assert np.allclose(colours[3], VIRIDIS[0]) and np.allclose(colours[4], VIRIDIS[8])
+    assert np.allclose(colours[5], (VIRIDIS[0] + VIRIDIS[1]) / 2)
+    luminance = heat_colours(np.linspace(0, 1, 50)) @ [0.2126, 0.7152, 0.0722]
+    assert np.all(np.diff(luminance) > 0)
+
+
+def test_golden_weights_views(golden, capsule):
+    colours = weight_colours(capsule.weights)
+    image = render_still(capsule, capsule.poses[1], GOLDEN_SIZE, backend="osmesa",
+                         colors=colours)
+    golden("capsule_pose2_weights", image)
+    heat = heat_colours(capsule.weights[:, 1])
+    golden("capsule_pose2_weights_segment1",
+           render_still(capsule, capsule.poses[1], GOLDEN_SIZE, backend="osmesa", colors=heat))
+
+
+# --- the orbit camera --------------------------------------------------------------------
+
+def test_orbit_loops_over_one_cycle(capsule):
+    camera = make_camera(capsule, Skinner(capsule), GOLDEN_SIZE, orbit=True)
+    assert np.allclose(camera.pose(0.0), camera.pose(2 * np.pi))
+    assert not np.allclose(camera.pose(0.0), camera.pose(np.pi))
+    phases = walk_phases(12)
+    assert np.isclose(phases[-1] + (phases[1] - phases[0]), 2 * np.pi)
+
+
+def test_orbit_starts_0_2_past_the_fixed_view_and_looks_down(capsule):
+    camera = make_camera(capsule, Skinner(capsule), GOLDEN_SIZE, orbit=True)
+    fixed = np.arctan2(VIEW_DIRECTION[0], VIEW_DIRECTION[2])
+    for phase in (0.0, 1.0):
+        eye = camera.pose(phase)[:3, 3] - camera.centre
+        assert np.isclose(np.arctan2(eye[0], eye[2]), fixed + 0.1 * (10 * phase) + 0.2)
+        assert eye[1] > 0 and np.isclose(np.linalg.norm(eye), camera.distance)
+    still = CameraPath(camera.centre, camera.distance, orbit=False)
+    assert np.allclose(still.pose(0.0), still.pose(1.0))
+
+
+# --- the CLI ------------------------------------------------------------------------------
+
+def run(*args):
+    return CliRunner().invoke(main, [*args, "--backend", "osmesa"])
+
+
+def test_walk_with_dqs_writes_a_gif(tmp_path):
+    out = tmp_path / "walk.gif"
+    result = run("walk", "--method", "dqs", "--frames", "3", "--size", "40x30", str(out))
+    assert result.exit_code == 0, result.output
+    with Image.open(out) as gif:
+        assert gif.n_frames == 3 and gif.size == (40, 30)
+
+
+def test_walk_with_every_view_option(tmp_path):
+    out = tmp_path / "walk.gif"
+    result = run("walk", "--frames", "2", "--size", "40x30", "--camera", "orbit",
+                 "--skeleton", "--weights", "segment2", str(out))
+    assert result.exit_code == 0, result.output
+    with Image.open(out) as gif:
+        assert gif.n_frames == 2
+
+
+def test_unknown_joint_is_a_usage_error(tmp_path):
+    out = tmp_path / "walk.gif"
+    result = run("walk", "--frames", "2", "--weights", "nosuchjoint", str(out))
+    assert result.exit_code == 2
+    assert "nosuchjoint" in result.output and "segment0, segment1" in result.output
+    assert "Traceback" not in result.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_pose_views_by_joint_index(tmp_path):
+    out = tmp_path / "pose.png"
+    result = run("pose", "--pose", "2", "--size", "40x30", "--method", "dqs", "--skeleton",
+                 "--weights", "1", str(out))
+    assert result.exit_code == 0, result.output
+    assert Image.open(out).size == (40, 30)
+    assert run("pose", "--pose", "2", "--weights", "4", str(out)).exit_code == 2
+    bad = run("pose", "--pose", "2", "--skeleton", str(tmp_path / "pose.obj"))
+    assert bad.exit_code == 2 and not (tmp_path / "pose.obj").exists()
+
+
+def test_compare_writes_a_labelled_sheet(tmp_path):
+    out = tmp_path / "sheet.png"
+    result = run("compare", "--size", "80x60", str(out))
+    assert result.exit_code == 0, result.output
+    sheet = np.asarray(Image.open(out).convert("RGB"))
+    assert sheet.shape[1] == 3 * 80 and sheet.shape[0] > 3 * 60     # 3 columns, 3 poses
+    assert (sheet[:sheet.shape[0] - 3 * 60] < 128).any()             # the titles
