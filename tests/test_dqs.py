@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import GOLDEN_SIZE
+from .conftest import GOLDEN_SIZE
 from skinrender.dual_quaternions import (blend_dual_quaternions, dual_quaternion_from_transform,
                                          dual_quaternion_skinning, dual_quaternion_to_transform)
 from skinrender.model import load_model

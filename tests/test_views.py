@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 from PIL import Image
 
-from conftest import GOLDEN_SIZE
+from .conftest import GOLDEN_SIZE
 from skinrender.cli import main
 from skinrender.model import load_model
 from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
