@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import Model
-from .overlays import weight_colours
+from .overlays import joint_colours, weight_colours
 from .pipeline import Skinner, framing_points, rest_centre, skeleton_overlay
 from .rendering import CameraPath, Renderer
 
@@ -55,23 +55,36 @@ def render_poses(skinner: Skinner, poses: list[np.ndarray], size: tuple[int, int
 def compare_sheet(model: Model, size: tuple[int, int] = (320, 240),
                   backend: str = "auto") -> np.ndarray:
     """The labelled sheet as one (H, W, 3) uint8 image; ``size`` is each cell's (w, h)."""
+    legend = list(zip(model.joint_names, joint_colours(model.joint_count)))
     return assemble_sheet(render_cells(model, size, backend), model.name,
                           [title for title, _, _ in COLUMNS],
-                          [f"pose {k}" for k in compared_poses(model)])
+                          [f"pose {k}" for k in compared_poses(model)], legend)
 
 
 def assemble_sheet(cells: list[list[np.ndarray]], title: str, column_titles: list[str],
-                   row_titles: list[str]) -> np.ndarray:
+                   row_titles: list[str], legend: list[tuple[str, np.ndarray]] = ()) -> np.ndarray:
     """Lay out equal-sized (H, W, 3) cells under a title band and a column-title band,
-    each cell captioned with its row's title in its top-left corner."""
+    each cell captioned with its row's title in its top-left corner, and below them the
+    legend: (name, (3,) colour in [0, 1]) swatches, wrapped to the sheet's width."""
     from PIL import Image, ImageDraw, ImageFont
 
     height, width = cells[0][0].shape[:2]
     font = ImageFont.load_default(size=max(10, height // 14))
     band = round(1.8 * font.size)
-    sheet = Image.new("RGB", (width * len(column_titles), 2 * band + height * len(cells)),
-                      BACKGROUND)
+    grid_bottom = 2 * band + height * len(cells)
+    sheet_width = width * len(column_titles)
+    entries = _legend_layout(legend, font, sheet_width, band)
+    legend_height = (max(y for _, _, y in entries) + band) if entries else 0
+    sheet = Image.new("RGB", (sheet_width, grid_bottom + legend_height), BACKGROUND)
     draw = ImageDraw.Draw(sheet)
+    for (name, colour), x, y in entries:
+        swatch = font.size
+        top = grid_bottom + y + (band - swatch) // 2
+        draw.rectangle([x, top, x + swatch, top + swatch],
+                       fill=tuple(int(round(255 * c)) for c in colour))
+        _centred_text(draw, name, (x + swatch + font.size // 3, grid_bottom + y,
+                                   x + swatch + font.size // 3 + round(draw.textlength(name, font=font)),
+                                   grid_bottom + y + band), font)
     _centred_text(draw, f"{title}: linear blend (LBS) vs dual quaternion skinning (DQS)",
                   (0, 0, sheet.width, band), font)
     for c, column_title in enumerate(column_titles):
@@ -84,8 +97,26 @@ def assemble_sheet(cells: list[list[np.ndarray]], title: str, column_titles: lis
                       fill=TEXT, font=font)
         draw.line([(0, top), (sheet.width, top)], fill=RULE)
     for c in range(1, len(column_titles)):
-        draw.line([(c * width, band), (c * width, sheet.height)], fill=RULE)
+        draw.line([(c * width, band), (c * width, grid_bottom)], fill=RULE)
+    if entries:
+        draw.line([(0, grid_bottom), (sheet.width, grid_bottom)], fill=RULE)
     return np.asarray(sheet)
+
+
+def _legend_layout(legend, font, sheet_width: int, band: int) -> list[tuple]:
+    """((name, colour), x, y) of each legend entry, wrapped into lines ``band`` high."""
+    from PIL import Image, ImageDraw
+
+    measure = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    margin = font.size // 2
+    x, y, placed = margin, 0, []
+    for entry in legend:
+        entry_width = font.size * 2 + round(measure.textlength(entry[0], font=font))
+        if x > margin and x + entry_width > sheet_width - margin:
+            x, y = margin, y + band
+        placed.append((entry, x, y))
+        x += entry_width + font.size
+    return placed
 
 
 def _centred_text(draw, text: str, box: tuple[int, int, int, int], font) -> None:

@@ -186,11 +186,18 @@ def orbit_direction(angle: float) -> np.ndarray:
 
 # --- the renderer ---------------------------------------------------------------------
 
+def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
+    """(..., 3) sRGB in [0, 1] -> linear RGB, which pyrender's shader takes for COLOR_0
+    (it encodes its output as sRGB, so a colour comes out as given where fully lit)."""
+    colors = np.clip(np.asarray(colors, dtype=np.float64), 0.0, 1.0)
+    return np.where(colors <= 0.04045, colors / 12.92, ((colors + 0.055) / 1.055) ** 2.4)
+
+
 class Renderer:
     """One offscreen context and scene per run; each frame only uploads new geometry.
 
     faces: (F, 3) triangles; vertices, normals: (V, 3) for the first frame;
-    colors: optional (V, 3) in [0, 1] (the weights view); size: (width, height).
+    colors: optional (V, 3) sRGB in [0, 1] (the weights view); size: (width, height).
     """
 
     def __init__(self, faces: np.ndarray, vertices: np.ndarray, normals: np.ndarray,
@@ -206,7 +213,8 @@ class Renderer:
         base = [MATERIAL_GREY] * 3 + [1.0] if colors is None else [1.0, 1.0, 1.0, 1.0]
         material = pyrender.MetallicRoughnessMaterial(
             baseColorFactor=base, metallicFactor=0.0, roughnessFactor=0.7, doubleSided=True)
-        color_0 = None if colors is None else np.hstack([colors, np.ones((len(colors), 1))])
+        color_0 = None if colors is None else \
+            np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
         self._has_colors = colors is not None
         self._primitive = pyrender.Primitive(positions=vertices, normals=normals,
                                              indices=faces, color_0=color_0, material=material)

@@ -103,6 +103,17 @@ def test_heat_colours_run_along_viridis():
     assert np.all(np.diff(luminance) > 0)
 
 
+def test_vertex_colours_come_out_as_given_where_lit(capsule):
+    """Renderer takes sRGB colours: a uniformly coloured mesh shows that colour (times its
+    shading), not one lightened by a second sRGB encoding."""
+    vermillion = JOINT_PALETTE[3]
+    colours = np.tile(vermillion, (len(capsule.vertices), 1))
+    image = render_still(capsule, capsule.poses[0], GOLDEN_SIZE, backend="osmesa",
+                         colors=colours)
+    brightest = image[(image < 250).any(axis=2)].max(axis=0)
+    assert np.abs(brightest - 255 * vermillion).max() < 20
+
+
 def test_golden_weights_views(golden, capsule):
     colours = weight_colours(capsule.weights)
     image = render_still(capsule, capsule.poses[1], GOLDEN_SIZE, backend="osmesa",
