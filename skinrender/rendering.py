@@ -24,6 +24,8 @@ VIEW_DIRECTION = np.array([2.0, 1.0, 2.0])   # from the model's centre towards t
 BACKGROUND = (1.0, 1.0, 1.0)
 MATERIAL_GREY = 0.8
 FRAME_FILL = 0.9                              # the model spans at most this share of the frame
+ORBIT_START = 0.2                             # the homework's orbit: eye angle 0.1·time + 0.2
+ORBIT_RATE = 0.1
 
 
 # --- backends -------------------------------------------------------------------------
@@ -151,7 +153,8 @@ class CameraPath:
                 orbit: bool = False) -> "CameraPath":
         """Fit the distance so that points (N, 3) show whole from every view used."""
         if orbit:
-            directions = [orbit_direction(a) for a in np.linspace(0, 2 * np.pi, 24, endpoint=False)]
+            directions = [orbit_direction(orbit_angle(p))
+                          for p in np.linspace(0, 2 * np.pi, 24, endpoint=False)]
         else:
             directions = [VIEW_DIRECTION]
         distance = max(fit_distance(points, centre, d / np.linalg.norm(d), aspect)
@@ -160,9 +163,19 @@ class CameraPath:
 
     def pose(self, phase: float = 0.0) -> np.ndarray:
         """(4, 4) camera pose at walk phase ``phase`` (radians; one cycle is 2π)."""
-        direction = orbit_direction(phase) if self.orbit else VIEW_DIRECTION
+        direction = orbit_direction(orbit_angle(phase)) if self.orbit else VIEW_DIRECTION
         direction = direction / np.linalg.norm(direction)
         return look_at(self.centre + self.distance * direction, self.centre)
+
+
+def orbit_angle(phase: float) -> float:
+    """The orbit's eye angle at walk phase ``phase``: the homework's 0.1·time + 0.2.
+
+    Time runs 1/ORBIT_RATE = 10 units per radian of phase, so one walk cycle (2π) is one
+    revolution and a whole number of cycles loops seamlessly.
+    """
+    time = phase / ORBIT_RATE
+    return ORBIT_RATE * time + ORBIT_START
 
 
 def orbit_direction(angle: float) -> np.ndarray:
@@ -173,11 +186,18 @@ def orbit_direction(angle: float) -> np.ndarray:
 
 # --- the renderer ---------------------------------------------------------------------
 
+def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
+    """(..., 3) sRGB in [0, 1] -> linear RGB, which pyrender's shader takes for COLOR_0
+    (it encodes its output as sRGB, so a colour comes out as given where fully lit)."""
+    colors = np.clip(np.asarray(colors, dtype=np.float64), 0.0, 1.0)
+    return np.where(colors <= 0.04045, colors / 12.92, ((colors + 0.055) / 1.055) ** 2.4)
+
+
 class Renderer:
     """One offscreen context and scene per run; each frame only uploads new geometry.
 
     faces: (F, 3) triangles; vertices, normals: (V, 3) for the first frame;
-    colors: optional (V, 3) in [0, 1] (the weights view); size: (width, height).
+    colors: optional (V, 3) sRGB in [0, 1] (the weights view); size: (width, height).
     """
 
     def __init__(self, faces: np.ndarray, vertices: np.ndarray, normals: np.ndarray,
@@ -193,7 +213,8 @@ class Renderer:
         base = [MATERIAL_GREY] * 3 + [1.0] if colors is None else [1.0, 1.0, 1.0, 1.0]
         material = pyrender.MetallicRoughnessMaterial(
             baseColorFactor=base, metallicFactor=0.0, roughnessFactor=0.7, doubleSided=True)
-        color_0 = None if colors is None else np.hstack([colors, np.ones((len(colors), 1))])
+        color_0 = None if colors is None else \
+            np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
         self._has_colors = colors is not None
         self._primitive = pyrender.Primitive(positions=vertices, normals=normals,
                                              indices=faces, color_0=color_0, material=material)
