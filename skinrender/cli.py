@@ -84,6 +84,16 @@ def joint_index(model, text: str) -> int:
                              param_hint="'--weights'")
 
 
+def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | None, str]:
+    """Undo click's reading of ``--weights OUT`` as a joint named OUT (OUT is optional
+    to click only so that this works)."""
+    if out is not None:
+        return weights_joint, out
+    if weights_joint not in (None, ALL_JOINTS):
+        return ALL_JOINTS, weights_joint
+    raise click.UsageError("Missing argument 'OUT'.")
+
+
 def weights_view(model, weights_joint: str | None):
     """(V, 3) vertex colours for --weights [JOINT], or None without it."""
     if weights_joint is None:
@@ -162,10 +172,11 @@ def main():
 @method_option
 @view_options
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
-@click.argument("out", metavar="OUT")
+@click.argument("out", metavar="OUT", required=False)
 def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weights_joint,
          camera, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
+    weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
     from .model import load_model
     from .output import open_frame_writer
@@ -196,10 +207,11 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
 @render_options
 @method_option
 @view_options
-@click.argument("out", metavar="OUT")
+@click.argument("out", metavar="OUT", required=False)
 def pose(model_name, pose_number, t, size, backend, method, skeleton, weights_joint, camera,
          out):
     """Render one pose to OUT.png, or write the deformed mesh to OUT.obj."""
+    weights_joint, out = weights_and_out(weights_joint, out)
     if (pose_number is None) == (t is None):
         raise click.UsageError("give exactly one of --pose K and --t T")
     path = check_output_folder(out)

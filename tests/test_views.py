@@ -195,3 +195,16 @@ def test_compare_writes_a_labelled_sheet(tmp_path):
     sheet = np.asarray(Image.open(out).convert("RGB"))
     assert sheet.shape[1] == 3 * 80 and sheet.shape[0] > 3 * 60     # 3 columns, 3 poses
     assert (sheet[:sheet.shape[0] - 3 * 60] < 128).any()             # the titles
+
+
+def test_weights_flag_right_before_out_means_all_joints(tmp_path):
+    out = tmp_path / "pose.png"
+    result = CliRunner().invoke(main, ["pose", "--pose", "2", "--size", "40x30", "--backend",
+                                       "osmesa", "--weights", str(out)])
+    assert result.exit_code == 0, result.output
+    reference = tmp_path / "reference.png"
+    # "--weights" then another option: the flag with no joint, unambiguously.
+    assert run("pose", "--pose", "2", "--size", "40x30", str(reference), "--weights").exit_code == 0
+    np.testing.assert_array_equal(np.asarray(Image.open(out)), np.asarray(Image.open(reference)))
+    missing = CliRunner().invoke(main, ["pose", "--pose", "2"])
+    assert missing.exit_code == 2 and "Missing argument 'OUT'" in missing.output
