@@ -8,18 +8,22 @@ import os
 from ..errors import FormatError
 
 
-def read_text(path: str | os.PathLike) -> str:
-    """The file's contents as text; unreadable or non-UTF-8 files raise FormatError."""
+def read_bytes(path: str | os.PathLike) -> bytes:
+    """The file's contents; a missing or unreadable file raises FormatError."""
     try:
         with open(path, "rb") as f:
-            data = f.read()
+            return f.read()
     except FileNotFoundError:
         raise FormatError(path, "file not found") from None
     except IsADirectoryError:
         raise FormatError(path, "is a directory, not a file") from None
     except OSError as e:
         raise FormatError(path, f"cannot read: {e.strerror or e}") from None
-    return decode_text(path, data)
+
+
+def read_text(path: str | os.PathLike) -> str:
+    """The file's contents as text; unreadable or non-UTF-8 files raise FormatError."""
+    return decode_text(path, read_bytes(path))
 
 
 def decode_text(path: str | os.PathLike, data: bytes) -> str:

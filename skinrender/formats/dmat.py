@@ -12,21 +12,12 @@ import os
 import numpy as np
 
 from ..errors import FormatError
-from ._text import decode_text, write_atomic_bytes
+from ._text import decode_text, read_bytes, write_atomic_bytes
 
 
 def read_dmat(path: str | os.PathLike) -> np.ndarray:
     """Read a DMAT file (ASCII or binary) into a float64 array of shape (rows, cols)."""
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except FileNotFoundError:
-        raise FormatError(path, "file not found") from None
-    except IsADirectoryError:
-        raise FormatError(path, "is a directory, not a file") from None
-    except OSError as e:
-        raise FormatError(path, f"cannot read: {e.strerror or e}") from None
-    return parse_dmat(path, data)
+    return parse_dmat(path, read_bytes(path))
 
 
 def parse_dmat(path: str | os.PathLike, data: bytes) -> np.ndarray:
