@@ -1,0 +1,259 @@
+"""The bundled ogre: implicit primitives, a 30-joint rig, automatic weights, a walk.
+
+The ogre stands on y = 0 facing +z with y up, about 2 units tall; its left side is +x.
+Every `_l` joint and primitive is built from its `_r` twin mirrored across x = 0, and
+pose 3 is pose 2 mirrored through that symmetry.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..quaternions import axis_angle_to_quaternion
+from .autoweights import part_weights
+from .implicit import Capsule, Ellipsoid, blend, largest_component, polygonize, taubin_smooth
+
+SPACING = 0.019         # marching cubes cell size: about 25k vertices
+SMOOTHING = 20          # Taubin iterations: no voxel staircase
+POSITION_DECIMALS = 6   # written vertices are rounded, so a build is the same everywhere
+POSE_DECIMALS = 12
+
+# --- the skeleton ---------------------------------------------------------------------
+# name, parent, position (rest, world), tail (the far end of the bone it drives).
+# Left-side joints (suffix _l, +x) are listed once as "{s}" and expanded for both sides.
+
+CENTRE_JOINTS = [
+    ("root", None, (0.0, 0.92, -0.02), (0.0, 0.92, -0.02)),
+    ("pelvis", "root", (0.0, 0.88, -0.02), (0.0, 0.74, -0.02)),
+    ("spine1", "pelvis", (0.0, 1.02, -0.05), (0.0, 1.26, -0.08)),
+    ("belly", "spine1", (0.0, 0.99, 0.12), (0.0, 0.96, 0.36)),
+    ("spine2", "spine1", (0.0, 1.26, -0.08), (0.0, 1.46, -0.04)),
+    ("neck", "spine2", (0.0, 1.46, 0.02), (0.0, 1.6, 0.16)),
+    ("head", "neck", (0.0, 1.6, 0.16), (0.0, 1.86, 0.22)),
+    ("jaw", "head", (0.0, 1.6, 0.2), (0.0, 1.5, 0.48)),
+]
+SIDE_JOINTS = [  # given for the left side (+x)
+    ("ear", "head", (0.2, 1.72, 0.16), (0.4, 1.83, 0.1)),
+    ("clavicle", "spine2", (0.1, 1.42, -0.06), (0.54, 1.38, -0.04)),
+    ("shoulder", "clavicle", (0.54, 1.38, -0.04), (0.64, 1.02, -0.02)),
+    ("elbow", "shoulder", (0.64, 1.02, -0.02), (0.68, 0.68, 0.04)),
+    ("wrist", "elbow", (0.68, 0.68, 0.04), (0.69, 0.6, 0.05)),
+    ("fingers", "wrist", (0.7, 0.54, 0.05), (0.7, 0.36, 0.05)),
+    ("thumb", "wrist", (0.65, 0.62, 0.16), (0.61, 0.5, 0.25)),
+    ("hip", "pelvis", (0.2, 0.78, 0.0), (0.25, 0.45, 0.04)),
+    ("knee", "hip", (0.25, 0.45, 0.04), (0.27, 0.15, -0.02)),
+    ("ankle", "knee", (0.27, 0.15, -0.02), (0.27, 0.07, 0.2)),
+    ("toes", "ankle", (0.27, 0.07, 0.2), (0.27, 0.06, 0.32)),
+]
+
+# --- the body -------------------------------------------------------------------------
+# part, primitive, blend radius. Side primitives are given for the left side.
+
+CENTRE_SHAPES = [
+    ("hips", Ellipsoid((0.0, 0.84, -0.04), (0.36, 0.2, 0.28)), 0.0),
+    ("belly", Ellipsoid((0.0, 1.0, 0.1), (0.42, 0.4, 0.38)), 0.08),
+    ("chest", Ellipsoid((0.0, 1.28, -0.04), (0.44, 0.26, 0.32)), 0.08),
+    ("chest", Ellipsoid((0.0, 1.43, -0.1), (0.5, 0.16, 0.24)), 0.08),
+    ("chest", Ellipsoid((0.0, 1.4, -0.2), (0.38, 0.22, 0.2)), 0.08),
+    ("neck", Capsule((0.0, 1.4, -0.02), (0.0, 1.6, 0.16), 0.18, 0.16), 0.06),
+    ("head", Ellipsoid((0.0, 1.76, 0.16), (0.24, 0.21, 0.23)), 0.05),
+    ("head", Ellipsoid((0.0, 1.63, 0.29), (0.24, 0.11, 0.17)), 0.05),
+    ("head", Ellipsoid((0.0, 1.68, 0.46), (0.075, 0.05, 0.05)), 0.03),
+    ("jaw", Ellipsoid((0.0, 1.53, 0.31), (0.25, 0.1, 0.21)), 0.015),
+    ("jaw", Ellipsoid((0.0, 1.48, 0.4), (0.15, 0.07, 0.1)), 0.03),
+]
+SIDE_SHAPES = [
+    ("head", Capsule((0.0, 1.8, 0.39), (0.17, 1.82, 0.34), 0.05, 0.05), 0.04),
+    ("head", Ellipsoid((0.09, 1.715, 0.41), (0.042, 0.04, 0.04)), 0.01),
+    ("jaw", Capsule((0.12, 1.57, 0.48), (0.14, 1.7, 0.5), 0.036, 0.012), 0.02),
+    ("ear", Capsule((0.22, 1.72, 0.16), (0.4, 1.83, 0.1), 0.055, 0.014), 0.03),
+    ("arm", Ellipsoid((0.54, 1.38, -0.04), (0.16, 0.16, 0.16)), 0.06),
+    ("arm", Capsule((0.54, 1.38, -0.04), (0.64, 1.02, -0.02), 0.13, 0.11), 0.05),
+    ("arm", Capsule((0.64, 1.02, -0.02), (0.68, 0.68, 0.04), 0.12, 0.095), 0.05),
+    ("arm", Ellipsoid((0.655, 0.92, -0.01), (0.14, 0.17, 0.14)), 0.06),
+    ("hand", Ellipsoid((0.7, 0.57, 0.05), (0.1, 0.15, 0.16)), 0.04),
+    ("hand", Capsule((0.71, 0.52, -0.05), (0.7, 0.37, -0.05), 0.05, 0.046), 0.02),
+    ("hand", Capsule((0.71, 0.52, 0.02), (0.7, 0.35, 0.02), 0.052, 0.048), 0.02),
+    ("hand", Capsule((0.71, 0.52, 0.09), (0.7, 0.35, 0.09), 0.052, 0.048), 0.02),
+    ("hand", Capsule((0.71, 0.52, 0.155), (0.7, 0.38, 0.155), 0.046, 0.042), 0.02),
+    ("hand", Capsule((0.65, 0.62, 0.16), (0.61, 0.5, 0.25), 0.055, 0.045), 0.02),
+    ("leg", Capsule((0.2, 0.78, 0.0), (0.25, 0.45, 0.04), 0.17, 0.14), 0.06),
+    ("leg", Capsule((0.25, 0.45, 0.04), (0.27, 0.15, -0.02), 0.14, 0.11), 0.05),
+    ("leg", Ellipsoid((0.25, 0.34, -0.03), (0.12, 0.12, 0.12)), 0.05),
+    ("foot", Ellipsoid((0.27, 0.08, 0.08), (0.14, 0.08, 0.22)), 0.05),
+]
+
+# The joints each part may use ({s}: the part's own side).
+PART_JOINTS = {
+    "hips": ["pelvis", "spine1", "hip_l", "hip_r"],
+    "belly": ["belly", "spine1", "pelvis", "spine2"],
+    "chest": ["spine2", "spine1", "neck"],
+    "neck": ["neck", "spine2", "head"],
+    "head": ["head", "neck"],
+    "jaw": ["jaw", "head"],
+    "ear": ["ear_{s}", "head"],
+    "arm": ["spine2", "clavicle_{s}", "shoulder_{s}", "elbow_{s}", "wrist_{s}"],
+    "hand": ["elbow_{s}", "wrist_{s}", "fingers_{s}", "thumb_{s}"],
+    "leg": ["pelvis", "hip_{s}", "knee_{s}", "ankle_{s}"],
+    "foot": ["knee_{s}", "ankle_{s}", "toes_{s}"],
+}
+
+# Pose 2, mid-stride: left leg forward, right leg back with its knee bent, arms against
+# the legs, jaw open, torso twisted. Degrees about the joint's (world-aligned) axes.
+# About x: negative swings a limb forward (+z), positive bends a knee back or a jaw open.
+STRIDE = {
+    "pelvis": ((0, 1, 0), -5.0),
+    "spine1": ((0, 1, 0), 5.0),
+    "spine2": ((0, 1, 0), 7.0),
+    "head": ((0, 1, 0), -5.0),
+    "jaw": ((1, 0, 0), 20.0),
+    "hip_l": ((1, 0, 0), -30.0),
+    "knee_l": ((1, 0, 0), 10.0),
+    "ankle_l": ((1, 0, 0), 8.0),
+    "hip_r": ((1, 0, 0), 22.0),
+    "knee_r": ((1, 0, 0), 40.0),
+    "ankle_r": ((1, 0, 0), -15.0),
+    "toes_r": ((1, 0, 0), -20.0),
+    "shoulder_l": ((1, 0, 0), 22.0),
+    "elbow_l": ((1, 0, 0), -10.0),
+    "shoulder_r": ((1, 0, 0), -28.0),
+    "elbow_r": ((1, 0, 0), -30.0),
+    "fingers_l": ((1, 0, 0), -10.0),
+    "fingers_r": ((1, 0, 0), -20.0),
+}
+
+
+def mirror_x(point) -> tuple:
+    x, y, z = point
+    return (-x, y, z)
+
+
+def mirror_shape(shape):
+    """The primitive mirrored across x = 0."""
+    if isinstance(shape, Capsule):
+        return Capsule(mirror_x(shape.a), mirror_x(shape.b), shape.ra, shape.rb)
+    return Ellipsoid(mirror_x(shape.centre), shape.radii)
+
+
+def side_name(name: str, side: str) -> str:
+    return f"{name}_{side}"
+
+
+def skeleton() -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+    """Joint names, (J,) parents, (J, 3) rest positions and (J, 3) bone tails.
+
+    Parents come before children: the centre joints, then each side's chains (_l, _r).
+    """
+    rows = [(n, p, pos, tail) for n, p, pos, tail in CENTRE_JOINTS]
+    centre = {n for n, *_ in CENTRE_JOINTS}
+    for side, flip in (("l", lambda q: q), ("r", mirror_x)):
+        for name, parent, pos, tail in SIDE_JOINTS:
+            parent = parent if parent in centre else side_name(parent, side)
+            rows.append((side_name(name, side), parent, flip(pos), flip(tail)))
+    names = [r[0] for r in rows]
+    parents = np.array([-1 if r[1] is None else names.index(r[1]) for r in rows])
+    positions = np.array([r[2] for r in rows], dtype=np.float64)
+    tails = np.array([r[3] for r in rows], dtype=np.float64)
+    return names, parents, positions, tails
+
+
+def relative_offsets(parents: np.ndarray, positions: np.ndarray) -> np.ndarray:
+    """(J, 3) offsets from each joint's parent (absolute for a root)."""
+    return np.where((parents < 0)[:, None], positions, positions - positions[parents])
+
+
+def shapes() -> tuple[list, list[str]]:
+    """The primitives, their blend radii and part names (left/right parts suffixed)."""
+    rows = [(part, shape, k) for part, shape, k in CENTRE_SHAPES]
+    for part, shape, k in SIDE_SHAPES:
+        rows.append((side_name(part, "l"), shape, k))
+        rows.append((side_name(part, "r"), mirror_shape(shape), k))
+    return rows
+
+
+def part_joint_mask(parts: list[str], names: list[str]) -> np.ndarray:
+    """(P, J) bool: which joints each part (by name, e.g. 'arm_l') may use."""
+    mask = np.zeros((len(parts), len(names)), dtype=bool)
+    for p, part in enumerate(parts):
+        base, _, side = part.partition("_")
+        for joint in PART_JOINTS[base]:
+            mask[p, names.index(joint.format(s=side))] = True
+    return mask
+
+
+def body_field(points: np.ndarray, rows) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 3) -> (N,) the body's signed distance and (N,) index of the nearest primitive."""
+    fields = np.stack([shape.distance(points) for _part, shape, _k in rows])
+    blends = np.array([k for _part, _shape, k in rows])
+    return blend(fields, blends), np.argmin(fields, axis=0)
+
+
+def ogre_mesh(rows) -> tuple[np.ndarray, np.ndarray]:
+    """(V, 3) smoothed, rounded vertices and (F, 3) outward faces of one closed surface."""
+    lower = np.array([-0.9, -0.05, -0.5])
+    upper = np.array([0.9, 2.0, 0.6])
+    vertices, faces = polygonize(lambda p: body_field(p, rows)[0], lower, upper, SPACING)
+    vertices, faces = largest_component(vertices, faces)
+    vertices = taubin_smooth(vertices, faces, SMOOTHING)
+    return np.round(vertices, POSITION_DECIMALS), faces
+
+
+def ogre_weights(vertices, faces, rows, names, positions, tails) -> np.ndarray:
+    """(V, J) weights: each vertex drawn to the joints of the part it lies on."""
+    parts = sorted({part for part, _shape, _k in rows})
+    part_index = np.array([parts.index(part) for part, _shape, _k in rows])
+    vertex_part = part_index[body_field(vertices, rows)[1]]
+    allowed = part_joint_mask(parts, names)[vertex_part] & own_side(vertices, names)
+    return part_weights(vertices, faces, positions, tails, allowed)
+
+
+def own_side(vertices: np.ndarray, names: list[str]) -> np.ndarray:
+    """(V, J) bool: a left joint may drive only vertices with x >= 0, a right one x <= 0.
+
+    Centre parts (the hips, say) may use both sides' joints, each on its own half.
+    """
+    left = np.array([n.endswith("_l") for n in names])
+    right = np.array([n.endswith("_r") for n in names])
+    x = vertices[:, :1]
+    return ~((left & (x < 0)) | (right & (x > 0)))
+
+
+def mirror_partner(names: list[str]) -> np.ndarray:
+    """(J,) index of each joint's mirror twin (itself for centre joints)."""
+    swap = {"_l": "_r", "_r": "_l"}
+    return np.array([names.index(n[:-2] + swap[n[-2:]]) if n[-2:] in swap else j
+                     for j, n in enumerate(names)])
+
+
+def mirror_pose(rotations: np.ndarray, names: list[str]) -> np.ndarray:
+    """(J, 4) -> (J, 4) the pose reflected across x = 0: twins swapped, (w, x, -y, -z)."""
+    return rotations[mirror_partner(names)] * np.array([1.0, 1.0, -1.0, -1.0])
+
+
+def stride_pose(names: list[str]) -> np.ndarray:
+    """(J, 4) pose 2 from the STRIDE table (identity elsewhere), rounded."""
+    pose = np.tile([1.0, 0.0, 0.0, 0.0], (len(names), 1))
+    for joint, (axis, degrees) in STRIDE.items():
+        pose[names.index(joint)] = axis_angle_to_quaternion(np.array(axis, float),
+                                                            np.radians(degrees))
+    return np.round(pose, POSE_DECIMALS)
+
+
+def ogre_poses(names: list[str]) -> np.ndarray:
+    """(3, J, 4): rest, mid-stride, and the mid-stride mirrored."""
+    rest = np.tile([1.0, 0.0, 0.0, 0.0], (len(names), 1))
+    stride = stride_pose(names)
+    return np.stack([rest, stride, mirror_pose(stride, names)])
+
+
+def build_ogre(folder) -> None:
+    from . import write_model_folder
+
+    rows = shapes()
+    names, parents, positions, tails = skeleton()
+    vertices, faces = ogre_mesh(rows)
+    write_model_folder(folder, vertices=vertices, faces=faces, parents=parents,
+                       offsets=relative_offsets(parents, positions),
+                       weights=ogre_weights(vertices, faces, rows, names, positions, tails),
+                       poses=ogre_poses(names), joint_names=names,
+                       header="skinrender ogre, written by skinrender.build.ogre")
