@@ -13,6 +13,7 @@ from .implicit import averaging_operator, segment_distance
 
 MAX_INFLUENCES = 4
 DECIMALS = 6          # written weights are rounded, so a build is the same everywhere
+NEGLIGIBLE = 1e-3     # smaller weights are dropped: they move nothing you could see
 
 
 def bone_distances(vertices: np.ndarray, heads: np.ndarray, tails: np.ndarray) -> np.ndarray:
@@ -37,17 +38,19 @@ def smooth_weights(weights: np.ndarray, faces: np.ndarray, iterations: int) -> n
 
 
 def keep_strongest(weights: np.ndarray, count: int = MAX_INFLUENCES,
-                   decimals: int = DECIMALS) -> np.ndarray:
+                   decimals: int = DECIMALS, negligible: float = NEGLIGIBLE) -> np.ndarray:
     """(V, J) -> (V, J) with each row's ``count`` largest weights, rounded, summing to 1.
 
-    The strongest weight takes up the rounding so that every row sums to 1 exactly as
-    written; ties keep the lower joint index.
+    Weights under ``negligible`` (of the row's sum) are dropped. The strongest weight
+    takes up the rounding so that every row sums to 1 exactly as written; ties keep the
+    lower joint index.
     """
     order = np.argsort(-weights, axis=1, kind="stable")
     rows = np.arange(len(weights))[:, None]
     kept = np.zeros_like(weights)
     top = order[:, :count]
     kept[rows, top] = weights[rows, top]
+    kept = np.where(kept >= negligible * kept.sum(axis=1, keepdims=True), kept, 0.0)
     kept = np.round(kept / kept.sum(axis=1, keepdims=True), decimals)
     strongest = order[:, 0]
     others = kept.sum(axis=1) - kept[rows[:, 0], strongest]
@@ -57,7 +60,7 @@ def keep_strongest(weights: np.ndarray, count: int = MAX_INFLUENCES,
 
 def part_weights(vertices: np.ndarray, faces: np.ndarray, heads: np.ndarray,
                  tails: np.ndarray, allowed: np.ndarray, power: float = 4,
-                 iterations: int = 12) -> np.ndarray:
+                 iterations: int = 20) -> np.ndarray:
     """The whole scheme: (V, J) skinning weights, <= 4 per vertex, rows summing to 1.
 
     vertices (V, 3), faces (F, 3); heads, tails (J, 3) each joint's bone segment;

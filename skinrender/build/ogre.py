@@ -95,7 +95,7 @@ PART_JOINTS = {
     "arm": ["spine2", "clavicle_{s}", "shoulder_{s}", "elbow_{s}", "wrist_{s}"],
     "hand": ["elbow_{s}", "wrist_{s}", "fingers_{s}", "thumb_{s}"],
     "leg": ["pelvis", "hip_{s}", "knee_{s}", "ankle_{s}"],
-    "foot": ["knee_{s}", "ankle_{s}", "toes_{s}"],
+    "foot": ["ankle_{s}", "toes_{s}"],
 }
 
 # Pose 2, mid-stride: left leg forward, right leg back with its knee bent, arms against
