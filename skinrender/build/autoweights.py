@@ -21,10 +21,13 @@ def bone_distances(vertices: np.ndarray, heads: np.ndarray, tails: np.ndarray) -
     return np.stack([segment_distance(vertices, h, t) for h, t in zip(heads, tails)], axis=1)
 
 
-def inverse_distance_weights(distances: np.ndarray, allowed: np.ndarray,
-                             power: float) -> np.ndarray:
-    """(V, J) distances and (V, J) bool allowed joints -> (V, J) rows ∝ 1 / d^power."""
-    closeness = 1.0 / np.maximum(distances, 1e-3) ** int(power)
+def inverse_distance_weights(distances: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+    """(V, J) distances and (V, J) bool allowed joints -> (V, J) rows ∝ 1 / d^4.
+
+    The fourth power is two squarings, not pow(), so that it rounds the same everywhere.
+    """
+    squared = np.maximum(distances, 1e-3) ** 2
+    closeness = 1.0 / (squared * squared)
     closeness = np.where(allowed, closeness, 0.0)
     return closeness / closeness.sum(axis=1, keepdims=True)
 
@@ -59,13 +62,13 @@ def keep_strongest(weights: np.ndarray, count: int = MAX_INFLUENCES,
 
 
 def part_weights(vertices: np.ndarray, faces: np.ndarray, heads: np.ndarray,
-                 tails: np.ndarray, allowed: np.ndarray, power: float = 4,
+                 tails: np.ndarray, allowed: np.ndarray,
                  iterations: int = 20) -> np.ndarray:
     """The whole scheme: (V, J) skinning weights, <= 4 per vertex, rows summing to 1.
 
     vertices (V, 3), faces (F, 3); heads, tails (J, 3) each joint's bone segment;
     allowed (V, J) bool, the joints of the body part each vertex lies on.
     """
-    weights = inverse_distance_weights(bone_distances(vertices, heads, tails), allowed, power)
+    weights = inverse_distance_weights(bone_distances(vertices, heads, tails), allowed)
     weights = keep_strongest(weights, decimals=12)
     return keep_strongest(smooth_weights(weights, faces, iterations))

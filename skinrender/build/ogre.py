@@ -1,8 +1,8 @@
 """The bundled ogre: implicit primitives, a 30-joint rig, automatic weights, a walk.
 
 The ogre stands on y = 0 facing +z with y up, about 2 units tall; its left side is +x.
-Every `_l` joint and primitive is built from its `_r` twin mirrored across x = 0, and
-pose 3 is pose 2 mirrored through that symmetry.
+Side joints and primitives are given once, for the left, and mirrored across x = 0 for
+the right; pose 3 is pose 2 mirrored through that symmetry.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ POSE_DECIMALS = 12
 
 # --- the skeleton ---------------------------------------------------------------------
 # name, parent, position (rest, world), tail (the far end of the bone it drives).
-# Left-side joints (suffix _l, +x) are listed once as "{s}" and expanded for both sides.
+# SIDE_JOINTS are given for the left (+x) without suffix and become name_l and name_r.
 
 CENTRE_JOINTS = [
     ("root", None, (0.0, 0.92, -0.02), (0.0, 0.92, -0.02)),
@@ -136,6 +136,7 @@ def mirror_shape(shape):
 
 
 def side_name(name: str, side: str) -> str:
+    """'hip', 'l' -> 'hip_l'."""
     return f"{name}_{side}"
 
 
@@ -162,8 +163,8 @@ def relative_offsets(parents: np.ndarray, positions: np.ndarray) -> np.ndarray:
     return np.where((parents < 0)[:, None], positions, positions - positions[parents])
 
 
-def shapes() -> tuple[list, list[str]]:
-    """The primitives, their blend radii and part names (left/right parts suffixed)."""
+def shapes() -> list[tuple]:
+    """(part, primitive, blend radius) rows; side parts are suffixed, e.g. 'arm_l'."""
     rows = [(part, shape, k) for part, shape, k in CENTRE_SHAPES]
     for part, shape, k in SIDE_SHAPES:
         rows.append((side_name(part, "l"), shape, k))
