@@ -16,7 +16,7 @@ import click
 from .errors import SkinrenderError
 
 MAX_SIZE = 8192
-DEFAULT_MODEL = "capsule"
+DEFAULT_MODEL = "ogre"
 
 
 class SizeType(click.ParamType):

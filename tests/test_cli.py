@@ -19,7 +19,7 @@ from skinrender.animation import blend_pose
 
 from .conftest import ROOT
 
-SMALL = ["--size", "160x120", "--backend", "osmesa"]
+SMALL = ["--model", "capsule", "--size", "160x120", "--backend", "osmesa"]
 
 
 def run(*args):
@@ -82,7 +82,7 @@ def test_walk_png_folder_and_pattern(tmp_path):
 
 def test_pose_obj_keeps_vertex_order_and_faces(tmp_path):
     out = tmp_path / "posed.obj"
-    result = run("pose", "--t", 0.5, out)
+    result = run("pose", "--model", "capsule", "--t", 0.5, out)
     assert result.exit_code == 0, result.output
     vertices, faces = read_obj(out)
     model = load_model("capsule")
@@ -97,8 +97,14 @@ def test_pose_png(tmp_path):
     assert Image.open(out).size == (160, 120)
 
 
-def test_info_lists_the_model():
+def test_the_ogre_is_the_default_model():
     result = run("info")
+    assert result.exit_code == 0
+    assert result.output.startswith("model     ogre") and "joints    30" in result.output
+
+
+def test_info_lists_the_model():
+    result = run("info", "--model", "capsule")
     assert result.exit_code == 0
     model = load_model("capsule")
     assert f"vertices  {len(model.vertices)}" in result.output
@@ -136,7 +142,7 @@ def test_bad_input_is_one_line_and_leaves_nothing(tmp_path):
         f.write("4 9 0 0 0\n")
     out = tmp_path / "out.gif"
     out.write_bytes(b"precious")
-    result = run("walk", "--model", model, "--frames", 2, *SMALL, out)
+    result = run("walk", *SMALL, "--model", model, "--frames", 2, out)
     assert result.exit_code == 1
     assert result.output.count("\n") == 1
     assert f"{model / 'skeleton.bf'}:5: parent 9 of joint 4 is out of range" in result.output
@@ -161,13 +167,14 @@ def test_subprocess_pose_obj_and_error_without_traceback(tmp_path):
 def test_checkout_entry_point_runs_without_installing(tmp_path):
     result = subprocess.run([sys.executable, "cli.py", "info"], cwd=ROOT, capture_output=True,
                             text=True, timeout=60)
-    assert result.returncode == 0 and "capsule" in result.stdout
+    assert result.returncode == 0 and "ogre" in result.stdout
 
 
 @pytest.mark.parametrize("backend", ["egl", "osmesa"])
 def test_both_backends_render_the_same_picture(tmp_path, backend):
     out = tmp_path / f"{backend}.png"
-    result = subprocess_run("pose", "--pose", "2", "--size", "160x120", "--backend", backend, out)
+    result = subprocess_run("pose", "--model", "capsule", "--pose", "2", "--size", "160x120",
+                            "--backend", backend, out)
     if backend == "egl" and result.returncode != 0 and "not available" in result.stderr:
         pytest.skip("EGL is not available here")
     assert result.returncode == 0, result.stderr

@@ -148,7 +148,7 @@ def test_orbit_starts_0_2_past_the_fixed_view_and_looks_down(capsule):
 # --- the CLI ------------------------------------------------------------------------------
 
 def run(*args):
-    return CliRunner().invoke(main, [*args, "--backend", "osmesa"])
+    return CliRunner().invoke(main, [*args, "--model", "capsule", "--backend", "osmesa"])
 
 
 def test_walk_with_dqs_writes_a_gif(tmp_path):
@@ -199,8 +199,8 @@ def test_compare_writes_a_labelled_sheet(tmp_path):
 
 def test_weights_flag_right_before_out_means_all_joints(tmp_path):
     out = tmp_path / "pose.png"
-    result = CliRunner().invoke(main, ["pose", "--pose", "2", "--size", "40x30", "--backend",
-                                       "osmesa", "--weights", str(out)])
+    result = CliRunner().invoke(main, ["pose", "--model", "capsule", "--pose", "2", "--size",
+                                       "40x30", "--backend", "osmesa", "--weights", str(out)])
     assert result.exit_code == 0, result.output
     reference = tmp_path / "reference.png"
     # "--weights" then another option: the flag with no joint, unambiguously.
