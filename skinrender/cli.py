@@ -78,7 +78,25 @@ def walk_target(out: str) -> Path:
 
 
 class Main(click.Group):
-    """Turns SkinrenderError and interruptions into one-line messages, no traceback."""
+    """Turns SkinrenderError, usage errors and interruptions into one-line messages."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
+             **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, False, **extra)
+        except click.UsageError as e:
+            hint = f" (try '{e.ctx.command_path} --help')" if e.ctx is not None else ""
+            click.echo(f"skinrender: error: {e.format_message().rstrip('.')}{hint}", err=True)
+            sys.exit(e.exit_code)
+        except click.ClickException as e:
+            click.echo(f"skinrender: error: {e.format_message()}", err=True)
+            sys.exit(e.exit_code)
+        except click.Abort:
+            click.echo("skinrender: interrupted, no output written", err=True)
+            sys.exit(130)
+        sys.exit(code if isinstance(code, int) else 0)
 
     def invoke(self, ctx):
         previous = signal.signal(signal.SIGTERM, _raise_interrupt)
@@ -118,21 +136,26 @@ def main():
 def walk(model_name, frames, fps, cycles, size, backend, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
     target = walk_target(out)
-    from .model import load_model
+    from .model import load_model, resolve_model
     from .output import open_frame_writer
     from .pipeline import render_walk
 
     model = load_model(model_name)
-    writer = open_frame_writer(target, fps)
+    if model.pose_count < 2:
+        raise SkinrenderError(f"{resolve_model(model_name) / 'pose.dmat'}: only the rest "
+                              "pose; the walk needs pose 2 (and pose 3 for the back swing)")
     show = not quiet and sys.stderr.isatty()
+    writer = None
     try:
+        writer = open_frame_writer(target, fps)
         with click.progressbar(length=frames, label="rendering", file=sys.stderr,
                                hidden=not show) as bar:
             render_walk(model, writer, frames=frames, cycles=cycles, size=size,
                         backend=backend, progress=bar.update)
         writer.close()
     except BaseException:
-        writer.abort()
+        if writer is not None:
+            writer.abort()
         raise
 
 

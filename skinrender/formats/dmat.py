@@ -86,14 +86,15 @@ def _parse_ascii(path, data: bytes, rows: int, cols: int) -> np.ndarray:
     return values.reshape(cols, rows).T.copy()
 
 
-def _first_bad_token(text: str) -> tuple[int, str]:
+def _first_bad_token(text: str) -> tuple[int | None, str]:
+    """Line and text of the first value numpy cannot read (numpy's parser decides)."""
     for number, line in enumerate(text.splitlines()[1:], start=2):
         for token in line.split():
             try:
-                float(token)
+                np.array(token, dtype=np.float64)
             except ValueError:
                 return number, token
-    raise AssertionError("no bad token found")  # pragma: no cover
+    return None, "?"
 
 
 def _check_finite(path, values: np.ndarray, rows: int, lines: str | None) -> None:
@@ -113,7 +114,8 @@ def _check_finite(path, values: np.ndarray, rows: int, lines: str | None) -> Non
                 line = number
                 break
             seen += count
-    raise FormatError(path, f"{values[index]!r} at {where} is not a finite number", line=line)
+    raise FormatError(path, f"{float(values[index])!r} at {where} is not a finite number",
+                      line=line)
 
 
 def format_dmat(matrix: np.ndarray, binary: bool = False) -> bytes:

@@ -16,6 +16,8 @@ import numpy as np
 from ..errors import FormatError
 from ._text import parse_float, read_text, write_atomic_text
 
+MAX_INDEX = 2 ** 62
+
 
 def read_obj(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     """Read an OBJ file.
@@ -78,6 +80,9 @@ def _corner_index(path, word: str, line: int, vertices_so_far: int) -> int:
             raise FormatError(path, f"relative face index {index} reaches before the first "
                               f"vertex ({vertices_so_far} defined so far)", line=line)
         return resolved
+    if index > MAX_INDEX:  # no file holds that many vertices; int64 could not hold it
+        raise FormatError(path, f"face refers to vertex {index}, far beyond any vertex count",
+                          line=line)
     return index - 1
 
 
