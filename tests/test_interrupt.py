@@ -1,0 +1,51 @@
+"""An interrupted walk (Ctrl-C or SIGTERM) leaves no file under the final name, no
+temporary files, and says so in one short line."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def start_walk(out: Path, *options: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "skinrender", "walk", "--frames", "100000",
+                             "--size", "64x48", "--backend", "osmesa", *options, str(out)],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_until_writing(proc: subprocess.Popen, folder: Path, timeout: float = 30.0) -> None:
+    """Until a temporary file beside the target holds some frames."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        staged = [p for p in folder.rglob("*") if p.is_file()
+                  and any(part.startswith(".") for part in p.relative_to(folder).parts)]
+        if sum(p.stat().st_size for p in staged) > 2000:
+            return
+        time.sleep(0.05)
+    proc.kill()
+    pytest.fail("the walk did not start writing")
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("target", ["walk.gif", "frames", "walk_%05d.png"])
+def test_interrupted_walk_leaves_nothing(tmp_path, signum, target):
+    out = tmp_path / target
+    if target == "frames":
+        out.mkdir()
+    proc = start_walk(out)
+    wait_until_writing(proc, tmp_path)
+    proc.send_signal(signum)
+    stdout, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    assert stderr.strip() == "skinrender: interrupted, no output written"
+    left = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*"))
+    assert left == (["frames"] if target == "frames" else []), left
