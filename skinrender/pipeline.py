@@ -12,7 +12,7 @@ from .animation import blend_pose, walk_parameters, walk_phases
 from .model import Model
 from .rendering import CameraPath, Renderer
 from .rig import Rig
-from .skinning import Influences, linear_blend_skinning, vertex_normals
+from .skinning import Influences, LinearBlend, vertex_normals
 
 
 class Skinner:
@@ -26,12 +26,12 @@ class Skinner:
         self.rig = Rig.from_model(model)
         self.influences = Influences.from_dense(model.weights)
         self.rest_normals = vertex_normals(model.vertices, model.faces)
+        self.blend = LinearBlend(model.vertices, self.rest_normals, self.influences,
+                                 model.joint_count)
 
     def skin(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(J, 4) local rotations -> posed (V, 3) vertices and (V, 3) normals."""
-        transforms = self.rig.skinning_transforms(rotations)
-        return linear_blend_skinning(self.model.vertices, self.rest_normals, transforms,
-                                     self.influences)
+        return self.blend(self.rig.skinning_transforms(rotations))
 
 
 def framing_points(model: Model, skinner: Skinner) -> np.ndarray:

@@ -59,6 +59,64 @@ def normalize_rows(vectors: np.ndarray) -> np.ndarray:
     return np.divide(vectors, length, out=np.zeros_like(vectors), where=length > 0)
 
 
+# BLAS multiplies the dense (V, J) weights about this many times faster per product than
+# numpy gathers the K sparse influences (measured on 2 cores): dense wins unless J > 16 K.
+DENSE_ADVANTAGE = 16
+
+
+class LinearBlend:
+    """Linear blend skinning for one mesh, set up once and applied per frame.
+
+    Works on rows, (3, V) per quantity, so that every step is a long contiguous vector
+    operation; the blend Σ_j w_j M(j) is one BLAS product with the dense weights when
+    that is cheaper than gathering each vertex's K influences.
+
+    vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J.
+    """
+
+    def __init__(self, vertices: np.ndarray, normals: np.ndarray, influences: Influences,
+                 joint_count: int):
+        self.rest = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64).T)      # (3, V)
+        self.rest_normals = np.ascontiguousarray(np.asarray(normals, dtype=np.float64).T)
+        self.influences = influences
+        k = influences.joints.shape[1]
+        self.dense_weights = (np.ascontiguousarray(influences.to_dense(joint_count).T)  # (J, V)
+                              if joint_count <= DENSE_ADVANTAGE * k else None)
+
+    def blend(self, transforms: np.ndarray) -> np.ndarray:
+        """(J, 3, 4) joint transforms -> (12, V): row 4i + c is entry (i, c) of Σ_k w_k M(j_k)."""
+        flat = transforms.reshape(len(transforms), 12)
+        if self.dense_weights is not None:
+            return flat.T @ self.dense_weights
+        return np.ascontiguousarray(blend_transforms(transforms, self.influences).reshape(-1, 12).T)
+
+    def __call__(self, transforms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(J, 3, 4) transforms -> posed (V, 3) vertices and (V, 3) unit normals (views of
+        (3, V) rows)."""
+        b = self.blend(transforms)
+        x, y, z = self.rest
+        nx, ny, nz = self.rest_normals
+        posed, turned = np.empty((3, b.shape[1])), np.empty((3, b.shape[1]))
+        scratch = np.empty(b.shape[1])
+        for i in range(3):  # each output coordinate is a few whole-mesh in-place vector ops
+            m0, m1, m2, t = b[4 * i:4 * i + 4]
+            _dot3(m0, m1, m2, x, y, z, out=posed[i], scratch=scratch)
+            posed[i] += t
+            _dot3(m0, m1, m2, nx, ny, nz, out=turned[i], scratch=scratch)
+        length = np.sqrt(np.einsum("iv,iv->v", turned, turned))
+        np.divide(turned, length, out=turned, where=length > 0)  # zero stays zero
+        return posed.T, turned.T
+
+
+def _dot3(a0, a1, a2, b0, b1, b2, out: np.ndarray, scratch: np.ndarray) -> None:
+    """out = a0 b0 + a1 b1 + a2 b2, elementwise over (V,) rows, without temporaries."""
+    np.multiply(a0, b0, out=out)
+    np.multiply(a1, b1, out=scratch)
+    out += scratch
+    np.multiply(a2, b2, out=scratch)
+    out += scratch
+
+
 def blend_transforms(transforms: np.ndarray, influences: Influences) -> np.ndarray:
     """Σ_k w_k M(j_k) per vertex: (J, 3, 4) joint transforms -> (V, 3, 4)."""
     flat = transforms.reshape(len(transforms), 12)
@@ -71,10 +129,7 @@ def linear_blend_skinning(vertices: np.ndarray, normals: np.ndarray, transforms:
     """v' = Σ_j w_j F(j) A(j)^-1 v, and normals through the same blended matrices.
 
     vertices, normals: (V, 3) rest pose; transforms: (J, 3, 4) from Rig.skinning_transforms.
-    Returns posed (V, 3) vertices and (V, 3) unit normals.
+    Returns posed (V, 3) vertices and (V, 3) unit normals. To skin many frames of one
+    mesh, make a :class:`LinearBlend` once instead.
     """
-    blended = blend_transforms(transforms, influences)
-    linear = blended[:, :, :3]
-    posed = np.einsum("vij,vj->vi", linear, vertices) + blended[:, :, 3]
-    posed_normals = normalize_rows(np.einsum("vij,vj->vi", linear, normals))
-    return posed, posed_normals
+    return LinearBlend(vertices, normals, influences, len(transforms))(transforms)
