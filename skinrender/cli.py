@@ -131,9 +131,11 @@ def main():
 @click.option("--cycles", type=click.FloatRange(min=0, min_open=True), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @render_options
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Render in this many worker processes (same frames).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT")
-def walk(model_name, frames, fps, cycles, size, backend, quiet, out):
+def walk(model_name, frames, fps, cycles, size, backend, jobs, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
     target = walk_target(out)
     from .model import load_model, resolve_model
@@ -151,7 +153,7 @@ def walk(model_name, frames, fps, cycles, size, backend, quiet, out):
         with click.progressbar(length=frames, label="rendering", file=sys.stderr,
                                hidden=not show) as bar:
             render_walk(model, writer, frames=frames, cycles=cycles, size=size,
-                        backend=backend, progress=bar.update)
+                        backend=backend, progress=bar.update, jobs=jobs)
         writer.close()
     except BaseException:
         if writer is not None:

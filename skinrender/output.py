@@ -9,9 +9,11 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import queue
 import re
 import shutil
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -46,50 +48,170 @@ def _umask() -> int:
 class GifWriter:
     """A looping GIF written as frames arrive: memory stays flat in the number of frames.
 
-    Pillow quantizes and LZW-compresses each frame alone; its image block is spliced into
-    one file with its own palette and a delay, so frame k lasts round(100(k+1)/fps) -
-    round(100k/fps) centiseconds (the total stays true to fps).
+    Each frame becomes one image block with its own colour table and a delay, so frame k
+    lasts round(100(k+1)/fps) - round(100k/fps) centiseconds (the total stays true to fps).
+    Encoding runs in a background thread fed by a short queue, overlapping the renderer
+    (Pillow and numpy release the GIL); see :class:`GifFrameEncoder` for what it does.
     """
 
-    def __init__(self, path: str | os.PathLike, fps: float):
+    QUEUE_FRAMES = 3
+
+    def __init__(self, path: str | os.PathLike, fps: float, background: bool = True):
         self.path = Path(path)
         self.fps = fps
         self._atomic = atomic_path(self.path)
         self._tmp = self._atomic.__enter__()
         self._file = open(self._tmp, "wb")
+        self._encoder = GifFrameEncoder()
         self._count = 0
+        self._failure: BaseException | None = None
+        self._queue = None
+        if background:
+            self._queue = queue.Queue(maxsize=self.QUEUE_FRAMES)
+            self._thread = threading.Thread(target=self._drain, name="gif-encoder", daemon=True)
+            self._thread.start()
 
     def append(self, frame: np.ndarray) -> None:
-        """Add one (H, W, 3) uint8 frame."""
-        from PIL import Image
-
-        image = Image.fromarray(frame).quantize(colors=256, method=Image.Quantize.MEDIANCUT,
-                                               dither=Image.Dither.NONE)
-        buffer = io.BytesIO()
-        image.save(buffer, format="GIF")
-        screen, block = split_gif(buffer.getvalue())
-        if self._count == 0:
-            self._file.write(b"GIF89a" + screen)
-            # NETSCAPE2.0 application extension: loop forever.
-            self._file.write(b"\x21\xff\x0bNETSCAPE2.0\x03\x01\x00\x00\x00")
-        delay = round(100 * (self._count + 1) / self.fps) - round(100 * self._count / self.fps)
-        self._file.write(b"\x21\xf9\x04\x00" + max(delay, 1).to_bytes(2, "little") + b"\x00\x00")
-        self._file.write(block)
-        self._count += 1
+        """Add one (H, W, 3) uint8 frame (kept, not copied: do not change it afterwards)."""
+        self._raise_failure()
+        if self._queue is None:
+            self._write(frame)
+        else:
+            self._queue.put(frame)
 
     def close(self) -> None:
         """Finish the file and move it to its final name."""
+        if self._queue is not None:
+            self._queue.put(None)
+            self._thread.join()
+        self._raise_failure()
         self._file.write(b"\x3b")
         self._file.close()
         self._atomic.__exit__(None, None, None)
 
     def abort(self) -> None:
-        """Drop the temporary file."""
+        """Stop encoding and drop the temporary file."""
+        if self._queue is not None and self._thread.is_alive():
+            self._failure = self._failure or SkinrenderError("aborted")
+            with contextlib.suppress(queue.Empty):
+                while True:
+                    self._queue.get_nowait()
+            self._queue.put(None)
+            self._thread.join()
         self._file.close()
         with contextlib.suppress(BaseException):
             self._atomic.__exit__(SkinrenderError, SkinrenderError("aborted"), None)
         with contextlib.suppress(FileNotFoundError):
             os.unlink(self._tmp)
+
+    def _drain(self) -> None:
+        while (frame := self._queue.get()) is not None:
+            if self._failure is None:
+                try:
+                    self._write(frame)
+                except BaseException as e:  # handed to the main thread at its next call
+                    self._failure = e
+
+    def _raise_failure(self) -> None:
+        if self._failure is not None:
+            raise self._failure
+
+    def _write(self, frame: np.ndarray) -> None:
+        screen, block = self._encoder.encode(frame)
+        if self._count == 0:
+            self._file.write(b"GIF89a" + screen)
+            # NETSCAPE2.0 application extension: loop forever.
+            self._file.write(b"\x21\xff\x0bNETSCAPE2.0\x03\x01\x00\x00\x00")
+        delay = round(100 * (self._count + 1) / self.fps) - round(100 * self._count / self.fps)
+        # Graphic control extension; disposal 1 (keep): a frame may redraw only what changed.
+        self._file.write(b"\x21\xf9\x04\x04" + max(delay, 1).to_bytes(2, "little") + b"\x00\x00")
+        self._file.write(block)
+        self._count += 1
+
+
+class GifFrameEncoder:
+    """Frames to GIF image blocks, each drawn over the one before.
+
+    - Only the bounding box of the pixels that changed since the previous frame is encoded
+      (the first frame whole): the rest would show the same colours again.
+    - A frame of at most 256 colours (rendered grey shading is) is stored exactly, with
+      indices into a palette that carries over from frame to frame through a lookup table
+      over all 2^24 colours; a frame with more colours is median-cut quantized.
+    """
+
+    def __init__(self):
+        self._lut = None                    # (2^24,) uint8 colour key -> palette index
+        self._palette: dict[int, int] = {}  # colour key -> palette index
+        self._previous = None               # (H, W) uint32 colour keys of the last frame
+
+    def encode(self, frame: np.ndarray) -> tuple[bytes, bytes]:
+        """(H, W, 3) uint8 -> the logical screen descriptor and one image block."""
+        keys = colour_keys(frame)
+        left, top, right, bottom = self._changed_box(keys)
+        self._previous = keys
+        crop = frame[top:bottom, left:right]
+        image = self._exact(keys[top:bottom, left:right])
+        if image is None:
+            from PIL import Image
+
+            image = Image.fromarray(np.ascontiguousarray(crop)).quantize(
+                colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        buffer = io.BytesIO()
+        image.save(buffer, format="GIF", optimize=False)
+        _, block = split_gif(buffer.getvalue())
+        if left or top:
+            block = block[:1] + left.to_bytes(2, "little") + top.to_bytes(2, "little") + block[5:]
+        height, width = frame.shape[:2]
+        screen = width.to_bytes(2, "little") + height.to_bytes(2, "little") + b"\x70\x00\x00"
+        return screen, block
+
+    def _changed_box(self, keys: np.ndarray) -> tuple[int, int, int, int]:
+        """(left, top, right, bottom) of what differs from the previous frame."""
+        height, width = keys.shape
+        if self._previous is None or self._previous.shape != keys.shape:
+            return 0, 0, width, height
+        changed = keys != self._previous
+        rows = np.flatnonzero(changed.any(axis=1))
+        if not rows.size:
+            return 0, 0, 1, 1               # nothing changed: one pixel carries the delay
+        cols = np.flatnonzero(changed[rows[0]:rows[-1] + 1].any(axis=0))
+        return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
+
+    def _exact(self, keys: np.ndarray):
+        """A 'P' image holding exactly these (h, w) colour keys, or None past 256 colours."""
+        from PIL import Image
+
+        present = np.unique(keys[::7, ::7])  # a cheap look first, then every pixel below
+        if present.size > 256:
+            return None
+        if self._lut is None:
+            self._lut = np.zeros(1 << 24, dtype=np.uint8)
+        indices = self._lut[keys]
+        table = np.array(sorted(self._palette, key=self._palette.get), dtype=np.uint32)
+        if table.size == 0 or not np.array_equal(table[indices], keys):
+            present = np.unique(keys)
+            if present.size > 256:
+                return None
+            new = [int(k) for k in present if int(k) not in self._palette]
+            if len(self._palette) + len(new) > 256:
+                self._palette, new = {}, [int(k) for k in present]
+            for key in new:
+                self._palette[key] = len(self._palette)
+            table = np.array(sorted(self._palette, key=self._palette.get), dtype=np.uint32)
+            self._lut[table] = np.arange(len(table), dtype=np.uint8)
+            indices = self._lut[keys]
+        image = Image.fromarray(np.ascontiguousarray(indices), mode="P")
+        rgb = np.stack([table >> 16, (table >> 8) & 255, table & 255], axis=1).astype(np.uint8)
+        image.putpalette(rgb.tobytes())
+        return image
+
+
+def colour_keys(frame: np.ndarray) -> np.ndarray:
+    """(H, W, 3) uint8 -> (H, W) uint32 keys r·2^16 + g·2^8 + b."""
+    keys = frame[..., 0].astype(np.uint32) << 16
+    keys |= frame[..., 1].astype(np.uint32) << 8
+    keys |= frame[..., 2]
+    return keys
 
 
 def split_gif(data: bytes) -> tuple[bytes, bytes]:

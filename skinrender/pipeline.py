@@ -59,24 +59,40 @@ def walk_rotations(model: Model, frames: int, cycles: float = 1.0) -> np.ndarray
 
 
 def render_walk(model: Model, writer, frames: int, cycles: float, size: tuple[int, int],
-                backend: str = "auto", orbit: bool = False, progress=None) -> None:
+                backend: str = "auto", orbit: bool = False, progress=None, jobs: int = 1) -> None:
     """Render every frame of the walk into ``writer`` (its append(frame) method).
 
-    ``progress``, if given, is called with 1 after each frame.
+    ``progress``, if given, is called with 1 after each frame. ``jobs`` > 1 renders in
+    that many worker processes (see :mod:`.parallel`), with the same frames.
     """
+    if jobs > 1:
+        from .parallel import render_walk_parallel
+
+        return render_walk_parallel(model, writer, frames, cycles, size, backend, jobs,
+                                    orbit, progress)
+    for frame in walk_frames(model, frames, cycles, size, backend, orbit):
+        writer.append(frame)
+        if progress is not None:
+            progress(1)
+
+
+def walk_frames(model: Model, frames: int, cycles: float, size: tuple[int, int],
+                backend: str = "auto", orbit: bool = False, only=None):
+    """Yield the walk's (H, W, 3) uint8 frames in order; ``only``: just these frame numbers."""
     skinner = Skinner(model)
     camera = make_camera(model, skinner, size, orbit=orbit)
     rotations = walk_rotations(model, frames, cycles)
     phases = walk_phases(frames, cycles)
-    vertices, normals = skinner.skin(rotations[0])
+    numbers = range(frames) if only is None else only
+    if not len(numbers):
+        return
+    vertices, normals = skinner.skin(rotations[numbers[0]])
     with Renderer(model.faces, vertices, normals, size, backend) as renderer:
-        for k in range(frames):
-            if k:
+        for i, k in enumerate(numbers):
+            if i:
                 vertices, normals = skinner.skin(rotations[k])
             renderer.set_camera(camera.pose(phases[k]))
-            writer.append(renderer.render(vertices, normals))
-            if progress is not None:
-                progress(1)
+            yield renderer.render(vertices, normals)
 
 
 def render_still(model: Model, rotations: np.ndarray, size: tuple[int, int],

@@ -220,9 +220,37 @@ class Renderer:
         """Draw the mesh at new (V, 3) vertices and normals; returns (H, W, 3) uint8 RGB."""
         if vertices is not None:
             self._upload(vertices, normals)
-        color, _depth = self._renderer.render(self.scene)
+        color = self._draw()
         self._uploaded = True
         return color
+
+    def _draw(self) -> np.ndarray:
+        """OffscreenRenderer.render without the depth readback (and its linearization) that
+        pyrender always does: only the colour comes back, as a fresh (H, W, 3) array."""
+        offscreen = self._renderer
+        offscreen._platform.make_current()
+        inner = offscreen._renderer
+        inner.viewport_width, inner.viewport_height = self.width, self.height
+        if offscreen._platform.supports_framebuffers():   # EGL: a multisampled framebuffer
+            inner._read_main_framebuffer = self._read_resolved_color
+            return inner.render(self.scene, self._pyrender.RenderFlags.OFFSCREEN)
+        inner.render(self.scene, self._pyrender.RenderFlags.NONE)   # OSMesa: the front buffer
+        return np.ascontiguousarray(inner.read_color_buf())
+
+    def _read_resolved_color(self, scene, flags) -> np.ndarray:
+        """Resolve the multisampled colour buffer and read it, top row first."""
+        from OpenGL import GL
+
+        inner = self._renderer._renderer
+        width, height = inner._main_fb_dims
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb_ms)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, inner._main_fb)
+        GL.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height,
+                             GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
 
     def _upload(self, vertices: np.ndarray, normals: np.ndarray) -> None:
         if not self._uploaded:  # before the first render pyrender uploads it itself

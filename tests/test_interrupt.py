@@ -35,12 +35,13 @@ def wait_until_writing(proc: subprocess.Popen, folder: Path, timeout: float = 30
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("target", ["walk.gif", "frames", "walk_%05d.png"])
-def test_interrupted_walk_leaves_nothing(tmp_path, signum, target):
+@pytest.mark.parametrize("target, jobs", [("walk.gif", "1"), ("frames", "1"),
+                                         ("walk_%05d.png", "1"), ("walk.gif", "2")])
+def test_interrupted_walk_leaves_nothing(tmp_path, signum, target, jobs):
     out = tmp_path / target
     if target == "frames":
         out.mkdir()
-    proc = start_walk(out)
+    proc = start_walk(out, "--jobs", jobs)
     wait_until_writing(proc, tmp_path)
     proc.send_signal(signum)
     stdout, stderr = proc.communicate(timeout=30)

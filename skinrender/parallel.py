@@ -1,0 +1,84 @@
+"""The walk rendered by N worker processes, streamed to the writer in frame order.
+
+Worker w renders frames w, w + N, w + 2N, ... with its own offscreen context (made in the
+worker: an OpenGL context does not survive fork, so workers are spawned) and hands each
+frame to the parent through its own short queue; the parent reads the queues in turn, so
+frames reach the writer in order and at most N * QUEUE_FRAMES frames wait in memory.
+Every worker frames the camera exactly as :func:`pipeline.render_walk` does, so the
+frames are the same as with one process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import queue
+
+from .errors import SkinrenderError
+
+QUEUE_FRAMES = 2
+POLL_SECONDS = 0.5
+
+
+def render_walk_parallel(model, writer, frames: int, cycles: float, size: tuple[int, int],
+                         backend: str = "auto", jobs: int = 2, orbit: bool = False,
+                         progress=None) -> None:
+    """Like :func:`pipeline.render_walk`, with ``jobs`` worker processes."""
+    jobs = max(1, min(jobs, frames))
+    context = multiprocessing.get_context("spawn")
+    queues = [context.Queue(maxsize=QUEUE_FRAMES) for _ in range(jobs)]
+    threads = _threads_per_worker(jobs)
+    workers = [context.Process(target=_work, name=f"skinrender-render-{w}", daemon=True,
+                               args=(model, range(w, frames, jobs), frames, cycles, size,
+                                     backend, orbit, threads, queues[w]))
+               for w in range(jobs)]
+    try:
+        for worker in workers:
+            worker.start()
+        for k in range(frames):
+            writer.append(_receive(queues[k % jobs], workers[k % jobs], k))
+            if progress is not None:
+                progress(1)
+    finally:
+        for worker in workers:
+            if worker.is_alive():
+                worker.terminate()
+            worker.join()
+
+
+def _receive(source, worker, k: int):
+    """Frame k from its worker, or the worker's error raised here."""
+    while True:
+        try:
+            kind, payload = source.get(timeout=POLL_SECONDS)
+        except queue.Empty:
+            if not worker.is_alive():
+                raise SkinrenderError(f"render worker {worker.name} stopped (exit code "
+                                      f"{worker.exitcode}) before frame {k}") from None
+            continue
+        if kind == "error":
+            raise SkinrenderError(payload)
+        return payload
+
+
+def _threads_per_worker(jobs: int) -> str | None:
+    """llvmpipe's rasterizer threads per worker, so that workers share the cores."""
+    if "LP_NUM_THREADS" in os.environ:
+        return None
+    return str(max(1, (os.cpu_count() or 1) // jobs))
+
+
+def _work(model, frame_numbers, frames, cycles, size, backend, orbit, threads, sink) -> None:
+    """Worker body: render the given frames of the walk into ``sink``, in order."""
+    if threads is not None:
+        os.environ["LP_NUM_THREADS"] = threads
+    try:
+        from .pipeline import walk_frames
+
+        for frame in walk_frames(model, frames, cycles, size, backend, orbit,
+                                 only=frame_numbers):
+            sink.put(("frame", frame))
+    except SkinrenderError as e:
+        sink.put(("error", str(e)))
+    except KeyboardInterrupt:
+        pass

@@ -1,0 +1,96 @@
+"""The streaming GIF: frames decode back exactly (<= 256 colours), changed-box cropping,
+the background encoder, and determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image, ImageSequence
+
+from skinrender.output import GifWriter
+
+
+def decoded(path) -> list[np.ndarray]:
+    with Image.open(path) as gif:
+        return [np.asarray(f.convert("RGB")).copy() for f in ImageSequence.Iterator(gif)]
+
+
+def few_colour_frames(count=6, size=(40, 30), seed=1) -> list[np.ndarray]:
+    """Grey shading with a moving block, then a frame of new colours, then a repeat."""
+    rng = np.random.default_rng(seed)
+    frames = []
+    for k in range(count):
+        grey = np.full(size[::-1], 255, np.uint8)
+        grey[5:20, 3 + 3 * k:13 + 3 * k] = rng.integers(0, 200, (15, 10))
+        frames.append(np.repeat(grey[..., None], 3, axis=2))
+    colours = rng.integers(0, 256, (200, 3), dtype=np.uint8)
+    frames.append(colours[rng.integers(0, 200, size[::-1])])      # 200 new colours: a reset
+    frames.append(frames[-1].copy())                               # nothing changed
+    return frames
+
+
+@pytest.mark.parametrize("background", [True, False], ids=["thread", "inline"])
+def test_few_colours_round_trip_exactly(tmp_path, background):
+    frames = few_colour_frames()
+    writer = GifWriter(tmp_path / "a.gif", fps=25, background=background)
+    for frame in frames:
+        writer.append(frame)
+    writer.close()
+    back = decoded(tmp_path / "a.gif")
+    assert len(back) == len(frames)
+    for k, (got, want) in enumerate(zip(back, frames)):
+        assert np.array_equal(got, want), f"frame {k}"
+
+
+def test_many_colours_quantized_close(tmp_path):
+    rng = np.random.default_rng(2)
+    smooth = np.linspace(0, 255, 64 * 48 * 3).reshape(48, 64, 3)
+    frames = [np.clip(smooth + rng.normal(0, 3, smooth.shape), 0, 255).astype(np.uint8)
+              for _ in range(3)]
+    writer = GifWriter(tmp_path / "b.gif", fps=10)
+    for frame in frames:
+        writer.append(frame)
+    writer.close()
+    for got, want in zip(decoded(tmp_path / "b.gif"), frames):
+        assert np.abs(got.astype(int) - want).mean() < 4
+
+
+def test_thread_and_inline_give_the_same_bytes(tmp_path):
+    frames = few_colour_frames(seed=3)
+    for name, background in (("t.gif", True), ("i.gif", False)):
+        writer = GifWriter(tmp_path / name, fps=30, background=background)
+        for frame in frames:
+            writer.append(frame)
+        writer.close()
+    assert (tmp_path / "t.gif").read_bytes() == (tmp_path / "i.gif").read_bytes()
+
+
+def test_only_the_changed_box_is_stored(tmp_path):
+    frames = few_colour_frames()[:3]
+    writer = GifWriter(tmp_path / "c.gif", fps=30)
+    for frame in frames:
+        writer.append(frame)
+    writer.close()
+    with Image.open(tmp_path / "c.gif") as gif:
+        gif.seek(1)
+        left, top, right, bottom = gif.dispose_extent
+    assert (left, top) != (0, 0) and right - left < 40 and bottom - top < 30
+
+
+def test_abort_leaves_nothing(tmp_path):
+    writer = GifWriter(tmp_path / "d.gif", fps=30)
+    for frame in few_colour_frames():
+        writer.append(frame)
+    writer.abort()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_delays_keep_the_frame_rate(tmp_path):
+    writer = GifWriter(tmp_path / "e.gif", fps=30)
+    for frame in few_colour_frames()[:6]:
+        writer.append(frame)
+    writer.close()
+    with Image.open(tmp_path / "e.gif") as gif:
+        durations = [f.info["duration"] for f in ImageSequence.Iterator(gif)]
+        assert gif.info.get("loop") == 0
+    assert durations == [30, 40, 30, 30, 40, 30]
