@@ -1,4 +1,5 @@
-# make demo: render the walk GIF; make test: run the suite. Both set everything up first
+# make demo: render the walk GIF; make test: run the suite; make bench: time it all (prints
+# a table, writes out/bench.json). Each sets everything up first
 # (system libraries, .venv, the package with its test extra) and are quick the second time.
 PYTHON ?= python3
 VENV   := .venv
@@ -24,6 +25,10 @@ $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[test,build]'
 	@touch $@
+
+bench: setup
+	@mkdir -p out
+	$(PY) scripts/bench.py --json out/bench.json
 
 assets: setup
 	$(PY) -m skinrender build-assets assets

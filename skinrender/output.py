@@ -117,6 +117,12 @@ class GifWriter:
             raise self._failure
 
     def _write(self, frame: np.ndarray) -> None:
+        try:
+            self._write_frame(frame)
+        except OSError as e:  # a full disk, say: one line, not a traceback
+            raise SkinrenderError(f"{self.path}: cannot write: {e.strerror or e}") from None
+
+    def _write_frame(self, frame: np.ndarray) -> None:
         screen, block = self._encoder.encode(frame)
         if self._count == 0:
             self._file.write(b"GIF89a" + screen)

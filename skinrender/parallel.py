@@ -82,3 +82,5 @@ def _work(model, frame_numbers, frames, cycles, size, backend, orbit, threads, s
         sink.put(("error", str(e)))
     except KeyboardInterrupt:
         pass
+    except Exception as e:  # reported by the parent in one line; no traceback from here
+        sink.put(("error", f"render worker failed: {type(e).__name__}: {e}"))

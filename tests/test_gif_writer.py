@@ -3,10 +3,13 @@ the background encoder, and determinism."""
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from PIL import Image, ImageSequence
 
+from skinrender.errors import SkinrenderError
 from skinrender.output import GifWriter
 
 
@@ -94,3 +97,17 @@ def test_delays_keep_the_frame_rate(tmp_path):
         durations = [f.info["duration"] for f in ImageSequence.Iterator(gif)]
         assert gif.info.get("loop") == 0
     assert durations == [30, 40, 30, 30, 40, 30]
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("background", [True, False], ids=["thread", "inline"])
+def test_full_disk_is_one_line_error(tmp_path, background):
+    writer = GifWriter(tmp_path / "f.gif", fps=30, background=background)
+    writer._file.close()
+    writer._file = open("/dev/full", "wb", buffering=0)
+    with pytest.raises(SkinrenderError, match=r"f\.gif: cannot write: No space"):
+        for frame in few_colour_frames() * 3:
+            writer.append(frame)
+        writer.close()
+    writer.abort()
+    assert list(tmp_path.iterdir()) == []

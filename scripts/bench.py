@@ -1,0 +1,304 @@
+"""Benchmark skinrender: `make bench` (a script that prints numbers, not a test).
+
+For each model (capsule, ogre): skinning throughput (LBS, DQS when the Skinner has it,
+and a dense libigl-style M @ T product on the same rig), the per-frame time split into
+posing, skinning, upload, render + readback and encoding, the wall time of
+`walk --frames 60` (--jobs 1 and 2) against a plain pyrender + imageio loop, and the peak
+memory of a 60- and a 600-frame walk. Also the time of `skinrender --help`. Writes
+out/bench.json and prints a markdown table.
+
+    python scripts/bench.py [--quick] [--json out/bench.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
+SIZE = (800, 600)
+FPS = 30
+
+
+def model_folders() -> dict[str, Path]:
+    """capsule and the ogre; until assets/ogre lands, the shared corpus ogre stands in."""
+    found = {}
+    for name, candidates in (("capsule", [ROOT / "assets" / "capsule"]),
+                             ("ogre", [ROOT / "assets" / "ogre",
+                                       ROOT.parent / "shared" / "corpus" / "fast-ogre"])):
+        for folder in candidates:
+            if (folder / "mesh.obj").exists():
+                found[name] = folder
+                break
+        else:
+            print(f"skipping {name}: no model folder", file=sys.stderr)
+    return found
+
+
+def best_time(fn, repeat: int) -> float:
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+# --- skinning throughput ---------------------------------------------------------------
+
+def skinning_numbers(folder: Path, repeat: int) -> dict:
+    import numpy as np
+
+    from skinrender.model import load_model
+    from skinrender.pipeline import Skinner
+
+    model = load_model(folder)
+    lbs = Skinner(model)
+    rotations = model.poses[1]
+    vertices, joints = model.weights.shape
+    influences = lbs.influences.joints.shape[1]
+    nonzero = int((model.weights > 0).sum())
+    out = {"vertices": vertices, "joints": joints, "max_influences": influences,
+           "mean_influences": round(nonzero / vertices, 2)}
+    transforms = lbs.rig.skinning_transforms(rotations)
+    t = best_time(lambda: lbs.blend(transforms), repeat)
+    out["lbs_ms"] = t * 1e3
+    out["lbs_vertex_influences_per_s"] = nonzero / t
+    # libigl's formulation: M = lbs_matrix(V, W), (V, 4J), times the stacked (4J, 3) T.
+    homogeneous = np.hstack([model.vertices, np.ones((vertices, 1))])
+    m = (homogeneous[:, None, :] * model.weights[:, :, None]).reshape(vertices, 4 * joints)
+    t_stack = np.concatenate([a.T for a in transforms])
+    t = best_time(lambda: m @ t_stack, repeat)
+    out["dense_mt_ms"] = t * 1e3
+    out["dense_mt_vertex_joint_per_s"] = vertices * joints / t
+    try:
+        dqs = Skinner(model, method="dqs")
+    except (ValueError, TypeError):
+        out["dqs_ms"] = None
+    else:
+        t = best_time(lambda: dqs.skin(rotations), repeat) - \
+            best_time(lambda: dqs.rig.skinning_transforms(rotations), repeat)
+        out["dqs_ms"] = t * 1e3
+        out["dqs_vertex_influences_per_s"] = nonzero / t
+    return out
+
+
+# --- per-frame split ---------------------------------------------------------------------
+
+def frame_split(folder: Path, frames: int) -> dict:
+    """Each stage timed alone, one after the other, as the walk does them (no overlap)."""
+    import numpy as np
+
+    from skinrender.animation import walk_phases
+    from skinrender.model import load_model
+    from skinrender.output import GifFrameEncoder
+    from skinrender.pipeline import Skinner, make_camera, walk_rotations
+    from skinrender.rendering import Renderer
+
+    model = load_model(folder)
+    skinner = Skinner(model)
+    camera = make_camera(model, skinner, SIZE)
+    rotations = walk_rotations(model, frames)
+    phases = walk_phases(frames)
+    encoder = GifFrameEncoder()
+    stages = dict(posing=[], skinning=[], upload=[], render_readback=[], encoding=[])
+    vertices, normals = skinner.skin(rotations[0])
+    with Renderer(model.faces, vertices, normals, SIZE) as renderer:
+        renderer.render()
+        for k in range(frames):
+            t0 = time.perf_counter()
+            transforms = skinner.rig.skinning_transforms(rotations[k])
+            t1 = time.perf_counter()
+            vertices, normals = skinner.blend(transforms)
+            t2 = time.perf_counter()
+            renderer._upload(vertices, normals)
+            renderer.set_camera(camera.pose(phases[k]))
+            t3 = time.perf_counter()
+            image = renderer._draw()
+            t4 = time.perf_counter()
+            encoder.encode(image)
+            t5 = time.perf_counter()
+            for name, seconds in zip(stages, np.diff([t0, t1, t2, t3, t4, t5])):
+                stages[name].append(seconds)
+        backend = renderer.backend
+    split = {name: float(np.median(values)) * 1e3 for name, values in stages.items()}
+    total = sum(split.values())
+    return {"backend": backend, "ms": split, "total_ms": total,
+            "skinning_share": (split["posing"] + split["skinning"]) / total}
+
+
+# --- whole runs --------------------------------------------------------------------------
+
+def timed_process(args: list[str]) -> tuple[float, int]:
+    """Wall seconds and peak RSS (KiB) of one child process."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - start
+    if status != 0:
+        raise RuntimeError(f"{' '.join(args)} failed: {proc.stderr.read().decode()}")
+    proc.stderr.close()
+    return wall, usage.ru_maxrss
+
+
+def walk_args(folder: Path, frames: int, out: Path, size=SIZE, jobs: int = 1) -> list[str]:
+    return [sys.executable, "-m", "skinrender", "walk", "--model", str(folder), "--frames",
+            str(frames), "--size", f"{size[0]}x{size[1]}", "--jobs", str(jobs), "-q", str(out)]
+
+
+def whole_runs(folder: Path, tmp: Path, frames: int, repeat: int) -> dict:
+    out = {}
+    for label, args in (("walk_jobs1_s", walk_args(folder, frames, tmp / "a.gif")),
+                        ("walk_jobs2_s", walk_args(folder, frames, tmp / "b.gif", jobs=2)),
+                        ("plain_loop_s", [sys.executable, __file__, "--plain-loop", str(folder),
+                                          str(frames), str(tmp / "c.gif")])):
+        out[label] = min(timed_process(args)[0] for _ in range(repeat))
+    out["walk_vs_plain"] = out["walk_jobs1_s"] / out["plain_loop_s"]
+    out["jobs2_speedup"] = out["walk_jobs1_s"] / out["walk_jobs2_s"]
+    return out
+
+
+def memory_runs(folder: Path, tmp: Path, small=(200, 150)) -> dict:
+    rss = {}
+    for frames in (60, 600):
+        rss[frames] = timed_process(walk_args(folder, frames, tmp / "m.gif", size=small))[1]
+    return {"size": f"{small[0]}x{small[1]}", "peak_rss_60_mb": rss[60] / 1024,
+            "peak_rss_600_mb": rss[600] / 1024, "growth_mb": (rss[600] - rss[60]) / 1024}
+
+
+def plain_loop(folder: str, frames: int, out: str) -> None:
+    """The baseline: a fresh pyrender mesh per frame, rendered, written with imageio."""
+    from skinrender.rendering import choose_backend
+
+    choose_backend("auto")
+    import imageio.v2 as imageio
+    import numpy as np
+    import pyrender
+
+    from skinrender.animation import walk_phases
+    from skinrender.model import load_model
+    from skinrender.pipeline import Skinner, make_camera, walk_rotations
+
+    model = load_model(folder)
+    skinner = Skinner(model)
+    camera = make_camera(model, skinner, SIZE)
+    rotations = walk_rotations(model, frames)
+    phases = walk_phases(frames)
+    scene = pyrender.Scene(bg_color=[1.0, 1.0, 1.0, 1.0], ambient_light=[0.3] * 3)
+    cam = scene.add(pyrender.PerspectiveCamera(yfov=np.radians(45.0), aspectRatio=SIZE[0] / SIZE[1]))
+    light = scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
+    material = pyrender.MetallicRoughnessMaterial(baseColorFactor=[0.8, 0.8, 0.8, 1.0],
+                                                  metallicFactor=0.0, roughnessFactor=0.7,
+                                                  doubleSided=True)
+    renderer = pyrender.OffscreenRenderer(*SIZE)
+    writer = imageio.get_writer(out, mode="I", duration=1000 / FPS, loop=0)
+    for k in range(frames):
+        vertices, normals = skinner.skin(rotations[k])
+        mesh = pyrender.Mesh([pyrender.Primitive(positions=vertices, normals=normals,
+                                                 indices=model.faces, material=material)])
+        node = scene.add(mesh)
+        pose = camera.pose(phases[k])
+        scene.set_pose(cam, pose)
+        scene.set_pose(light, pose)
+        color, _ = renderer.render(scene)
+        writer.append_data(color)
+        scene.remove_node(node)
+    writer.close()
+    renderer.delete()
+
+
+def help_time(repeat: int) -> float:
+    return min(timed_process([sys.executable, "-m", "skinrender", "--help"])[0]
+               for _ in range(repeat))
+
+
+# --- report ------------------------------------------------------------------------------
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, " \
+           f"Python {platform.python_version()}"
+
+
+def table(results: dict) -> str:
+    names = list(results["models"])
+    rows = [("vertices x joints (max / mean influences)",
+             lambda r: f"{r['skin']['vertices']} x {r['skin']['joints']} "
+                       f"({r['skin']['max_influences']} / {r['skin']['mean_influences']})"),
+            ("LBS, vertex-influences/s", lambda r: f"{r['skin']['lbs_vertex_influences_per_s']:.3g}"
+                                                   f" ({r['skin']['lbs_ms']:.2f} ms)"),
+            ("dense M @ T, vertex-joints/s", lambda r: f"{r['skin']['dense_mt_vertex_joint_per_s']:.3g}"
+                                                       f" ({r['skin']['dense_mt_ms']:.2f} ms)"),
+            ("DQS, vertex-influences/s", lambda r: "n/a" if r["skin"]["dqs_ms"] is None else
+             f"{r['skin']['dqs_vertex_influences_per_s']:.3g} ({r['skin']['dqs_ms']:.2f} ms)")]
+    for stage in ("posing", "skinning", "upload", "render_readback", "encoding"):
+        rows.append((f"frame: {stage.replace('_', ' + ')}, ms",
+                     lambda r, s=stage: f"{r['frame']['ms'][s]:.2f}"))
+    rows += [("frame total (stages in series), ms", lambda r: f"{r['frame']['total_ms']:.1f}"),
+             ("posing + skinning share of frame", lambda r: f"{100 * r['frame']['skinning_share']:.1f} %"),
+             ("walk --frames 60, s", lambda r: f"{r['runs']['walk_jobs1_s']:.2f}"),
+             ("walk --frames 60 --jobs 2, s", lambda r: f"{r['runs']['walk_jobs2_s']:.2f} "
+                                                        f"(x{r['runs']['jobs2_speedup']:.2f})"),
+             ("plain pyrender + imageio loop, s", lambda r: f"{r['runs']['plain_loop_s']:.2f}"),
+             ("walk / plain loop", lambda r: f"{r['runs']['walk_vs_plain']:.2f}"),
+             ("peak RSS 60 / 600 frames, MB", lambda r: f"{r['memory']['peak_rss_60_mb']:.0f} / "
+                                                        f"{r['memory']['peak_rss_600_mb']:.0f} "
+                                                        f"({r['memory']['size']})")]
+    lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for label, cell in rows:
+        lines.append(f"| {label} | " + " | ".join(cell(results["models"][n]) for n in names) + " |")
+    lines.append("")
+    lines.append(f"`skinrender --help`: {results['help_s']:.3f} s. Machine: {results['machine']}; "
+                 f"backend {results['models'][names[0]]['frame']['backend']}, {SIZE[0]}x{SIZE[1]}.")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", default=str(ROOT / "out" / "bench.json"))
+    parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
+    parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
+                        help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.plain_loop:
+        plain_loop(args.plain_loop[0], int(args.plain_loop[1]), args.plain_loop[2])
+        return
+    repeat = 1 if args.quick else 2
+    frames = 60
+    results = {"machine": machine(), "size": f"{SIZE[0]}x{SIZE[1]}", "models": {},
+               "help_s": help_time(5)}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, folder in model_folders().items():
+            print(f"benchmarking {name} ({folder}) ...", file=sys.stderr)
+            results["models"][name] = {
+                "folder": str(folder),
+                "skin": skinning_numbers(folder, 20 if args.quick else 100),
+                "frame": frame_split(folder, 15 if args.quick else 30),
+                "runs": whole_runs(folder, Path(tmp), frames, repeat),
+                "memory": memory_runs(folder, Path(tmp)),
+            }
+    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
+    print(table(results))
+    print(f"\nwrote {args.json}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
