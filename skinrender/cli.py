@@ -84,6 +84,15 @@ def joint_index(model, text: str) -> int:
                              param_hint="'--weights'")
 
 
+def require_step_pose(model, model_name: str) -> None:
+    """The walk and --t blend towards pose 2: name the file when it is missing."""
+    if model.pose_count < 2:
+        from .model import resolve_model
+
+        raise SkinrenderError(f"{resolve_model(model_name) / 'pose.dmat'}: only the rest "
+                              "pose; the walk needs pose 2 (and pose 3 for the back swing)")
+
+
 def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | None, str]:
     """Undo click's reading of ``--weights OUT`` as a joint named OUT (OUT is optional
     to click only so that this works)."""
@@ -134,7 +143,25 @@ def walk_target(out: str) -> Path:
 
 
 class Main(click.Group):
-    """Turns SkinrenderError and interruptions into one-line messages, no traceback."""
+    """Turns SkinrenderError, usage errors and interruptions into one-line messages."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
+             **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, False, **extra)
+        except click.UsageError as e:
+            hint = f" (try '{e.ctx.command_path} --help')" if e.ctx is not None else ""
+            click.echo(f"skinrender: error: {e.format_message().rstrip('.')}{hint}", err=True)
+            sys.exit(e.exit_code)
+        except click.ClickException as e:
+            click.echo(f"skinrender: error: {e.format_message()}", err=True)
+            sys.exit(e.exit_code)
+        except click.Abort:
+            click.echo("skinrender: interrupted, no output written", err=True)
+            sys.exit(130)
+        sys.exit(code if isinstance(code, int) else 0)
 
     def invoke(self, ctx):
         previous = signal.signal(signal.SIGTERM, _raise_interrupt)
@@ -171,10 +198,12 @@ def main():
 @render_options
 @method_option
 @view_options
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Render in this many worker processes (same frames).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT", required=False)
 def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weights_joint,
-         camera, quiet, out):
+         camera, jobs, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
@@ -183,18 +212,21 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
     from .pipeline import render_walk
 
     model = load_model(model_name)
+    require_step_pose(model, model_name)
     colors = weights_view(model, weights_joint)
-    writer = open_frame_writer(target, fps)
     show = not quiet and sys.stderr.isatty()
+    writer = None
     try:
+        writer = open_frame_writer(target, fps)
         with click.progressbar(length=frames, label="rendering", file=sys.stderr,
                                hidden=not show) as bar:
             render_walk(model, writer, frames=frames, cycles=cycles, size=size,
                         backend=backend, orbit=camera == "orbit", progress=bar.update,
-                        method=method, skeleton=skeleton, colors=colors)
+                        method=method, skeleton=skeleton, colors=colors, jobs=jobs)
         writer.close()
     except BaseException:
-        writer.abort()
+        if writer is not None:
+            writer.abort()
         raise
 
 
@@ -225,6 +257,8 @@ def pose(model_name, pose_number, t, size, backend, method, skeleton, weights_jo
     from .model import load_model
 
     model = load_model(model_name)
+    if t is not None:
+        require_step_pose(model, model_name)
     rotations = pose_rotations(model.poses, pose_number) if pose_number is not None \
         else blend_pose(model.poses, t)
     if kind == ".obj":

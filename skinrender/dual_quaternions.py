@@ -62,3 +62,20 @@ def dual_quaternion_skinning(vertices: np.ndarray, normals: np.ndarray, transfor
     joints = dual_quaternion_from_transform(transforms)
     blended = blend_dual_quaternions(joints, influences)
     return apply_vertex_transforms(dual_quaternion_to_transform(blended), vertices, normals)
+
+
+class DualQuaternionBlend:
+    """Dual quaternion skinning for one mesh, set up once and applied per frame, like
+    :class:`skinning.LinearBlend`.
+
+    vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J (unused: the
+    influences name the joints).
+    """
+
+    def __init__(self, vertices: np.ndarray, normals: np.ndarray, influences: Influences,
+                 joint_count: int):
+        self.vertices, self.normals, self.influences = vertices, normals, influences
+
+    def __call__(self, transforms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(J, 3, 4) rigid transforms -> posed (V, 3) vertices and (V, 3) unit normals."""
+        return dual_quaternion_skinning(self.vertices, self.normals, transforms, self.influences)

@@ -9,15 +9,16 @@ from __future__ import annotations
 import numpy as np
 
 from .animation import blend_pose, walk_parameters, walk_phases
-from .dual_quaternions import dual_quaternion_skinning
+from .dual_quaternions import DualQuaternionBlend
 from .model import Model
 from .overlays import draw_skeleton
 from .rendering import CameraPath, Renderer
 from .rig import Rig
-from .skinning import Influences, linear_blend_skinning, vertex_normals
+from .skinning import Influences, LinearBlend, vertex_normals
 
-# Each takes rest (V, 3) vertices and normals, (J, 3, 4) transforms and Influences.
-SKINNING_METHODS = {"lbs": linear_blend_skinning, "dqs": dual_quaternion_skinning}
+# Each is made once per mesh from rest (V, 3) vertices and normals, Influences and the
+# joint count, then called per frame with (J, 3, 4) transforms.
+SKINNING_METHODS = {"lbs": LinearBlend, "dqs": DualQuaternionBlend}
 
 
 class Skinner:
@@ -34,12 +35,12 @@ class Skinner:
         self.rig = Rig.from_model(model)
         self.influences = Influences.from_dense(model.weights)
         self.rest_normals = vertex_normals(model.vertices, model.faces)
+        self.blend = SKINNING_METHODS[method](model.vertices, self.rest_normals,
+                                              self.influences, model.joint_count)
 
     def skin(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(J, 4) local rotations -> posed (V, 3) vertices and (V, 3) normals."""
-        transforms = self.rig.skinning_transforms(rotations)
-        return SKINNING_METHODS[self.method](self.model.vertices, self.rest_normals,
-                                             transforms, self.influences)
+        return self.blend(self.rig.skinning_transforms(rotations))
 
 
 def framing_points(model: Model, skinner: Skinner) -> np.ndarray:
@@ -76,30 +77,51 @@ def skeleton_overlay(image: np.ndarray, skinner: Skinner, rotations: np.ndarray,
 def render_walk(model: Model, writer, frames: int, cycles: float, size: tuple[int, int],
                 backend: str = "auto", orbit: bool = False, progress=None,
                 method: str = "lbs", skeleton: bool = False,
-                colors: np.ndarray | None = None) -> None:
+                colors: np.ndarray | None = None, jobs: int = 1) -> None:
     """Render every frame of the walk into ``writer`` (its append(frame) method).
 
     ``progress``, if given, is called with 1 after each frame. method: "lbs" or "dqs";
     skeleton: draw the skeleton over each frame; colors: (V, 3) vertex colours in [0, 1]
-    (the weights view) instead of the grey material.
+    (the weights view) instead of the grey material. ``jobs`` > 1 renders in that many
+    worker processes (see :mod:`.parallel`), with the same frames.
+    """
+    view = dict(orbit=orbit, method=method, skeleton=skeleton, colors=colors)
+    if jobs > 1:
+        from .parallel import render_walk_parallel
+
+        return render_walk_parallel(model, writer, frames, cycles, size, backend, jobs,
+                                    progress, view)
+    for frame in walk_frames(model, frames, cycles, size, backend, **view):
+        writer.append(frame)
+        if progress is not None:
+            progress(1)
+
+
+def walk_frames(model: Model, frames: int, cycles: float, size: tuple[int, int],
+                backend: str = "auto", orbit: bool = False, method: str = "lbs",
+                skeleton: bool = False, colors: np.ndarray | None = None, only=None):
+    """Yield the walk's (H, W, 3) uint8 frames in order; ``only``: just these frame numbers.
+
+    The view options are render_walk's.
     """
     skinner = Skinner(model, method)
     camera = make_camera(model, skinner, size, orbit=orbit)
     rotations = walk_rotations(model, frames, cycles)
     phases = walk_phases(frames, cycles)
-    vertices, normals = skinner.skin(rotations[0])
+    numbers = range(frames) if only is None else only
+    if not len(numbers):
+        return
+    vertices, normals = skinner.skin(rotations[numbers[0]])
     with Renderer(model.faces, vertices, normals, size, backend, colors=colors) as renderer:
-        for k in range(frames):
-            if k:
+        for i, k in enumerate(numbers):
+            if i:
                 vertices, normals = skinner.skin(rotations[k])
             camera_pose = camera.pose(phases[k])
             renderer.set_camera(camera_pose)
             frame = renderer.render(vertices, normals)
             if skeleton:
                 frame = skeleton_overlay(frame, skinner, rotations[k], camera_pose)
-            writer.append(frame)
-            if progress is not None:
-                progress(1)
+            yield frame
 
 
 def render_still(model: Model, rotations: np.ndarray, size: tuple[int, int],
