@@ -181,6 +181,37 @@ def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+class StopRequest:
+    """Ctrl-C or SIGTERM during a walk: finish the frame in hand, then stop cleanly.
+
+    Raising at once could land inside an OpenGL call and leave the context unusable for
+    the cleanup; a second signal still stops at once.
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self):
+        self.requested = False
+
+    def __enter__(self) -> "StopRequest":
+        self._previous = {s: signal.signal(s, self._handle) for s in self.SIGNALS}
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for s, handler in self._previous.items():
+            signal.signal(s, handler)
+
+    def _handle(self, signum, frame) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def check(self) -> None:
+        """Raise KeyboardInterrupt if a stop was asked for."""
+        if self.requested:
+            raise KeyboardInterrupt
+
+
 @click.group(cls=Main, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="skinrender", prog_name="skinrender")
 def main():
@@ -218,10 +249,14 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
     writer = None
     try:
         writer = open_frame_writer(target, fps)
-        with click.progressbar(length=frames, label="rendering", file=sys.stderr,
-                               hidden=not show) as bar:
+        with StopRequest() as stop, click.progressbar(
+                length=frames, label="rendering", file=sys.stderr, hidden=not show) as bar:
+            def progress(n: int) -> None:
+                bar.update(n)
+                stop.check()
+
             render_walk(model, writer, frames=frames, cycles=cycles, size=size,
-                        backend=backend, orbit=camera == "orbit", progress=bar.update,
+                        backend=backend, orbit=camera == "orbit", progress=progress,
                         method=method, skeleton=skeleton, colors=colors, jobs=jobs)
         writer.close()
     except BaseException:

@@ -193,6 +193,25 @@ def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
     return np.where(colors <= 0.04045, colors / 12.92, ((colors + 0.055) / 1.055) ** 2.4)
 
 
+def is_closed_oriented(faces: np.ndarray) -> bool:
+    """Is (F, 3) a closed surface whose faces all turn the same way?
+
+    True when every directed edge (a, b) occurs exactly once and its reverse (b, a) too.
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    if not len(faces):
+        return False
+    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    if np.any(edges[:, 0] == edges[:, 1]):
+        return False
+    base = int(faces.max()) + 1
+    keys = np.sort(edges[:, 0] * base + edges[:, 1])
+    if np.any(keys[1:] == keys[:-1]):
+        return False
+    reverse = np.sort(edges[:, 1] * base + edges[:, 0])
+    return bool(np.array_equal(keys, reverse))
+
+
 class Renderer:
     """One offscreen context and scene per run; each frame only uploads new geometry.
 
@@ -211,8 +230,12 @@ class Renderer:
         self._pyrender = pyrender
         self.width, self.height = size
         base = [MATERIAL_GREY] * 3 + [1.0] if colors is None else [1.0, 1.0, 1.0, 1.0]
+        # Back faces of a closed, consistently oriented surface never show: culling them
+        # halves llvmpipe's work. An open or inconsistent mesh is drawn double-sided.
+        self.culls_back_faces = is_closed_oriented(faces)
         material = pyrender.MetallicRoughnessMaterial(
-            baseColorFactor=base, metallicFactor=0.0, roughnessFactor=0.7, doubleSided=True)
+            baseColorFactor=base, metallicFactor=0.0, roughnessFactor=0.7,
+            doubleSided=not self.culls_back_faces)
         color_0 = None if colors is None else \
             np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
         self._has_colors = colors is not None
