@@ -1,4 +1,5 @@
-"""Implicit modelling: signed distance primitives, smooth union, polygonization, smoothing.
+"""Implicit modelling: signed distance primitives, smooth union and subtraction,
+polygonization, smoothing.
 
 Fields are negative inside. Only +, *, / and sqrt touch the data (no transcendental
 functions, no BLAS), so that a build gives the same bytes on every machine.
@@ -46,6 +47,17 @@ class Ellipsoid:
         return k0 * (k0 - 1.0) / np.maximum(k1, 1e-12)
 
 
+@dataclass(frozen=True)
+class Carve:
+    """A primitive cut out of everything blended before it (an eye socket, say)."""
+
+    shape: Capsule | Ellipsoid
+
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """(N, 3) -> (N,) the carved shape's own signed distance."""
+        return self.shape.distance(points)
+
+
 def length(vectors: np.ndarray) -> np.ndarray:
     """(N, 3) -> (N,) Euclidean lengths, summed axis by axis (no BLAS)."""
     return np.sqrt(vectors[:, 0] ** 2 + vectors[:, 1] ** 2 + vectors[:, 2] ** 2)
@@ -73,11 +85,21 @@ def smooth_min(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
     return b + h * (a - b) - k * h * (1.0 - h)
 
 
-def blend(fields: np.ndarray, blends: np.ndarray) -> np.ndarray:
-    """(P, N) primitive fields -> (N,) their smooth union, primitive p blended in with k[p]."""
+def smooth_subtract(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
+    """a with b's inside cut away, the rim of the cut filleted by k: max(a, -b), smoothed."""
+    return -smooth_min(-a, b, k)
+
+
+def blend(fields: np.ndarray, blends: np.ndarray, carves: np.ndarray | None = None) -> np.ndarray:
+    """(P, N) primitive fields -> (N,) their smooth union, primitive p blended in with k[p].
+
+    carves: optional (P,) bool; a carved primitive is cut out of the union so far instead.
+    """
+    carves = np.zeros(len(fields), dtype=bool) if carves is None else carves
     total = fields[0]
-    for field, k in zip(fields[1:], blends[1:]):
-        total = smooth_min(total, field, float(k))
+    for field, k, carve in zip(fields[1:], blends[1:], carves[1:]):
+        combine = smooth_subtract if carve else smooth_min
+        total = combine(total, field, float(k))
     return total
 
 
