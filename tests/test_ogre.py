@@ -83,6 +83,51 @@ def test_joints_lie_inside_the_body(ogre):
     assert np.all(winding > 0.5)
 
 
+def front_most(v: np.ndarray, x: tuple, y: tuple) -> float:
+    """Largest z of the face-side vertices (z > 0.2) with x and y in the given ranges."""
+    inside = (v[:, 0] > x[0]) & (v[:, 0] < x[1]) & (v[:, 1] > y[0]) & (v[:, 1] < y[1])
+    return float(v[inside & (v[:, 2] > 0.2), 2].max())
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_eyes_sit_in_sockets_under_the_brow(ogre, side):
+    v = ogre.vertices * np.array([side, 1.0, 1.0])
+    column = (0.095, 0.115)                        # straight through an eye
+    eye = front_most(v, column, (1.70, 1.72))
+    socket = front_most(v, column, (1.745, 1.765))  # between the eye and the brow
+    brow = front_most(v, column, (1.78, 1.80))
+    assert socket < eye - 0.01 and socket < brow - 0.01
+    assert brow > eye - 0.005                      # the brow overhangs the eye
+
+
+def test_tusks_jut_up_from_the_jaw(names, ogre):
+    v = ogre.vertices
+    dominant = np.array(names)[ogre.weights.argmax(axis=1)]
+    for side in (1.0, -1.0):
+        tip = (side * v[:, 0] > 0.15) & (v[:, 1] > 1.68) & (v[:, 2] > 0.5)
+        assert tip.sum() > 5                        # up in front of the upper lip ...
+        assert set(dominant[tip]) == {"jaw"}        # ... and carried by the jaw
+
+
+@pytest.mark.parametrize("side", "lr")
+def test_hands_have_three_free_fingers(names, ogre, side):
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    v, f = ogre.vertices, ogre.faces
+    x = v[:, 0] if side == "l" else -v[:, 0]
+    below_palm = f[np.all((x[f] > 0.5) & (v[f, 1] < 0.38), axis=1)]
+    used, corners = np.unique(below_palm, return_inverse=True)
+    corners = corners.reshape(-1, 3)
+    edges = np.concatenate([corners[:, [0, 1]], corners[:, [1, 2]]])
+    graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(len(used),) * 2)
+    count, labels = connected_components(graph, directed=False)
+    assert count == 3                               # three fingers, not a mitten
+    assert np.bincount(labels).min() > 50
+    dominant = np.array(names)[ogre.weights[used].argmax(axis=1)]
+    assert set(dominant) == {f"fingers_{side}"}
+
+
 # --- rig ------------------------------------------------------------------------------
 
 def test_joint_names_and_mirror_pairs(names, ogre):
@@ -212,14 +257,15 @@ def test_skin_bends_without_tears_flips_or_collapse(ogre, t):
     edges = rest.edges_unique
     stretch = np.linalg.norm(v[edges[:, 0]] - v[edges[:, 1]], axis=1) / rest.edges_unique_length
     # Creases (under the belly, say) stretch most; nothing tears or spikes.
-    assert stretch.max() < 4.0 and stretch.min() > 0.1
-    assert np.percentile(stretch, 99.9) < 2.0 and np.percentile(stretch, 0.1) > 0.5
+    assert stretch.max() < 2.5 and stretch.min() > 0.2
+    assert np.percentile(stretch, 99.9) < 1.8 and np.percentile(stretch, 0.1) > 0.55
     # A face's normal follows the rotation of the joint that dominates its first corner.
     world = Rig.from_model(ogre).world(rotations)[:, :3, :3]
     dominant = ogre.weights.argmax(axis=1)[ogre.faces[:, 0]]
     expected = np.einsum("fij,fj->fi", world[dominant], rest.face_normals)
     flipped = np.einsum("fi,fi->f", expected, mesh.face_normals) < 0
-    assert flipped.mean() < 1e-3
+    assert not flipped.any(), \
+        f"{flipped.sum()} faces flip, around {rest.triangles_center[flipped].mean(axis=0)}"
     assert abs(mesh.volume / rest.volume - 1) < 0.05                 # no collapsed volume
 
 

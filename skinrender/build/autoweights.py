@@ -22,12 +22,15 @@ def bone_distances(vertices: np.ndarray, heads: np.ndarray, tails: np.ndarray) -
 
 
 def inverse_distance_weights(distances: np.ndarray, allowed: np.ndarray) -> np.ndarray:
-    """(V, J) distances and (V, J) bool allowed joints -> (V, J) rows ∝ 1 / d^4.
+    """(V, J) distances and (V, J) bool allowed joints -> (V, J) rows ∝ 1 / d^8.
 
-    The fourth power is two squarings, not pow(), so that it rounds the same everywhere.
+    A high power keeps a thick limb's surface on its own bone (a thigh's top, under the
+    belly, off the knee) and leaves the blending between bones to the smoothing. The
+    eighth power is three squarings, not pow(), so that it rounds the same everywhere.
     """
     squared = np.maximum(distances, 1e-3) ** 2
-    closeness = 1.0 / (squared * squared)
+    fourth = squared * squared
+    closeness = 1.0 / (fourth * fourth)
     closeness = np.where(allowed, closeness, 0.0)
     return closeness / closeness.sum(axis=1, keepdims=True)
 

@@ -11,9 +11,10 @@ import numpy as np
 
 from ..quaternions import axis_angle_to_quaternion
 from .autoweights import part_weights
-from .implicit import Capsule, Ellipsoid, blend, largest_component, polygonize, taubin_smooth
+from .implicit import (Capsule, Carve, Ellipsoid, blend, largest_component, polygonize,
+                       taubin_smooth)
 
-SPACING = 0.019         # marching cubes cell size: about 25k vertices
+SPACING = 0.019         # marching cubes cell size: about 29k vertices
 SMOOTHING = 20          # Taubin iterations: no voxel staircase
 POSITION_DECIMALS = 6   # written vertices are rounded, so a build is the same everywhere
 POSE_DECIMALS = 12
@@ -40,14 +41,19 @@ SIDE_JOINTS = [  # given for the left side (+x)
     ("wrist", "elbow", (0.68, 0.68, 0.04), (0.69, 0.6, 0.05)),
     ("fingers", "wrist", (0.7, 0.54, 0.05), (0.7, 0.36, 0.05)),
     ("thumb", "wrist", (0.65, 0.62, 0.16), (0.61, 0.5, 0.25)),
-    ("hip", "pelvis", (0.2, 0.78, 0.0), (0.25, 0.45, 0.04)),
+    # The hip pivots low and forward in the thigh's top, near the groin crease, so that a
+    # forward swing does not push the front of the thigh up into the belly (faces flip).
+    ("hip", "pelvis", (0.2, 0.74, 0.06), (0.25, 0.45, 0.04)),
     ("knee", "hip", (0.25, 0.45, 0.04), (0.27, 0.15, -0.02)),
     ("ankle", "knee", (0.27, 0.15, -0.02), (0.27, 0.07, 0.2)),
     ("toes", "ankle", (0.27, 0.07, 0.2), (0.27, 0.06, 0.32)),
 ]
 
 # --- the body -------------------------------------------------------------------------
-# part, primitive, blend radius. Side primitives are given for the left side.
+# part, primitive, blend radius. Side primitives are given for the left side. A Carve cuts
+# its shape out of the rows before it. Neighbouring shapes either overlap or keep over a
+# cell and a half apart (tusk and lip, finger and finger): a gap near the cell size closes
+# at some grid offsets and not others, and leaves a handle in the surface.
 
 CENTRE_SHAPES = [
     ("hips", Ellipsoid((0.0, 0.84, -0.04), (0.36, 0.2, 0.28)), 0.0),
@@ -56,27 +62,34 @@ CENTRE_SHAPES = [
     ("chest", Ellipsoid((0.0, 1.43, -0.1), (0.5, 0.16, 0.24)), 0.08),
     ("chest", Ellipsoid((0.0, 1.4, -0.2), (0.38, 0.22, 0.2)), 0.08),
     ("neck", Capsule((0.0, 1.4, -0.02), (0.0, 1.6, 0.16), 0.18, 0.16), 0.06),
-    ("head", Ellipsoid((0.0, 1.76, 0.16), (0.24, 0.21, 0.23)), 0.05),
-    ("head", Ellipsoid((0.0, 1.63, 0.29), (0.24, 0.11, 0.17)), 0.05),
-    ("head", Ellipsoid((0.0, 1.68, 0.46), (0.075, 0.05, 0.05)), 0.03),
+    ("head", Ellipsoid((0.0, 1.76, 0.16), (0.24, 0.21, 0.23)), 0.05),       # skull
+    ("head", Ellipsoid((0.0, 1.63, 0.29), (0.24, 0.11, 0.17)), 0.05),       # muzzle
+    ("head", Capsule((0.0, 1.76, 0.41), (0.0, 1.68, 0.47), 0.035, 0.05), 0.04),  # nose
+    ("head", Ellipsoid((0.0, 1.65, 0.45), (0.105, 0.045, 0.05)), 0.03),    # its wings
     ("jaw", Ellipsoid((0.0, 1.53, 0.31), (0.25, 0.1, 0.21)), 0.015),
     ("jaw", Ellipsoid((0.0, 1.48, 0.4), (0.15, 0.07, 0.1)), 0.03),
 ]
 SIDE_SHAPES = [
-    ("head", Capsule((0.0, 1.8, 0.39), (0.17, 1.82, 0.34), 0.05, 0.05), 0.04),
-    ("head", Ellipsoid((0.09, 1.715, 0.41), (0.042, 0.04, 0.04)), 0.01),
-    ("jaw", Capsule((0.12, 1.57, 0.48), (0.14, 1.7, 0.5), 0.036, 0.012), 0.02),
+    ("head", Capsule((0.0, 1.79, 0.41), (0.19, 1.795, 0.33), 0.056, 0.04), 0.04),  # brow
+    ("head", Carve(Ellipsoid((0.105, 1.715, 0.43), (0.075, 0.06, 0.07))), 0.02),  # socket
+    ("head", Ellipsoid((0.105, 1.708, 0.368), (0.046, 0.046, 0.046)), 0.01),    # eyeball
+    ("jaw", Capsule((0.14, 1.55, 0.48), (0.21, 1.72, 0.53), 0.048, 0.012), 0.02),  # tusk
     ("ear", Capsule((0.22, 1.72, 0.16), (0.4, 1.83, 0.1), 0.055, 0.014), 0.03),
     ("arm", Ellipsoid((0.54, 1.38, -0.04), (0.16, 0.16, 0.16)), 0.06),
     ("arm", Capsule((0.54, 1.38, -0.04), (0.64, 1.02, -0.02), 0.13, 0.11), 0.05),
     ("arm", Capsule((0.64, 1.02, -0.02), (0.68, 0.68, 0.04), 0.12, 0.095), 0.05),
     ("arm", Ellipsoid((0.655, 0.92, -0.01), (0.14, 0.17, 0.14)), 0.06),
-    ("hand", Ellipsoid((0.7, 0.57, 0.05), (0.1, 0.15, 0.16)), 0.04),
-    ("hand", Capsule((0.71, 0.52, -0.05), (0.7, 0.37, -0.05), 0.05, 0.046), 0.02),
-    ("hand", Capsule((0.71, 0.52, 0.02), (0.7, 0.35, 0.02), 0.052, 0.048), 0.02),
-    ("hand", Capsule((0.71, 0.52, 0.09), (0.7, 0.35, 0.09), 0.052, 0.048), 0.02),
-    ("hand", Capsule((0.71, 0.52, 0.155), (0.7, 0.38, 0.155), 0.046, 0.042), 0.02),
-    ("hand", Capsule((0.65, 0.62, 0.16), (0.61, 0.5, 0.25), 0.055, 0.045), 0.02),
+    ("hand", Ellipsoid((0.7, 0.6, 0.05), (0.095, 0.13, 0.15)), 0.04),          # palm
+    # Three thick fingers, joined in the palm, fanning apart below it and curling in (-x).
+    *[("hand", Capsule(a, b, ra, rb), k) for a, b, ra, rb, k in (
+        ((0.72, 0.52, -0.055), (0.72, 0.41, -0.08), 0.05, 0.046, 0.02),
+        ((0.72, 0.41, -0.08), (0.67, 0.335, -0.09), 0.046, 0.04, 0.015),
+        ((0.72, 0.52, 0.045), (0.72, 0.41, 0.045), 0.052, 0.048, 0.02),
+        ((0.72, 0.41, 0.045), (0.67, 0.335, 0.045), 0.048, 0.042, 0.015),
+        ((0.72, 0.52, 0.145), (0.72, 0.41, 0.17), 0.05, 0.046, 0.02),
+        ((0.72, 0.41, 0.17), (0.67, 0.335, 0.18), 0.046, 0.04, 0.015))],
+    ("hand", Capsule((0.66, 0.63, 0.15), (0.62, 0.53, 0.23), 0.05, 0.044), 0.02),  # thumb
+    ("hand", Capsule((0.62, 0.53, 0.23), (0.6, 0.47, 0.215), 0.044, 0.036), 0.015),
     ("leg", Capsule((0.2, 0.78, 0.0), (0.25, 0.45, 0.04), 0.17, 0.14), 0.06),
     ("leg", Capsule((0.25, 0.45, 0.04), (0.27, 0.15, -0.02), 0.14, 0.11), 0.05),
     ("leg", Ellipsoid((0.25, 0.34, -0.03), (0.12, 0.12, 0.12)), 0.05),
@@ -107,14 +120,14 @@ STRIDE = {
     "spine2": ((0, 1, 0), 7.0),
     "head": ((0, 1, 0), -5.0),
     "jaw": ((1, 0, 0), 20.0),
-    "hip_l": ((1, 0, 0), -30.0),
+    "hip_l": ((1, 0, 0), -26.0),
     "knee_l": ((1, 0, 0), 10.0),
     "ankle_l": ((1, 0, 0), 8.0),
-    "hip_r": ((1, 0, 0), 22.0),
-    "knee_r": ((1, 0, 0), 40.0),
+    "hip_r": ((1, 0, 0), 18.0),
+    "knee_r": ((1, 0, 0), 45.0),
     "ankle_r": ((1, 0, 0), -15.0),
     "toes_r": ((1, 0, 0), -20.0),
-    "shoulder_l": ((1, 0, 0), 22.0),
+    "shoulder_l": ((1, 0, 0), 18.0),
     "elbow_l": ((1, 0, 0), -10.0),
     "shoulder_r": ((1, 0, 0), -28.0),
     "elbow_r": ((1, 0, 0), -30.0),
@@ -130,6 +143,8 @@ def mirror_x(point) -> tuple:
 
 def mirror_shape(shape):
     """The primitive mirrored across x = 0."""
+    if isinstance(shape, Carve):
+        return Carve(mirror_shape(shape.shape))
     if isinstance(shape, Capsule):
         return Capsule(mirror_x(shape.a), mirror_x(shape.b), shape.ra, shape.rb)
     return Ellipsoid(mirror_x(shape.centre), shape.radii)
@@ -183,10 +198,15 @@ def part_joint_mask(parts: list[str], names: list[str]) -> np.ndarray:
 
 
 def body_field(points: np.ndarray, rows) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 3) -> (N,) the body's signed distance and (N,) index of the nearest primitive."""
+    """(N, 3) -> (N,) the body's signed distance and (N,) index of the nearest primitive.
+
+    A carved primitive (a socket) is never the nearest: its rim belongs to what it cuts.
+    """
     fields = np.stack([shape.distance(points) for _part, shape, _k in rows])
     blends = np.array([k for _part, _shape, k in rows])
-    return blend(fields, blends), np.argmin(fields, axis=0)
+    carves = np.array([isinstance(shape, Carve) for _part, shape, _k in rows])
+    nearest = np.argmin(np.where(carves[:, None], np.inf, fields), axis=0)
+    return blend(fields, blends, carves), nearest
 
 
 def ogre_mesh(rows) -> tuple[np.ndarray, np.ndarray]:
