@@ -1,0 +1,80 @@
+"""The renderer's pieces: camera framing, back-face culling, and backend choice."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from skinrender.errors import SkinrenderError
+from skinrender.model import load_model
+from skinrender.pipeline import render_still
+from skinrender.rendering import (VIEW_DIRECTION, YFOV, Renderer, choose_backend,
+                                  fit_distance, is_closed_oriented, look_at)
+from skinrender.skinning import vertex_normals
+
+from .conftest import GOLDEN_SIZE
+
+
+def project(points, eye, target, aspect):
+    """Normalized device x, y in [-1, 1] of points seen from eye looking at target."""
+    local = (points - eye) @ look_at(eye, target)[:3, :3]
+    depth = -local[:, 2]
+    tan_y = np.tan(YFOV / 2)
+    return local[:, 0] / (depth * tan_y * aspect), local[:, 1] / (depth * tan_y)
+
+
+@pytest.mark.parametrize("scale", [0.01, 1.0, 300.0])
+def test_fit_distance_frames_every_point_tightly(scale):
+    points = np.random.default_rng(0).normal(size=(500, 3)) * [1, 3, 0.5] * scale
+    centre = np.zeros(3)
+    direction = VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
+    distance = fit_distance(points, centre, direction, aspect=4 / 3, fill=0.9)
+    x, y = project(points, centre + distance * direction, centre, 4 / 3)
+    extent = max(np.abs(x).max(), np.abs(y).max())
+    assert extent == pytest.approx(0.9, abs=1e-9)    # inside the frame, and no farther away
+
+
+def test_closed_oriented_surfaces_are_recognized():
+    capsule = load_model("capsule").faces
+    assert is_closed_oriented(capsule)
+    assert is_closed_oriented(load_model("ogre").faces)
+    assert not is_closed_oriented(capsule[1:])                          # a hole
+    assert not is_closed_oriented(np.vstack([capsule[:1, ::-1], capsule[1:]]))  # one flipped
+    assert not is_closed_oriented(np.vstack([capsule, capsule[:1]]))     # a duplicate face
+    assert not is_closed_oriented(np.zeros((0, 3), int))
+
+
+def test_open_meshes_are_drawn_from_both_sides(tmp_path):
+    """A single triangle seen from behind is still drawn; culled, it would vanish."""
+    vertices = np.array([[-1.0, -1, 0], [1, -1, 0], [0, 1, 0]])
+    faces = np.array([[0, 2, 1]])                       # its front faces -z, away from us
+    normals = vertex_normals(vertices, faces)
+    with Renderer(faces, vertices, normals, (64, 48), "osmesa") as renderer:
+        assert not renderer.culls_back_faces
+        renderer.set_camera(look_at(np.array([0.0, 0, 4]), np.zeros(3)))
+        image = renderer.render()
+    assert (image.min(axis=2) < 250).mean() > 0.1
+
+
+def test_culling_changes_no_pixel_of_a_closed_mesh():
+    model = load_model("capsule")
+    rotations = model.poses[1]
+    culled = render_still(model, rotations, GOLDEN_SIZE, "osmesa")
+    # The same mesh with one face removed is open, so it is drawn double-sided; that face
+    # is at the bottom pole, hidden from the camera.
+    import dataclasses
+
+    opened = dataclasses.replace(model, faces=model.faces[1:])
+    both_sides = render_still(opened, rotations, GOLDEN_SIZE, "osmesa")
+    assert np.abs(culled.astype(int) - both_sides).max() <= 2
+
+
+def test_unknown_backend_and_switching_are_errors():
+    with pytest.raises(SkinrenderError, match="unknown backend"):
+        choose_backend("vulkan")
+    current = choose_backend("auto")                     # the tests run on OSMesa
+    import OpenGL.GL  # noqa: F401  (OpenGL is now bound to that backend)
+
+    other = "egl" if current == "osmesa" else "osmesa"
+    with pytest.raises(SkinrenderError, match="cannot switch"):
+        choose_backend(other)
