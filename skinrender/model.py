@@ -72,13 +72,17 @@ def bundled_model_names() -> list[str]:
 
 
 def resolve_model(name_or_path: str | os.PathLike) -> Path:
-    """A model folder from a bundled model's name or a folder path."""
+    """A model folder from a bundled model's name or a folder path.
+
+    A bare bundled name (``ogre``) means the bundled model even when the current folder
+    holds a folder of that name; write ``./ogre`` for that one.
+    """
     text = os.fspath(name_or_path)
     path = Path(text)
-    if path.is_dir():
-        return path
     if os.sep not in text and "/" not in text and text in bundled_model_names():
         return bundled_models_dir() / text
+    if path.is_dir():
+        return path
     if path.exists():
         raise SkinrenderError(f"{text}: not a model folder (expected a directory)")
     names = ", ".join(bundled_model_names()) or "none"

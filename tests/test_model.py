@@ -9,7 +9,7 @@ import pytest
 
 from skinrender.errors import FormatError, SkinrenderError
 from skinrender.formats import read_dmat, write_dmat
-from skinrender.model import bundled_model_names, load_model, resolve_model
+from skinrender.model import bundled_model_names, bundled_models_dir, load_model, resolve_model
 
 
 @pytest.fixture
@@ -84,3 +84,12 @@ def test_unknown_model_lists_the_bundled_ones(tmp_path):
     (tmp_path / "file").write_text("x")
     with pytest.raises(SkinrenderError, match="not a model folder"):
         load_model(tmp_path / "file")
+
+
+def test_bundled_names_win_over_folders_in_the_current_directory(tmp_path, monkeypatch):
+    shutil.copytree(resolve_model("capsule"), tmp_path / "ogre")
+    monkeypatch.chdir(tmp_path)
+    assert resolve_model("ogre") == bundled_models_dir() / "ogre"
+    assert load_model("ogre").joint_count == 30
+    assert load_model("./ogre").joint_count == 4
+    assert load_model(tmp_path / "ogre").joint_count == 4
