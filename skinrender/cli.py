@@ -16,6 +16,9 @@ import click
 from .errors import SkinrenderError
 
 MAX_SIZE = 8192
+# GIF delays are whole centiseconds up to 65535, and browsers slow delays under 2 cs to 10.
+MIN_FPS = 0.01
+MAX_GIF_FPS = 50
 DEFAULT_MODEL = "ogre"
 
 
@@ -36,18 +39,30 @@ class SizeType(click.ParamType):
         return width, height
 
 
+class FiniteFloat(click.FloatRange):
+    """A float range that also refuses nan and inf (click's FloatRange lets nan through)."""
+
+    def convert(self, value, param, ctx):
+        number = super().convert(value, param, ctx)
+        if number != number or number in (float("inf"), float("-inf")):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
+
 def model_option(f):
     return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
                         metavar="NAME|DIR",
                         help="A bundled model (capsule, ogre) or a model folder.")(f)
 
 
-def render_options(f):
-    f = click.option("--backend", type=click.Choice(["auto", "egl", "osmesa"]), default="auto",
-                     show_default=True, help="OpenGL backend; auto tries EGL, then OSMesa.")(f)
-    f = click.option("--size", type=SizeType(), default="800x600", show_default=True,
-                     help="Image size in pixels.")(f)
-    return f
+def render_options(size: str = "800x600", size_help: str = "Image size in pixels."):
+    def decorate(f):
+        f = click.option("--backend", type=click.Choice(["auto", "egl", "osmesa"]),
+                         default="auto", show_default=True,
+                         help="OpenGL backend; auto tries EGL, then OSMesa.")(f)
+        return click.option("--size", type=SizeType(), default=size, show_default=True,
+                            help=size_help)(f)
+    return decorate
 
 
 def method_option(f):
@@ -98,9 +113,14 @@ def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | N
     to click only so that this works)."""
     if out is not None:
         return weights_joint, out
-    if weights_joint not in (None, ALL_JOINTS):
+    if weights_joint not in (None, ALL_JOINTS) and looks_like_output(weights_joint):
         return ALL_JOINTS, weights_joint
     raise click.UsageError("Missing argument 'OUT'.")
+
+
+def looks_like_output(text: str) -> bool:
+    return Path(text).suffix.lower() in (".png", ".gif", ".obj") or Path(text).is_dir() \
+        or text.endswith(("/", "\\"))
 
 
 def weights_view(model, weights_joint: str | None):
@@ -114,10 +134,13 @@ def weights_view(model, weights_joint: str | None):
 
 
 def check_output_folder(out: str, param_hint: str = "OUT") -> Path:
+    """OUT as a file to write: its folder exists and it is not a folder itself."""
     path = Path(out)
     parent = path.parent
     if not parent.is_dir():
         raise click.BadParameter(f"folder {str(parent)!r} does not exist", param_hint=param_hint)
+    if path.is_dir():
+        raise click.BadParameter(f"{out!r} is a folder, not a file", param_hint=param_hint)
     return path
 
 
@@ -222,11 +245,11 @@ def main():
 @model_option
 @click.option("--frames", type=click.IntRange(min=1), default=60, show_default=True,
               help="Frames in the animation.")
-@click.option("--fps", type=click.FloatRange(min=0, min_open=True, max=100), default=30,
+@click.option("--fps", type=FiniteFloat(min=MIN_FPS, max=MAX_GIF_FPS), default=30,
               show_default=True, help="Frames per second (GIF timing).")
-@click.option("--cycles", type=click.FloatRange(min=0, min_open=True), default=1.0,
+@click.option("--cycles", type=FiniteFloat(min=0, min_open=True), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
-@render_options
+@render_options()
 @method_option
 @view_options
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
@@ -269,9 +292,9 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
 @model_option
 @click.option("--pose", "pose_number", type=click.IntRange(min=1), default=None,
               help="A key pose, counted from 1 (1 is the rest pose).")
-@click.option("--t", "t", type=click.FloatRange(-1, 1), default=None,
+@click.option("--t", "t", type=FiniteFloat(-1, 1), default=None,
               help="A point of the walk, -1 to 1 (as the walk's sin(phase)).")
-@render_options
+@render_options()
 @method_option
 @view_options
 @click.argument("out", metavar="OUT", required=False)
@@ -294,6 +317,9 @@ def pose(model_name, pose_number, t, size, backend, method, skeleton, weights_jo
     model = load_model(model_name)
     if t is not None:
         require_step_pose(model, model_name)
+    if pose_number is not None and pose_number > model.pose_count:
+        raise click.BadParameter(f"{model.name} has poses 1..{model.pose_count}, not "
+                                 f"{pose_number}", param_hint="'--pose'")
     rotations = pose_rotations(model.poses, pose_number) if pose_number is not None \
         else blend_pose(model.poses, t)
     if kind == ".obj":
@@ -316,13 +342,13 @@ def pose(model_name, pose_number, t, size, backend, method, skeleton, weights_jo
 
 @main.command()
 @model_option
-@click.option("--size", type=SizeType(), default="320x240", show_default=True,
-              help="Size of each cell in pixels.")
-@click.option("--backend", type=click.Choice(["auto", "egl", "osmesa"]), default="auto",
-              show_default=True, help="OpenGL backend; auto tries EGL, then OSMesa.")
+@render_options("320x240", "Size of each cell in pixels (at least 64x48).")
 @click.argument("out", metavar="OUT.png")
 def compare(model_name, size, backend, out):
     """Write a contact sheet to OUT.png: every key pose with LBS, with DQS, and the weights."""
+    if size[0] < 64 or size[1] < 48:
+        raise click.BadParameter(f"cells of {size[0]}x{size[1]} are too small for the labels "
+                                 "(at least 64x48)", param_hint="'--size'")
     path = check_output_folder(out)
     if path.suffix.lower() != ".png":
         raise click.BadParameter(f"{out!r}: the sheet is a .png", param_hint="OUT.png")
@@ -364,7 +390,11 @@ def info(model_name):
 @click.option("--only", multiple=True, help="Build only this model (repeatable).")
 def build_assets_command(root, only):
     """Regenerate the bundled models under ROOT (default: assets)."""
-    from .build import build_assets
+    from .build import build_assets, builders
 
+    unknown = sorted(set(only) - set(builders()))
+    if unknown:
+        raise click.BadParameter(f"no builder for {', '.join(unknown)} (there are: "
+                                 f"{', '.join(builders())})", param_hint="'--only'")
     for folder in build_assets(root, list(only) or None):
         click.echo(f"wrote {folder}")

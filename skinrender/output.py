@@ -20,23 +20,55 @@ import numpy as np
 
 from .errors import SkinrenderError
 
-FRAME_PATTERN = re.compile(r"%0?\d*d")
+FRAME_PATTERN = re.compile(r"%(0\d+)?d")   # %d or %0Nd: the frame number in a file name
+
+
+def cannot_write(path: str | os.PathLike, error: OSError) -> SkinrenderError:
+    return SkinrenderError(f"{path}: cannot write: {error.strerror or error}")
+
+
+def temporary_beside(path: str | os.PathLike) -> Path:
+    """A new empty file with a hidden name in ``path``'s folder, with a normal file's mode."""
+    path = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private
+    except OSError as e:
+        raise cannot_write(path, e) from None
+    return Path(tmp)
+
+
+def publish(tmp: Path, path: str | os.PathLike) -> None:
+    """Rename the finished temporary file to its final name."""
+    try:
+        os.replace(tmp, path)
+    except OSError as e:
+        discard(tmp)
+        raise cannot_write(path, e) from None
+
+
+def discard(tmp: Path) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(tmp)
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike):
-    """Yield a temporary path beside ``path``; rename it to ``path`` if the block succeeds."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    os.close(fd)
-    os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; give it a normal file's mode
+    """Yield a temporary path beside ``path``; rename it to ``path`` if the block succeeds.
+
+    An OSError in the block (a full disk, say) becomes a one-line SkinrenderError.
+    """
+    tmp = temporary_beside(path)
     try:
-        yield Path(tmp)
-        os.replace(tmp, path)
+        yield tmp
+    except OSError as e:
+        discard(tmp)
+        raise cannot_write(path, e) from None
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        discard(tmp)
         raise
+    publish(tmp, path)
 
 
 def _umask() -> int:
@@ -59,8 +91,7 @@ class GifWriter:
     def __init__(self, path: str | os.PathLike, fps: float, background: bool = True):
         self.path = Path(path)
         self.fps = fps
-        self._atomic = atomic_path(self.path)
-        self._tmp = self._atomic.__enter__()
+        self._tmp = temporary_beside(self.path)
         self._file = open(self._tmp, "wb")
         self._encoder = GifFrameEncoder()
         self._count = 0
@@ -85,9 +116,12 @@ class GifWriter:
             self._queue.put(None)
             self._thread.join()
         self._raise_failure()
-        self._file.write(b"\x3b")
-        self._file.close()
-        self._atomic.__exit__(None, None, None)
+        try:
+            self._file.write(b"\x3b")
+            self._file.close()
+        except OSError as e:
+            raise cannot_write(self.path, e) from None
+        publish(self._tmp, self.path)
 
     def abort(self) -> None:
         """Stop encoding and drop the temporary file."""
@@ -98,11 +132,9 @@ class GifWriter:
                     self._queue.get_nowait()
             self._queue.put(None)
             self._thread.join()
-        self._file.close()
-        with contextlib.suppress(BaseException):
-            self._atomic.__exit__(SkinrenderError, SkinrenderError("aborted"), None)
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(self._tmp)
+        with contextlib.suppress(OSError):
+            self._file.close()
+        discard(self._tmp)
 
     def _drain(self) -> None:
         while (frame := self._queue.get()) is not None:
@@ -255,13 +287,18 @@ def split_gif(data: bytes) -> tuple[bytes, bytes]:
 class PngWriter:
     """Numbered PNG frames: ``folder/frame_0000.png`` or a pattern such as ``walk_%03d.png``.
 
-    Frames go to a hidden temporary folder beside them and are moved into place at close.
+    Frames go to a hidden temporary folder beside them and are moved into place at close;
+    frames of an earlier, longer run under the same pattern are removed then, so the
+    folder holds one sequence.
     """
 
     def __init__(self, pattern: str | os.PathLike):
         pattern = Path(pattern)
         self.folder, self.name_pattern = pattern.parent, pattern.name
-        self._staging = Path(tempfile.mkdtemp(prefix=".skinrender-", dir=self.folder))
+        try:
+            self._staging = Path(tempfile.mkdtemp(prefix=".skinrender-", dir=self.folder))
+        except OSError as e:
+            raise cannot_write(pattern, e) from None
         self._names: list[str] = []
 
     @classmethod
@@ -275,16 +312,35 @@ class PngWriter:
         from PIL import Image
 
         name = self.name_pattern % len(self._names)
-        Image.fromarray(frame).save(self._staging / name, format="PNG", compress_level=1)
+        try:
+            Image.fromarray(frame).save(self._staging / name, format="PNG", compress_level=1)
+        except OSError as e:
+            raise cannot_write(self.folder / name, e) from None
         self._names.append(name)
 
     def close(self) -> None:
         for name in self._names:
-            os.replace(self._staging / name, self.folder / name)
+            publish(self._staging / name, self.folder / name)
+        for stale in self._earlier_frames():
+            stale.unlink()
         shutil.rmtree(self._staging, ignore_errors=True)
 
     def abort(self) -> None:
         shutil.rmtree(self._staging, ignore_errors=True)
+
+    def _earlier_frames(self) -> list[Path]:
+        """Files in the folder that the pattern names with a frame number past this run's."""
+        head, tail = FRAME_PATTERN.split(self.name_pattern, maxsplit=1)[::2]
+        width = FRAME_PATTERN.search(self.name_pattern)[1]
+        # What "%0Nd" % k can give: N digits, or more without a leading zero.
+        digits = rf"\d{{{int(width)}}}|[1-9]\d{{{int(width)},}}" if width else r"0|[1-9]\d*"
+        numbered = re.compile(re.escape(head) + f"({digits})" + re.escape(tail))
+        found = []
+        for path in self.folder.iterdir():
+            match = numbered.fullmatch(path.name)
+            if match and int(match[1]) >= len(self._names) and path.is_file():
+                found.append(path)
+        return found
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray) -> None:

@@ -10,9 +10,11 @@ frames are the same as with one process.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import queue
+import signal
 
 from .errors import SkinrenderError
 
@@ -34,8 +36,9 @@ def render_walk_parallel(model, writer, frames: int, cycles: float, size: tuple[
                                      backend, view or {}, threads, queues[w]))
                for w in range(jobs)]
     try:
-        for worker in workers:
-            worker.start()
+        with _stop_signals_ignored():   # inherited: a worker is never interrupted starting
+            for worker in workers:
+                worker.start()
         for k in range(frames):
             writer.append(_receive(queues[k % jobs], workers[k % jobs], k))
             if progress is not None:
@@ -43,8 +46,18 @@ def render_walk_parallel(model, writer, frames: int, cycles: float, size: tuple[
     finally:
         for worker in workers:
             if worker.is_alive():
-                worker.terminate()
+                worker.kill()      # they ignore SIGTERM (below)
             worker.join()
+
+
+@contextlib.contextmanager
+def _stop_signals_ignored():
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def _receive(source, worker, k: int):
@@ -71,6 +84,10 @@ def _threads_per_worker(jobs: int) -> str | None:
 
 def _work(model, frame_numbers, frames, cycles, size, backend, view, threads, sink) -> None:
     """Worker body: render the given frames of the walk into ``sink``, in order."""
+    # Ctrl-C in a terminal reaches the whole process group: only the parent decides to
+    # stop (between frames), and then it kills the workers.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     if threads is not None:
         os.environ["LP_NUM_THREADS"] = threads
     try:
@@ -81,7 +98,5 @@ def _work(model, frame_numbers, frames, cycles, size, backend, view, threads, si
             sink.put(("frame", frame))
     except SkinrenderError as e:
         sink.put(("error", str(e)))
-    except KeyboardInterrupt:
-        pass
     except Exception as e:  # reported by the parent in one line; no traceback from here
         sink.put(("error", f"render worker failed: {type(e).__name__}: {e}"))

@@ -16,8 +16,8 @@ import numpy as np
 from .errors import SkinrenderError
 
 BACKENDS = ("auto", "egl", "osmesa")
-PACKAGES = {"egl": "libegl1 libegl-mesa0 libgl1-mesa-dri", "osmesa": "libosmesa6"}
-ALL_PACKAGES = "libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri"
+PACKAGES = {"osmesa": "libosmesa6", "egl": "libegl1 libegl-mesa0 libgl1-mesa-dri"}
+ALL_PACKAGES = " ".join(PACKAGES.values())
 
 YFOV = np.radians(45.0)
 VIEW_DIRECTION = np.array([2.0, 1.0, 2.0])   # from the model's centre towards the camera
@@ -212,6 +212,13 @@ def is_closed_oriented(faces: np.ndarray) -> bool:
     return bool(np.array_equal(keys, reverse))
 
 
+def encloses_volume(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    """Do (F, 3) faces over (V, 3) vertices wind outward (positive signed volume)?"""
+    corners = vertices[faces]
+    return float(np.einsum("ij,ij->i", corners[:, 0],
+                           np.cross(corners[:, 1], corners[:, 2])).sum()) > 0
+
+
 class Renderer:
     """One offscreen context and scene per run; each frame only uploads new geometry.
 
@@ -232,13 +239,12 @@ class Renderer:
         base = [MATERIAL_GREY] * 3 + [1.0] if colors is None else [1.0, 1.0, 1.0, 1.0]
         # Back faces of a closed, consistently oriented surface never show: culling them
         # halves llvmpipe's work. An open or inconsistent mesh is drawn double-sided.
-        self.culls_back_faces = is_closed_oriented(faces)
+        self.culls_back_faces = is_closed_oriented(faces) and encloses_volume(vertices, faces)
         material = pyrender.MetallicRoughnessMaterial(
             baseColorFactor=base, metallicFactor=0.0, roughnessFactor=0.7,
             doubleSided=not self.culls_back_faces)
         color_0 = None if colors is None else \
             np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
-        self._has_colors = colors is not None
         self._primitive = pyrender.Primitive(positions=vertices, normals=normals,
                                              indices=faces, color_0=color_0, material=material)
         self._colors = None if color_0 is None else color_0.astype(np.float32)

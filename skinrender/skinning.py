@@ -1,7 +1,8 @@
 """Skinning: rest-pose vertices and normals to posed ones, given per-joint transforms.
 
 Weights are kept as each vertex's K strongest influences (K = the most non-zero weights
-any vertex has), so the cost grows with K, not with the joint count.
+any vertex has). Linear blending picks the cheaper of a dense BLAS product over all J
+joints and a gather of the K influences (see LinearBlend); DQS always gathers.
 """
 
 from __future__ import annotations

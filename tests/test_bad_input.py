@@ -236,6 +236,11 @@ OPTION_CASES = [
     ("size-too-big", ["--size", "100000x10"], "'--size'"),
     ("backend-unknown", ["--backend", "vulkan"], "'--backend'"),
     ("fps-zero", ["--fps", "0"], "'--fps'"),
+    ("fps-nan", ["--fps", "nan"], "'--fps'"),
+    ("fps-tiny", ["--fps", "0.001"], "'--fps'"),        # beyond GIF's longest delay
+    ("fps-too-fast-for-gif", ["--fps", "60"], "'--fps'"),
+    ("cycles-inf", ["--cycles", "inf"], "'--cycles'"),
+    ("cycles-nan", ["--cycles", "nan"], "'--cycles'"),
     ("model-missing", ["--model", "no-such-model"], "no-such-model"),
 ]
 
@@ -254,6 +259,7 @@ def test_bad_walk_options(tmp_path, case, options, named):
     ("walk.txt", "unknown output type"),
     ("walk.png", "pattern"),
     ("walk_%d_%d.png", "pattern"),
+    ("walk_%5d.png", "pattern"),                         # spaces in file names
 ])
 def test_bad_walk_output(tmp_path, out, named):
     result = invoke("walk", "--frames", "2", "--size", "32x24", str(tmp_path / out))
@@ -262,16 +268,78 @@ def test_bad_walk_output(tmp_path, out, named):
 
 
 @pytest.mark.parametrize("out, named", [("missing/pose.png", "missing"),
-                                        ("pose.gif", "unknown output type")])
+                                        ("pose.gif", "unknown output type"),
+                                        ("folder.png", "is a folder"),
+                                        ("folder.obj", "is a folder")])
 def test_bad_pose_output(tmp_path, out, named):
+    (tmp_path / "folder.png").mkdir()
+    (tmp_path / "folder.obj").mkdir()
     result = invoke("pose", "--pose", "2", "--size", "32x24", str(tmp_path / out))
     assert_clean_failure(result, "OUT", named, code=2)
+    assert files_in(tmp_path) == {"folder.png", "folder.obj"}
+
+
+@pytest.mark.parametrize("options, named", [
+    (["--pose", "9"], "capsule has poses 1..4, not 9"),
+    (["--t", "nan"], "'--t'"),
+    (["--t", "1.5"], "'--t'"),
+])
+def test_bad_pose_options(tmp_path, options, named):
+    result = invoke("pose", "--model", "capsule", *options, "--size", "32x24", str(tmp_path / "p.png"))
+    assert_clean_failure(result, named, code=2)
     assert files_in(tmp_path) == set()
 
 
-def test_pose_number_beyond_the_model(tmp_path):
-    result = invoke("pose", "--model", "capsule", "--pose", "9", "--size", "32x24", str(tmp_path / "p.png"))
-    assert_clean_failure(result, "pose 9", "1..4")
+@pytest.mark.parametrize("args, named", [
+    (["compare", "--size", "10x10", "c.png"], "too small"),
+    (["compare", "c.gif"], ".png"),
+    (["compare", "sheet"], "is a folder"),
+    (["build-assets", "--only", "nosuch", "models"], "no builder for nosuch"),
+    (["pose", "--pose", "2", "--weights", "segment2"], "Missing argument 'OUT'"),
+])
+def test_bad_arguments_of_other_commands(tmp_path, monkeypatch, args, named):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sheet").mkdir()
+    assert_clean_failure(invoke(*args), named, code=2)
+    assert files_in(tmp_path) == {"sheet"}
+
+
+@pytest.mark.skipif(os.access("/sys", os.W_OK) and not os.path.ismount("/sys"),
+                    reason="/sys is writable here")
+@pytest.mark.parametrize("out", ["/sys/walk.gif", "/sys/walk_%03d.png"])
+def test_unwritable_folder_is_one_line(out):
+    result = invoke("walk", "--model", "capsule", "--frames", "2", "--size", "32x24", out)
+    assert_clean_failure(result, "cannot write", code=1)
+
+
+def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, monkeypatch):
+    import errno
+
+    from PIL import Image
+
+    def full(self, *args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Image.Image, "save", full)
+    (tmp_path / "frames").mkdir()
+    for out in ("frames", "pose.png"):
+        command = ["walk", "--frames", "2"] if out == "frames" else ["pose", "--pose", "2"]
+        result = invoke(*command, "--model", "capsule", "--size", "32x24", str(tmp_path / out))
+        assert_clean_failure(result, "cannot write", "No space left on device", code=1)
+    assert files_in(tmp_path) == {"frames"} and not list((tmp_path / "frames").iterdir())
+
+
+def test_a_full_disk_while_writing_an_obj(tmp_path):
+    import errno
+
+    from skinrender.errors import SkinrenderError
+    from skinrender.output import atomic_path
+
+    target = tmp_path / "mesh.obj"
+    with pytest.raises(SkinrenderError, match="mesh.obj: cannot write: No space left"):
+        with atomic_path(target) as tmp:
+            tmp.write_text("v 0 0 0\n")
+            raise OSError(errno.ENOSPC, "No space left on device")
     assert files_in(tmp_path) == set()
 
 

@@ -215,3 +215,17 @@ def test_progress_bar_only_on_a_terminal(tmp_path, quiet):
     # Not a terminal: silent.
     piped = subprocess.run(args[:-1] if quiet else args, cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert piped.returncode == 0 and piped.stderr == ""
+
+
+def test_a_shorter_run_replaces_the_whole_frame_sequence(tmp_path):
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("keep")
+    assert run("walk", "--frames", 4, *SMALL, folder).exit_code == 0
+    assert run("walk", "--frames", 2, *SMALL, folder).exit_code == 0
+    assert sorted(p.name for p in folder.iterdir()) == ["frame_0000.png", "frame_0001.png", "notes.txt"]
+    (tmp_path / "walk_0005.png").write_bytes(b"not ours: %03d never writes 0005")
+    (tmp_path / "walk_1x.png").write_bytes(b"not a frame")
+    assert run("walk", "--frames", 3, *SMALL, tmp_path / "walk_%03d.png").exit_code == 0
+    assert run("walk", "--frames", 1, *SMALL, tmp_path / "walk_%03d.png").exit_code == 0
+    assert sorted(p.name for p in tmp_path.glob("walk_*")) == ["walk_000.png", "walk_0005.png", "walk_1x.png"]

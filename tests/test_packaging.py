@@ -22,7 +22,9 @@ def test_wheel_installs_and_loads_bundled_models(tmp_path):
     assert build.returncode == 0, build.stderr
     wheel = next(wheels.glob("skinrender-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
-    assert "skinrender/assets/capsule/mesh.obj" in names
+    for model in ("capsule", "ogre"):
+        for name in ("mesh.obj", "skeleton.bf", "weights.dmat", "pose.dmat", "joints.txt"):
+            assert f"skinrender/assets/{model}/{name}" in names
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
                     str(target), str(wheel)], check=True, capture_output=True, timeout=120)
@@ -31,8 +33,8 @@ def test_wheel_installs_and_loads_bundled_models(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(target))
     result = subprocess.run([sys.executable, "-c",
                              "import skinrender, skinrender.cli as c; print(skinrender.__file__); "
-                             "c.main(['info', '--model', 'capsule'])"],
+                             "c.main(['info'])"],
                             cwd=elsewhere, env=env, capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith(str(target))
-    assert str(target / "skinrender" / "assets" / "capsule") in result.stdout
+    assert str(target / "skinrender" / "assets" / "ogre") in result.stdout

@@ -78,3 +78,13 @@ def test_unknown_backend_and_switching_are_errors():
     other = "egl" if current == "osmesa" else "osmesa"
     with pytest.raises(SkinrenderError, match="cannot switch"):
         choose_backend(other)
+
+
+def test_inward_wound_closed_meshes_are_drawn_from_both_sides():
+    model = load_model("capsule")
+    inward = model.faces[:, ::-1]
+    normals = vertex_normals(model.vertices, inward)
+    with Renderer(inward, model.vertices, normals, (32, 24), "osmesa") as renderer:
+        assert not renderer.culls_back_faces
+    with Renderer(model.faces, model.vertices, -normals, (32, 24), "osmesa") as renderer:
+        assert renderer.culls_back_faces

@@ -34,19 +34,14 @@ def write_model_folder(folder: str | os.PathLike, *, vertices, faces, parents, o
 def builders() -> dict:
     """Bundled model name -> function(folder) that writes it."""
     from .capsule import build_capsule
+    from .ogre import build_ogre
 
-    found = {"capsule": build_capsule}
-    try:
-        from .ogre import build_ogre
-    except ImportError:  # the ogre builder is optional until it exists
-        pass
-    else:
-        found["ogre"] = build_ogre
-    return found
+    return {"capsule": build_capsule, "ogre": build_ogre}
 
 
 def build_assets(root: str | os.PathLike, names: list[str] | None = None) -> list[Path]:
     """Write the bundled models under ``root``; returns the folders written."""
+    _require_build_extra()
     written = []
     for name, build in builders().items():
         if names and name not in names:
@@ -55,3 +50,15 @@ def build_assets(root: str | os.PathLike, names: list[str] | None = None) -> lis
         build(folder)
         written.append(folder)
     return written
+
+
+def _require_build_extra() -> None:
+    """Fail before writing anything when the builders' extra packages are missing."""
+    import importlib.util
+
+    missing = [name for name in ("skimage", "scipy") if importlib.util.find_spec(name) is None]
+    if missing:
+        from ..errors import SkinrenderError
+
+        raise SkinrenderError("building the models needs the 'build' extra (missing: "
+                              f"{', '.join(missing)}): pip install 'skinrender[build]'")

@@ -1,10 +1,7 @@
-"""``python -m skinrender.build [ROOT]``: regenerate the bundled models."""
+"""``python -m skinrender.build [ROOT] [--only NAME]``: the same as ``skinrender build-assets``."""
 
 import sys
 
-from . import build_assets
+from ..cli import main
 
-if __name__ == "__main__":
-    root = sys.argv[1] if len(sys.argv) > 1 else "assets"
-    for folder in build_assets(root):
-        print(f"wrote {folder}")
+main(["build-assets", *sys.argv[1:]], prog_name="python -m skinrender.build")
