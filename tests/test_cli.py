@@ -86,9 +86,19 @@ def test_pose_obj_keeps_vertex_order_and_faces(tmp_path):
     assert result.exit_code == 0, result.output
     vertices, faces = read_obj(out)
     model = load_model("capsule")
-    expected, _ = Skinner(model).skin(blend_pose(model.poses, 0.5))
+    expected, expected_normals = Skinner(model).skin(blend_pose(model.poses, 0.5))
     np.testing.assert_allclose(vertices, expected, atol=1e-6)
     np.testing.assert_array_equal(faces, model.faces)
+    lines = out.read_text().splitlines()
+    normals = np.array([line.split()[1:] for line in lines if line.startswith("vn ")], float)
+    assert normals.shape == expected.shape                     # one normal per vertex
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-5)
+    # Written to 6 significant digits: within half a unit of the 6th.
+    np.testing.assert_allclose(normals, expected_normals, rtol=5e-6, atol=1e-12)
+    corners = [word.split("/") for line in lines if line.startswith("f ")
+               for word in line.split()[1:]]
+    assert all(len(c) == 3 and c[1] == "" and c[2] == c[0] for c in corners)   # a//a
+    assert len(corners) == 3 * len(model.faces)
 
 
 def test_pose_png(tmp_path):

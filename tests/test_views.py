@@ -12,8 +12,10 @@ from .conftest import GOLDEN_SIZE
 from skinrender.cli import main
 from skinrender.model import load_model
 from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
-                                 joint_colours, project_points, weight_colours)
-from skinrender.pipeline import Skinner, make_camera, render_still
+                                 joint_colours, project_points, weight_colours,
+                                 weights_view_colours)
+from skinrender.pipeline import (Skinner, make_camera, render_still, walk_frames,
+                                 walk_rotations)
 from skinrender.rendering import VIEW_DIRECTION, CameraPath, look_at
 from skinrender.animation import walk_phases
 
@@ -151,21 +153,71 @@ def run(*args):
     return CliRunner().invoke(main, [*args, "--model", "capsule", "--backend", "osmesa"])
 
 
-def test_walk_with_dqs_writes_a_gif(tmp_path):
-    out = tmp_path / "walk.gif"
-    result = run("walk", "--method", "dqs", "--frames", "3", "--size", "40x30", str(out))
-    assert result.exit_code == 0, result.output
-    with Image.open(out) as gif:
-        assert gif.n_frames == 3 and gif.size == (40, 30)
+# A GIF stores a frame of at most 256 colours exactly, more are median-cut quantized; an
+# option shows when leaving it out changes the picture by several times that much.
+GIF_RMS = 1.5
+CLEAR_RMS = 3 * GIF_RMS
 
 
-def test_walk_with_every_view_option(tmp_path):
-    out = tmp_path / "walk.gif"
-    result = run("walk", "--frames", "2", "--size", "40x30", "--camera", "orbit",
-                 "--skeleton", "--weights", "segment2", str(out))
+def gif_frame(path, k: int) -> np.ndarray:
+    """(H, W, 3) frame k of a GIF, drawn over the frames before it."""
+    with Image.open(path) as gif:
+        gif.seek(k)
+        return np.asarray(gif.convert("RGB"))
+
+
+def rms(a: np.ndarray, b: np.ndarray) -> float:
+    """Root mean square difference of two (H, W, 3) images, 0-255 scale."""
+    return float(np.sqrt(np.mean((a.astype(np.float64) - b) ** 2)))
+
+
+def run_views(tmp_path, command, args, options, left_out=None):
+    """Run ``command`` with ``args`` and every option in ``options`` (name -> its words)
+    but ``left_out``; return the path it wrote."""
+    out = tmp_path / f"{command}-{left_out or 'all'}{'.gif' if command == 'walk' else '.png'}"
+    given = [word for name, words in options.items() if name != left_out for word in words]
+    result = run(command, *args, *given, str(out))
     assert result.exit_code == 0, result.output
+    return out
+
+
+def test_walk_with_dqs_writes_a_gif(tmp_path, capsule):
+    args, options = ["--frames", "4", "--size", "64x48"], {"--method": ["--method", "dqs"]}
+    dqs = run_views(tmp_path, "walk", args, options)
+    with Image.open(dqs) as gif:
+        assert gif.n_frames == 4 and gif.size == (64, 48)
+    # Frame 3 is t = -1 (pose 3, bent); frame 0, the rest pose, is the same either way.
+    frame = gif_frame(dqs, 3)
+    expected = render_still(capsule, walk_rotations(capsule, 4)[3], (64, 48), "osmesa",
+                            method="dqs")
+    assert rms(frame, expected) < GIF_RMS
+    lbs = run_views(tmp_path, "walk", args, options, left_out="--method")
+    assert rms(frame, gif_frame(lbs, 3)) > CLEAR_RMS
+
+
+def test_walk_with_every_view_option(tmp_path, capsule):
+    size, colours = (80, 60), weights_view_colours(capsule.weights, 2)
+    args = ["--frames", "3", "--size", "80x60"]
+    options = {"--camera": ["--camera", "orbit"], "--skeleton": ["--skeleton"],
+               "--weights": ["--weights", "segment2"]}
+    out = run_views(tmp_path, "walk", args, options)
     with Image.open(out) as gif:
-        assert gif.n_frames == 2
+        assert gif.n_frames == 3 and gif.size == size
+    first = gif_frame(out, 0)
+    expected = render_still(capsule, walk_rotations(capsule, 3)[0], size, "osmesa",
+                            orbit=True, skeleton=True, colors=colours)
+    assert rms(first, expected) < GIF_RMS
+    for name in ("--skeleton", "--weights"):
+        without = run_views(tmp_path, "walk", args, options, left_out=name)
+        assert rms(first, gif_frame(without, 0)) > CLEAR_RMS, name
+    # The rest pose of frame 0 looks alike from all round the capsule's axis: the orbit
+    # shows from frame 1 on, a third of the way round and bent.
+    second = gif_frame(out, 1)
+    expected, = walk_frames(capsule, 3, 1.0, size, "osmesa", orbit=True, skeleton=True,
+                            colors=colours, only=[1])
+    assert rms(second, expected) < GIF_RMS
+    fixed = run_views(tmp_path, "walk", args, options, left_out="--camera")
+    assert rms(second, gif_frame(fixed, 1)) > CLEAR_RMS
 
 
 def test_unknown_joint_is_a_usage_error(tmp_path):
@@ -177,12 +229,19 @@ def test_unknown_joint_is_a_usage_error(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_pose_views_by_joint_index(tmp_path):
+def test_pose_views_by_joint_index(tmp_path, capsule):
+    args = ["--pose", "2", "--size", "80x60"]
+    options = {"--method": ["--method", "dqs"], "--camera": ["--camera", "orbit"],
+               "--skeleton": ["--skeleton"], "--weights": ["--weights", "1"]}
+    image = np.asarray(Image.open(run_views(tmp_path, "pose", args, options)))
+    expected = render_still(capsule, capsule.poses[1], (80, 60), "osmesa", method="dqs",
+                            orbit=True, skeleton=True,
+                            colors=weights_view_colours(capsule.weights, 1))
+    np.testing.assert_array_equal(image, expected)
+    for name in options:
+        without = np.asarray(Image.open(run_views(tmp_path, "pose", args, options, name)))
+        assert rms(image, without) > CLEAR_RMS, name
     out = tmp_path / "pose.png"
-    result = run("pose", "--pose", "2", "--size", "40x30", "--method", "dqs", "--skeleton",
-                 "--weights", "1", str(out))
-    assert result.exit_code == 0, result.output
-    assert Image.open(out).size == (40, 30)
     assert run("pose", "--pose", "2", "--weights", "4", str(out)).exit_code == 2
     bad = run("pose", "--pose", "2", "--skeleton", str(tmp_path / "pose.obj"))
     assert bad.exit_code == 2 and not (tmp_path / "pose.obj").exists()
