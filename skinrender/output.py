@@ -226,7 +226,9 @@ class GifFrameEncoder:
             self._lut = np.zeros(1 << 24, dtype=np.uint8)
         indices = self._lut[keys]
         table = np.array(sorted(self._palette, key=self._palette.get), dtype=np.uint32)
-        if table.size == 0 or not np.array_equal(table[indices], keys):
+        # Stale entries (from before a palette reset) may point past the table: checked.
+        if table.size == 0 or int(indices.max()) >= table.size \
+                or not np.array_equal(table[indices], keys):
             present = np.unique(keys)
             if present.size > 256:
                 return None

@@ -111,3 +111,21 @@ def test_full_disk_is_one_line_error(tmp_path, background):
         writer.close()
     writer.abort()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_colours_from_before_a_palette_reset_come_back_exactly(tmp_path):
+    """200 colours, then 100 new ones (the palette starts over), then one of the first."""
+    def image(keys):
+        keys = np.asarray(keys, dtype=np.uint32)
+        rgb = np.stack([keys >> 16, (keys >> 8) & 255, keys & 255], axis=-1)
+        return np.repeat(rgb[None].astype(np.uint8), 4, axis=0)   # (4, N, 3)
+
+    first = image(np.arange(200) * 997)
+    second = image(1_000_000 + np.arange(100) * 991)
+    third = image(np.concatenate([[150 * 997], 1_000_000 + np.arange(99) * 991]))
+    writer = GifWriter(tmp_path / "reset.gif", fps=10, background=False)
+    for frame in (first, second, third):
+        writer.append(np.ascontiguousarray(np.pad(frame, ((0, 0), (0, 200 - frame.shape[1]), (0, 0)))))
+    writer.close()
+    back = decoded(tmp_path / "reset.gif")
+    assert np.array_equal(back[2][:, :100], third)
