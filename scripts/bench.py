@@ -168,7 +168,8 @@ def whole_runs(folder: Path, tmp: Path, frames: int, repeat: int) -> dict:
     return out
 
 
-def memory_runs(folder: Path, tmp: Path, small=(200, 150)) -> dict:
+def memory_runs(folder: Path, tmp: Path, small=(400, 300)) -> dict:
+    """Peak RSS of 60- and 600-frame walks: 600 raw frames at 400x300 would be 216 MB."""
     rss = {}
     for frames in (60, 600):
         rss[frames] = timed_process(walk_args(folder, frames, tmp / "m.gif", size=small))[1]

@@ -89,17 +89,21 @@ def _corner_index(path, word: str, line: int, vertices_so_far: int) -> int:
 def format_obj(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None,
                header: str | None = None) -> str:
     """OBJ text for (V, 3) vertices, (F, 3) zero-based faces and optional (V, 3) normals."""
-    parts = []
-    if header:
-        parts.extend(f"# {line}\n" for line in header.splitlines())
-    parts.append("".join(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in np.asarray(vertices)))
+    parts = [f"# {line}\n" for line in (header or "").splitlines()]
+    parts.append(_rows("v %.9g %.9g %.9g\n", vertices))
     one_based = np.asarray(faces, dtype=np.int64) + 1
     if normals is not None:
-        parts.append("".join(f"vn {x:.6g} {y:.6g} {z:.6g}\n" for x, y, z in np.asarray(normals)))
-        parts.append("".join(f"f {a}//{a} {b}//{b} {c}//{c}\n" for a, b, c in one_based))
+        parts.append(_rows("vn %.6g %.6g %.6g\n", normals))
+        parts.append(_rows("f %d//%d %d//%d %d//%d\n", np.repeat(one_based, 2, axis=1)))
     else:
-        parts.append("".join(f"f {a} {b} {c}\n" for a, b, c in one_based))
+        parts.append(_rows("f %d %d %d\n", one_based))
     return "".join(parts)
+
+
+def _rows(line_format: str, rows: np.ndarray) -> str:
+    """One formatted line per row, in a single %-formatting call (no loop over rows)."""
+    rows = np.asarray(rows)
+    return (line_format * len(rows)) % tuple(rows.ravel().tolist())
 
 
 def write_obj(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray,
