@@ -258,6 +258,8 @@ class Renderer:
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
                                   f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
+        if self._renderer._platform.supports_framebuffers():
+            self._renderer._renderer._read_main_framebuffer = self._read_resolved_color
         self._uploaded = False
 
     def set_camera(self, pose: np.ndarray) -> None:
@@ -282,7 +284,6 @@ class Renderer:
         inner = offscreen._renderer
         inner.viewport_width, inner.viewport_height = self.width, self.height
         if offscreen._platform.supports_framebuffers():   # EGL: a multisampled framebuffer
-            inner._read_main_framebuffer = self._read_resolved_color
             return inner.render(self.scene, self._pyrender.RenderFlags.OFFSCREEN)
         inner.render(self.scene, self._pyrender.RenderFlags.NONE)   # OSMesa: the front buffer
         return np.ascontiguousarray(inner.read_color_buf())
