@@ -12,7 +12,7 @@ import numpy as np
 
 from .quaternions import matrix_to_quaternion, quaternion_conjugate, quaternion_multiply, \
     quaternion_to_matrix
-from .skinning import Influences, apply_vertex_transforms
+from .skinning import DENSE_ADVANTAGE, Influences
 
 
 def dual_quaternion_from_transform(transforms: np.ndarray) -> np.ndarray:
@@ -43,12 +43,29 @@ def blend_dual_quaternions(dual_quaternions: np.ndarray, influences: Influences)
     influence (column 0), so that q and -q blend alike. The real parts of the sum then
     have a positive dot with the reference (>= its weight), so the norm is never zero.
     """
-    picked = dual_quaternions[influences.joints]                       # (V, K, 2, 4)
-    reference = picked[:, :1, 0, :]                                    # (V, 1, 4)
-    alignment = np.sum(picked[:, :, 0, :] * reference, axis=-1)        # (V, K)
-    signed = np.where(alignment < 0, -influences.weights, influences.weights)
-    blended = np.einsum("vk,vkij->vij", signed, picked)
-    return blended / np.linalg.norm(blended[:, 0, :], axis=-1)[:, None, None]
+    return blended_rows(dual_quaternions, influences).T.reshape(-1, 2, 4)
+
+
+def blended_rows(dual_quaternions: np.ndarray, influences: Influences,
+                 dense_weights: np.ndarray | None = None) -> np.ndarray:
+    """blend_dual_quaternions as (8, V) rows: real w x y z, then dual w x y z.
+
+    dense_weights: optionally the same weights as (J, V), which makes the sum one BLAS
+    product (cheaper than gathering when J is not much more than K).
+    """
+    flat = dual_quaternions.reshape(len(dual_quaternions), 8)
+    real = flat[:, :4]
+    # Influence j of a vertex whose strongest joint is r keeps its sign iff q_r · q_j >= 0:
+    # a (J, J) table, looked up per vertex, rather than a dot per vertex and influence.
+    keeps = np.where(real @ real.T < 0, -1.0, 1.0)
+    reference = influences.joints[:, 0]
+    if dense_weights is not None:
+        rows = flat.T @ (dense_weights * keeps[:, reference])
+    else:
+        signed = influences.weights * keeps[reference[:, None], influences.joints]
+        rows = np.einsum("vk,vkc->cv", signed, flat[influences.joints])
+    rows /= np.sqrt(np.einsum("cv,cv->v", rows[:4], rows[:4]))
+    return rows
 
 
 def dual_quaternion_skinning(vertices: np.ndarray, normals: np.ndarray, transforms: np.ndarray,
@@ -59,23 +76,43 @@ def dual_quaternion_skinning(vertices: np.ndarray, normals: np.ndarray, transfor
     Rig.skinning_transforms (each joint becomes a dual quaternion once). Returns posed
     (V, 3) vertices and (V, 3) unit normals.
     """
-    joints = dual_quaternion_from_transform(transforms)
-    blended = blend_dual_quaternions(joints, influences)
-    return apply_vertex_transforms(dual_quaternion_to_transform(blended), vertices, normals)
+    return DualQuaternionBlend(vertices, normals, influences, len(transforms))(transforms)
 
 
 class DualQuaternionBlend:
     """Dual quaternion skinning for one mesh, set up once and applied per frame, like
-    :class:`skinning.LinearBlend`.
+    :class:`skinning.LinearBlend`: on (3, V) rows, each vertex rotated by its blended
+    quaternion directly (v' = v + w t + r × t with t = 2 r × v) and translated.
 
-    vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J (unused: the
-    influences name the joints).
+    vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J.
     """
 
     def __init__(self, vertices: np.ndarray, normals: np.ndarray, influences: Influences,
                  joint_count: int):
-        self.vertices, self.normals, self.influences = vertices, normals, influences
+        self.rest = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64).T)      # (3, V)
+        self.rest_normals = np.ascontiguousarray(np.asarray(normals, dtype=np.float64).T)
+        self.influences = influences
+        k = influences.joints.shape[1]
+        self.dense_weights = (np.ascontiguousarray(influences.to_dense(joint_count).T)  # (J, V)
+                              if joint_count <= DENSE_ADVANTAGE * k else None)
 
     def __call__(self, transforms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(J, 3, 4) rigid transforms -> posed (V, 3) vertices and (V, 3) unit normals."""
-        return dual_quaternion_skinning(self.vertices, self.normals, transforms, self.influences)
+        rows = blended_rows(dual_quaternion_from_transform(transforms), self.influences,
+                            self.dense_weights)
+        w, r, d0, d = rows[0], rows[1:4], rows[4], rows[5:8]
+        translation = 2.0 * (w * d - d0 * r + _cross(r, d))
+        posed = _rotate(w, r, self.rest) + translation
+        return posed.T, _rotate(w, r, self.rest_normals).T
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products of (3, V) rows."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _rotate(w: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(3, V) rows v turned by the unit quaternions (w (V,), r (3, V))."""
+    t = 2.0 * _cross(r, v)
+    return v + w * t + _cross(r, t)

@@ -183,3 +183,29 @@ def test_golden_capsule_poses(golden, pose, method):
     image = render_still(model, model.poses[pose - 1], GOLDEN_SIZE, backend="osmesa",
                          method=method)
     golden(f"capsule_pose{pose}_{method}", image)
+
+
+@pytest.mark.parametrize("joints, k", [(6, 3), (80, 2)], ids=["dense", "sparse"])
+def test_fast_dqs_matches_the_matrix_route(joints, k):
+    """Rotating by the blended quaternions directly (both blend paths) equals building each
+    vertex's rigid matrix from its blended dual quaternion and applying that."""
+    from skinrender.dual_quaternions import DualQuaternionBlend
+    from skinrender.skinning import apply_vertex_transforms
+
+    rng = np.random.default_rng(5)
+    rotations = quaternion_to_matrix(normalize_quaternions(rng.normal(size=(joints, 4))))
+    transforms = np.concatenate([rotations, rng.normal(size=(joints, 3, 1))], axis=2)
+    weights = np.zeros((300, joints))
+    for v in range(300):
+        weights[v, rng.choice(joints, k, replace=False)] = rng.random(k) + 0.05
+    influences = Influences.from_dense(weights / weights.sum(axis=1, keepdims=True))
+    vertices = rng.normal(size=(300, 3))
+    normals = normalize_rows(rng.normal(size=(300, 3)))
+    blend = DualQuaternionBlend(vertices, normals, influences, joints)
+    assert (blend.dense_weights is None) == (joints == 80)
+    posed, posed_normals = blend(transforms)
+    matrices = dual_quaternion_to_transform(
+        blend_dual_quaternions(dual_quaternion_from_transform(transforms), influences))
+    expected, expected_normals = apply_vertex_transforms(matrices, vertices, normals)
+    np.testing.assert_allclose(posed, expected, atol=1e-10)
+    np.testing.assert_allclose(posed_normals, expected_normals, atol=1e-10)
