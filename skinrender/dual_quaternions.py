@@ -12,7 +12,7 @@ import numpy as np
 
 from .quaternions import matrix_to_quaternion, quaternion_conjugate, quaternion_multiply, \
     quaternion_to_matrix
-from .skinning import DENSE_ADVANTAGE, Influences
+from .skinning import Influences, RowSkinning
 
 
 def dual_quaternion_from_transform(transforms: np.ndarray) -> np.ndarray:
@@ -79,22 +79,13 @@ def dual_quaternion_skinning(vertices: np.ndarray, normals: np.ndarray, transfor
     return DualQuaternionBlend(vertices, normals, influences, len(transforms))(transforms)
 
 
-class DualQuaternionBlend:
+class DualQuaternionBlend(RowSkinning):
     """Dual quaternion skinning for one mesh, set up once and applied per frame, like
     :class:`skinning.LinearBlend`: on (3, V) rows, each vertex rotated by its blended
     quaternion directly (v' = v + w t + r × t with t = 2 r × v) and translated.
 
     vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J.
     """
-
-    def __init__(self, vertices: np.ndarray, normals: np.ndarray, influences: Influences,
-                 joint_count: int):
-        self.rest = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64).T)      # (3, V)
-        self.rest_normals = np.ascontiguousarray(np.asarray(normals, dtype=np.float64).T)
-        self.influences = influences
-        k = influences.joints.shape[1]
-        self.dense_weights = (np.ascontiguousarray(influences.to_dense(joint_count).T)  # (J, V)
-                              if joint_count <= DENSE_ADVANTAGE * k else None)
 
     def __call__(self, transforms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(J, 3, 4) rigid transforms -> posed (V, 3) vertices and (V, 3) unit normals."""

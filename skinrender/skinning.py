@@ -65,12 +65,9 @@ def normalize_rows(vectors: np.ndarray) -> np.ndarray:
 DENSE_ADVANTAGE = 16
 
 
-class LinearBlend:
-    """Linear blend skinning for one mesh, set up once and applied per frame.
-
-    Works on rows, (3, V) per quantity, so that every step is a long contiguous vector
-    operation; the blend Σ_j w_j M(j) is one BLAS product with the dense weights when
-    that is cheaper than gathering each vertex's K influences.
+class RowSkinning:
+    """What a skinning method sets up once per mesh: the rest pose as (3, V) rows and,
+    when a BLAS product beats gathering K influences, the weights as dense (J, V).
 
     vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J.
     """
@@ -83,6 +80,17 @@ class LinearBlend:
         k = influences.joints.shape[1]
         self.dense_weights = (np.ascontiguousarray(influences.to_dense(joint_count).T)  # (J, V)
                               if joint_count <= DENSE_ADVANTAGE * k else None)
+
+
+class LinearBlend(RowSkinning):
+    """Linear blend skinning for one mesh, set up once and applied per frame.
+
+    Works on rows, (3, V) per quantity, so that every step is a long contiguous vector
+    operation; the blend Σ_j w_j M(j) is one BLAS product with the dense weights when
+    that is cheaper than gathering each vertex's K influences.
+
+    vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J.
+    """
 
     def blend(self, transforms: np.ndarray) -> np.ndarray:
         """(J, 3, 4) joint transforms -> (12, V): row 4i + c is entry (i, c) of Σ_k w_k M(j_k)."""
