@@ -59,7 +59,7 @@ def best_time(fn, repeat: int) -> float:
 def skinning_numbers(folder: Path, repeat: int) -> dict:
     import numpy as np
 
-    from skinrender.model import load_model
+    from skinrender.loading import load_model
     from skinrender.pipeline import Skinner
 
     model = load_model(folder)
@@ -100,7 +100,7 @@ def frame_split(folder: Path, frames: int) -> dict:
     import numpy as np
 
     from skinrender.animation import walk_phases
-    from skinrender.model import load_model
+    from skinrender.loading import load_model
     from skinrender.output import GifFrameEncoder
     from skinrender.pipeline import Skinner, make_camera, walk_rotations
     from skinrender.rendering import Renderer
@@ -187,7 +187,7 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
     import pyrender
 
     from skinrender.animation import walk_phases
-    from skinrender.model import load_model
+    from skinrender.loading import load_model
     from skinrender.pipeline import Skinner, make_camera, walk_rotations
 
     model = load_model(folder)

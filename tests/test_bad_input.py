@@ -380,7 +380,7 @@ def test_process_bad_option(tmp_path):
     assert files_in(tmp_path) == set()
 
 
-NO_GL = ("import skinrender.rendering as r\n"
+NO_GL = ("import skinrender.rendering.backends as r\n"
          "r.egl_available = r.osmesa_available = lambda: False")
 
 

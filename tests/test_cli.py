@@ -13,7 +13,7 @@ from PIL import Image
 
 from skinrender.cli import main
 from skinrender.formats import read_obj
-from skinrender.model import load_model
+from skinrender.loading import load_model
 from skinrender.pipeline import Skinner
 from skinrender.animation import blend_pose
 

@@ -9,7 +9,7 @@ import pytest
 from .conftest import GOLDEN_SIZE
 from skinrender.dual_quaternions import (blend_dual_quaternions, dual_quaternion_from_transform,
                                          dual_quaternion_skinning, dual_quaternion_to_transform)
-from skinrender.model import load_model
+from skinrender.loading import load_model
 from skinrender.pipeline import Skinner, render_still
 from skinrender.quaternions import axis_angle_to_quaternion, normalize_quaternions, \
     quaternion_to_matrix

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from skinrender.animation import blend_pose, pose_rotations
-from skinrender.model import load_model
+from skinrender.loading import load_model
 from skinrender.pipeline import render_still
 
 from .conftest import GOLDEN_SIZE

@@ -9,7 +9,7 @@ import pytest
 
 from skinrender.errors import FormatError, SkinrenderError
 from skinrender.formats import read_dmat, write_dmat
-from skinrender.model import bundled_model_names, bundled_models_dir, load_model, resolve_model
+from skinrender.loading import bundled_model_names, bundled_models_dir, load_model, resolve_model
 
 
 @pytest.fixture

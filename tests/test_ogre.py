@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from skinrender.animation import blend_pose, pose_rotations
-from skinrender.model import load_model
+from skinrender.loading import load_model
 from skinrender.pipeline import Skinner, render_still
 from skinrender.rig import Rig
 

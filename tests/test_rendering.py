@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from skinrender.errors import SkinrenderError
-from skinrender.model import load_model
+from skinrender.loading import load_model
 from skinrender.pipeline import render_still
 from skinrender.rendering import (VIEW_DIRECTION, YFOV, Renderer, choose_backend,
                                   fit_distance, is_closed_oriented, look_at)

@@ -10,7 +10,7 @@ from PIL import Image
 
 from .conftest import GOLDEN_SIZE
 from skinrender.cli import main
-from skinrender.model import load_model
+from skinrender.loading import load_model
 from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
                                  joint_colours, project_points, weight_colours,
                                  weights_view_colours)

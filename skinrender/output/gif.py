@@ -1,8 +1,4 @@
-"""Where frames go: a looping GIF streamed frame by frame, or numbered PNG files.
-
-Every writer puts its files under temporary names in the target folder and renames them
-only when the whole run succeeded, so a failed or interrupted run leaves nothing behind.
-"""
+"""A looping GIF streamed frame by frame, exact for frames of at most 256 colours."""
 
 from __future__ import annotations
 
@@ -10,71 +6,13 @@ import contextlib
 import io
 import os
 import queue
-import re
-import shutil
-import tempfile
 import threading
 from pathlib import Path
 
 import numpy as np
 
-from .errors import SkinrenderError
-
-FRAME_PATTERN = re.compile(r"%(0\d+)?d")   # %d or %0Nd: the frame number in a file name
-
-
-def cannot_write(path: str | os.PathLike, error: OSError) -> SkinrenderError:
-    return SkinrenderError(f"{path}: cannot write: {error.strerror or error}")
-
-
-def temporary_beside(path: str | os.PathLike) -> Path:
-    """A new empty file with a hidden name in ``path``'s folder, with a normal file's mode."""
-    path = Path(path)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        os.close(fd)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private
-    except OSError as e:
-        raise cannot_write(path, e) from None
-    return Path(tmp)
-
-
-def publish(tmp: Path, path: str | os.PathLike) -> None:
-    """Rename the finished temporary file to its final name."""
-    try:
-        os.replace(tmp, path)
-    except OSError as e:
-        discard(tmp)
-        raise cannot_write(path, e) from None
-
-
-def discard(tmp: Path) -> None:
-    with contextlib.suppress(FileNotFoundError):
-        os.unlink(tmp)
-
-
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike):
-    """Yield a temporary path beside ``path``; rename it to ``path`` if the block succeeds.
-
-    An OSError in the block (a full disk, say) becomes a one-line SkinrenderError.
-    """
-    tmp = temporary_beside(path)
-    try:
-        yield tmp
-    except OSError as e:
-        discard(tmp)
-        raise cannot_write(path, e) from None
-    except BaseException:
-        discard(tmp)
-        raise
-    publish(tmp, path)
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
+from ..errors import SkinrenderError
+from .atomic import cannot_write, discard, publish, temporary_beside
 
 
 class GifWriter:
@@ -284,78 +222,3 @@ def split_gif(data: bytes) -> tuple[bytes, bytes]:
         descriptor[9] = (descriptor[9] & 0x40) | 0x80 | (flags & 0x07)
     end = len(data) - 1 if data[-1] == 0x3B else len(data)
     return bytes(screen), bytes(descriptor) + table + data[pos:end]
-
-
-class PngWriter:
-    """Numbered PNG frames: ``folder/frame_0000.png`` or a pattern such as ``walk_%03d.png``.
-
-    Frames go to a hidden temporary folder beside them and are moved into place at close;
-    frames of an earlier, longer run under the same pattern are removed then, so the
-    folder holds one sequence.
-    """
-
-    def __init__(self, pattern: str | os.PathLike):
-        pattern = Path(pattern)
-        self.folder, self.name_pattern = pattern.parent, pattern.name
-        try:
-            self._staging = Path(tempfile.mkdtemp(prefix=".skinrender-", dir=self.folder))
-        except OSError as e:
-            raise cannot_write(pattern, e) from None
-        self._names: list[str] = []
-
-    @classmethod
-    def for_target(cls, target: str | os.PathLike) -> "PngWriter":
-        target = Path(target)
-        if target.is_dir():
-            return cls(target / "frame_%04d.png")
-        return cls(target)
-
-    def append(self, frame: np.ndarray) -> None:
-        from PIL import Image
-
-        name = self.name_pattern % len(self._names)
-        try:
-            Image.fromarray(frame).save(self._staging / name, format="PNG", compress_level=1)
-        except OSError as e:
-            raise cannot_write(self.folder / name, e) from None
-        self._names.append(name)
-
-    def close(self) -> None:
-        for name in self._names:
-            publish(self._staging / name, self.folder / name)
-        for stale in self._earlier_frames():
-            stale.unlink()
-        shutil.rmtree(self._staging, ignore_errors=True)
-
-    def abort(self) -> None:
-        shutil.rmtree(self._staging, ignore_errors=True)
-
-    def _earlier_frames(self) -> list[Path]:
-        """Files in the folder that the pattern names with a frame number past this run's."""
-        head, tail = FRAME_PATTERN.split(self.name_pattern, maxsplit=1)[::2]
-        width = FRAME_PATTERN.search(self.name_pattern)[1]
-        # What "%0Nd" % k can give: N digits, or more without a leading zero.
-        digits = rf"\d{{{int(width)}}}|[1-9]\d{{{int(width)},}}" if width else r"0|[1-9]\d*"
-        numbered = re.compile(re.escape(head) + f"({digits})" + re.escape(tail))
-        found = []
-        for path in self.folder.iterdir():
-            match = numbered.fullmatch(path.name)
-            if match and int(match[1]) >= len(self._names) and path.is_file():
-                found.append(path)
-        return found
-
-
-def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
-    """One (H, W, 3) uint8 image as PNG, atomically."""
-    from PIL import Image
-
-    with atomic_path(path) as tmp:
-        Image.fromarray(image).save(tmp, format="PNG")
-
-
-def open_frame_writer(target: str | os.PathLike, fps: float):
-    """A GifWriter for ``*.gif``, else a PngWriter for a folder or a ``%d`` pattern."""
-    target = Path(target)
-    if target.suffix.lower() == ".gif":
-        return GifWriter(target, fps)
-    return PngWriter.for_target(target)

@@ -1,0 +1,28 @@
+"""``skinrender compare``: the LBS / DQS / weights contact sheet."""
+
+from __future__ import annotations
+
+
+import click
+
+from .main import main
+from .options import check_output_folder, model_option, render_options
+
+
+@main.command()
+@model_option
+@render_options("320x240", "Size of each cell in pixels (at least 64x48).")
+@click.argument("out", metavar="OUT.png")
+def compare(model_name, size, backend, out):
+    """Write a contact sheet to OUT.png: every key pose with LBS, with DQS, and the weights."""
+    if size[0] < 64 or size[1] < 48:
+        raise click.BadParameter(f"cells of {size[0]}x{size[1]} are too small for the labels "
+                                 "(at least 64x48)", param_hint="'--size'")
+    path = check_output_folder(out)
+    if path.suffix.lower() != ".png":
+        raise click.BadParameter(f"{out!r}: the sheet is a .png", param_hint="OUT.png")
+    from ..compare import compare_sheet
+    from ..loading import load_model
+    from ..output import write_png
+
+    write_png(path, compare_sheet(load_model(model_name), size, backend))

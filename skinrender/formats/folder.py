@@ -1,0 +1,103 @@
+"""A model folder (mesh.obj, skeleton.bf, weights.dmat, pose.dmat, joints.txt): read
+and cross-checked, file against file."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import FormatError
+from ..quaternions import normalize_quaternions
+from .bf import read_bf
+from .dmat import read_dmat
+from .names import read_names
+from .obj import read_obj
+
+WEIGHT_SUM_TOLERANCE = 1e-3
+NEGATIVE_WEIGHT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class FolderModel:
+    """A model folder's contents, validated against each other.
+
+    vertices: (V, 3); faces: (F, 3); parents: (J,); offsets: (J, 3); weights: (V, J) rows
+    summing to 1; poses: (P, J, 4) unit quaternions (w, x, y, z); joint_names: J names
+    (``joint0``, ... without joints.txt); name: the folder's name.
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    parents: np.ndarray
+    offsets: np.ndarray
+    weights: np.ndarray
+    poses: np.ndarray
+    joint_names: tuple[str, ...]
+    name: str
+
+
+def read_folder(folder: str | os.PathLike) -> FolderModel:
+    """Read and cross-check the files of a model folder."""
+    folder = Path(folder)
+    vertices, faces = read_obj(folder / "mesh.obj")
+    parents, offsets = read_bf(folder / "skeleton.bf")
+    weights = check_weights(folder / "weights.dmat", read_dmat(folder / "weights.dmat"),
+                            vertex_count=len(vertices), joint_count=len(parents))
+    poses = check_poses(folder / "pose.dmat", read_dmat(folder / "pose.dmat"), len(parents))
+    names_path = folder / "joints.txt"
+    if names_path.exists():
+        names = read_names(names_path)
+        if len(names) != len(parents):
+            raise FormatError(names_path, f"{len(names)} names for the {len(parents)} joints "
+                              f"of {folder / 'skeleton.bf'}")
+    else:
+        names = [f"joint{j}" for j in range(len(parents))]
+    return FolderModel(vertices=vertices, faces=faces, parents=parents, offsets=offsets,
+                       weights=weights, poses=poses, joint_names=tuple(names),
+                       name=folder.resolve().name)
+
+
+def check_weights(path, weights: np.ndarray, vertex_count: int, joint_count: int) -> np.ndarray:
+    """Validate (V, J) weights; renormalize rows within the tolerance, reject the rest."""
+    rows, cols = weights.shape
+    if rows != vertex_count:
+        raise FormatError(path, f"{rows} rows, but mesh.obj has {vertex_count} vertices "
+                          "(one row per vertex)")
+    if cols != joint_count:
+        raise FormatError(path, f"{cols} columns, but skeleton.bf has {joint_count} joints "
+                          "(one column per joint)")
+    negative = np.argwhere(weights < -NEGATIVE_WEIGHT_TOLERANCE)
+    if negative.size:
+        v, j = (int(i) for i in negative[0])
+        raise FormatError(path, f"negative weight {weights[v, j]:.6g}", field=f"vertex {v}, joint {j}")
+    weights = np.clip(weights, 0.0, None)
+    sums = weights.sum(axis=1)
+    off = np.flatnonzero(np.abs(sums - 1.0) > WEIGHT_SUM_TOLERANCE)
+    if off.size:
+        v = int(off[0])
+        raise FormatError(path, f"weights sum to {sums[v]:.6g}, not 1 (tolerance "
+                          f"{WEIGHT_SUM_TOLERANCE:g})"
+                          + (f"; {off.size} vertices are off" if off.size > 1 else ""),
+                          field=f"vertex {v}")
+    return weights / sums[:, None]
+
+
+def check_poses(path, matrix: np.ndarray, joint_count: int) -> np.ndarray:
+    """(4J, P) pose columns to (P, J, 4) unit quaternions (w, x, y, z)."""
+    rows, cols = matrix.shape
+    if rows != 4 * joint_count:
+        raise FormatError(path, f"pose columns hold {rows} values, but {joint_count} joints "
+                          f"need {4 * joint_count} (4 per joint: w x y z)")
+    if cols < 1:
+        raise FormatError(path, "no poses (at least the rest pose is needed)")
+    poses = matrix.T.reshape(cols, joint_count, 4)
+    norms = np.linalg.norm(poses, axis=2)
+    zero = np.argwhere(norms < 1e-12)
+    if zero.size:
+        p, j = (int(i) for i in zero[0])
+        raise FormatError(path, "zero quaternion (it is no rotation)",
+                          field=f"pose {p + 1}, joint {j}")
+    return normalize_quaternions(poses)

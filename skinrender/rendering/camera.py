@@ -1,0 +1,87 @@
+"""The camera: the homework's fixed (2, 1, 2) view or its orbit, at the distance that frames
+the model."""
+
+from __future__ import annotations
+
+import numpy as np
+
+YFOV = np.radians(45.0)
+VIEW_DIRECTION = np.array([2.0, 1.0, 2.0])   # from the model's centre towards the camera
+FRAME_FILL = 0.9                              # the model spans at most this share of the frame
+ORBIT_START = 0.2                             # the homework's orbit: eye angle 0.1·time + 0.2
+ORBIT_RATE = 0.1
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    """(4, 4) camera-to-world pose looking from eye at target (the camera looks down -z)."""
+    eye, target, up = (np.asarray(a, dtype=np.float64) for a in (eye, target, up))
+    back = eye - target
+    back /= np.linalg.norm(back)
+    right = np.cross(up, back)
+    right /= np.linalg.norm(right)
+    true_up = np.cross(back, right)
+    pose = np.eye(4)
+    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = right, true_up, back, eye
+    return pose
+
+
+def fit_distance(points: np.ndarray, centre: np.ndarray, direction: np.ndarray,
+                 aspect: float, yfov: float = YFOV, fill: float = FRAME_FILL) -> float:
+    """The smallest camera distance from ``centre`` along ``direction`` that frames all points.
+
+    points: (N, 3). Every point projects within ``fill`` of the half-width and half-height
+    of a perspective view with vertical field of view ``yfov`` and width/height ``aspect``.
+    """
+    pose = look_at(centre + direction, centre)
+    local = (points - centre) @ pose[:3, :3]         # camera axes: right, up, back
+    tan_y = np.tan(yfov / 2) * fill
+    tan_x = tan_y * aspect
+    needed = np.maximum(np.abs(local[:, 0]) / tan_x, np.abs(local[:, 1]) / tan_y) + local[:, 2]
+    return float(max(needed.max(), 1e-6))
+
+
+class CameraPath:
+    """The camera for every frame: the fixed (2, 1, 2) view, or an orbit around y.
+
+    centre: (3,) what it looks at; distance: how far away it stays.
+    """
+
+    def __init__(self, centre: np.ndarray, distance: float, orbit: bool = False):
+        self.centre = np.asarray(centre, dtype=np.float64)
+        self.distance = float(distance)
+        self.orbit = orbit
+
+    @classmethod
+    def framing(cls, points: np.ndarray, centre: np.ndarray, aspect: float,
+                orbit: bool = False) -> "CameraPath":
+        """Fit the distance so that points (N, 3) show whole from every view used."""
+        if orbit:
+            directions = [orbit_direction(orbit_angle(p))
+                          for p in np.linspace(0, 2 * np.pi, 24, endpoint=False)]
+        else:
+            directions = [VIEW_DIRECTION]
+        distance = max(fit_distance(points, centre, d / np.linalg.norm(d), aspect)
+                       for d in directions)
+        return cls(centre, distance, orbit)
+
+    def pose(self, phase: float = 0.0) -> np.ndarray:
+        """(4, 4) camera pose at walk phase ``phase`` (radians; one cycle is 2π)."""
+        direction = orbit_direction(orbit_angle(phase)) if self.orbit else VIEW_DIRECTION
+        direction = direction / np.linalg.norm(direction)
+        return look_at(self.centre + self.distance * direction, self.centre)
+
+
+def orbit_angle(phase: float) -> float:
+    """The orbit's eye angle at walk phase ``phase``: the homework's 0.1·time + 0.2.
+
+    Time runs 1/ORBIT_RATE = 10 units per radian of phase, so one walk cycle (2π) is one
+    revolution and a whole number of cycles loops seamlessly.
+    """
+    time = phase / ORBIT_RATE
+    return ORBIT_RATE * time + ORBIT_START
+
+
+def orbit_direction(angle: float) -> np.ndarray:
+    """Horizontal circle around y, slightly above the centre; angle 0 matches (2, 1, 2)."""
+    start = np.arctan2(VIEW_DIRECTION[0], VIEW_DIRECTION[2])
+    return np.array([np.sin(start + angle), 0.35, np.cos(start + angle)])

@@ -1,0 +1,156 @@
+"""The per-run renderer: one pyrender offscreen context and scene; each frame only uploads
+new vertex data and reads back colour."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SkinrenderError
+from .backends import ALL_PACKAGES, PACKAGES, choose_backend
+from .camera import YFOV
+
+BACKGROUND = (1.0, 1.0, 1.0)
+MATERIAL_GREY = 0.8
+
+
+def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
+    """(..., 3) sRGB in [0, 1] -> linear RGB, which pyrender's shader takes for COLOR_0
+    (it encodes its output as sRGB, so a colour comes out as given where fully lit)."""
+    colors = np.clip(np.asarray(colors, dtype=np.float64), 0.0, 1.0)
+    return np.where(colors <= 0.04045, colors / 12.92, ((colors + 0.055) / 1.055) ** 2.4)
+
+
+def is_closed_oriented(faces: np.ndarray) -> bool:
+    """Is (F, 3) a closed surface whose faces all turn the same way?
+
+    True when every directed edge (a, b) occurs exactly once and its reverse (b, a) too.
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    if not len(faces):
+        return False
+    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    if np.any(edges[:, 0] == edges[:, 1]):
+        return False
+    base = int(faces.max()) + 1
+    keys = np.sort(edges[:, 0] * base + edges[:, 1])
+    if np.any(keys[1:] == keys[:-1]):
+        return False
+    reverse = np.sort(edges[:, 1] * base + edges[:, 0])
+    return bool(np.array_equal(keys, reverse))
+
+
+def encloses_volume(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    """Do (F, 3) faces over (V, 3) vertices wind outward (positive signed volume)?"""
+    corners = vertices[faces]
+    return float(np.einsum("ij,ij->i", corners[:, 0],
+                           np.cross(corners[:, 1], corners[:, 2])).sum()) > 0
+
+
+class Renderer:
+    """One offscreen context and scene per run; each frame only uploads new geometry.
+
+    faces: (F, 3) triangles; vertices, normals: (V, 3) for the first frame;
+    colors: optional (V, 3) sRGB in [0, 1] (the weights view); size: (width, height).
+    """
+
+    def __init__(self, faces: np.ndarray, vertices: np.ndarray, normals: np.ndarray,
+                 size: tuple[int, int], backend: str = "auto", colors: np.ndarray | None = None):
+        self.backend = choose_backend(backend)
+        try:
+            import pyrender
+        except Exception as e:  # a broken GL stack fails inside PyOpenGL's import
+            raise SkinrenderError(f"cannot load OpenGL through {self.backend} ({e}); install "
+                                  f"'sudo apt-get install {ALL_PACKAGES}'") from None
+        self._pyrender = pyrender
+        self.width, self.height = size
+        base = [MATERIAL_GREY] * 3 + [1.0] if colors is None else [1.0, 1.0, 1.0, 1.0]
+        # Back faces of a closed, consistently oriented surface never show: culling them
+        # halves llvmpipe's work. An open or inconsistent mesh is drawn double-sided.
+        self.culls_back_faces = is_closed_oriented(faces) and encloses_volume(vertices, faces)
+        material = pyrender.MetallicRoughnessMaterial(
+            baseColorFactor=base, metallicFactor=0.0, roughnessFactor=0.7,
+            doubleSided=not self.culls_back_faces)
+        color_0 = None if colors is None else \
+            np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
+        self._primitive = pyrender.Primitive(positions=vertices, normals=normals,
+                                             indices=faces, color_0=color_0, material=material)
+        self._colors = None if color_0 is None else color_0.astype(np.float32)
+        self.scene = pyrender.Scene(bg_color=[*BACKGROUND, 1.0], ambient_light=[0.3] * 3)
+        self.scene.add(pyrender.Mesh([self._primitive]))
+        self._camera = self.scene.add(pyrender.PerspectiveCamera(
+            yfov=YFOV, aspectRatio=self.width / self.height))
+        self._light = self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
+        try:
+            self._renderer = pyrender.OffscreenRenderer(self.width, self.height)
+        except Exception as e:
+            raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
+                                  f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
+        if self._renderer._platform.supports_framebuffers():
+            self._renderer._renderer._read_main_framebuffer = self._read_resolved_color
+        self._uploaded = False
+
+    def set_camera(self, pose: np.ndarray) -> None:
+        """Move the camera, and the light with it, to a (4, 4) pose."""
+        self.scene.set_pose(self._camera, pose)
+        self.scene.set_pose(self._light, pose)
+
+    def render(self, vertices: np.ndarray | None = None,
+               normals: np.ndarray | None = None) -> np.ndarray:
+        """Draw the mesh at new (V, 3) vertices and normals; returns (H, W, 3) uint8 RGB."""
+        if vertices is not None:
+            self._upload(vertices, normals)
+        color = self._draw()
+        self._uploaded = True
+        return color
+
+    def _draw(self) -> np.ndarray:
+        """OffscreenRenderer.render without the depth readback (and its linearization) that
+        pyrender always does: only the colour comes back, as a fresh (H, W, 3) array."""
+        offscreen = self._renderer
+        offscreen._platform.make_current()
+        inner = offscreen._renderer
+        inner.viewport_width, inner.viewport_height = self.width, self.height
+        if offscreen._platform.supports_framebuffers():   # EGL: a multisampled framebuffer
+            return inner.render(self.scene, self._pyrender.RenderFlags.OFFSCREEN)
+        inner.render(self.scene, self._pyrender.RenderFlags.NONE)   # OSMesa: the front buffer
+        return np.ascontiguousarray(inner.read_color_buf())
+
+    def _read_resolved_color(self, scene, flags) -> np.ndarray:
+        """Resolve the multisampled colour buffer and read it, top row first."""
+        from OpenGL import GL
+
+        inner = self._renderer._renderer
+        width, height = inner._main_fb_dims
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb_ms)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, inner._main_fb)
+        GL.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height,
+                             GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
+
+    def _upload(self, vertices: np.ndarray, normals: np.ndarray) -> None:
+        if not self._uploaded:  # before the first render pyrender uploads it itself
+            self._primitive.positions = vertices
+            self._primitive.normals = normals
+            return
+        columns = [vertices, normals] if self._colors is None else [vertices, normals, self._colors]
+        data = np.ascontiguousarray(np.hstack(columns), dtype=np.float32)
+        from OpenGL import GL
+
+        self._renderer._platform.make_current()
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self._primitive._buffers[0])
+        GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, data.nbytes, data)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
+
+    def close(self) -> None:
+        if getattr(self, "_renderer", None) is not None:
+            self._renderer.delete()
+            self._renderer = None
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
