@@ -59,37 +59,37 @@ def best_time(fn, repeat: int) -> float:
 def skinning_numbers(folder: Path, repeat: int) -> dict:
     import numpy as np
 
+    from skinrender.animation import LocalPose
     from skinrender.loading import load_model
-    from skinrender.pipeline import Skinner
+    from skinrender.posing import Poser
+    from skinrender.rig import skinning_transforms
 
     model = load_model(folder)
-    lbs = Skinner(model)
-    rotations = model.poses[1]
-    vertices, joints = model.weights.shape
-    influences = lbs.influences.joints.shape[1]
-    nonzero = int((model.weights > 0).sum())
+    part = model.parts[0]
+    weights = model.joint_weights(part)
+    lbs = Poser(model).parts[0]
+    pose = LocalPose.of_rotations(model.skeleton, model.key_poses[1])
+    world = Poser(model).world(pose)[0]
+    vertices, joints = weights.shape
+    influences = part.joints.shape[1]
+    nonzero = int((weights > 0).sum())
     out = {"vertices": vertices, "joints": joints, "max_influences": influences,
            "mean_influences": round(nonzero / vertices, 2)}
-    transforms = lbs.rig.skinning_transforms(rotations)
+    transforms = skinning_transforms(world, model.skins[0])
     t = best_time(lambda: lbs.blend(transforms), repeat)
     out["lbs_ms"] = t * 1e3
     out["lbs_vertex_influences_per_s"] = nonzero / t
     # libigl's formulation: M = lbs_matrix(V, W), (V, 4J), times the stacked (4J, 3) T.
-    homogeneous = np.hstack([model.vertices, np.ones((vertices, 1))])
-    m = (homogeneous[:, None, :] * model.weights[:, :, None]).reshape(vertices, 4 * joints)
+    homogeneous = np.hstack([part.vertices, np.ones((vertices, 1))])
+    m = (homogeneous[:, None, :] * weights[:, :, None]).reshape(vertices, 4 * joints)
     t_stack = np.concatenate([a.T for a in transforms])
     t = best_time(lambda: m @ t_stack, repeat)
     out["dense_mt_ms"] = t * 1e3
     out["dense_mt_vertex_joint_per_s"] = vertices * joints / t
-    try:
-        dqs = Skinner(model, method="dqs")
-    except (ValueError, TypeError):
-        out["dqs_ms"] = None
-    else:
-        t = best_time(lambda: dqs.skin(rotations), repeat) - \
-            best_time(lambda: dqs.rig.skinning_transforms(rotations), repeat)
-        out["dqs_ms"] = t * 1e3
-        out["dqs_vertex_influences_per_s"] = nonzero / t
+    dqs = Poser(model, method="dqs").parts[0]
+    t = best_time(lambda: dqs.blend(transforms), repeat)
+    out["dqs_ms"] = t * 1e3
+    out["dqs_vertex_influences_per_s"] = nonzero / t
     return out
 
 
@@ -99,27 +99,34 @@ def frame_split(folder: Path, frames: int) -> dict:
     """Each stage timed alone, one after the other, as the walk does them (no overlap)."""
     import numpy as np
 
-    from skinrender.animation import walk_phases
+    from skinrender.frames import View
     from skinrender.loading import load_model
     from skinrender.output import GifFrameEncoder
-    from skinrender.pipeline import Skinner, make_camera, walk_rotations
+    from skinrender.pipeline import walk_shot
+    from skinrender.posing import Poser
     from skinrender.rendering import Renderer
 
     model = load_model(folder)
-    skinner = Skinner(model)
-    camera = make_camera(model, skinner, SIZE)
-    rotations = walk_rotations(model, frames)
-    phases = walk_phases(frames)
+    shot = walk_shot(model, frames, 1.0, View(SIZE))
+    poser = Poser(model)
+    camera = shot.framed_camera(poser)
+    phases = shot.timeline.phases()
+    times = shot.timeline.times()
     encoder = GifFrameEncoder()
     stages = dict(posing=[], skinning=[], upload=[], render_readback=[], encoding=[])
-    vertices, normals = skinner.skin(rotations[0])
-    with Renderer(model.faces, vertices, normals, SIZE) as renderer:
+    first = shot.clip.sample(model.skeleton, times[:1])
+    posed = poser.pose_frame(poser.world(first), first, 0)[0]
+    with Renderer(model.parts[0].faces, posed.vertices, posed.normals, SIZE) as renderer:
         renderer.render()
         for k in range(frames):
             t0 = time.perf_counter()
-            transforms = skinner.rig.skinning_transforms(rotations[k])
+            # Posing: sampling the clip and forward kinematics, here for one frame (the
+            # walk does it for batches of frames, which is cheaper per frame).
+            pose = shot.clip.sample(model.skeleton, times[k:k + 1])
+            world = poser.world(pose)
             t1 = time.perf_counter()
-            vertices, normals = skinner.blend(transforms)
+            posed = poser.pose_frame(world, pose, 0)[0]
+            vertices, normals = posed.vertices, posed.normals
             t2 = time.perf_counter()
             renderer._upload(vertices, normals)
             renderer.set_camera(camera.pose(phases[k]))
@@ -186,15 +193,17 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
     import numpy as np
     import pyrender
 
-    from skinrender.animation import walk_phases
+    from skinrender.frames import View
     from skinrender.loading import load_model
-    from skinrender.pipeline import Skinner, make_camera, walk_rotations
+    from skinrender.pipeline import walk_shot
+    from skinrender.posing import Poser
 
     model = load_model(folder)
-    skinner = Skinner(model)
-    camera = make_camera(model, skinner, SIZE)
-    rotations = walk_rotations(model, frames)
-    phases = walk_phases(frames)
+    shot = walk_shot(model, frames, 1.0, View(SIZE))
+    poser = Poser(model)
+    camera = shot.framed_camera(poser)
+    phases = shot.timeline.phases()
+    times = shot.timeline.times()
     scene = pyrender.Scene(bg_color=[1.0, 1.0, 1.0, 1.0], ambient_light=[0.3] * 3)
     cam = scene.add(pyrender.PerspectiveCamera(yfov=np.radians(45.0), aspectRatio=SIZE[0] / SIZE[1]))
     light = scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
@@ -204,13 +213,15 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
     renderer = pyrender.OffscreenRenderer(*SIZE)
     writer = imageio.get_writer(out, mode="I", duration=1000 / FPS, loop=0)
     for k in range(frames):
-        vertices, normals = skinner.skin(rotations[k])
-        mesh = pyrender.Mesh([pyrender.Primitive(positions=vertices, normals=normals,
-                                                 indices=model.faces, material=material)])
+        pose = shot.clip.sample(model.skeleton, times[k:k + 1])
+        posed = poser.pose_frame(poser.world(pose), pose, 0)[0]
+        mesh = pyrender.Mesh([pyrender.Primitive(positions=posed.vertices, normals=posed.normals,
+                                                 indices=model.parts[0].faces,
+                                                 material=material)])
         node = scene.add(mesh)
-        pose = camera.pose(phases[k])
-        scene.set_pose(cam, pose)
-        scene.set_pose(light, pose)
+        camera_pose = camera.pose(phases[k])
+        scene.set_pose(cam, camera_pose)
+        scene.set_pose(light, camera_pose)
         color, _ = renderer.render(scene)
         writer.append_data(color)
         scene.remove_node(node)

@@ -1,14 +1,17 @@
-"""The comparison sheet: a model's key poses skinned with LBS and with DQS side by side,
-and the weights view with the skeleton, one labelled row per pose, one camera for all."""
+"""The comparison sheet: a model's key poses (or instants of a clip) skinned with LBS and
+with DQS side by side, and the weights view with the skeleton, one labelled row per pose,
+one camera for all."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from .animation import LocalPose, PoseSequence, Timeline
+from .framing import frame_camera
+from .frames import ALL_JOINTS, Shot, View, render_frames
 from .model import Model
-from .overlays import joint_colours, weight_colours
-from .pipeline import Skinner, framing_points, rest_centre, skeleton_overlay
-from .rendering import CameraPath, Renderer
+from .overlays import joint_colours
+from .posing import Poser
 
 # (column title, skinning method, weights view with the skeleton?)
 COLUMNS = (("LBS", "lbs", False), ("DQS", "dqs", False),
@@ -16,49 +19,54 @@ COLUMNS = (("LBS", "lbs", False), ("DQS", "dqs", False),
 BACKGROUND = (255, 255, 255)
 TEXT = (0, 0, 0)
 RULE = (200, 200, 200)
+CLIP_ROWS = 4
 
 
-def compared_poses(model: Model) -> list[int]:
-    """Pose numbers (from 1) on the sheet: every key pose but the rest pose, where both
-    methods agree; the rest pose alone for a model without others."""
-    return list(range(2, model.pose_count + 1)) or [1]
+def compared_poses(model: Model, clip=None) -> tuple[list[str], LocalPose, tuple | None]:
+    """The sheet's rows: (titles, their local poses, the (clip, timeline) to frame).
+
+    A model with key poses shows each but the rest pose (where both methods agree), or
+    the rest pose alone; otherwise CLIP_ROWS instants spread over ``clip`` (the first
+    clip by default), or the bind pose of a model without clips.
+    """
+    skeleton = model.skeleton
+    if clip is None and model.pose_count:
+        numbers = list(range(2, model.pose_count + 1)) or [1]
+        poses = LocalPose.of_rotations(skeleton, model.key_poses[[k - 1 for k in numbers]])
+        walk = next((c for c in model.clips if c.name == "walk"), None)
+        return ([f"pose {k}" for k in numbers], poses,
+                None if walk is None else (walk, Timeline.walk(walk, 1)))
+    clip = clip or (model.clips[0] if model.clips else None)
+    if clip is None:
+        return ["bind pose"], LocalPose.rest(skeleton), None
+    times = np.linspace(0.0, clip.duration, CLIP_ROWS, endpoint=False)
+    return ([f"{t:.3g} s" for t in times], clip.sample(skeleton, times),
+            (clip, Timeline.play(clip)))
 
 
-def render_cells(model: Model, size: tuple[int, int], backend: str = "auto") -> list[list[np.ndarray]]:
-    """(rows, columns) of (H, W, 3) uint8 images, rows as compared_poses, columns as COLUMNS."""
-    poses = [model.poses[k - 1] for k in compared_poses(model)]
-    skinners = {method: Skinner(model, method) for method in ("lbs", "dqs")}
-    points = np.concatenate([framing_points(model, s) for s in skinners.values()])
-    camera_pose = CameraPath.framing(points, rest_centre(model), aspect=size[0] / size[1]).pose()
+def render_cells(model: Model, size: tuple[int, int], backend: str = "auto",
+                 clip=None) -> tuple[list[str], list[list[np.ndarray]]]:
+    """Row titles and (rows, columns) of (H, W, 3) uint8 images, columns as COLUMNS."""
+    titles, poses, framed_with = compared_poses(model, clip)
+    rows = PoseSequence(poses, framed_with)
+    timeline = Timeline(frames=len(poses), step=1.0, duration=rows.duration)
+    posers = [Poser(model, method) for method in ("lbs", "dqs")]
+    camera = frame_camera(posers, rows, timeline, size[0] / size[1])
     columns = []
     for _title, method, weights_view in COLUMNS:
-        skinner = skinners[method]
-        colors = weight_colours(model.weights) if weights_view else None
-        images = render_poses(skinner, poses, size, backend, camera_pose, colors)
-        if weights_view:
-            images = [skeleton_overlay(image, skinner, rotations, camera_pose)
-                      for image, rotations in zip(images, poses)]
-        columns.append(images)
-    return [list(row) for row in zip(*columns)]
-
-
-def render_poses(skinner: Skinner, poses: list[np.ndarray], size: tuple[int, int], backend: str,
-                 camera_pose: np.ndarray, colors: np.ndarray | None = None) -> list[np.ndarray]:
-    """Each (J, 4) pose skinned and rendered from one (4, 4) camera pose, in one context."""
-    meshes = [skinner.skin(rotations) for rotations in poses]
-    faces = skinner.model.faces
-    with Renderer(faces, *meshes[0], size, backend, colors=colors) as renderer:
-        renderer.set_camera(camera_pose)
-        return [renderer.render(vertices, normals) for vertices, normals in meshes]
+        view = View(size=size, backend=backend, method=method, skeleton=weights_view,
+                    weights=ALL_JOINTS if weights_view else None)
+        columns.append(list(render_frames(Shot(model, rows, timeline, view, camera))))
+    return titles, [list(row) for row in zip(*columns)]
 
 
 def compare_sheet(model: Model, size: tuple[int, int] = (320, 240),
-                  backend: str = "auto") -> np.ndarray:
+                  backend: str = "auto", clip=None) -> np.ndarray:
     """The labelled sheet as one (H, W, 3) uint8 image; ``size`` is each cell's (w, h)."""
     legend = list(zip(model.joint_names, joint_colours(model.joint_count)))
-    return assemble_sheet(render_cells(model, size, backend), model.name,
-                          [title for title, _, _ in COLUMNS],
-                          [f"pose {k}" for k in compared_poses(model)], legend)
+    titles, cells = render_cells(model, size, backend, clip)
+    return assemble_sheet(cells, model.name, [title for title, _, _ in COLUMNS], titles,
+                          legend)
 
 
 def assemble_sheet(cells: list[list[np.ndarray]], title: str, column_titles: list[str],

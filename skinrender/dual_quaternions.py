@@ -87,14 +87,17 @@ class DualQuaternionBlend(RowSkinning):
     vertices, normals: (V, 3) rest pose; influences: (V, K); joint_count: J.
     """
 
-    def __call__(self, transforms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(J, 3, 4) rigid transforms -> posed (V, 3) vertices and (V, 3) unit normals."""
+    def __call__(self, transforms: np.ndarray, rest: np.ndarray | None = None,
+                 rest_normals: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(J, 3, 4) rigid transforms -> posed (V, 3) vertices and (V, 3) unit normals;
+        rest, rest_normals: (3, V) rows to skin instead of the set-up rest pose."""
         rows = blended_rows(dual_quaternion_from_transform(transforms), self.influences,
                             self.dense_weights)
         w, r, d0, d = rows[0], rows[1:4], rows[4], rows[5:8]
         translation = 2.0 * (w * d - d0 * r + _cross(r, d))
-        posed = _rotate(w, r, self.rest) + translation
-        return posed.T, _rotate(w, r, self.rest_normals).T
+        posed = _rotate(w, r, self.rest if rest is None else rest) + translation
+        turned = _rotate(w, r, self.rest_normals if rest_normals is None else rest_normals)
+        return posed.T, turned.T
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -1,13 +1,19 @@
-"""Finding and loading models: a bundled model by name, or a model folder."""
+"""Finding and loading models: a bundled model by name, a model folder, or a glTF file."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
+import numpy as np
+
+from .animation import WalkClip
 from .errors import SkinrenderError
-from .formats.folder import read_folder
-from .model import Model
+from .formats.folder import FolderModel, read_folder
+from .model import MeshPart, Model, Skeleton, Skin
+from .rig import compose, forward_kinematics
+
+GLTF_SUFFIXES = (".glb", ".gltf")
 
 
 def bundled_models_dir() -> Path:
@@ -28,7 +34,7 @@ def bundled_model_names() -> list[str]:
 
 
 def resolve_model(name_or_path: str | os.PathLike) -> Path:
-    """A model folder from a bundled model's name or a folder path.
+    """A model folder or glTF file from a bundled model's name or a path.
 
     A bare bundled name (``ogre``) means the bundled model even when the current folder
     holds a folder of that name; write ``./ogre`` for that one.
@@ -39,15 +45,49 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
         return bundled_models_dir() / text
     if path.is_dir():
         return path
+    if path.suffix.lower() in GLTF_SUFFIXES and path.is_file():
+        return path
     if path.exists():
-        raise SkinrenderError(f"{text}: not a model folder (expected a directory)")
+        raise SkinrenderError(f"{text}: not a model (expected a model folder, or a .glb or "
+                              ".gltf file)")
     names = ", ".join(bundled_model_names()) or "none"
-    raise SkinrenderError(f"{text}: no such model folder or bundled model (bundled: {names})")
+    raise SkinrenderError(f"{text}: no such model folder or file, nor a bundled model "
+                          f"(bundled: {names})")
 
 
 def load_model(name_or_path: str | os.PathLike) -> Model:
-    """Load and cross-check a model folder (or a bundled model by name)."""
-    data = read_folder(resolve_model(name_or_path))
-    return Model(vertices=data.vertices, faces=data.faces, parents=data.parents,
-                 offsets=data.offsets, weights=data.weights, poses=data.poses,
-                 joint_names=data.joint_names, name=data.name)
+    """Load and cross-check a model folder, a glTF file, or a bundled model by name."""
+    path = resolve_model(name_or_path)
+    if path.is_file():
+        from .gltf import load_gltf
+
+        return load_gltf(path)
+    return model_from_folder(read_folder(path), str(path))
+
+
+def model_from_folder(data: FolderModel, source: str = "") -> Model:
+    """A folder's joints become nodes (rest TRS: the offset and pose 1's rotation), one
+    skin over all of them with inverse bind matrices A(j)^-1, one part, and the walk
+    clip between its key poses."""
+    joints = len(data.parents)
+    ones = np.ones((joints, 3))
+    skeleton = Skeleton(names=data.joint_names, parents=data.parents,
+                        translations=data.offsets, rotations=data.poses[0], scales=ones,
+                        rest_local=compose(data.offsets, data.poses[0], ones))
+    rest_world = forward_kinematics(data.parents, data.offsets, data.poses[0])
+    skin = Skin(joints=np.arange(joints), inverse_bind=np.linalg.inv(rest_world), name="skin")
+    influences = _dense_to_sparse(data.weights)
+    part = MeshPart(vertices=data.vertices, faces=data.faces, smooth_normals=True, skin=0,
+                    joints=influences[0], weights=influences[1], name="mesh",
+                    source="mesh.obj")
+    clips = (WalkClip(data.poses),) if len(data.poses) >= 2 else ()
+    return Model(skeleton=skeleton, skins=(skin,), parts=(part,), clips=clips,
+                 key_poses=data.poses, name=data.name, source=source, kind="folder")
+
+
+def _dense_to_sparse(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(V, J) weights -> (V, K) joints and weights, K the most influences any vertex has."""
+    from .skinning import Influences
+
+    sparse = Influences.from_dense(weights)
+    return sparse.joints, sparse.weights

@@ -1,45 +1,237 @@
-"""A skinned model: mesh, skeleton, weights and poses."""
+"""A skinned model, whatever file it came from: a node hierarchy, skins, mesh parts and
+animation clips.
+
+Both front doors produce it: a homework model folder (:mod:`.formats.folder`, through
+:mod:`.loading`) and a glTF 2.0 file (:mod:`.gltf`). Everything downstream (forward
+kinematics, skinning, rendering, output) consumes only this.
+
+Conventions: quaternions are (w, x, y, z); transforms are (4, 4) matrices acting on
+column vectors; colours are linear RGB(A) in [0, 1] unless a name says sRGB.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 
 @dataclass(frozen=True)
-class Model:
-    """Everything skinning needs, validated against each other.
+class Skeleton:
+    """The node hierarchy with each node's rest (bind-pose) local transform.
 
-    Attributes:
-        vertices: (V, 3) rest-pose positions, in mesh.obj order.
-        faces: (F, 3) zero-based triangles.
-        parents: (J,) parent joint of each joint, -1 for roots, parents[j] < j.
-        offsets: (J, 3) joint offsets from the parent (absolute for roots).
-        weights: (V, J) non-negative, each row summing to 1.
-        poses: (P, J, 4) unit quaternions (w, x, y, z); poses[0] is the rest pose.
-        joint_names: J names (``joint0``, ... when the folder has no joints.txt).
-        name: the model's name (its folder's name).
+    names: N node names; parents: (N,) int64, -1 for roots; translations (N, 3),
+    rotations (N, 4) unit quaternions and scales (N, 3): the rest TRS; rest_local:
+    (N, 4, 4) the rest local transforms (T · R · S, or a glTF node's ``matrix`` exactly,
+    which no clip may animate). Node indices are the file's own (glTF node order, or
+    joint order for a folder); ``levels`` groups them by depth for forward kinematics.
+    """
+
+    names: tuple[str, ...]
+    parents: np.ndarray
+    translations: np.ndarray
+    rotations: np.ndarray
+    scales: np.ndarray
+    rest_local: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.parents)
+
+    @cached_property
+    def levels(self) -> tuple[np.ndarray, ...]:
+        """Node indices by depth: roots first, then their children, and so on."""
+        return hierarchy_levels(self.parents)
+
+
+def hierarchy_levels(parents: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(N,) parents (an acyclic forest) -> node indices grouped by depth, roots first."""
+    parents = np.asarray(parents, dtype=np.int64)
+    depth = np.full(len(parents), -1)
+    depth[parents < 0] = 0
+    level = 0
+    while (depth < 0).any():
+        children = (depth < 0) & (depth[np.maximum(parents, 0)] == level) & (parents >= 0)
+        if not children.any():
+            raise ValueError("the node hierarchy has a cycle")
+        level += 1
+        depth[children] = level
+    return tuple(np.flatnonzero(depth == d) for d in range(level + 1))
+
+
+@dataclass(frozen=True)
+class Skin:
+    """Which nodes deform a mesh, and their inverse bind matrices.
+
+    joints: (J,) int64 node indices; inverse_bind: (J, 4, 4).
+    """
+
+    joints: np.ndarray
+    inverse_bind: np.ndarray
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Texture:
+    """An image and how to sample it.
+
+    image: (H, W, 4) uint8 sRGB(A); filters and wraps are OpenGL enums as in glTF
+    (None: the renderer's default).
+    """
+
+    image: np.ndarray
+    mag_filter: int | None = None
+    min_filter: int | None = None
+    wrap_s: int = 10497          # REPEAT, glTF's default
+    wrap_t: int = 10497
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Material:
+    """glTF's metallic-roughness material, as far as skinrender draws it.
+
+    base_color: (4,) linear RGBA factor; texture: the base-colour texture (sRGB), read
+    with UV set ``texcoord``; alpha_mode: OPAQUE, MASK (cut at alpha_cutoff) or BLEND;
+    double_sided: draw back faces too (otherwise they are culled).
+    """
+
+    name: str = ""
+    base_color: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    texture: Texture | None = None
+    texcoord: int = 0
+    metallic: float = 1.0
+    roughness: float = 1.0
+    alpha_mode: str = "OPAQUE"
+    alpha_cutoff: float = 0.5
+    double_sided: bool = False
+
+
+# The homework's look: a light grey (0.8), not metallic, drawn as pyrender's default.
+GREY = Material(name="grey", base_color=(0.8, 0.8, 0.8, 1.0), metallic=0.0, roughness=0.7)
+
+
+@dataclass(frozen=True)
+class MeshPart:
+    """One drawn primitive: its vertices in accessor (or mesh.obj) order, never merged,
+    reordered or dropped, and how it is deformed.
+
+    vertices: (V, 3); faces: (F, 3) counter-clockwise triangles; normals: (V, 3) from the
+    file, or None (then flat normals are computed from the posed faces, as glTF says, or
+    smooth ones for a folder model, see ``smooth_normals``); texcoords: UV sets, each
+    (V, 2); colors: (V, 4) linear RGBA or None; skin: index into Model.skins, or None
+    for a rigid part; joints, weights: (V, K) influences (joints index the skin's
+    joints; weights rows sum to 1); node: the node whose world transform places a rigid
+    part (None: the model's own space); morph_positions, morph_normals: (T, V, 3) target
+    deltas; morph_weights: (T,) defaults; source: where it came from, for messages.
     """
 
     vertices: np.ndarray
     faces: np.ndarray
-    parents: np.ndarray
-    offsets: np.ndarray
-    weights: np.ndarray
-    poses: np.ndarray
-    joint_names: tuple[str, ...]
+    material: Material = GREY
+    normals: np.ndarray | None = None
+    smooth_normals: bool = False
+    texcoords: tuple[np.ndarray, ...] = ()
+    colors: np.ndarray | None = None
+    skin: int | None = None
+    joints: np.ndarray | None = None
+    weights: np.ndarray | None = None
+    node: int | None = None
+    morph_positions: np.ndarray | None = None
+    morph_normals: np.ndarray | None = None
+    morph_weights: np.ndarray | None = None
+    name: str = ""
+    source: str = ""
+    attributes: tuple[str, ...] = ()
+
+    @property
+    def morph_target_count(self) -> int:
+        return 0 if self.morph_positions is None else len(self.morph_positions)
+
+
+@dataclass(frozen=True)
+class Model:
+    """A skinned model ready to animate.
+
+    skeleton: every node; skins; parts: the drawn primitives in draw order (for glTF:
+    node index, then primitive index); clips: named animations (see :mod:`.clips`);
+    key_poses: (P, N, 4) local rotations of the homework's key poses (pose 1 is the rest
+    pose), or None; joint_names: the names of ``joints``, the nodes that some skin uses,
+    in node order; name: for messages; source: the folder or file it was loaded from;
+    kind: "folder" or "gltf"; info: what the loader wants ``skinrender info`` to show.
+    """
+
+    skeleton: Skeleton
+    skins: tuple[Skin, ...]
+    parts: tuple[MeshPart, ...]
+    clips: tuple = ()
+    key_poses: np.ndarray | None = None
     name: str = "model"
+    source: str = ""
+    kind: str = "folder"
+    info: dict = field(default_factory=dict)
+
+    @property
+    def joints(self) -> np.ndarray:
+        """(J,) node indices of every node that some skin uses, ascending."""
+        if not self.skins:
+            return np.zeros(0, dtype=np.int64)
+        return np.unique(np.concatenate([skin.joints for skin in self.skins]))
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(self.skeleton.names[n] for n in self.joints)
 
     @property
     def joint_count(self) -> int:
-        return len(self.parents)
+        return len(self.joints)
+
+    @property
+    def joint_parents(self) -> np.ndarray:
+        """(J,) for each joint the index (into ``joints``) of its nearest ancestor that is
+        a joint too, or -1: the bones that the skeleton view draws."""
+        joints = self.joints
+        position = {int(n): i for i, n in enumerate(joints)}
+        parents = self.skeleton.parents
+        result = np.full(len(joints), -1, dtype=np.int64)
+        for i, node in enumerate(joints):
+            up = parents[node]
+            while up >= 0 and int(up) not in position:
+                up = parents[up]
+            result[i] = -1 if up < 0 else position[int(up)]
+        return result
 
     @property
     def pose_count(self) -> int:
-        return len(self.poses)
+        return 0 if self.key_poses is None else len(self.key_poses)
 
     @property
-    def rest_rotations(self) -> np.ndarray:
-        """(J, 4) the rest pose's local rotations."""
-        return self.poses[0]
+    def vertex_count(self) -> int:
+        return sum(len(part.vertices) for part in self.parts)
+
+    @property
+    def face_count(self) -> int:
+        return sum(len(part.faces) for part in self.parts)
+
+    def clip(self, key: str | int):
+        """A clip by name, or by index as ``info`` lists it; KeyError when there is none."""
+        if isinstance(key, int) or (isinstance(key, str) and key.isdigit()
+                                    and not any(c.name == key for c in self.clips)):
+            index = int(key)
+            if 0 <= index < len(self.clips):
+                return self.clips[index]
+            raise KeyError(key)
+        for clip in self.clips:
+            if clip.name == key:
+                return clip
+        raise KeyError(key)
+
+    def joint_weights(self, part: MeshPart) -> np.ndarray:
+        """(V, J) the part's weights over the model's ``joints`` (zeros for a rigid part)."""
+        dense = np.zeros((len(part.vertices), self.joint_count))
+        if part.skin is None:
+            return dense
+        column = np.searchsorted(self.joints, self.skins[part.skin].joints)
+        np.add.at(dense, (np.arange(len(part.vertices))[:, None], column[part.joints]),
+                  part.weights)
+        return dense

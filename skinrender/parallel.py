@@ -1,10 +1,10 @@
-"""The walk rendered by N worker processes, streamed to the writer in frame order.
+"""A shot rendered by N worker processes, streamed to the writer in frame order.
 
 Worker w renders frames w, w + N, w + 2N, ... with its own offscreen context (made in the
 worker: an OpenGL context does not survive fork, so workers are spawned) and hands each
 frame to the parent through its own short queue; the parent reads the queues in turn, so
 frames reach the writer in order and at most N * QUEUE_FRAMES frames wait in memory.
-Every worker frames the camera exactly as :func:`pipeline.render_walk` does, so the
+Every worker frames the camera exactly as :func:`frames.render_frames` does, so the
 frames are the same as with one process.
 """
 
@@ -22,18 +22,15 @@ QUEUE_FRAMES = 2
 POLL_SECONDS = 0.5
 
 
-def render_walk_parallel(model, writer, frames: int, cycles: float, size: tuple[int, int],
-                         backend: str = "auto", jobs: int = 2, progress=None,
-                         view: dict | None = None) -> None:
-    """Like :func:`pipeline.render_walk`, with ``jobs`` worker processes; ``view`` holds
-    render_walk's view options (orbit, method, skeleton, colors)."""
+def render_parallel(shot, writer, jobs: int = 2, progress=None) -> None:
+    """Like :func:`pipeline.render_animation`, with ``jobs`` worker processes."""
+    frames = shot.timeline.frames
     jobs = max(1, min(jobs, frames))
     context = multiprocessing.get_context("spawn")
     queues = [context.Queue(maxsize=QUEUE_FRAMES) for _ in range(jobs)]
     threads = _threads_per_worker(jobs)
     workers = [context.Process(target=_work, name=f"skinrender-render-{w}", daemon=True,
-                               args=(model, range(w, frames, jobs), frames, cycles, size,
-                                     backend, view or {}, threads, queues[w]))
+                               args=(shot, range(w, frames, jobs), threads, queues[w]))
                for w in range(jobs)]
     try:
         with _stop_signals_ignored():   # inherited: a worker is never interrupted starting
@@ -82,8 +79,8 @@ def _threads_per_worker(jobs: int) -> str | None:
     return str(max(1, (os.cpu_count() or 1) // jobs))
 
 
-def _work(model, frame_numbers, frames, cycles, size, backend, view, threads, sink) -> None:
-    """Worker body: render the given frames of the walk into ``sink``, in order."""
+def _work(shot, frame_numbers, threads, sink) -> None:
+    """Worker body: render the given frames of the shot into ``sink``, in order."""
     # Ctrl-C in a terminal reaches the whole process group: only the parent decides to
     # stop (between frames), and then it kills the workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -91,10 +88,9 @@ def _work(model, frame_numbers, frames, cycles, size, backend, view, threads, si
     if threads is not None:
         os.environ["LP_NUM_THREADS"] = threads
     try:
-        from .pipeline import walk_frames
+        from .frames import render_frames
 
-        for frame in walk_frames(model, frames, cycles, size, backend, **view,
-                                 only=frame_numbers):
+        for frame in render_frames(shot, only=frame_numbers):
             sink.put(("frame", frame))
     except SkinrenderError as e:
         sink.put(("error", str(e)))

@@ -1,139 +1,125 @@
-"""The stages joined up: a model's poses to skinned meshes to rendered frames.
+"""The stages joined up: the shots that the commands render, and rendering them into a
+writer, in this process or in worker processes (:mod:`.parallel`).
 
-Data flows one way: rotations (animation) -> transforms (rig) -> vertices (skinning)
--> images (rendering) -> files (output).
+Every command is one pipeline: a clip (the walk, a glTF animation, or one held pose)
+sampled along a timeline, posed, rendered and written.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .animation import blend_pose, walk_parameters, walk_phases
-from .dual_quaternions import DualQuaternionBlend
+from .animation import LocalPose, Still, Timeline, blend_pose, pose_rotations
+from .errors import SkinrenderError
+from .frames import Shot, View, render_frames, render_still
 from .model import Model
-from .overlays import draw_skeleton
-from .rendering import CameraPath, Renderer
-from .rig import Rig
-from .skinning import Influences, LinearBlend, vertex_normals
 
-# Each is made once per mesh from rest (V, 3) vertices and normals, Influences and the
-# joint count, then called per frame with (J, 3, 4) transforms.
-SKINNING_METHODS = {"lbs": LinearBlend, "dqs": DualQuaternionBlend}
+__all__ = ["Shot", "View", "render_frames", "render_still", "render_animation",
+           "walk_clip", "walk_shot", "play_shot", "key_pose_shot", "walk_point_shot",
+           "clip_instant_shot", "bind_pose_shot"]
 
 
-class Skinner:
-    """Skins one model: local joint rotations in, posed vertices and normals out.
+def render_animation(shot: Shot, writer, progress=None, jobs: int = 1) -> None:
+    """Render every frame of ``shot`` into ``writer`` (its append(frame) method).
 
-    method: "lbs" (linear blend skinning) or "dqs" (dual quaternion skinning).
+    ``progress``, if given, is called with 1 after each frame; ``jobs`` > 1 renders in
+    that many worker processes, with the same frames.
     """
-
-    def __init__(self, model: Model, method: str = "lbs"):
-        if method not in SKINNING_METHODS:
-            raise ValueError(f"unknown skinning method {method!r}")
-        self.model = model
-        self.method = method
-        self.rig = Rig.from_model(model)
-        self.influences = Influences.from_dense(model.weights)
-        self.rest_normals = vertex_normals(model.vertices, model.faces)
-        self.blend = SKINNING_METHODS[method](model.vertices, self.rest_normals,
-                                              self.influences, model.joint_count)
-
-    def skin(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(J, 4) local rotations -> posed (V, 3) vertices and (V, 3) normals."""
-        return self.blend(self.rig.skinning_transforms(rotations))
-
-
-def framing_points(model: Model, skinner: Skinner) -> np.ndarray:
-    """(N, 3) the drawn vertices in every key pose, so the whole animation stays in frame."""
-    used = np.unique(model.faces)
-    points = [skinner.skin(pose)[0][used] for pose in model.poses]
-    return np.concatenate(points)
-
-
-def rest_centre(model: Model) -> np.ndarray:
-    """(3,) centre of the rest pose's bounding box (of the vertices faces use)."""
-    used = model.vertices[np.unique(model.faces)]
-    return 0.5 * (used.min(axis=0) + used.max(axis=0))
-
-
-def make_camera(model: Model, skinner: Skinner, size: tuple[int, int],
-                orbit: bool = False) -> CameraPath:
-    return CameraPath.framing(framing_points(model, skinner), rest_centre(model),
-                              aspect=size[0] / size[1], orbit=orbit)
-
-
-def walk_rotations(model: Model, frames: int, cycles: float = 1.0) -> np.ndarray:
-    """(N, J, 4) each frame's local rotations along the walk cycle."""
-    return blend_pose(model.poses, walk_parameters(frames, cycles))
-
-
-def skeleton_overlay(image: np.ndarray, skinner: Skinner, rotations: np.ndarray,
-                     camera_pose: np.ndarray) -> np.ndarray:
-    """(H, W, 3) image with the skeleton at (J, 4) rotations drawn over it."""
-    return draw_skeleton(image, skinner.rig.joint_positions(rotations), skinner.rig.parents,
-                         camera_pose)
-
-
-def render_walk(model: Model, writer, frames: int, cycles: float, size: tuple[int, int],
-                backend: str = "auto", orbit: bool = False, progress=None,
-                method: str = "lbs", skeleton: bool = False,
-                colors: np.ndarray | None = None, jobs: int = 1) -> None:
-    """Render every frame of the walk into ``writer`` (its append(frame) method).
-
-    ``progress``, if given, is called with 1 after each frame. method: "lbs" or "dqs";
-    skeleton: draw the skeleton over each frame; colors: (V, 3) vertex colours in [0, 1]
-    (the weights view) instead of the grey material. ``jobs`` > 1 renders in that many
-    worker processes (see :mod:`.parallel`), with the same frames.
-    """
-    view = dict(orbit=orbit, method=method, skeleton=skeleton, colors=colors)
     if jobs > 1:
-        from .parallel import render_walk_parallel
+        from .parallel import render_parallel
 
-        return render_walk_parallel(model, writer, frames, cycles, size, backend, jobs,
-                                    progress, view)
-    for frame in walk_frames(model, frames, cycles, size, backend, **view):
+        return render_parallel(shot, writer, jobs, progress)
+    for frame in render_frames(shot):
         writer.append(frame)
         if progress is not None:
             progress(1)
 
 
-def walk_frames(model: Model, frames: int, cycles: float, size: tuple[int, int],
-                backend: str = "auto", orbit: bool = False, method: str = "lbs",
-                skeleton: bool = False, colors: np.ndarray | None = None, only=None):
-    """Yield the walk's (H, W, 3) uint8 frames in order; ``only``: just these frame numbers.
+def walk_clip(model: Model):
+    """The model's walk clip; an error naming the model when it has no step pose."""
+    for clip in model.clips:
+        if clip.name == "walk" and hasattr(clip, "key_poses"):
+            return clip
+    where = f"{model.source}/pose.dmat" if model.kind == "folder" else model.source
+    raise SkinrenderError(f"{where}: only the rest pose; the walk needs pose 2 (and pose 3 "
+                          "for the back swing)" if model.kind == "folder" else
+                          f"{where}: no key poses to walk between (play one of its clips "
+                          "instead: skinrender play)")
 
-    The view options are render_walk's.
+
+def walk_shot(model: Model, frames: int, cycles: float, view: View, fps: float = 30.0) -> Shot:
+    """The walk: ``cycles`` walk cycles in ``frames`` frames."""
+    clip = walk_clip(model)
+    return Shot(model, clip, Timeline.walk(clip, frames, cycles, fps), view)
+
+
+def play_shot(model: Model, clip, view: View, fps: float = 30.0,
+              frames: int | None = None) -> Shot:
+    """A clip from its start to its end (see :meth:`.Timeline.play`)."""
+    return Shot(model, clip, Timeline.play(clip, fps, frames), view)
+
+
+def _framed_like_walk(model: Model, pose: LocalPose, view: View) -> Shot:
+    """A held pose seen by the walk's camera (framing every key pose)."""
+    framing = None
+    for clip in model.clips:
+        if clip.name == "walk" and hasattr(clip, "key_poses"):
+            framing = (clip, Timeline.walk(clip, 1))
+    return Shot(model, Still(pose, framing), Timeline.still(), view)
+
+
+def key_pose_shot(model: Model, pose_number: int, view: View) -> Shot:
+    """Key pose ``pose_number`` (counted from 1) of a model with key poses."""
+    rotations = pose_rotations(model.key_poses, pose_number)
+    return _framed_like_walk(model, LocalPose.of_rotations(model.skeleton, rotations), view)
+
+
+def walk_point_shot(model: Model, t: float, view: View) -> Shot:
+    """The walk at parameter t in [-1, 1]."""
+    walk_clip(model)
+    rotations = blend_pose(model.key_poses, t)
+    return _framed_like_walk(model, LocalPose.of_rotations(model.skeleton, rotations), view)
+
+
+def clip_instant_shot(model: Model, clip, at: float, view: View, fps: float = 30.0) -> Shot:
+    """The clip at ``at`` seconds, with the camera that ``play`` at ``fps`` uses."""
+    pose = clip.sample(model.skeleton, np.array([at], dtype=np.float64))
+    return Shot(model, Still(pose, (clip, Timeline.play(clip, fps))), Timeline.still(at), view)
+
+
+def bind_pose_shot(model: Model, view: View) -> Shot:
+    """The rest (bind) pose, no animation applied."""
+    return Shot(model, Still(LocalPose.rest(model.skeleton)), Timeline.still(), view)
+
+
+def posed_mesh(shot: Shot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The shot's first frame as one mesh in world space: every part in draw order, each
+    part's vertices in its own order, faces offset to match.
+
+    Returns (V, 3) vertices, (F, 3) faces, (M, 3) unit normals and (F, 3) the normal of
+    each face corner (vertex normals, or a flat part's face normal).
     """
-    skinner = Skinner(model, method)
-    camera = make_camera(model, skinner, size, orbit=orbit)
-    rotations = walk_rotations(model, frames, cycles)
-    phases = walk_phases(frames, cycles)
-    numbers = range(frames) if only is None else only
-    if not len(numbers):
-        return
-    vertices, normals = skinner.skin(rotations[numbers[0]])
-    with Renderer(model.faces, vertices, normals, size, backend, colors=colors) as renderer:
-        for i, k in enumerate(numbers):
-            if i:
-                vertices, normals = skinner.skin(rotations[k])
-            camera_pose = camera.pose(phases[k])
-            renderer.set_camera(camera_pose)
-            frame = renderer.render(vertices, normals)
-            if skeleton:
-                frame = skeleton_overlay(frame, skinner, rotations[k], camera_pose)
-            yield frame
+    from .posing import Poser
 
-
-def render_still(model: Model, rotations: np.ndarray, size: tuple[int, int],
-                 backend: str = "auto", method: str = "lbs", orbit: bool = False,
-                 skeleton: bool = False, colors: np.ndarray | None = None) -> np.ndarray:
-    """(J, 4) rotations -> one (H, W, 3) uint8 image from the fixed camera (or the orbit's
-    first view); method, skeleton and colors as for render_walk."""
-    skinner = Skinner(model, method)
-    camera = make_camera(model, skinner, size, orbit=orbit)
-    camera_pose = camera.pose()
-    vertices, normals = skinner.skin(rotations)
-    with Renderer(model.faces, vertices, normals, size, backend, colors=colors) as renderer:
-        renderer.set_camera(camera_pose)
-        image = renderer.render()
-    return skeleton_overlay(image, skinner, rotations, camera_pose) if skeleton else image
+    poser = Poser(shot.model, shot.view.method)
+    pose = shot.clip.sample(shot.model.skeleton, shot.timeline.times([0]))
+    world = poser.world(pose)
+    poser.check_rigid(world)
+    vertices, faces, normals, normal_faces = [], [], [], []
+    vertex_base = normal_base = 0
+    for posed in poser.pose_frame(world, pose, 0):
+        vertices.append(posed.vertices)
+        faces.append(posed.faces + vertex_base)
+        if posed.normals is not None:
+            normals.append(posed.normals)
+            normal_faces.append(posed.faces + normal_base)
+            normal_base += len(posed.normals)
+        else:
+            normals.append(posed.face_normals)
+            count = len(posed.faces)
+            normal_faces.append(np.repeat(np.arange(normal_base, normal_base + count), 3)
+                                .reshape(count, 3))
+            normal_base += count
+        vertex_base += len(posed.vertices)
+    return (np.concatenate(vertices), np.concatenate(faces), np.concatenate(normals),
+            np.concatenate(normal_faces))

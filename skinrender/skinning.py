@@ -32,6 +32,17 @@ class Influences:
         picked = np.take_along_axis(weights, order, axis=1)
         return cls(joints=np.where(picked > 0, order, 0), weights=picked)
 
+    @classmethod
+    def strongest_first(cls, joints: np.ndarray, weights: np.ndarray) -> "Influences":
+        """(V, K) joints and weights (a glTF JOINTS_n/WEIGHTS_n set) with each row sorted by
+        weight, strongest first (DQS aligns every influence with the first); entries of
+        weight 0 point at joint 0."""
+        weights = np.asarray(weights, dtype=np.float64)
+        order = np.argsort(-weights, axis=1, kind="stable")
+        picked = np.take_along_axis(weights, order, axis=1)
+        joints = np.take_along_axis(np.asarray(joints, dtype=np.int64), order, axis=1)
+        return cls(joints=np.where(picked > 0, joints, 0), weights=picked)
+
     def to_dense(self, joint_count: int) -> np.ndarray:
         """(V, J) dense weights."""
         dense = np.zeros((len(self.joints), joint_count))
@@ -99,12 +110,14 @@ class LinearBlend(RowSkinning):
             return flat.T @ self.dense_weights
         return np.ascontiguousarray(blend_transforms(transforms, self.influences).reshape(-1, 12).T)
 
-    def __call__(self, transforms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, transforms: np.ndarray, rest: np.ndarray | None = None,
+                 rest_normals: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(J, 3, 4) transforms -> posed (V, 3) vertices and (V, 3) unit normals (views of
-        (3, V) rows)."""
+        (3, V) rows). rest, rest_normals: (3, V) rows to skin instead of the rest pose
+        given at set-up (a morphed mesh, say)."""
         b = self.blend(transforms)
-        x, y, z = self.rest
-        nx, ny, nz = self.rest_normals
+        x, y, z = self.rest if rest is None else rest
+        nx, ny, nz = self.rest_normals if rest_normals is None else rest_normals
         posed, turned = np.empty((3, b.shape[1])), np.empty((3, b.shape[1]))
         scratch = np.empty(b.shape[1])
         for i in range(3):  # each output coordinate is a few whole-mesh in-place vector ops

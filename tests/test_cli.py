@@ -14,8 +14,9 @@ from PIL import Image
 from skinrender.cli import main
 from skinrender.formats import read_obj
 from skinrender.loading import load_model
-from skinrender.pipeline import Skinner
 from skinrender.animation import blend_pose
+
+from .helpers import Skinner, mesh, still
 
 from .conftest import ROOT
 
@@ -58,13 +59,11 @@ def test_walk_writes_a_looping_gif_that_bends_both_ways(tmp_path):
 
 
 def test_gif_frames_match_direct_renders(tmp_path):
-    from skinrender.pipeline import render_still
-
     out = tmp_path / "walk.gif"
     assert run("walk", "--frames", 4, *SMALL, out).exit_code == 0
     frames, _, _ = gif_frames(out)
     model = load_model("capsule")
-    direct = render_still(model, blend_pose(model.poses, 1.0), (160, 120), "osmesa")
+    direct = still(model, blend_pose(model.key_poses, 1.0), (160, 120), "osmesa")
     rms = np.sqrt(np.mean((frames[1].astype(float) - direct) ** 2))
     assert rms < 3.0                                       # only palette quantization differs
 
@@ -86,9 +85,9 @@ def test_pose_obj_keeps_vertex_order_and_faces(tmp_path):
     assert result.exit_code == 0, result.output
     vertices, faces = read_obj(out)
     model = load_model("capsule")
-    expected, expected_normals = Skinner(model).skin(blend_pose(model.poses, 0.5))
+    expected, expected_normals = Skinner(model).skin(blend_pose(model.key_poses, 0.5))
     np.testing.assert_allclose(vertices, expected, atol=1e-6)
-    np.testing.assert_array_equal(faces, model.faces)
+    np.testing.assert_array_equal(faces, mesh(model).faces)
     lines = out.read_text().splitlines()
     normals = np.array([line.split()[1:] for line in lines if line.startswith("vn ")], float)
     assert normals.shape == expected.shape                     # one normal per vertex
@@ -98,7 +97,13 @@ def test_pose_obj_keeps_vertex_order_and_faces(tmp_path):
     corners = [word.split("/") for line in lines if line.startswith("f ")
                for word in line.split()[1:]]
     assert all(len(c) == 3 and c[1] == "" and c[2] == c[0] for c in corners)   # a//a
-    assert len(corners) == 3 * len(model.faces)
+    assert len(corners) == 3 * len(mesh(model).faces)
+
+
+def test_pose_without_a_pose_is_the_rest_pose(tmp_path):
+    assert run("pose", *SMALL, tmp_path / "rest.png").exit_code == 0
+    assert run("pose", "--pose", 1, *SMALL, tmp_path / "one.png").exit_code == 0
+    assert (tmp_path / "rest.png").read_bytes() == (tmp_path / "one.png").read_bytes()
 
 
 def test_pose_png(tmp_path):
@@ -117,7 +122,7 @@ def test_info_lists_the_model():
     result = run("info", "--model", "capsule")
     assert result.exit_code == 0
     model = load_model("capsule")
-    assert f"vertices  {len(model.vertices)}" in result.output
+    assert f"vertices  {len(mesh(model).vertices)}" in result.output
     assert "segment3" in result.output and "poses     4" in result.output
 
 
@@ -130,8 +135,9 @@ def test_info_lists_the_model():
     (["walk", "nofolder/x.gif"], "does not exist"),
     (["walk", "nofolder/"], "does not exist"),
     (["walk", "--backend", "vulkan", "x.gif"], "--backend"),
-    (["pose", "x.png"], "exactly one"),
-    (["pose", "--pose", "1", "--t", "0", "x.png"], "exactly one"),
+    (["pose", "--pose", "1", "--t", "0", "x.png"], "at most one of"),
+    (["pose", "--t", "0", "--clip", "walk", "x.png"], "at most one of"),
+    (["pose", "--at", "0.5", "x.png"], "--at needs --clip"),
     (["pose", "--t", "2", "x.png"], "--t"),
     (["pose", "--pose", "1", "x.jpg"], "unknown output type"),
 ])

@@ -10,7 +10,7 @@ from .conftest import GOLDEN_SIZE
 from skinrender.dual_quaternions import (blend_dual_quaternions, dual_quaternion_from_transform,
                                          dual_quaternion_skinning, dual_quaternion_to_transform)
 from skinrender.loading import load_model
-from skinrender.pipeline import Skinner, render_still
+from .helpers import Skinner, mesh, still
 from skinrender.quaternions import axis_angle_to_quaternion, normalize_quaternions, \
     quaternion_to_matrix
 from skinrender.skinning import Influences, linear_blend_skinning, normalize_rows
@@ -138,16 +138,16 @@ def test_skinner_ignores_the_sign_of_local_rotations():
     model = load_model("capsule")
     skinner = Skinner(model, "dqs")
     signs = np.array([1.0, -1.0, 1.0, -1.0])[:, None]
-    expected = skinner.skin(model.poses[3])
-    flipped = skinner.skin(model.poses[3] * signs)
+    expected = skinner.skin(model.key_poses[3])
+    flipped = skinner.skin(model.key_poses[3] * signs)
     assert np.allclose(flipped[0], expected[0]) and np.allclose(flipped[1], expected[1])
-    assert np.allclose(skinner.skin(model.poses[0])[0], model.vertices)
+    assert np.allclose(skinner.skin(model.key_poses[0])[0], mesh(model).vertices)
 
 
 def cross_section_ratios(model, posed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per ring of cylinder vertices (fixed rest height): min and max distance from the
     ring's posed centroid, over the rest radius. Returns two (rings,) arrays."""
-    rest = model.vertices
+    rest = mesh(model).vertices
     on_cylinder = np.isclose(np.hypot(rest[:, 0], rest[:, 2]), RADIUS) & \
         (rest[:, 1] > -1e-9) & (rest[:, 1] < LENGTH + 1e-9)
     index = np.flatnonzero(on_cylinder)
@@ -160,7 +160,7 @@ def cross_section_ratios(model, posed: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 def test_twisted_capsule_pinches_with_lbs_but_not_with_dqs():
     model = load_model("capsule")
-    twist = model.poses[3]
+    twist = model.key_poses[3]
     lbs_min, _ = cross_section_ratios(model, Skinner(model, "lbs").skin(twist)[0])
     dqs_min, dqs_max = cross_section_ratios(model, Skinner(model, "dqs").skin(twist)[0])
     assert lbs_min.min() < 0.9           # the candy wrapper: measured 0.866 (cos 30°)
@@ -169,8 +169,8 @@ def test_twisted_capsule_pinches_with_lbs_but_not_with_dqs():
 
 def test_twisted_capsule_normals_stay_radial_with_dqs():
     model = load_model("capsule")
-    posed, normals = Skinner(model, "dqs").skin(model.poses[3])
-    rest = model.vertices
+    posed, normals = Skinner(model, "dqs").skin(model.key_poses[3])
+    rest = mesh(model).vertices
     ring = np.isclose(np.hypot(rest[:, 0], rest[:, 2]), RADIUS) & np.isclose(rest[:, 1], 1.0)
     radial = posed[ring] - posed[ring].mean(axis=0)
     assert np.allclose(normals[ring], radial / np.linalg.norm(radial, axis=1, keepdims=True),
@@ -180,7 +180,7 @@ def test_twisted_capsule_normals_stay_radial_with_dqs():
 @pytest.mark.parametrize("pose, method", [(4, "lbs"), (4, "dqs"), (2, "dqs")])
 def test_golden_capsule_poses(golden, pose, method):
     model = load_model("capsule")
-    image = render_still(model, model.poses[pose - 1], GOLDEN_SIZE, backend="osmesa",
+    image = still(model, model.key_poses[pose - 1], GOLDEN_SIZE, backend="osmesa",
                          method=method)
     golden(f"capsule_pose{pose}_{method}", image)
 

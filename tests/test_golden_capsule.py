@@ -6,7 +6,7 @@ import pytest
 
 from skinrender.animation import blend_pose, pose_rotations
 from skinrender.loading import load_model
-from skinrender.pipeline import render_still
+from .helpers import still
 
 from .conftest import GOLDEN_SIZE
 
@@ -18,12 +18,12 @@ def capsule():
 
 @pytest.mark.parametrize("pose", [1, 2, 3])
 def test_capsule_pose(golden, capsule, pose):
-    golden(f"capsule_pose{pose}", render_still(capsule, pose_rotations(capsule.poses, pose),
+    golden(f"capsule_pose{pose}", still(capsule, pose_rotations(capsule.key_poses, pose),
                                                GOLDEN_SIZE, "osmesa"))
 
 
 def test_capsule_half_step(golden, capsule):
-    golden("capsule_t+0.5", render_still(capsule, blend_pose(capsule.poses, 0.5),
+    golden("capsule_t+0.5", still(capsule, blend_pose(capsule.key_poses, 0.5),
                                          GOLDEN_SIZE, "osmesa"))
 
 
@@ -31,6 +31,6 @@ def test_golden_check_catches_a_changed_picture(golden, capsule, request):
     """The comparison must fail for the wrong pose, else the goldens prove nothing."""
     if request.config.getoption("--update-golden"):
         pytest.skip("updating")
-    wrong = render_still(capsule, pose_rotations(capsule.poses, 3), GOLDEN_SIZE, "osmesa")
+    wrong = still(capsule, pose_rotations(capsule.key_poses, 3), GOLDEN_SIZE, "osmesa")
     with pytest.raises(pytest.fail.Exception, match="differs from"):
         golden("capsule_pose2", wrong)

@@ -10,8 +10,10 @@ from skinrender.errors import SkinrenderError
 from skinrender.quaternions import (axis_angle_to_quaternion, matrix_to_quaternion,
                                     normalize_quaternions, quaternion_multiply,
                                     quaternion_to_matrix, slerp)
-from skinrender.rig import Rig, forward_kinematics
+from skinrender.rig import forward_kinematics
 from skinrender.skinning import Influences, linear_blend_skinning, vertex_normals
+
+from .helpers import chain_transforms
 
 
 def random_quaternions(rng, *shape):
@@ -84,8 +86,8 @@ def test_fk_is_batched_and_skinning_transforms_are_identity_at_rest():
     world = forward_kinematics(parents, offsets, frames)
     for k in range(3):
         np.testing.assert_allclose(world[k], forward_kinematics(parents, offsets, frames[k]))
-    rig = Rig(parents, offsets, rest)
-    np.testing.assert_allclose(rig.skinning_transforms(rest), np.tile(np.eye(4)[:3], (5, 1, 1)), atol=1e-12)
+    np.testing.assert_allclose(chain_transforms(parents, offsets, rest, rest),
+                               np.tile(np.eye(4)[:3], (5, 1, 1)), atol=1e-12)
 
 
 # --- skinning -------------------------------------------------------------------------
@@ -114,8 +116,8 @@ def random_rig(rng, joints=6, vertices=200, influences=4):
 def test_lbs_matches_a_per_vertex_loop(seed):
     rng = np.random.default_rng(seed)
     parents, offsets, weights, vertices = random_rig(rng)
-    rig = Rig(parents, offsets, random_quaternions(rng, len(parents)))
-    transforms = rig.skinning_transforms(random_quaternions(rng, len(parents)))
+    transforms = chain_transforms(parents, offsets, random_quaternions(rng, len(parents)),
+                                  random_quaternions(rng, len(parents)))
     posed, _ = linear_blend_skinning(vertices, np.zeros_like(vertices), transforms,
                                      Influences.from_dense(weights))
     np.testing.assert_allclose(posed, loop_lbs(vertices, weights, transforms), atol=1e-5)
@@ -125,8 +127,8 @@ def test_lbs_matches_libigl_lbs_matrix():
     igl = pytest.importorskip("igl")
     rng = np.random.default_rng(7)
     parents, offsets, weights, vertices = random_rig(rng, joints=5, vertices=100)
-    rig = Rig(parents, offsets, np.tile([1.0, 0, 0, 0], (5, 1)))
-    transforms = rig.skinning_transforms(random_quaternions(rng, 5))
+    transforms = chain_transforms(parents, offsets, np.tile([1.0, 0, 0, 0], (5, 1)),
+                                  random_quaternions(rng, 5))
     M = igl.lbs_matrix(vertices, weights)                       # (V, 4J)
     T = np.concatenate([t.T for t in transforms])              # (4J, 3), libigl's stacking
     posed, _ = linear_blend_skinning(vertices, np.zeros_like(vertices), transforms,
@@ -147,8 +149,8 @@ def test_normals_follow_the_pose():
     # A single joint turning 90 degrees about z turns every normal with it.
     vertices = np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1]])
     normals = vertices.copy()
-    rig = Rig(np.array([-1]), np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]))
-    transforms = rig.skinning_transforms(rotation_z(90)[None])
+    transforms = chain_transforms(np.array([-1]), np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]),
+                                  rotation_z(90)[None])
     posed, posed_normals = linear_blend_skinning(vertices, normals, transforms,
                                                  Influences.from_dense(np.ones((3, 1))))
     np.testing.assert_allclose(posed_normals, [[0, 1, 0], [-1, 0, 0], [0, 0, 1]], atol=1e-12)

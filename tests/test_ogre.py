@@ -7,8 +7,7 @@ import pytest
 
 from skinrender.animation import blend_pose, pose_rotations
 from skinrender.loading import load_model
-from skinrender.pipeline import Skinner, render_still
-from skinrender.rig import Rig
+from .helpers import Skinner, dense_weights, mesh, still
 
 from .conftest import GOLDEN_SIZE
 
@@ -49,26 +48,26 @@ def test_surface_is_one_closed_manifold_outward_sphere(ogre):
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    mesh = trimesh.Trimesh(ogre.vertices, ogre.faces, process=False)
-    assert mesh.is_watertight and mesh.is_winding_consistent
-    assert mesh.volume > 0.3                      # outward: positive signed volume
-    edges = mesh.edges_unique
+    surface = trimesh.Trimesh(mesh(ogre).vertices, mesh(ogre).faces, process=False)
+    assert surface.is_watertight and surface.is_winding_consistent
+    assert surface.volume > 0.3                      # outward: positive signed volume
+    edges = surface.edges_unique
     graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])),
-                       shape=(len(ogre.vertices),) * 2)
+                       shape=(len(mesh(ogre).vertices),) * 2)
     assert connected_components(graph, directed=False)[0] == 1
     # Connected, closed, every edge twice: V - E + F = 2 means no handles or pinches.
-    assert len(ogre.vertices) - len(edges) + len(ogre.faces) == 2
-    assert mesh.area_faces.min() > 1e-8           # no degenerate triangles
-    assert np.unique(ogre.faces).size == len(ogre.vertices)
+    assert len(mesh(ogre).vertices) - len(edges) + len(mesh(ogre).faces) == 2
+    assert surface.area_faces.min() > 1e-8           # no degenerate triangles
+    assert np.unique(mesh(ogre).faces).size == len(mesh(ogre).vertices)
 
 
 def test_size_and_stance(ogre):
-    v = ogre.vertices
+    v = mesh(ogre).vertices
     assert 10_000 <= len(v) <= 30_000
     assert abs(v[:, 1].min()) < 0.005             # the feet stand on y = 0
     assert 1.9 < v[:, 1].max() < 2.1
     # Long arms: the knuckles hang at or below the knees.
-    rest = Rig.from_model(ogre).joint_positions(ogre.poses[0])
+    rest = Skinner(ogre).joint_positions(ogre.key_poses[0])
     names = list(ogre.joint_names)
     knee = rest[names.index("knee_l"), 1]
     hand = v[(v[:, 0] > 0.55) & (v[:, 1] < 0.8)]
@@ -78,8 +77,8 @@ def test_size_and_stance(ogre):
 def test_joints_lie_inside_the_body(ogre):
     import igl
 
-    rest = Rig.from_model(ogre).joint_positions(ogre.poses[0])
-    winding = igl.winding_number(ogre.vertices, ogre.faces, rest)
+    rest = Skinner(ogre).joint_positions(ogre.key_poses[0])
+    winding = igl.winding_number(mesh(ogre).vertices, mesh(ogre).faces, rest)
     assert np.all(winding > 0.5)
 
 
@@ -91,7 +90,7 @@ def front_most(v: np.ndarray, x: tuple, y: tuple) -> float:
 
 @pytest.mark.parametrize("side", [1.0, -1.0])
 def test_eyes_sit_in_sockets_under_the_brow(ogre, side):
-    v = ogre.vertices * np.array([side, 1.0, 1.0])
+    v = mesh(ogre).vertices * np.array([side, 1.0, 1.0])
     column = (0.095, 0.115)                        # straight through an eye
     eye = front_most(v, column, (1.70, 1.72))
     socket = front_most(v, column, (1.745, 1.765))  # between the eye and the brow
@@ -101,8 +100,8 @@ def test_eyes_sit_in_sockets_under_the_brow(ogre, side):
 
 
 def test_tusks_jut_up_from_the_jaw(names, ogre):
-    v = ogre.vertices
-    dominant = np.array(names)[ogre.weights.argmax(axis=1)]
+    v = mesh(ogre).vertices
+    dominant = np.array(names)[dense_weights(ogre).argmax(axis=1)]
     for side in (1.0, -1.0):
         tip = (side * v[:, 0] > 0.15) & (v[:, 1] > 1.68) & (v[:, 2] > 0.5)
         assert tip.sum() > 5                        # up in front of the upper lip ...
@@ -114,7 +113,7 @@ def test_hands_have_three_free_fingers(names, ogre, side):
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    v, f = ogre.vertices, ogre.faces
+    v, f = mesh(ogre).vertices, mesh(ogre).faces
     x = v[:, 0] if side == "l" else -v[:, 0]
     below_palm = f[np.all((x[f] > 0.5) & (v[f, 1] < 0.38), axis=1)]
     used, corners = np.unique(below_palm, return_inverse=True)
@@ -124,7 +123,7 @@ def test_hands_have_three_free_fingers(names, ogre, side):
     count, labels = connected_components(graph, directed=False)
     assert count == 3                               # three fingers, not a mitten
     assert np.bincount(labels).min() > 50
-    dominant = np.array(names)[ogre.weights[used].argmax(axis=1)]
+    dominant = np.array(names)[dense_weights(ogre)[used].argmax(axis=1)]
     assert set(dominant) == {f"fingers_{side}"}
 
 
@@ -135,14 +134,14 @@ def test_joint_names_and_mirror_pairs(names, ogre):
     expected = set(CENTRE_JOINTS) | {f"{j}_{s}" for j in SIDE_JOINTS for s in "lr"}
     assert set(names) == expected
     for j, name in enumerate(names):
-        parent = ogre.parents[j]
+        parent = ogre.skeleton.parents[j]
         assert parent < j
         if parent >= 0:   # a left chain hangs off the left twin of its parent's twin
-            assert names[ogre.parents[names.index(twin(name))]] == twin(names[parent])
+            assert names[ogre.skeleton.parents[names.index(twin(name))]] == twin(names[parent])
 
 
 def test_rest_skeleton_is_symmetric(names, ogre):
-    rest = Rig.from_model(ogre).joint_positions(ogre.poses[0])
+    rest = Skinner(ogre).joint_positions(ogre.key_poses[0])
     mirrored = rest[[names.index(twin(n)) for n in names]] * np.array([-1.0, 1.0, 1.0])
     np.testing.assert_allclose(rest, mirrored, atol=1e-12)
     assert np.all(rest[columns(names, *[f"{j}_l" for j in SIDE_JOINTS]), 0] > 0)
@@ -151,7 +150,7 @@ def test_rest_skeleton_is_symmetric(names, ogre):
 # --- weights --------------------------------------------------------------------------
 
 def test_weight_invariants(ogre):
-    w = ogre.weights
+    w = dense_weights(ogre)
     assert w.min() >= 0.0
     np.testing.assert_allclose(w.sum(axis=1), 1.0, atol=1e-9)
     assert (w > 0).sum(axis=1).max() <= 4
@@ -160,24 +159,24 @@ def test_weight_invariants(ogre):
 def test_arms_and_legs_never_share_a_vertex(names, ogre):
     arms = columns(names, *[f"{j}_{s}" for j in ARM[1:] for s in "lr"])
     legs = columns(names, *[f"{j}_{s}" for j in LEG for s in "lr"], "pelvis")
-    on_arm = (ogre.weights[:, arms] > 0).any(axis=1)
+    on_arm = (dense_weights(ogre)[:, arms] > 0).any(axis=1)
     assert on_arm.sum() > 1000
-    assert not (ogre.weights[on_arm][:, legs] > 0).any()
+    assert not (dense_weights(ogre)[on_arm][:, legs] > 0).any()
 
 
 def test_sides_stay_apart(names, ogre):
     right = columns(names, *[n for n in names if n.endswith("_r")])
     left = columns(names, *[n for n in names if n.endswith("_l")])
-    x = ogre.vertices[:, 0]
-    assert not (ogre.weights[x > 0.2][:, right] > 0).any()
-    assert not (ogre.weights[x < -0.2][:, left] > 0).any()
+    x = mesh(ogre).vertices[:, 0]
+    assert not (dense_weights(ogre)[x > 0.2][:, right] > 0).any()
+    assert not (dense_weights(ogre)[x < -0.2][:, left] > 0).any()
 
 
 @pytest.mark.parametrize("side", "lr")
 def test_each_region_is_dominated_by_its_own_joints(names, ogre, side):
-    v = ogre.vertices
+    v = mesh(ogre).vertices
     own = v[:, 0] > 0 if side == "l" else v[:, 0] < 0
-    dominant = np.array(names)[ogre.weights.argmax(axis=1)]
+    dominant = np.array(names)[dense_weights(ogre).argmax(axis=1)]
     regions = {  # region of the surface -> the joints that may dominate it
         "hand": ((np.abs(v[:, 0]) > 0.55) & (v[:, 1] < 0.6),
                  {f"{j}_{side}" for j in ("wrist", "fingers", "thumb")}),
@@ -199,15 +198,15 @@ def test_each_region_is_dominated_by_its_own_joints(names, ogre, side):
 # --- poses ----------------------------------------------------------------------------
 
 def test_rest_pose_is_identity(ogre):
-    np.testing.assert_array_equal(ogre.poses[0], np.tile([1.0, 0, 0, 0], (30, 1)))
+    np.testing.assert_array_equal(ogre.key_poses[0], np.tile([1.0, 0, 0, 0], (30, 1)))
     assert ogre.pose_count == 3
 
 
 def test_pose3_is_the_mirror_of_pose2(names, ogre):
-    swapped = ogre.poses[1][[names.index(twin(n)) for n in names]]
-    np.testing.assert_allclose(ogre.poses[2], swapped * np.array([1.0, 1.0, -1.0, -1.0]),
+    swapped = ogre.key_poses[1][[names.index(twin(n)) for n in names]]
+    np.testing.assert_allclose(ogre.key_poses[2], swapped * np.array([1.0, 1.0, -1.0, -1.0]),
                                atol=1e-12)
-    assert not np.allclose(ogre.poses[2], ogre.poses[1])
+    assert not np.allclose(ogre.key_poses[2], ogre.key_poses[1])
 
 
 def flexion(world: np.ndarray, names, a: str, b: str, c: str) -> float:
@@ -219,10 +218,10 @@ def flexion(world: np.ndarray, names, a: str, b: str, c: str) -> float:
 
 @pytest.mark.parametrize("t", [1.0, 0.5, -0.5, -1.0])
 def test_knees_and_elbows_bend_only_the_natural_way(names, ogre, t):
-    world = Rig.from_model(ogre).world(blend_pose(ogre.poses, t))
+    world = Skinner(ogre).world(blend_pose(ogre.key_poses, t))
     for s in "lr":
         # The rest limbs are not quite straight, so compare with the rest bend.
-        rest = Rig.from_model(ogre).world(ogre.poses[0])
+        rest = Skinner(ogre).world(ogre.key_poses[0])
         knee = flexion(world, names, f"hip_{s}", f"knee_{s}", f"ankle_{s}") \
             - flexion(rest, names, f"hip_{s}", f"knee_{s}", f"ankle_{s}")
         elbow = flexion(world, names, f"shoulder_{s}", f"elbow_{s}", f"wrist_{s}") \
@@ -232,17 +231,17 @@ def test_knees_and_elbows_bend_only_the_natural_way(names, ogre, t):
 
 
 def test_mid_stride(names, ogre):
-    rig = Rig.from_model(ogre)
-    rest = rig.joint_positions(ogre.poses[0])
+    rig = Skinner(ogre)
+    rest = rig.joint_positions(ogre.key_poses[0])
     for pose, front, back in ((1, "l", "r"), (2, "r", "l")):
-        p = rig.joint_positions(ogre.poses[pose])
+        p = rig.joint_positions(ogre.key_poses[pose])
         z = lambda j: p[names.index(j), 2]  # noqa: E731
         assert z(f"ankle_{front}") - z(f"ankle_{back}") > 0.3      # legs stride
         assert z(f"wrist_{back}") - z(f"wrist_{front}") > 0.3      # arms swing against them
         assert p[names.index(f"ankle_{back}"), 1] > rest[names.index(f"ankle_{back}"), 1] + 0.05
-        chin = rig.world(ogre.poses[pose])[names.index("jaw")]
+        chin = rig.world(ogre.key_poses[pose])[names.index("jaw")]
         assert chin[1, 2] < -0.2                                    # the jaw hangs open
-        spine = rig.world(ogre.poses[pose])[names.index("spine2"), :3, :3]
+        spine = rig.world(ogre.key_poses[pose])[names.index("spine2"), :3, :3]
         assert abs(spine[0, 2]) > 0.05                              # the torso twists
 
 
@@ -250,23 +249,23 @@ def test_mid_stride(names, ogre):
 def test_skin_bends_without_tears_flips_or_collapse(ogre, t):
     import trimesh
 
-    rotations = blend_pose(ogre.poses, t)
+    rotations = blend_pose(ogre.key_poses, t)
     v = posed(ogre, rotations)
-    rest = trimesh.Trimesh(ogre.vertices, ogre.faces, process=False)
-    mesh = trimesh.Trimesh(v, ogre.faces, process=False)
+    rest = trimesh.Trimesh(mesh(ogre).vertices, mesh(ogre).faces, process=False)
+    bent = trimesh.Trimesh(v, mesh(ogre).faces, process=False)
     edges = rest.edges_unique
     stretch = np.linalg.norm(v[edges[:, 0]] - v[edges[:, 1]], axis=1) / rest.edges_unique_length
     # Creases (under the belly, say) stretch most; nothing tears or spikes.
     assert stretch.max() < 2.5 and stretch.min() > 0.2
     assert np.percentile(stretch, 99.9) < 1.8 and np.percentile(stretch, 0.1) > 0.55
     # A face's normal follows the rotation of the joint that dominates its first corner.
-    world = Rig.from_model(ogre).world(rotations)[:, :3, :3]
-    dominant = ogre.weights.argmax(axis=1)[ogre.faces[:, 0]]
+    world = Skinner(ogre).world(rotations)[:, :3, :3]
+    dominant = dense_weights(ogre).argmax(axis=1)[mesh(ogre).faces[:, 0]]
     expected = np.einsum("fij,fj->fi", world[dominant], rest.face_normals)
-    flipped = np.einsum("fi,fi->f", expected, mesh.face_normals) < 0
+    flipped = np.einsum("fi,fi->f", expected, bent.face_normals) < 0
     assert not flipped.any(), \
         f"{flipped.sum()} faces flip, around {rest.triangles_center[flipped].mean(axis=0)}"
-    assert abs(mesh.volume / rest.volume - 1) < 0.05                 # no collapsed volume
+    assert abs(bent.volume / rest.volume - 1) < 0.05                 # no collapsed volume
 
 
 # --- goldens --------------------------------------------------------------------------
@@ -275,5 +274,5 @@ def test_skin_bends_without_tears_flips_or_collapse(ogre, t):
                                          ("ogre_pose3", 3, None), ("ogre_t+0.5", None, 0.5),
                                          ("ogre_t-0.5", None, -0.5)])
 def test_golden(ogre, golden, name, pose, t):
-    rotations = pose_rotations(ogre.poses, pose) if pose else blend_pose(ogre.poses, t)
-    golden(name, render_still(ogre, rotations, size=GOLDEN_SIZE, backend="osmesa"))
+    rotations = pose_rotations(ogre.key_poses, pose) if pose else blend_pose(ogre.key_poses, t)
+    golden(name, still(ogre, rotations, size=GOLDEN_SIZE, backend="osmesa"))

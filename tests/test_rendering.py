@@ -7,11 +7,11 @@ import pytest
 
 from skinrender.errors import SkinrenderError
 from skinrender.loading import load_model
-from skinrender.pipeline import render_still
 from skinrender.rendering import (VIEW_DIRECTION, YFOV, Renderer, choose_backend,
                                   fit_distance, is_closed_oriented, look_at)
 from skinrender.skinning import vertex_normals
 
+from .helpers import mesh, still, with_mesh
 from .conftest import GOLDEN_SIZE
 
 
@@ -35,9 +35,9 @@ def test_fit_distance_frames_every_point_tightly(scale):
 
 
 def test_closed_oriented_surfaces_are_recognized():
-    capsule = load_model("capsule").faces
+    capsule = mesh(load_model("capsule")).faces
     assert is_closed_oriented(capsule)
-    assert is_closed_oriented(load_model("ogre").faces)
+    assert is_closed_oriented(mesh(load_model("ogre")).faces)
     assert not is_closed_oriented(capsule[1:])                          # a hole
     assert not is_closed_oriented(np.vstack([capsule[:1, ::-1], capsule[1:]]))  # one flipped
     assert not is_closed_oriented(np.vstack([capsule, capsule[:1]]))     # a duplicate face
@@ -58,14 +58,12 @@ def test_open_meshes_are_drawn_from_both_sides(tmp_path):
 
 def test_culling_changes_no_pixel_of_a_closed_mesh():
     model = load_model("capsule")
-    rotations = model.poses[1]
-    culled = render_still(model, rotations, GOLDEN_SIZE, "osmesa")
+    rotations = model.key_poses[1]
+    culled = still(model, rotations, GOLDEN_SIZE, "osmesa")
     # The same mesh with one face removed is open, so it is drawn double-sided; that face
     # is at the bottom pole, hidden from the camera.
-    import dataclasses
-
-    opened = dataclasses.replace(model, faces=model.faces[1:])
-    both_sides = render_still(opened, rotations, GOLDEN_SIZE, "osmesa")
+    opened = with_mesh(model, faces=mesh(model).faces[1:])
+    both_sides = still(opened, rotations, GOLDEN_SIZE, "osmesa")
     assert np.abs(culled.astype(int) - both_sides).max() <= 2
 
 
@@ -82,9 +80,9 @@ def test_unknown_backend_and_switching_are_errors():
 
 def test_inward_wound_closed_meshes_are_drawn_from_both_sides():
     model = load_model("capsule")
-    inward = model.faces[:, ::-1]
-    normals = vertex_normals(model.vertices, inward)
-    with Renderer(inward, model.vertices, normals, (32, 24), "osmesa") as renderer:
+    inward = mesh(model).faces[:, ::-1]
+    normals = vertex_normals(mesh(model).vertices, inward)
+    with Renderer(inward, mesh(model).vertices, normals, (32, 24), "osmesa") as renderer:
         assert not renderer.culls_back_faces
-    with Renderer(model.faces, model.vertices, -normals, (32, 24), "osmesa") as renderer:
+    with Renderer(mesh(model).faces, mesh(model).vertices, -normals, (32, 24), "osmesa") as renderer:
         assert renderer.culls_back_faces

@@ -8,16 +8,18 @@ import pytest
 from click.testing import CliRunner
 from PIL import Image
 
-from .conftest import GOLDEN_SIZE
+from skinrender.animation import walk_phases
 from skinrender.cli import main
+from skinrender.frames import View, render_frames
 from skinrender.loading import load_model
 from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
-                                 joint_colours, project_points, weight_colours,
-                                 weights_view_colours)
-from skinrender.pipeline import (Skinner, make_camera, render_still, walk_frames,
-                                 walk_rotations)
-from skinrender.rendering import VIEW_DIRECTION, CameraPath, look_at
-from skinrender.animation import walk_phases
+                                 joint_colours, project_points, weight_colours)
+from skinrender.pipeline import walk_shot
+from skinrender.rendering import VIEW_DIRECTION, CameraPath, Renderer, look_at
+from skinrender.skinning import vertex_normals
+
+from .conftest import GOLDEN_SIZE
+from .helpers import Skinner, mesh, still, walk_camera, walk_rotations
 
 MAGENTA = (255, 0, 255)
 
@@ -28,7 +30,7 @@ def capsule():
 
 
 def camera_pose(model, method="lbs", orbit=False, phase=0.0):
-    return make_camera(model, Skinner(model, method), GOLDEN_SIZE, orbit=orbit).pose(phase)
+    return walk_camera(model, GOLDEN_SIZE, method, orbit).pose(phase)
 
 
 def covered_box(image: np.ndarray) -> np.ndarray:
@@ -41,8 +43,8 @@ def covered_box(image: np.ndarray) -> np.ndarray:
 
 def test_projection_matches_the_renderer(capsule):
     """The projected mesh covers the same pixels' box as the rendered one."""
-    image = render_still(capsule, capsule.poses[1], GOLDEN_SIZE, backend="osmesa")
-    vertices, _ = Skinner(capsule).skin(capsule.poses[1])
+    image = still(capsule, capsule.key_poses[1], GOLDEN_SIZE, backend="osmesa")
+    vertices, _ = Skinner(capsule).skin(capsule.key_poses[1])
     pixels, in_front = project_points(vertices, camera_pose(capsule), GOLDEN_SIZE)
     assert in_front.all()
     projected = np.concatenate([pixels.min(axis=0), pixels.max(axis=0)])
@@ -50,10 +52,10 @@ def test_projection_matches_the_renderer(capsule):
 
 
 def test_skeleton_overlay_marks_joints_and_bones(capsule):
-    rotations = capsule.poses[1]
-    plain = render_still(capsule, rotations, GOLDEN_SIZE, backend="osmesa")
-    image = render_still(capsule, rotations, GOLDEN_SIZE, backend="osmesa", skeleton=True)
-    joints = Skinner(capsule).rig.joint_positions(rotations)
+    rotations = capsule.key_poses[1]
+    plain = still(capsule, rotations, GOLDEN_SIZE, backend="osmesa")
+    image = still(capsule, rotations, GOLDEN_SIZE, backend="osmesa", skeleton=True)
+    joints = Skinner(capsule).joint_positions(rotations)
     pixels, _ = project_points(joints, camera_pose(capsule), GOLDEN_SIZE)
     for x, y in np.round(pixels).astype(int):
         assert tuple(image[y, x]) == MAGENTA
@@ -79,8 +81,8 @@ def test_skeleton_skips_joints_behind_the_camera():
 
 
 def test_golden_skeleton(golden, capsule):
-    golden("capsule_pose2_skeleton", render_still(capsule, capsule.poses[1], GOLDEN_SIZE,
-                                                  backend="osmesa", skeleton=True))
+    golden("capsule_pose2_skeleton", still(capsule, capsule.key_poses[1], GOLDEN_SIZE,
+                                           backend="osmesa", skeleton=True))
 
 
 # --- weights ------------------------------------------------------------------------------
@@ -109,27 +111,28 @@ def test_vertex_colours_come_out_as_given_where_lit(capsule):
     """Renderer takes sRGB colours: a uniformly coloured mesh shows that colour (times its
     shading), not one lightened by a second sRGB encoding."""
     vermillion = JOINT_PALETTE[3]
-    colours = np.tile(vermillion, (len(capsule.vertices), 1))
-    image = render_still(capsule, capsule.poses[0], GOLDEN_SIZE, backend="osmesa",
-                         colors=colours)
+    part = mesh(capsule)
+    colours = np.tile(vermillion, (len(part.vertices), 1))
+    normals = vertex_normals(part.vertices, part.faces)
+    with Renderer(part.faces, part.vertices, normals, GOLDEN_SIZE, "osmesa",
+                  colors=colours) as renderer:
+        renderer.set_camera(camera_pose(capsule))
+        image = renderer.render()
     brightest = image[(image < 250).any(axis=2)].max(axis=0)
     assert np.abs(brightest - 255 * vermillion).max() < 20
 
 
 def test_golden_weights_views(golden, capsule):
-    colours = weight_colours(capsule.weights)
-    image = render_still(capsule, capsule.poses[1], GOLDEN_SIZE, backend="osmesa",
-                         colors=colours)
+    image = still(capsule, capsule.key_poses[1], GOLDEN_SIZE, backend="osmesa", weights="all")
     golden("capsule_pose2_weights", image)
-    heat = heat_colours(capsule.weights[:, 1])
     golden("capsule_pose2_weights_segment1",
-           render_still(capsule, capsule.poses[1], GOLDEN_SIZE, backend="osmesa", colors=heat))
+           still(capsule, capsule.key_poses[1], GOLDEN_SIZE, backend="osmesa", weights=1))
 
 
 # --- the orbit camera --------------------------------------------------------------------
 
 def test_orbit_loops_over_one_cycle(capsule):
-    camera = make_camera(capsule, Skinner(capsule), GOLDEN_SIZE, orbit=True)
+    camera = walk_camera(capsule, GOLDEN_SIZE, orbit=True)
     assert np.allclose(camera.pose(0.0), camera.pose(2 * np.pi))
     assert not np.allclose(camera.pose(0.0), camera.pose(np.pi))
     phases = walk_phases(12)
@@ -137,7 +140,7 @@ def test_orbit_loops_over_one_cycle(capsule):
 
 
 def test_orbit_starts_0_2_past_the_fixed_view_and_looks_down(capsule):
-    camera = make_camera(capsule, Skinner(capsule), GOLDEN_SIZE, orbit=True)
+    camera = walk_camera(capsule, GOLDEN_SIZE, orbit=True)
     fixed = np.arctan2(VIEW_DIRECTION[0], VIEW_DIRECTION[2])
     for phase in (0.0, 1.0):
         eye = camera.pose(phase)[:3, 3] - camera.centre
@@ -188,15 +191,14 @@ def test_walk_with_dqs_writes_a_gif(tmp_path, capsule):
         assert gif.n_frames == 4 and gif.size == (64, 48)
     # Frame 3 is t = -1 (pose 3, bent); frame 0, the rest pose, is the same either way.
     frame = gif_frame(dqs, 3)
-    expected = render_still(capsule, walk_rotations(capsule, 4)[3], (64, 48), "osmesa",
-                            method="dqs")
+    expected = still(capsule, walk_rotations(capsule, 4)[3], (64, 48), "osmesa", method="dqs")
     assert rms(frame, expected) < GIF_RMS
     lbs = run_views(tmp_path, "walk", args, options, left_out="--method")
     assert rms(frame, gif_frame(lbs, 3)) > CLEAR_RMS
 
 
 def test_walk_with_every_view_option(tmp_path, capsule):
-    size, colours = (80, 60), weights_view_colours(capsule.weights, 2)
+    size = (80, 60)
     args = ["--frames", "3", "--size", "80x60"]
     options = {"--camera": ["--camera", "orbit"], "--skeleton": ["--skeleton"],
                "--weights": ["--weights", "segment2"]}
@@ -204,8 +206,8 @@ def test_walk_with_every_view_option(tmp_path, capsule):
     with Image.open(out) as gif:
         assert gif.n_frames == 3 and gif.size == size
     first = gif_frame(out, 0)
-    expected = render_still(capsule, walk_rotations(capsule, 3)[0], size, "osmesa",
-                            orbit=True, skeleton=True, colors=colours)
+    expected = still(capsule, walk_rotations(capsule, 3)[0], size, "osmesa", orbit=True,
+                     skeleton=True, weights=2)
     assert rms(first, expected) < GIF_RMS
     for name in ("--skeleton", "--weights"):
         without = run_views(tmp_path, "walk", args, options, left_out=name)
@@ -213,8 +215,8 @@ def test_walk_with_every_view_option(tmp_path, capsule):
     # The rest pose of frame 0 looks alike from all round the capsule's axis: the orbit
     # shows from frame 1 on, a third of the way round and bent.
     second = gif_frame(out, 1)
-    expected, = walk_frames(capsule, 3, 1.0, size, "osmesa", orbit=True, skeleton=True,
-                            colors=colours, only=[1])
+    view = View(size=size, backend="osmesa", orbit=True, skeleton=True, weights=2)
+    expected, = render_frames(walk_shot(capsule, 3, 1.0, view), only=[1])
     assert rms(second, expected) < GIF_RMS
     fixed = run_views(tmp_path, "walk", args, options, left_out="--camera")
     assert rms(second, gif_frame(fixed, 1)) > CLEAR_RMS
@@ -234,9 +236,8 @@ def test_pose_views_by_joint_index(tmp_path, capsule):
     options = {"--method": ["--method", "dqs"], "--camera": ["--camera", "orbit"],
                "--skeleton": ["--skeleton"], "--weights": ["--weights", "1"]}
     image = np.asarray(Image.open(run_views(tmp_path, "pose", args, options)))
-    expected = render_still(capsule, capsule.poses[1], (80, 60), "osmesa", method="dqs",
-                            orbit=True, skeleton=True,
-                            colors=weights_view_colours(capsule.weights, 1))
+    expected = still(capsule, capsule.key_poses[1], (80, 60), "osmesa", method="dqs",
+                     orbit=True, skeleton=True, weights=1)
     np.testing.assert_array_equal(image, expected)
     for name in options:
         without = np.asarray(Image.open(run_views(tmp_path, "pose", args, options, name)))

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
-
 import click
 
 from .main import main
-from .options import check_output_folder, model_option, render_options
+from .options import check_output_folder, clip_option, model_option, pick_clip, render_options
 
 
 @main.command()
 @model_option
+@clip_option("Rows from this clip (name or index) instead of the key poses.")
 @render_options("320x240", "Size of each cell in pixels (at least 64x48).")
 @click.argument("out", metavar="OUT.png")
-def compare(model_name, size, backend, out):
-    """Write a contact sheet to OUT.png: every key pose with LBS, with DQS, and the weights."""
+def compare(model_name, clip_key, size, backend, out):
+    """Write a contact sheet to OUT.png: every key pose (or instants of a clip) with LBS,
+    with DQS, and the weights."""
     if size[0] < 64 or size[1] < 48:
         raise click.BadParameter(f"cells of {size[0]}x{size[1]} are too small for the labels "
                                  "(at least 64x48)", param_hint="'--size'")
@@ -25,4 +26,6 @@ def compare(model_name, size, backend, out):
     from ..loading import load_model
     from ..output import write_png
 
-    write_png(path, compare_sheet(load_model(model_name), size, backend))
+    model = load_model(model_name)
+    clip = None if clip_key is None else pick_clip(model, clip_key)
+    write_png(path, compare_sheet(model, size, backend, clip))

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import click
 
-from ..errors import SkinrenderError
 
 MAX_SIZE = 8192
 # GIF delays are whole centiseconds up to 65535, and browsers slow delays under 2 cs to 10.
@@ -45,8 +44,29 @@ class FiniteFloat(click.FloatRange):
 
 def model_option(f):
     return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
-                        metavar="NAME|DIR",
-                        help="A bundled model (capsule, ogre) or a model folder.")(f)
+                        metavar="NAME|DIR|FILE",
+                        help="A bundled model (capsule, ogre), a model folder, or a .glb or "
+                             ".gltf file.")(f)
+
+
+def clip_option(help_text: str = "A clip by name or by index as 'info' lists it "
+                                 "(default: the first)."):
+    return click.option("--clip", "clip_key", default=None, metavar="NAME|INDEX",
+                        help=help_text)
+
+
+def pick_clip(model, key: str | None, param_hint: str = "'--clip'"):
+    """The clip ``key`` names (the first without one), else a usage error listing them."""
+    if not model.clips:
+        raise click.BadParameter(f"{model.name} has no animation clips", param_hint=param_hint)
+    if key is None:
+        return model.clips[0]
+    try:
+        return model.clip(key)
+    except KeyError:
+        listed = ", ".join(f"{i}: {c.name or '(unnamed)'}" for i, c in enumerate(model.clips))
+        raise click.BadParameter(f"{key!r} is not a clip of {model.name}; its clips are "
+                                 f"{listed}", param_hint=param_hint) from None
 
 
 def render_options(size: str = "800x600", size_help: str = "Image size in pixels."):
@@ -84,22 +104,26 @@ def view_options(f):
 
 def joint_index(model, text: str) -> int:
     """A joint by name or index, else a usage error that lists the choices."""
-    if text in model.joint_names:
-        return model.joint_names.index(text)
+    names = model.joint_names
+    if text in names:
+        return names.index(text)
     if text.isdigit() and int(text) < model.joint_count:
         return int(text)
     raise click.BadParameter(f"{text!r} is not a joint of {model.name}; give a name or an "
-                             f"index 0..{model.joint_count - 1}: {', '.join(model.joint_names)}",
+                             f"index 0..{model.joint_count - 1}: {', '.join(names)}",
                              param_hint="'--weights'")
 
 
-def require_step_pose(model, model_name: str) -> None:
-    """The walk and --t blend towards pose 2: name the file when it is missing."""
-    if model.pose_count < 2:
-        from ..loading import resolve_model
+def make_view(model, size, backend: str = "auto", method: str = "lbs", camera: str = "fixed",
+              skeleton: bool = False, weights_joint: str | None = None):
+    """The View that the common options describe, checked against the model."""
+    from ..frames import ALL_JOINTS as ALL, View
 
-        raise SkinrenderError(f"{resolve_model(model_name) / 'pose.dmat'}: only the rest "
-                              "pose; the walk needs pose 2 (and pose 3 for the back swing)")
+    weights = None
+    if weights_joint is not None:
+        weights = ALL if weights_joint == ALL_JOINTS else joint_index(model, weights_joint)
+    return View(size=size, backend=backend, method=method, orbit=camera == "orbit",
+                skeleton=skeleton, weights=weights)
 
 
 def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | None, str]:
@@ -115,16 +139,6 @@ def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | N
 def looks_like_output(text: str) -> bool:
     return Path(text).suffix.lower() in (".png", ".gif", ".obj") or Path(text).is_dir() \
         or text.endswith(("/", "\\"))
-
-
-def weights_view(model, weights_joint: str | None):
-    """(V, 3) vertex colours for --weights [JOINT], or None without it."""
-    if weights_joint is None:
-        return None
-    from ..overlays import weights_view_colours
-
-    joint = None if weights_joint == ALL_JOINTS else joint_index(model, weights_joint)
-    return weights_view_colours(model.weights, joint)
 
 
 def check_output_folder(out: str, param_hint: str = "OUT") -> Path:

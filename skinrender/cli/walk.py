@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import sys
-
 import click
 
-from .main import StopRequest, main
-from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, method_option, model_option,
-                      render_options, require_step_pose, view_options, walk_target,
-                      weights_and_out, weights_view)
+from .main import main
+from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, make_view, method_option,
+                      model_option, render_options, view_options, walk_target, weights_and_out)
+from .render import write_animation
 
 
 @main.command()
@@ -33,27 +31,8 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
     from ..loading import load_model
-    from ..output import open_frame_writer
-    from ..pipeline import render_walk
+    from ..pipeline import walk_shot
 
     model = load_model(model_name)
-    require_step_pose(model, model_name)
-    colors = weights_view(model, weights_joint)
-    show = not quiet and sys.stderr.isatty()
-    writer = None
-    try:
-        writer = open_frame_writer(target, fps)
-        with StopRequest() as stop, click.progressbar(
-                length=frames, label="rendering", file=sys.stderr, hidden=not show) as bar:
-            def progress(n: int) -> None:
-                bar.update(n)
-                stop.check()
-
-            render_walk(model, writer, frames=frames, cycles=cycles, size=size,
-                        backend=backend, orbit=camera == "orbit", progress=progress,
-                        method=method, skeleton=skeleton, colors=colors, jobs=jobs)
-        writer.close()
-    except BaseException:
-        if writer is not None:
-            writer.abort()
-        raise
+    view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
+    write_animation(walk_shot(model, frames, cycles, view, fps), target, fps, jobs, quiet)

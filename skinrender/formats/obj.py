@@ -87,14 +87,18 @@ def _corner_index(path, word: str, line: int, vertices_so_far: int) -> int:
 
 
 def format_obj(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None = None,
-               header: str | None = None) -> str:
-    """OBJ text for (V, 3) vertices, (F, 3) zero-based faces and optional (V, 3) normals."""
+               header: str | None = None, normal_faces: np.ndarray | None = None) -> str:
+    """OBJ text for (V, 3) vertices, (F, 3) zero-based faces and optional normals: (V, 3)
+    one per vertex, or (M, 3) with ``normal_faces`` (F, 3) giving each corner's normal."""
     parts = [f"# {line}\n" for line in (header or "").splitlines()]
     parts.append(_rows("v %.9g %.9g %.9g\n", vertices))
     one_based = np.asarray(faces, dtype=np.int64) + 1
     if normals is not None:
+        normal_index = one_based if normal_faces is None else \
+            np.asarray(normal_faces, dtype=np.int64) + 1
+        corners = np.stack([one_based, normal_index], axis=2).reshape(len(one_based), 6)
         parts.append(_rows("vn %.6g %.6g %.6g\n", normals))
-        parts.append(_rows("f %d//%d %d//%d %d//%d\n", np.repeat(one_based, 2, axis=1)))
+        parts.append(_rows("f %d//%d %d//%d %d//%d\n", corners))
     else:
         parts.append(_rows("f %d %d %d\n", one_based))
     return "".join(parts)
@@ -107,6 +111,7 @@ def _rows(line_format: str, rows: np.ndarray) -> str:
 
 
 def write_obj(path: str | os.PathLike, vertices: np.ndarray, faces: np.ndarray,
-              normals: np.ndarray | None = None, header: str | None = None) -> None:
+              normals: np.ndarray | None = None, header: str | None = None,
+              normal_faces: np.ndarray | None = None) -> None:
     """Write an OBJ file atomically; vertex and face order are kept as given."""
-    write_atomic_text(path, format_obj(vertices, faces, normals, header))
+    write_atomic_text(path, format_obj(vertices, faces, normals, header, normal_faces))

@@ -1,0 +1,40 @@
+"""``skinrender play``: one of a model's animation clips, from its start to its end."""
+
+from __future__ import annotations
+
+import click
+
+from .main import main
+from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, clip_option, make_view,
+                      method_option, model_option, pick_clip, render_options, view_options,
+                      walk_target, weights_and_out)
+from .render import write_animation
+
+
+@main.command()
+@model_option
+@clip_option()
+@click.option("--fps", type=FiniteFloat(min=MIN_FPS, max=MAX_GIF_FPS), default=30,
+              show_default=True, help="Frames per second: frame k shows the clip at k/fps.")
+@click.option("--frames", type=click.IntRange(min=1), default=None,
+              help="Sample this many frames evenly over the clip instead "
+                   "(default: round(duration x fps)).")
+@render_options()
+@method_option
+@view_options
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Render in this many worker processes (same frames).")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
+@click.argument("out", metavar="OUT", required=False)
+def play(model_name, clip_key, fps, frames, size, backend, method, skeleton, weights_joint,
+         camera, jobs, quiet, out):
+    """Render a clip to OUT: a looping .gif, a folder of PNGs, or clip_%03d.png."""
+    weights_joint, out = weights_and_out(weights_joint, out)
+    target = walk_target(out)
+    from ..loading import load_model
+    from ..pipeline import play_shot
+
+    model = load_model(model_name)
+    clip = pick_clip(model, clip_key)
+    view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
+    write_animation(play_shot(model, clip, view, fps, frames), target, fps, jobs, quiet)

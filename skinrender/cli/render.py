@@ -1,0 +1,35 @@
+"""Rendering a shot's frames into an output, with a progress bar and clean stopping:
+what walk and play share."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from .main import StopRequest
+
+
+def write_animation(shot, target, fps: float, jobs: int = 1, quiet: bool = False) -> None:
+    """Render every frame of ``shot`` into the writer for ``target`` (a GIF, a PNG folder
+    or pattern), atomically: on any error or a stop, nothing is left behind."""
+    from ..output import open_frame_writer
+    from ..pipeline import render_animation
+
+    show = not quiet and sys.stderr.isatty()
+    writer = None
+    try:
+        writer = open_frame_writer(target, fps)
+        with StopRequest() as stop, click.progressbar(
+                length=shot.timeline.frames, label="rendering", file=sys.stderr,
+                hidden=not show) as bar:
+            def progress(n: int) -> None:
+                bar.update(n)
+                stop.check()
+
+            render_animation(shot, writer, progress=progress, jobs=jobs)
+        writer.close()
+    except BaseException:
+        if writer is not None:
+            writer.abort()
+        raise

@@ -1,0 +1,116 @@
+"""The frame loop: a shot (a model, a clip, a timeline and how to look at it) in, rendered
+frames out, in order.
+
+Data flows one way: times -> local poses (animation) -> world transforms (rig) -> posed
+parts (posing) -> images (rendering). Sampling and forward kinematics run on batches of
+frames; skinning and rendering run per frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .animation import Timeline
+from .framing import frame_camera
+from .model import Model
+from .overlays import draw_skeleton, heat_colours, weight_colours
+from .posing import Poser
+from .rendering import CameraPath, Renderer
+
+ALL_JOINTS = "all"
+
+
+@dataclass(frozen=True)
+class View:
+    """How to look at a model.
+
+    size: (width, height); backend: auto, egl or osmesa; method: lbs or dqs; orbit: the
+    orbit camera instead of the fixed view; skeleton: draw the joints over the image;
+    weights: None, ALL_JOINTS (every joint's colour) or a joint index (its heat map).
+    """
+
+    size: tuple[int, int]
+    backend: str = "auto"
+    method: str = "lbs"
+    orbit: bool = False
+    skeleton: bool = False
+    weights: str | int | None = None
+
+
+@dataclass(frozen=True)
+class Shot:
+    """What to render: ``clip`` (anything with ``sample`` and ``framing``, see
+    :mod:`.animation`) of ``model`` at the frames of ``timeline``, seen as ``view``;
+    ``camera``: a CameraPath to use instead of framing the clip."""
+
+    model: Model
+    clip: object
+    timeline: Timeline
+    view: View
+    camera: CameraPath | None = None
+
+    def framed_camera(self, poser: Poser) -> CameraPath:
+        if self.camera is not None:
+            return self.camera
+        return frame_camera([poser], self.clip, self.timeline,
+                            self.view.size[0] / self.view.size[1], self.view.orbit)
+
+
+def part_colours(model: Model, weights) -> list[np.ndarray | None]:
+    """Per part, (V, 3) sRGB colours of the weights view, or None without it."""
+    if weights is None:
+        return [None] * len(model.parts)
+    colours = []
+    for part in model.parts:
+        dense = model.joint_weights(part)
+        colours.append(weight_colours(dense) if weights == ALL_JOINTS
+                       else heat_colours(dense[:, int(weights)]))
+    return colours
+
+
+def render_frames(shot: Shot, only=None):
+    """Yield the shot's (H, W, 3) uint8 frames in order; ``only``: just these frame numbers."""
+    model, view, timeline = shot.model, shot.view, shot.timeline
+    poser = Poser(model, view.method)
+    camera = shot.framed_camera(poser)
+    numbers = range(timeline.frames) if only is None else only
+    if not len(numbers):
+        return
+    renderer = None
+    joint_parents = model.joint_parents
+    try:
+        for chunk in timeline.chunks(numbers):
+            pose = shot.clip.sample(model.skeleton, timeline.times(chunk))
+            world = poser.world(pose)
+            phases = timeline.phases(chunk)
+            for i in range(len(chunk)):
+                parts = poser.pose_frame(world, pose, i)
+                if renderer is None:
+                    renderer = make_renderer(model, parts, view)
+                camera_pose = camera.pose(phases[i])
+                renderer.set_camera(camera_pose)
+                frame = renderer.render(parts[0].vertices, parts[0].normals)
+                if view.skeleton:
+                    frame = draw_skeleton(frame, poser.joint_positions(world[i]), joint_parents,
+                                          camera_pose)
+                yield frame
+    finally:
+        if renderer is not None:
+            renderer.close()
+
+
+def make_renderer(model: Model, parts, view: View) -> Renderer:
+    colours = part_colours(model, view.weights)
+    return Renderer(model.parts[0].faces, parts[0].vertices, parts[0].normals, view.size,
+                    view.backend, colors=colours[0])
+
+
+def render_still(shot: Shot) -> np.ndarray:
+    """The first frame of a shot: one (H, W, 3) uint8 image."""
+    frames = render_frames(shot, only=[0])
+    try:
+        return next(frames)
+    finally:
+        frames.close()
