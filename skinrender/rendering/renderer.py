@@ -46,6 +46,33 @@ def encloses_volume(vertices: np.ndarray, faces: np.ndarray) -> bool:
                            np.cross(corners[:, 1], corners[:, 2])).sum()) > 0
 
 
+class OneContextProgramCache:
+    """pyrender's shader program cache, keyed without the OpenGL context.
+
+    pyrender keys each program by PyOpenGL's current-context object, which under OSMesa
+    is a new ctypes pointer on every call, and ctypes pointers compare by identity: every
+    frame missed the cache and compiled and kept one more program (3 MB of llvmpipe code
+    a frame). A renderer owns a single context, so the shaders and defines are key enough.
+    """
+
+    def __init__(self, cache):
+        self._cache = cache
+        self._programs = {}
+
+    def get_program(self, vertex_shader, fragment_shader, geometry_shader=None,
+                    defines=None):
+        key = (vertex_shader, fragment_shader, geometry_shader,
+               tuple(sorted((defines or {}).items())))
+        if key not in self._programs:
+            self._programs[key] = self._cache.get_program(vertex_shader, fragment_shader,
+                                                          geometry_shader, defines)
+        return self._programs[key]
+
+    def clear(self) -> None:
+        self._cache.clear()
+        self._programs = {}
+
+
 class Renderer:
     """One offscreen context and scene per run; each frame only uploads new geometry.
 
@@ -85,8 +112,10 @@ class Renderer:
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
                                   f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
+        inner = self._renderer._renderer
+        inner._program_cache = OneContextProgramCache(inner._program_cache)
         if self._renderer._platform.supports_framebuffers():
-            self._renderer._renderer._read_main_framebuffer = self._read_resolved_color
+            inner._read_main_framebuffer = self._read_resolved_color
         self._uploaded = False
 
     def set_camera(self, pose: np.ndarray) -> None:
