@@ -1,6 +1,9 @@
-"""The renderer's pieces: camera framing, back-face culling, and backend choice."""
+"""The renderer's pieces: camera framing, clip planes at any scale, back-face culling, and
+backend choice."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -8,7 +11,7 @@ import pytest
 from skinrender.errors import SkinrenderError
 from skinrender.loading import load_model
 from skinrender.pipeline import render_still
-from skinrender.rendering import (VIEW_DIRECTION, YFOV, Renderer, choose_backend,
+from skinrender.rendering import (VIEW_DIRECTION, YFOV, DrawFrame, Renderer, choose_backend,
                                   fit_distance, is_closed_oriented, look_at)
 from skinrender.skinning import vertex_normals
 
@@ -23,7 +26,7 @@ def project(points, eye, target, aspect):
     return local[:, 0] / (depth * tan_y * aspect), local[:, 1] / (depth * tan_y)
 
 
-@pytest.mark.parametrize("scale", [0.01, 1.0, 300.0])
+@pytest.mark.parametrize("scale", [1e-9, 0.01, 1.0, 300.0, 1e9])
 def test_fit_distance_frames_every_point_tightly(scale):
     points = np.random.default_rng(0).normal(size=(500, 3)) * [1, 3, 0.5] * scale
     centre = np.zeros(3)
@@ -32,6 +35,51 @@ def test_fit_distance_frames_every_point_tightly(scale):
     x, y = project(points, centre + distance * direction, centre, 4 / 3)
     extent = max(np.abs(x).max(), np.abs(y).max())
     assert extent == pytest.approx(0.9, abs=1e-9)    # inside the frame, and no farther away
+
+
+def moved(model, scale: float, shift: float):
+    """The model scaled about the origin, then shifted by (shift, shift, shift)."""
+    offsets = model.offsets * scale
+    offsets[model.parents < 0] += shift
+    return dataclasses.replace(model, vertices=model.vertices * scale + shift, offsets=offsets)
+
+
+SMALL = (96, 72)
+
+
+@pytest.fixture(scope="module")
+def capsule_still():
+    model = load_model("capsule")
+    image = render_still(model, model.poses[1], SMALL, "osmesa")
+    assert (image.min(axis=2) < 250).mean() > 0.05      # the capsule does show
+    return model, image
+
+
+@pytest.mark.parametrize("scale, shift", [(1e-3, 0), (0.01, 0), (2e5, 0), (1e6, 0),
+                                          (1, 1e6), (1e-3, 1e3), (1e6, -1e9)])
+def test_any_scale_and_place_renders_as_the_original(capsule_still, scale, shift):
+    """Near and far fit the model, and it is drawn relative to the camera: no blank or
+    holed image when tiny or huge, no float32 jitter far from the origin."""
+    model, expected = capsule_still
+    image = render_still(moved(model, scale, shift), model.poses[1], SMALL, "osmesa")
+    diff = np.abs(image.astype(int) - expected)
+    off, rms = float((diff.max(axis=2) > 48).mean()), float(np.sqrt((diff ** 2).mean()))
+    assert off <= 0.002 and rms < 1.0, f"{off:.2%} of pixels differ, RMS {rms:.1f}"
+
+
+@pytest.mark.parametrize("scale, shift", [(1e-3, 0.0), (1.0, 0.0), (1e6, 1e9), (1e-3, -5e3)])
+def test_draw_frame_holds_the_points_in_numbers_near_one(scale, shift):
+    points = np.random.default_rng(1).normal(size=(400, 3)) * scale + shift
+    centre = points.mean(axis=0)
+    direction = VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
+    eye = centre + fit_distance(points, centre, direction, 4 / 3) * direction
+    frame = DrawFrame.fitted(points, look_at(eye, centre))
+    local = frame.local(points)
+    assert 0.5 <= np.linalg.norm(local, axis=1).max() <= 1.5
+    depth = -local @ frame.pose[:3, 2]
+    assert frame.near < depth.min() and depth.max() < frame.far
+    assert frame.far / frame.near < 20                  # a tight range: depth precision
+    assert np.log2(frame.unit) == np.round(np.log2(frame.unit))   # exact division
 
 
 def test_closed_oriented_surfaces_are_recognized():
@@ -62,8 +110,6 @@ def test_culling_changes_no_pixel_of_a_closed_mesh():
     culled = render_still(model, rotations, GOLDEN_SIZE, "osmesa")
     # The same mesh with one face removed is open, so it is drawn double-sided; that face
     # is at the bottom pole, hidden from the camera.
-    import dataclasses
-
     opened = dataclasses.replace(model, faces=model.faces[1:])
     both_sides = render_still(opened, rotations, GOLDEN_SIZE, "osmesa")
     assert np.abs(culled.astype(int) - both_sides).max() <= 2

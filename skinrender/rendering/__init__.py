@@ -7,13 +7,14 @@ PYOPENGL_PLATFORM is set, so that commands which do not render stay fast.
 
 from .backends import (ALL_PACKAGES, BACKENDS, PACKAGES, choose_backend, egl_available,
                        osmesa_available)
-from .camera import (FRAME_FILL, VIEW_DIRECTION, YFOV, CameraPath, fit_distance, look_at,
-                     orbit_angle, orbit_direction)
+from .camera import (FRAME_FILL, VIEW_DIRECTION, YFOV, CameraPath, DrawFrame, clip_distances,
+                     fit_distance, look_at, orbit_angle, orbit_direction)
 from .renderer import (BACKGROUND, MATERIAL_GREY, Renderer, encloses_volume,
                        is_closed_oriented, srgb_to_linear)
 
 __all__ = ["ALL_PACKAGES", "BACKENDS", "PACKAGES", "choose_backend", "egl_available",
-           "osmesa_available", "FRAME_FILL", "VIEW_DIRECTION", "YFOV", "CameraPath",
+           "osmesa_available", "FRAME_FILL", "VIEW_DIRECTION", "YFOV", "CameraPath", "DrawFrame",
+           "clip_distances",
            "fit_distance", "look_at", "orbit_angle", "orbit_direction", "BACKGROUND",
            "MATERIAL_GREY", "Renderer", "encloses_volume", "is_closed_oriented",
            "srgb_to_linear"]

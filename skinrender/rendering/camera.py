@@ -3,6 +3,8 @@ the model."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 YFOV = np.radians(45.0)
@@ -37,7 +39,10 @@ def fit_distance(points: np.ndarray, centre: np.ndarray, direction: np.ndarray,
     tan_y = np.tan(yfov / 2) * fill
     tan_x = tan_y * aspect
     needed = np.maximum(np.abs(local[:, 0]) / tan_x, np.abs(local[:, 1]) / tan_y) + local[:, 2]
-    return float(max(needed.max(), 1e-6))
+    extent = float(np.abs(local).max()) if len(local) else 0.0
+    if not extent > 0:
+        return 1.0             # a single point: any distance shows it
+    return float(max(needed.max(), 1e-6 * extent))   # relative, so any scale frames
 
 
 class CameraPath:
@@ -85,3 +90,58 @@ def orbit_direction(angle: float) -> np.ndarray:
     """Horizontal circle around y, slightly above the centre; angle 0 matches (2, 1, 2)."""
     start = np.arctan2(VIEW_DIRECTION[0], VIEW_DIRECTION[2])
     return np.array([np.sin(start + angle), 0.35, np.cos(start + angle)])
+
+
+CLIP_MARGIN = 0.01     # near and far sit this share of the depth range beyond the points
+MAX_DEPTH_RATIO = 1e4  # far / near at most, for the depth buffer's precision
+
+
+@dataclass(frozen=True)
+class DrawFrame:
+    """The coordinates the GPU draws one frame in, so that any scale or place renders alike.
+
+    World points become (point - origin) / unit, in float64 before the float32 upload:
+    origin is the eye, so a model far from the world's origin loses no precision, and
+    unit is a power of two near the farthest point's distance, so the numbers the GPU
+    sees are about 1 whatever the model's scale (and dividing by it rounds nothing).
+    pose: (4, 4) the camera in these coordinates; near, far: the clip distances that
+    hold the points, in these coordinates too.
+    """
+
+    origin: np.ndarray
+    unit: float
+    pose: np.ndarray
+    near: float
+    far: float
+
+    @classmethod
+    def fitted(cls, points: np.ndarray, pose: np.ndarray) -> "DrawFrame":
+        """The frame for (N, 3) world points seen from a (4, 4) camera-to-world pose."""
+        pose = np.asarray(pose, dtype=np.float64)
+        origin = pose[:3, 3].copy()
+        offsets = np.asarray(points, dtype=np.float64) - origin
+        reach = float(np.sqrt((offsets ** 2).sum(axis=1).max())) if len(offsets) else 0.0
+        unit = 2.0 ** np.round(np.log2(reach)) if np.isfinite(reach) and reach > 0 else 1.0
+        local_pose = pose.copy()
+        local_pose[:3, 3] = 0.0
+        near, far = clip_distances(-(offsets @ pose[:3, 2]) / unit)
+        return cls(origin, float(unit), local_pose, near, far)
+
+    def local(self, points: np.ndarray) -> np.ndarray:
+        """(N, 3) world points in this frame, float64."""
+        return (np.asarray(points, dtype=np.float64) - self.origin) / self.unit
+
+
+def clip_distances(depths: np.ndarray) -> tuple[float, float]:
+    """Near and far planes around (N,) depths in front of the camera, with a margin.
+
+    Points behind the camera (depth <= 0) are clipped by OpenGL anyway; near then stays
+    at far / MAX_DEPTH_RATIO.
+    """
+    depths = depths[np.isfinite(depths)]
+    if not len(depths) or depths.max() <= 0:
+        return 1.0, 2.0        # nothing in front: any planes draw nothing
+    nearest, farthest = float(depths.min()), float(depths.max())
+    margin = CLIP_MARGIN * (farthest - nearest) + 1e-6 * farthest
+    far = farthest + margin
+    return max(nearest - margin, far / MAX_DEPTH_RATIO), far

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..errors import SkinrenderError
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend
-from .camera import YFOV
+from .camera import YFOV, DrawFrame
 
 BACKGROUND = (1.0, 1.0, 1.0)
 MATERIAL_GREY = 0.8
@@ -78,6 +78,8 @@ class Renderer:
 
     faces: (F, 3) triangles; vertices, normals: (V, 3) for the first frame;
     colors: optional (V, 3) sRGB in [0, 1] (the weights view); size: (width, height).
+    Each frame is drawn in a :class:`DrawFrame` fitted to its drawn vertices and camera:
+    near and far planes that hold the mesh, at any scale and any distance from the origin.
     """
 
     def __init__(self, faces: np.ndarray, vertices: np.ndarray, normals: np.ndarray,
@@ -90,6 +92,10 @@ class Renderer:
                                   f"'sudo apt-get install {ALL_PACKAGES}'") from None
         self._pyrender = pyrender
         self.width, self.height = size
+        self._drawn = np.unique(faces)     # unused vertices do not move the clip planes
+        self._vertices = np.asarray(vertices, dtype=np.float64)
+        self._normals = normals
+        self._pose = np.eye(4)
         base = [MATERIAL_GREY] * 3 + [1.0] if colors is None else [1.0, 1.0, 1.0, 1.0]
         # Back faces of a closed, consistently oriented surface never show: culling them
         # halves llvmpipe's work. An open or inconsistent mesh is drawn double-sided.
@@ -119,15 +125,21 @@ class Renderer:
         self._uploaded = False
 
     def set_camera(self, pose: np.ndarray) -> None:
-        """Move the camera, and the light with it, to a (4, 4) pose."""
-        self.scene.set_pose(self._camera, pose)
-        self.scene.set_pose(self._light, pose)
+        """Move the camera, and the light with it, to a (4, 4) camera-to-world pose."""
+        self._pose = np.array(pose, dtype=np.float64)
 
     def render(self, vertices: np.ndarray | None = None,
                normals: np.ndarray | None = None) -> np.ndarray:
         """Draw the mesh at new (V, 3) vertices and normals; returns (H, W, 3) uint8 RGB."""
         if vertices is not None:
-            self._upload(vertices, normals)
+            self._vertices = np.asarray(vertices, dtype=np.float64)
+            self._normals = normals
+        frame = DrawFrame.fitted(self._vertices[self._drawn], self._pose)
+        self.scene.set_pose(self._camera, frame.pose)
+        self.scene.set_pose(self._light, frame.pose)
+        camera = self._camera.camera
+        camera.znear, camera.zfar = frame.near, frame.far
+        self._upload(frame.local(self._vertices), self._normals)
         color = self._draw()
         self._uploaded = True
         return color
