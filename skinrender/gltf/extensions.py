@@ -1,0 +1,43 @@
+"""Which glTF extensions the loader implements.
+
+A file may only be loaded when every name in its ``extensionsRequired`` is implemented
+(glTF 2.0, 3.12); extensions it merely uses are ignored. The layer above declares what it
+implements with :func:`register_extension`; this layer implements none by itself.
+"""
+
+from __future__ import annotations
+
+SUPPORTED_EXTENSIONS: set[str] = set()
+
+# Extensions whose presence changes what the validation pass accepts (see validate.py).
+MESH_QUANTIZATION = "KHR_mesh_quantization"
+ANIMATION_POINTER = "KHR_animation_pointer"
+
+
+def register_extension(name: str) -> None:
+    """Declare extension ``name`` implemented, so that files requiring it load."""
+    SUPPORTED_EXTENSIONS.add(name)
+
+
+def check_extensions(fields) -> None:
+    """extensionsUsed/extensionsRequired are arrays of distinct strings, every required one is
+    also used and is supported."""
+    root = fields.root
+    used = _names(fields, root, "extensionsUsed")
+    required = _names(fields, root, "extensionsRequired")
+    for i, name in enumerate(required):
+        where = f"/extensionsRequired/{i}"
+        if name not in used:
+            raise fields.error(where, f"{name} is required but not listed in extensionsUsed")
+        if name not in SUPPORTED_EXTENSIONS:
+            raise fields.error(where, f"{name} is required but not supported")
+
+
+def _names(fields, root, key) -> list[str]:
+    names = fields.array(root, "", key) or []
+    for i, name in enumerate(names):
+        if not isinstance(name, str):
+            raise fields.error(f"/{key}/{i}", "must be an extension name (a string)")
+        if name in names[:i]:
+            raise fields.error(f"/{key}/{i}", f"{name} is listed twice")
+    return names
