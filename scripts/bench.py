@@ -99,7 +99,7 @@ def frame_split(folder: Path, frames: int) -> dict:
     """Each stage timed alone, one after the other, as the walk does them (no overlap)."""
     import numpy as np
 
-    from skinrender.frames import View
+    from skinrender.frames import View, draw_parts
     from skinrender.loading import load_model
     from skinrender.output import GifFrameEncoder
     from skinrender.pipeline import walk_shot
@@ -115,9 +115,9 @@ def frame_split(folder: Path, frames: int) -> dict:
     encoder = GifFrameEncoder()
     stages = dict(posing=[], skinning=[], upload=[], render_readback=[], encoding=[])
     first = shot.clip.sample(model.skeleton, times[:1])
-    posed = poser.pose_frame(poser.world(first), first, 0)[0]
-    with Renderer(model.parts[0].faces, posed.vertices, posed.normals, SIZE) as renderer:
-        renderer.render()
+    posed = poser.pose_frame(poser.world(first), first, 0)
+    with Renderer(draw_parts(model, shot.view), SIZE) as renderer:
+        renderer.render(posed)
         for k in range(frames):
             t0 = time.perf_counter()
             # Posing: sampling the clip and forward kinematics, here for one frame (the
@@ -125,13 +125,12 @@ def frame_split(folder: Path, frames: int) -> dict:
             pose = shot.clip.sample(model.skeleton, times[k:k + 1])
             world = poser.world(pose)
             t1 = time.perf_counter()
-            posed = poser.pose_frame(world, pose, 0)[0]
-            vertices, normals = posed.vertices, posed.normals
+            posed = poser.pose_frame(world, pose, 0)
             t2 = time.perf_counter()
-            renderer._upload(vertices, normals)
             renderer.set_camera(camera.pose(phases[k]))
+            renderer.upload(posed)
             t3 = time.perf_counter()
-            image = renderer._draw()
+            image = renderer.draw()
             t4 = time.perf_counter()
             encoder.encode(image)
             t5 = time.perf_counter()

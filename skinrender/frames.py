@@ -8,6 +8,7 @@ frames; skinning and rendering run per frame.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +18,8 @@ from .framing import frame_camera
 from .model import Model
 from .overlays import draw_skeleton, heat_colours, weight_colours
 from .posing import Poser
-from .rendering import CameraPath, Renderer
+from .rendering import CameraPath, DrawPart, Renderer, homework_part, srgb_to_linear
+from .rendering.parts import WHITE
 
 ALL_JOINTS = "all"
 
@@ -88,10 +90,10 @@ def render_frames(shot: Shot, only=None):
             for i in range(len(chunk)):
                 parts = poser.pose_frame(world, pose, i)
                 if renderer is None:
-                    renderer = make_renderer(model, parts, view)
+                    renderer = Renderer(draw_parts(model, view), view.size, view.backend)
                 camera_pose = camera.pose(phases[i])
                 renderer.set_camera(camera_pose)
-                frame = renderer.render(parts[0].vertices, parts[0].normals)
+                frame = renderer.render(parts)
                 if view.skeleton:
                     frame = draw_skeleton(frame, poser.joint_positions(world[i]), joint_parents,
                                           camera_pose)
@@ -101,10 +103,25 @@ def render_frames(shot: Shot, only=None):
             renderer.close()
 
 
-def make_renderer(model: Model, parts, view: View) -> Renderer:
-    colours = part_colours(model, view.weights)
-    return Renderer(model.parts[0].faces, parts[0].vertices, parts[0].normals, view.size,
-                    view.backend, colors=colours[0])
+def draw_parts(model: Model, view: View) -> list[DrawPart]:
+    """How each part is drawn: a folder's mesh in the homework's grey; a glTF part with its
+    material, UVs and vertex colours (back faces culled unless double-sided); in the
+    weights view, white under the weight colours."""
+    drawn = []
+    for part, colours in zip(model.parts, part_colours(model, view.weights)):
+        if model.kind == "folder":
+            drawn.append(homework_part(part.faces, part.vertices, colours))
+            continue
+        material, texcoords, vertex_colours = part.material, None, part.colors
+        if colours is not None:
+            material = dataclasses.replace(WHITE, double_sided=part.material.double_sided)
+            vertex_colours = np.hstack([srgb_to_linear(colours), np.ones((len(colours), 1))])
+        elif material.texture is not None:
+            texcoords = part.texcoords[material.texcoord]
+        drawn.append(DrawPart(faces=part.faces, material=material, texcoords=texcoords,
+                              colors=vertex_colours, flat=part.normals is None,
+                              cull=not material.double_sided))
+    return drawn
 
 
 def render_still(shot: Shot) -> np.ndarray:

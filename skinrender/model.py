@@ -158,7 +158,8 @@ class Model:
     key_poses: (P, N, 4) local rotations of the homework's key poses (pose 1 is the rest
     pose), or None; joint_names: the names of ``joints``, the nodes that some skin uses,
     in node order; name: for messages; source: the folder or file it was loaded from;
-    kind: "folder" or "gltf"; info: what the loader wants ``skinrender info`` to show.
+    kind: "folder" or "gltf"; info: what the loader wants ``skinrender info`` to show
+    (title -> lines); notices: what the user should hear once (vertices renormalized...).
     """
 
     skeleton: Skeleton
@@ -170,6 +171,7 @@ class Model:
     source: str = ""
     kind: str = "folder"
     info: dict = field(default_factory=dict)
+    notices: tuple[str, ...] = ()
 
     @property
     def joints(self) -> np.ndarray:

@@ -11,8 +11,9 @@ import pytest
 from skinrender.errors import SkinrenderError
 from skinrender.formats.folder import read_folder
 from skinrender.loading import load_model, model_from_folder, resolve_model
+from skinrender.posing import PosedPart
 from skinrender.rendering import (VIEW_DIRECTION, YFOV, DrawFrame, Renderer, choose_backend,
-                                  fit_distance, is_closed_oriented, look_at)
+                                  fit_distance, homework_part, is_closed_oriented, look_at)
 from skinrender.skinning import vertex_normals
 
 from .conftest import GOLDEN_SIZE
@@ -100,10 +101,10 @@ def test_open_meshes_are_drawn_from_both_sides(tmp_path):
     vertices = np.array([[-1.0, -1, 0], [1, -1, 0], [0, 1, 0]])
     faces = np.array([[0, 2, 1]])                       # its front faces -z, away from us
     normals = vertex_normals(vertices, faces)
-    with Renderer(faces, vertices, normals, (64, 48), "osmesa") as renderer:
+    with Renderer([homework_part(faces, vertices)], (64, 48), "osmesa") as renderer:
         assert not renderer.culls_back_faces
         renderer.set_camera(look_at(np.array([0.0, 0, 4]), np.zeros(3)))
-        image = renderer.render()
+        image = renderer.render([PosedPart(vertices, faces, normals)])
     assert (image.min(axis=2) < 250).mean() > 0.1
 
 
@@ -132,8 +133,5 @@ def test_unknown_backend_and_switching_are_errors():
 def test_inward_wound_closed_meshes_are_drawn_from_both_sides():
     model = load_model("capsule")
     inward = mesh(model).faces[:, ::-1]
-    normals = vertex_normals(mesh(model).vertices, inward)
-    with Renderer(inward, mesh(model).vertices, normals, (32, 24), "osmesa") as renderer:
-        assert not renderer.culls_back_faces
-    with Renderer(mesh(model).faces, mesh(model).vertices, -normals, (32, 24), "osmesa") as renderer:
-        assert renderer.culls_back_faces
+    assert not homework_part(inward, mesh(model).vertices).cull
+    assert homework_part(mesh(model).faces, mesh(model).vertices).cull

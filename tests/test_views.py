@@ -15,7 +15,8 @@ from skinrender.loading import load_model
 from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
                                  joint_colours, project_points, weight_colours)
 from skinrender.pipeline import walk_shot
-from skinrender.rendering import VIEW_DIRECTION, CameraPath, Renderer, look_at
+from skinrender.posing import PosedPart
+from skinrender.rendering import VIEW_DIRECTION, CameraPath, Renderer, homework_part, look_at
 from skinrender.skinning import vertex_normals
 
 from .conftest import GOLDEN_SIZE
@@ -114,10 +115,10 @@ def test_vertex_colours_come_out_as_given_where_lit(capsule):
     part = mesh(capsule)
     colours = np.tile(vermillion, (len(part.vertices), 1))
     normals = vertex_normals(part.vertices, part.faces)
-    with Renderer(part.faces, part.vertices, normals, GOLDEN_SIZE, "osmesa",
-                  colors=colours) as renderer:
+    with Renderer([homework_part(part.faces, part.vertices, colours)], GOLDEN_SIZE,
+                  "osmesa") as renderer:
         renderer.set_camera(camera_pose(capsule))
-        image = renderer.render()
+        image = renderer.render([PosedPart(part.vertices, part.faces, normals)])
     brightest = image[(image < 250).any(axis=2)].max(axis=0)
     assert np.abs(brightest - 255 * vermillion).max() < 20
 

@@ -1,4 +1,8 @@
-"""glTF 2.0 input/output, the low-level layer: containers, validation, binary data, images.
+"""glTF 2.0 in and out.
+
+:func:`load_gltf` reads a .glb or .gltf into the project's Model: one small loader per
+concept (nodes, skins, materials, meshes, animations; extensions as plug-ins) on top of
+the low-level layer: containers, validation, binary data, images.
 
 - :func:`load_document` -> :class:`Document`: a .glb or .gltf read and validated, with
   ``buffer(i)``, ``buffer_view(i)``, ``accessor(i)`` and ``image(i)`` decoded on demand;
@@ -15,6 +19,7 @@ from .builder import GltfBuilder
 from .document import Document, load_document
 from .extensions import SUPPORTED_EXTENSIONS, register_extension
 from .fields import pointer
+from .loader import load_gltf
 
 __all__ = ["Document", "GltfBuilder", "SUPPORTED_EXTENSIONS", "load_document", "pointer",
-           "register_extension"]
+           "register_extension", "load_gltf"]

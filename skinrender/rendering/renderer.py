@@ -8,42 +8,9 @@ import numpy as np
 from ..errors import SkinrenderError
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend
 from .camera import YFOV, DrawFrame
+from .parts import DrawPart, PartBuffer
 
 BACKGROUND = (1.0, 1.0, 1.0)
-MATERIAL_GREY = 0.8
-
-
-def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
-    """(..., 3) sRGB in [0, 1] -> linear RGB, which pyrender's shader takes for COLOR_0
-    (it encodes its output as sRGB, so a colour comes out as given where fully lit)."""
-    colors = np.clip(np.asarray(colors, dtype=np.float64), 0.0, 1.0)
-    return np.where(colors <= 0.04045, colors / 12.92, ((colors + 0.055) / 1.055) ** 2.4)
-
-
-def is_closed_oriented(faces: np.ndarray) -> bool:
-    """Is (F, 3) a closed surface whose faces all turn the same way?
-
-    True when every directed edge (a, b) occurs exactly once and its reverse (b, a) too.
-    """
-    faces = np.asarray(faces, dtype=np.int64)
-    if not len(faces):
-        return False
-    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    if np.any(edges[:, 0] == edges[:, 1]):
-        return False
-    base = int(faces.max()) + 1
-    keys = np.sort(edges[:, 0] * base + edges[:, 1])
-    if np.any(keys[1:] == keys[:-1]):
-        return False
-    reverse = np.sort(edges[:, 1] * base + edges[:, 0])
-    return bool(np.array_equal(keys, reverse))
-
-
-def encloses_volume(vertices: np.ndarray, faces: np.ndarray) -> bool:
-    """Do (F, 3) faces over (V, 3) vertices wind outward (positive signed volume)?"""
-    corners = vertices[faces]
-    return float(np.einsum("ij,ij->i", corners[:, 0],
-                           np.cross(corners[:, 1], corners[:, 2])).sum()) > 0
 
 
 class OneContextProgramCache:
@@ -74,16 +41,14 @@ class OneContextProgramCache:
 
 
 class Renderer:
-    """One offscreen context and scene per run; each frame only uploads new geometry.
+    """One offscreen context and scene per run; each frame only uploads new vertex data.
 
-    faces: (F, 3) triangles; vertices, normals: (V, 3) for the first frame;
-    colors: optional (V, 3) sRGB in [0, 1] (the weights view); size: (width, height).
-    Each frame is drawn in a :class:`DrawFrame` fitted to its drawn vertices and camera:
-    near and far planes that hold the mesh, at any scale and any distance from the origin.
+    parts: the DrawParts, in draw order; size: (width, height). Each frame is drawn in a
+    :class:`DrawFrame` fitted to its drawn vertices and the camera: near and far planes
+    that hold the model, at any scale and any distance from the origin.
     """
 
-    def __init__(self, faces: np.ndarray, vertices: np.ndarray, normals: np.ndarray,
-                 size: tuple[int, int], backend: str = "auto", colors: np.ndarray | None = None):
+    def __init__(self, parts: list[DrawPart], size: tuple[int, int], backend: str = "auto"):
         self.backend = choose_backend(backend)
         try:
             import pyrender
@@ -92,24 +57,12 @@ class Renderer:
                                   f"'sudo apt-get install {ALL_PACKAGES}'") from None
         self._pyrender = pyrender
         self.width, self.height = size
-        self._drawn = np.unique(faces)     # unused vertices do not move the clip planes
-        self._vertices = np.asarray(vertices, dtype=np.float64)
-        self._normals = normals
+        self.parts = list(parts)
+        # Unused vertices do not move the clip planes.
+        self._drawn = [np.unique(p.faces) for p in self.parts]
+        self._buffers = None
         self._pose = np.eye(4)
-        base = [MATERIAL_GREY] * 3 + [1.0] if colors is None else [1.0, 1.0, 1.0, 1.0]
-        # Back faces of a closed, consistently oriented surface never show: culling them
-        # halves llvmpipe's work. An open or inconsistent mesh is drawn double-sided.
-        self.culls_back_faces = is_closed_oriented(faces) and encloses_volume(vertices, faces)
-        material = pyrender.MetallicRoughnessMaterial(
-            baseColorFactor=base, metallicFactor=0.0, roughnessFactor=0.7,
-            doubleSided=not self.culls_back_faces)
-        color_0 = None if colors is None else \
-            np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
-        self._primitive = pyrender.Primitive(positions=vertices, normals=normals,
-                                             indices=faces, color_0=color_0, material=material)
-        self._colors = None if color_0 is None else color_0.astype(np.float32)
         self.scene = pyrender.Scene(bg_color=[*BACKGROUND, 1.0], ambient_light=[0.3] * 3)
-        self.scene.add(pyrender.Mesh([self._primitive]))
         self._camera = self.scene.add(pyrender.PerspectiveCamera(
             yfov=YFOV, aspectRatio=self.width / self.height))
         self._light = self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
@@ -122,28 +75,48 @@ class Renderer:
         inner._program_cache = OneContextProgramCache(inner._program_cache)
         if self._renderer._platform.supports_framebuffers():
             inner._read_main_framebuffer = self._read_resolved_color
-        self._uploaded = False
+
+    @property
+    def culls_back_faces(self) -> bool:
+        """Whether every part is drawn with back faces culled."""
+        return all(p.cull for p in self.parts)
 
     def set_camera(self, pose: np.ndarray) -> None:
         """Move the camera, and the light with it, to a (4, 4) camera-to-world pose."""
         self._pose = np.array(pose, dtype=np.float64)
 
-    def render(self, vertices: np.ndarray | None = None,
-               normals: np.ndarray | None = None) -> np.ndarray:
-        """Draw the mesh at new (V, 3) vertices and normals; returns (H, W, 3) uint8 RGB."""
-        if vertices is not None:
-            self._vertices = np.asarray(vertices, dtype=np.float64)
-            self._normals = normals
-        frame = DrawFrame.fitted(self._vertices[self._drawn], self._pose)
+    def render(self, posed: list) -> np.ndarray:
+        """Draw the parts posed as given (one PosedPart per DrawPart: vertices, faces,
+        normals or face_normals); returns (H, W, 3) uint8 RGB."""
+        self.upload(posed)
+        return self.draw()
+
+    def upload(self, posed: list) -> None:
+        """Fit the draw frame to the posed parts and send their vertex data to the GPU."""
+        if self._buffers is None:
+            self._buffers = [PartBuffer(self._pyrender, part, len(p.vertices))
+                             for part, p in zip(self.parts, posed)]
+            for buffer in self._buffers:
+                self.scene.add(self._pyrender.Mesh([buffer.primitive]))
+        points = np.concatenate([p.vertices[d] for p, d in zip(posed, self._drawn)])
+        frame = DrawFrame.fitted(points, self._pose)
         self.scene.set_pose(self._camera, frame.pose)
         self.scene.set_pose(self._light, frame.pose)
         camera = self._camera.camera
         camera.znear, camera.zfar = frame.near, frame.far
-        self._upload(frame.local(self._vertices), self._normals)
-        color = self._draw()
-        self._uploaded = True
-        return color
+        from OpenGL import GL
 
+        self._renderer._platform.make_current()
+        for buffer, p in zip(self._buffers, posed):
+            buffer.fill(p, frame.local)
+            buffer.upload(GL)
+
+    def draw(self) -> np.ndarray:
+        """Render what was uploaded last: (H, W, 3) uint8 RGB."""
+        color = self._draw()
+        for buffer in self._buffers:
+            buffer.uploaded = True
+        return color
     def _draw(self) -> np.ndarray:
         """OffscreenRenderer.render without the depth readback (and its linearization) that
         pyrender always does: only the colour comes back, as a fresh (H, W, 3) array."""
@@ -170,20 +143,6 @@ class Renderer:
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
         data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
         return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
-
-    def _upload(self, vertices: np.ndarray, normals: np.ndarray) -> None:
-        if not self._uploaded:  # before the first render pyrender uploads it itself
-            self._primitive.positions = vertices
-            self._primitive.normals = normals
-            return
-        columns = [vertices, normals] if self._colors is None else [vertices, normals, self._colors]
-        data = np.ascontiguousarray(np.hstack(columns), dtype=np.float32)
-        from OpenGL import GL
-
-        self._renderer._platform.make_current()
-        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self._primitive._buffers[0])
-        GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, data.nbytes, data)
-        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
 
     def close(self) -> None:
         if getattr(self, "_renderer", None) is not None:

@@ -1,0 +1,45 @@
+"""The glTF extensions skinrender implements, each a small plug-in registered with the
+document layer (so that files which require them load) and called where it applies.
+
+- KHR_mesh_quantization: attributes stored as integers; the accessor layer decodes every
+  component type, so nothing more is needed.
+- KHR_texture_transform: offset, rotation and scale of a texture's UVs (and a texCoord
+  override), applied to the base-colour texture's UV set when the mesh is loaded.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .extensions import register_extension
+
+TEXTURE_TRANSFORM = "KHR_texture_transform"
+
+for _name in ("KHR_mesh_quantization", TEXTURE_TRANSFORM):
+    register_extension(_name)
+
+
+def texture_uv(info: dict, texcoords: tuple[np.ndarray, ...]) -> tuple[int, np.ndarray | None]:
+    """For a textureInfo ``info``: (the UV set it reads, that set's (V, 2) UVs after
+    KHR_texture_transform, or None when the part lacks the set)."""
+    transform = info.get("extensions", {}).get(TEXTURE_TRANSFORM)
+    index = info.get("texCoord", 0)
+    if transform is not None:
+        index = transform.get("texCoord", index)
+    if index >= len(texcoords):
+        return index, None
+    uv = texcoords[index]
+    if transform is None:
+        return index, uv
+    return index, uv @ uv_matrix(transform)[:2, :2].T + uv_matrix(transform)[:2, 2]
+
+
+def uv_matrix(transform: dict) -> np.ndarray:
+    """(3, 3) T · R · S of a KHR_texture_transform, acting on (u, v, 1) columns."""
+    ox, oy = transform.get("offset", (0.0, 0.0))
+    sx, sy = transform.get("scale", (1.0, 1.0))
+    c, s = np.cos(transform.get("rotation", 0.0)), np.sin(transform.get("rotation", 0.0))
+    translation = np.array([[1.0, 0, ox], [0, 1, oy], [0, 0, 1]])
+    rotation = np.array([[c, s, 0.0], [-s, c, 0], [0, 0, 1]])
+    scale = np.diag([sx, sy, 1.0])
+    return translation @ rotation @ scale
