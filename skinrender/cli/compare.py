@@ -5,7 +5,8 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import check_output_folder, clip_option, model_option, pick_clip, render_options
+from .options import (check_output_folder, clip_option, load, model_option, pick_clip,
+                      render_options)
 
 
 @main.command()
@@ -23,9 +24,8 @@ def compare(model_name, clip_key, size, backend, out):
     if path.suffix.lower() != ".png":
         raise click.BadParameter(f"{out!r}: the sheet is a .png", param_hint="OUT.png")
     from ..compare import compare_sheet
-    from ..loading import load_model
     from ..output import write_png
 
-    model = load_model(model_name)
+    model = load(model_name)
     clip = None if clip_key is None else pick_clip(model, clip_key)
     write_png(path, compare_sheet(model, size, backend, clip))

@@ -5,16 +5,16 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import model_option
+from .options import load, model_option
 
 
 @main.command()
 @model_option
 def info(model_name):
     """Describe a model: its mesh parts, skins, joints, poses, clips, materials, bounds."""
-    from ..loading import load_model, resolve_model
+    from ..loading import resolve_model
 
-    model = load_model(model_name)
+    model = load(model_name)
     for line in describe(model, str(resolve_model(model_name))):
         click.echo(line)
 

@@ -171,3 +171,13 @@ def walk_target(out: str) -> Path:
                                  "frame number such as walk_%03d.png", param_hint="OUT")
     raise click.BadParameter(f"{out!r}: unknown output type (use a .gif file, a folder, or a "
                              "pattern such as walk_%03d.png)", param_hint="OUT")
+
+
+def load(model_name: str):
+    """The model, its loader's notices told once on stderr (``skinrender: note: ...``)."""
+    from ..loading import load_model
+
+    model = load_model(model_name)
+    for notice in model.notices:
+        click.echo(f"skinrender: note: {model.source}: {notice}", err=True)
+    return model

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, clip_option, make_view,
+from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, clip_option, load, make_view,
                       method_option, model_option, pick_clip, render_options, view_options,
                       walk_target, weights_and_out)
 from .render import write_animation
@@ -31,10 +31,9 @@ def play(model_name, clip_key, fps, frames, size, backend, method, skeleton, wei
     """Render a clip to OUT: a looping .gif, a folder of PNGs, or clip_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
-    from ..loading import load_model
     from ..pipeline import play_shot
 
-    model = load_model(model_name)
+    model = load(model_name)
     clip = pick_clip(model, clip_key)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
     write_animation(play_shot(model, clip, view, fps, frames), target, fps, jobs, quiet)

@@ -6,8 +6,9 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FiniteFloat, check_output_folder, clip_option, make_view, method_option,
-                      model_option, pick_clip, render_options, view_options, weights_and_out)
+from .options import (FiniteFloat, check_output_folder, clip_option, load, make_view,
+                      method_option, model_option, pick_clip, render_options, view_options,
+                      weights_and_out)
 
 
 @main.command()
@@ -44,10 +45,9 @@ def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skelet
                                  param_hint="OUT")
     if kind == ".obj" and (skeleton or weights_joint is not None or camera != "fixed"):
         raise click.UsageError("--skeleton, --weights and --camera apply to .png output only")
-    from ..loading import load_model
     from ..pipeline import bind_pose_shot, clip_instant_shot, key_pose_shot, walk_point_shot
 
-    model = load_model(model_name)
+    model = load(model_name)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
     if pose_number is not None:
         if pose_number > model.pose_count:

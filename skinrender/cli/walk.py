@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, make_view, method_option,
+from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, load, make_view, method_option,
                       model_option, render_options, view_options, walk_target, weights_and_out)
 from .render import write_animation
 
@@ -30,9 +30,8 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
     """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
-    from ..loading import load_model
     from ..pipeline import walk_shot
 
-    model = load_model(model_name)
+    model = load(model_name)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
     write_animation(walk_shot(model, frames, cycles, view, fps), target, fps, jobs, quiet)
