@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.skinrender-installed
 
-.PHONY: demo test bench setup system assets clean
+.PHONY: demo test bench setup system node assets clean
 
 demo: setup
 	@mkdir -p out
@@ -16,10 +16,14 @@ demo: setup
 test: setup
 	$(PY) -m pytest -q
 
-setup: system $(STAMP)
+setup: system $(STAMP) node
 
 system:
 	@PYTHON=$(PYTHON) sh scripts/setup-system.sh
+
+# The test suite's node tools (package.json): optional, their tests skip without node.
+node:
+	@sh scripts/setup-node.sh
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -34,4 +38,4 @@ assets: setup
 	$(PY) -m skinrender build-assets assets
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache node_modules

@@ -6,6 +6,10 @@ they are transposed here). FLOAT and normalized integers come out as float64, pl
 integers as int64. Normalized integers map to floats by the spec's formulas: unsigned
 c / (2^n - 1), signed max(c / (2^(n-1) - 1), -1).
 
+Sparse values are tightly packed elements laid out like the base accessor's, matrix
+column padding included ("aligned following the same rules as the base accessor"; cgltf
+reads them so, the Khronos validator without the padding).
+
 Elements are read in place with a strided view (byteStride, matrix column padding), then
 converted once: no Python loop over elements. The validation pass has already placed every
 read inside its bufferView, so only the data's own content is checked here.
@@ -33,8 +37,8 @@ def decode_accessor(doc, i: int) -> np.ndarray:
         raw = read_elements(view, acc.get("byteOffset", 0), count, ctype, type_, stride)
         values = convert(raw, ctype, normalized)
     else:
-        values = np.zeros((count,) + element_shape(type_), np.float64 if _is_float(ctype, normalized)
-                          else np.int64)
+        dtype = np.float64 if ctype == FLOAT or normalized else np.int64
+        values = np.zeros((count,) + element_shape(type_), dtype)
     if "sparse" in acc:
         _apply_sparse(doc, i, acc, values, ctype, type_, normalized)
     if ctype == FLOAT:
@@ -98,6 +102,3 @@ def _check_finite(doc, i, values) -> None:
         value = values[k][bad[k]].flat[0] if values.ndim > 1 else values[k]
         raise doc.error(f"/accessors/{i}", f"element {k} holds {value}, not a finite number")
 
-
-def _is_float(ctype: int, normalized: bool) -> bool:
-    return ctype == FLOAT or normalized

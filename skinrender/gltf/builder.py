@@ -186,7 +186,8 @@ def encode_components(values: np.ndarray, ctype: int, normalized: bool, type_: s
     """Values as the file stores them (dtype of ``ctype``), shape kept; checks the shape."""
     expected = element_shape(type_)
     if values.shape[1:] != expected or values.ndim == 0 or len(values) == 0:
-        raise ValueError(f"{type_} needs an array of shape (count>0,{expected}), not {values.shape}")
+        raise ValueError(f"{type_} needs an array of shape (count>0,{expected}), "
+                         f"not {values.shape}")
     dtype = np.dtype(COMPONENT_DTYPES[ctype])
     if ctype == FLOAT:
         return values.astype(dtype)

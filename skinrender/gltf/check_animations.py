@@ -21,7 +21,7 @@ def check_animations(fields) -> None:
     paths = tuple(ANIMATION_OUTPUTS)
     if ANIMATION_POINTER in fields.root.get("extensionsUsed", ()):
         paths += ("pointer",)
-    for a, animation, ptr in fields.objects(fields.root, "", "animations"):
+    for _, animation, ptr in fields.objects(fields.root, "", "animations"):
         samplers = fields.objects(animation, ptr, "samplers", required=True, min_items=1)
         for s, sampler, where in samplers:
             _check_sampler(fields, sampler, where)

@@ -12,7 +12,7 @@ CAMERA_TYPES = ("perspective", "orthographic")
 
 
 def check_images(fields) -> None:
-    for i, image, ptr in fields.objects(fields.root, "", "images"):
+    for _, image, ptr in fields.objects(fields.root, "", "images"):
         uri = fields.string(image, ptr, "uri")
         view = fields.index(image, ptr, "bufferView", "bufferViews")
         mime = fields.string(image, ptr, "mimeType")
@@ -23,7 +23,7 @@ def check_images(fields) -> None:
 
 
 def check_samplers(fields) -> None:
-    for i, sampler, ptr in fields.objects(fields.root, "", "samplers"):
+    for _, sampler, ptr in fields.objects(fields.root, "", "samplers"):
         fields.enum(sampler, ptr, "magFilter", MAG_FILTERS)
         fields.enum(sampler, ptr, "minFilter", MIN_FILTERS)
         fields.enum(sampler, ptr, "wrapS", WRAPS)
@@ -31,14 +31,14 @@ def check_samplers(fields) -> None:
 
 
 def check_textures(fields) -> None:
-    for i, texture, ptr in fields.objects(fields.root, "", "textures"):
+    for _, texture, ptr in fields.objects(fields.root, "", "textures"):
         fields.index(texture, ptr, "sampler", "samplers")
         # source may be absent when an extension supplies the image (KHR_texture_basisu).
         fields.index(texture, ptr, "source", "images")
 
 
 def check_materials(fields) -> None:
-    for i, material, ptr in fields.objects(fields.root, "", "materials"):
+    for _, material, ptr in fields.objects(fields.root, "", "materials"):
         pbr = fields.object(material, ptr, "pbrMetallicRoughness")
         if pbr is not None:
             where = f"{ptr}/pbrMetallicRoughness"
@@ -70,7 +70,7 @@ def _texture_info(fields, owner, ptr, key):
 
 
 def check_cameras(fields) -> None:
-    for i, camera, ptr in fields.objects(fields.root, "", "cameras"):
+    for _, camera, ptr in fields.objects(fields.root, "", "cameras"):
         kind = fields.enum(camera, ptr, "type", CAMERA_TYPES, required=True)
         params = fields.object(camera, ptr, kind, required=True)
         where = f"{ptr}/{kind}"

@@ -21,14 +21,14 @@ MAX_ZERO_VALUES = 1 << 24
 
 
 def check_buffers(fields) -> None:
-    for i, buf, ptr in fields.objects(fields.root, "", "buffers"):
+    for _, buf, ptr in fields.objects(fields.root, "", "buffers"):
         fields.string(buf, ptr, "uri")
         fields.integer(buf, ptr, "byteLength", required=True, minimum=1)
 
 
 def check_buffer_views(fields) -> None:
     buffers = fields.root.get("buffers", [])
-    for i, view, ptr in fields.objects(fields.root, "", "bufferViews"):
+    for _, view, ptr in fields.objects(fields.root, "", "bufferViews"):
         b = fields.index(view, ptr, "buffer", "buffers", required=True)
         offset = fields.integer(view, ptr, "byteOffset", minimum=0) or 0
         length = fields.integer(view, ptr, "byteLength", required=True, minimum=1)
@@ -43,7 +43,7 @@ def check_buffer_views(fields) -> None:
 
 
 def check_accessors(fields) -> None:
-    for i, acc, ptr in fields.objects(fields.root, "", "accessors"):
+    for _, acc, ptr in fields.objects(fields.root, "", "accessors"):
         ctype = fields.enum(acc, ptr, "componentType", COMPONENT_NAMES, required=True)
         type_ = fields.enum(acc, ptr, "type", tuple(TYPE_SHAPES), required=True)
         count = fields.integer(acc, ptr, "count", required=True, minimum=1)

@@ -102,7 +102,7 @@ def check_skeletons(fields, parents) -> None:
 
 
 def check_scenes(fields, parents) -> None:
-    for s, scene, ptr in fields.objects(fields.root, "", "scenes"):
+    for _, scene, ptr in fields.objects(fields.root, "", "scenes"):
         for i, n in enumerate(fields.indices(scene, ptr, "nodes", "nodes") or []):
             if parents[n] is not None:
                 raise fields.error(f"{ptr}/nodes/{i}", f"node {n} is a child of node "

@@ -15,7 +15,7 @@ Rules beyond types and ranges (each a MUST of the spec):
 from __future__ import annotations
 
 from .extensions import MESH_QUANTIZATION
-from .layout import element_size
+from .layout import FLOAT, element_size
 from .usage import INDEX_FORMATS, attribute_rule, require
 
 MODES = {0: "POINTS", 1: "LINES", 2: "LINE_LOOP", 3: "LINE_STRIP", 4: "TRIANGLES",
@@ -24,9 +24,9 @@ MODES = {0: "POINTS", 1: "LINES", 2: "LINE_LOOP", 3: "LINE_STRIP", 4: "TRIANGLES
 
 def check_meshes(fields) -> None:
     quantized = MESH_QUANTIZATION in fields.root.get("extensionsUsed", ())
-    for m, mesh, ptr in fields.objects(fields.root, "", "meshes"):
+    for _, mesh, ptr in fields.objects(fields.root, "", "meshes"):
         targets = None
-        for p, prim, where in fields.objects(mesh, ptr, "primitives", required=True,
+        for _, prim, where in fields.objects(mesh, ptr, "primitives", required=True,
                                              min_items=1):
             n = _check_primitive(fields, prim, where, quantized)
             if targets is None:
@@ -52,7 +52,7 @@ def _check_primitive(fields, prim, ptr, quantized) -> int:
     fields.index(prim, ptr, "material", "materials")
     fields.enum(prim, ptr, "mode", MODES)
     targets = fields.objects(prim, ptr, "targets")
-    for t, target, where in targets:
+    for _, target, where in targets:
         _check_attributes(fields, target, where, count, True, quantized)
     return len(targets)
 
@@ -91,13 +91,13 @@ def _check_vertex_alignment(fields, acc, index, where) -> None:
 
 
 def check_skins(fields) -> None:
-    for s, skin, ptr in fields.objects(fields.root, "", "skins"):
+    for _, skin, ptr in fields.objects(fields.root, "", "skins"):
         joints = fields.indices(skin, ptr, "joints", "nodes", required=True, min_items=1)
         fields.index(skin, ptr, "skeleton", "nodes")
         ibm = fields.index(skin, ptr, "inverseBindMatrices", "accessors")
         if ibm is not None:
             where = f"{ptr}/inverseBindMatrices"
-            acc = require(fields, ibm, where, "inverseBindMatrices", ("MAT4",), {(5126, False)})
+            acc = require(fields, ibm, where, "inverseBindMatrices", ("MAT4",), {(FLOAT, False)})
             if acc["count"] < len(joints):
                 raise fields.error(where, f"accessor {ibm} has {acc['count']} matrices for "
                                    f"{len(joints)} joints")

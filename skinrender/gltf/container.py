@@ -94,7 +94,8 @@ def parse_json(path, data: bytes, field: str | None = None) -> dict:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
         line, column = _line_column(data, e.start)
-        raise _json_error(path, field, line, column, f"not UTF-8 text (byte 0x{data[e.start]:02X})") from None
+        raise _json_error(path, field, line, column,
+                          f"not UTF-8 text (byte 0x{data[e.start]:02X})") from None
     try:
         root = json.loads(text, parse_constant=_no_constant)
     except json.JSONDecodeError as e:

@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import FormatError
 from .accessors import decode_accessor
 from .container import parse_container
+from .fields import printable
 from .images import decode_image
 from .uris import read_uri
 from .validate import validate
@@ -69,7 +70,7 @@ class Document:
 
     def error(self, pointer: str, problem: str) -> FormatError:
         """The project's one-line error for a problem at JSON ``pointer`` of this file."""
-        return FormatError(self._name, problem, field=pointer or "/")
+        return FormatError(self._name, printable(problem), field=printable(pointer or "/"))
 
     def buffer(self, i: int) -> memoryview:
         """Buffer ``i``'s bytes: the GLB BIN chunk, a data URI or a file beside this one."""

@@ -20,8 +20,16 @@ SINGULAR = {"accessors": "accessor", "animations": "animation", "buffers": "buff
 
 
 def pointer(*parts) -> str:
-    """An RFC 6901 JSON pointer: pointer("meshes", 0, "attributes", "a/b") is /meshes/0/attributes/a~1b."""
+    """An RFC 6901 JSON pointer: pointer("meshes", 0, "a/b") is /meshes/0/a~1b."""
     return "".join("/" + str(p).replace("~", "~0").replace("/", "~1") for p in parts)
+
+
+def printable(text: str) -> str:
+    """``text`` with control characters and lone surrogates escaped, so that a message
+    built from a stranger's keys and strings stays one printable line."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def json_type(value) -> str:
@@ -55,7 +63,7 @@ class Fields:
         self.root = root
 
     def error(self, ptr: str, problem: str) -> FormatError:
-        return FormatError(self.path, problem, field=ptr or "/")
+        return FormatError(self.path, printable(problem), field=printable(ptr or "/"))
 
     def count(self, collection: str) -> int:
         return len(self.root.get(collection, ()))
@@ -67,6 +75,8 @@ class Fields:
             if required:
                 raise self.error(ptr, f"'{key}' is required")
             return None
+        if obj[key] is None:  # no glTF property may be null; absent is how to leave it out
+            raise self.error(f"{ptr}/{key}", "must not be null")
         return obj[key]
 
     def integer(self, obj, ptr, key, required=False, minimum=None, maximum=None):
@@ -103,7 +113,7 @@ class Fields:
             raise self.error(where, f"must be greater than {above}, not {value}")
 
     def boolean(self, obj, ptr, key):
-        value = obj.get(key)
+        value = self._get(obj, ptr, key, False)
         if value is not None and not isinstance(value, bool):
             raise self.error(f"{ptr}/{key}", f"must be true or false, not {json_type(value)}")
         return value
@@ -119,7 +129,8 @@ class Fields:
         value = self._get(obj, ptr, key, required)
         if value is None:
             return None
-        if isinstance(value, bool) or value not in allowed:
+        # type() rather than isinstance: True and 5126.0 would otherwise pass for 1 and 5126.
+        if type(value) not in (int, str) or value not in allowed:
             if isinstance(allowed, dict):
                 listed = ", ".join(f"{v} ({n})" for v, n in allowed.items())
             else:

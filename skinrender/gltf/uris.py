@@ -87,7 +87,7 @@ def _resolve(path, folder: Path, uri: str, where: str) -> Path:
         raise FormatError(path, f"{shown} leaves the file's folder", field=where)
     try:
         target = (base / relative).resolve()
-    except (OSError, RuntimeError) as e:  # a symbolic link loop, a name too long
+    except (OSError, RuntimeError, ValueError) as e:  # a link loop, a name too long, a surrogate
         raise FormatError(path, f"{shown}: cannot resolve ({e})", field=where) from None
     if target != base and base not in target.parents:
         raise FormatError(path, f"{shown} leads out of the file's folder (through a "
@@ -108,8 +108,9 @@ def _read_file(path, target: Path, uri: str, where: str, size: int | None) -> by
             return f.read()
     except FileNotFoundError:
         raise FormatError(path, f"{shown}: file not found", field=where) from None
-    except OSError as e:
-        raise FormatError(path, f"{shown}: cannot read: {e.strerror or e}", field=where) from None
+    except (OSError, ValueError) as e:  # ValueError: a name that the file system cannot encode
+        raise FormatError(path, f"{shown}: cannot read: {getattr(e, 'strerror', None) or e}",
+                          field=where) from None
 
 
 def _name(uri: str) -> str:

@@ -44,7 +44,8 @@ def validate(path: str | os.PathLike, root: dict) -> None:
     _check_asset(fields)
     check_extensions(fields)
     for key in SINGULAR:
-        fields.objects(root, "", key)
+        for _, obj, ptr in fields.objects(root, "", key):
+            fields.string(obj, ptr, "name")
     check_buffers(fields)
     check_buffer_views(fields)
     check_accessors(fields)
