@@ -3,6 +3,7 @@
 The bytes are decoded for what they are (PNG, JPEG, or any format Pillow reads), whatever
 the declared mimeType. Pixels are used as stored: no EXIF rotation, no colour management
 (glTF 2.0, 3.8.3). 16-bit greys keep their high byte, as Pillow does for 16-bit colour.
+Images over Pillow's decompression-bomb limit (about 89 million pixels) are refused.
 """
 
 from __future__ import annotations
