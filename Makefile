@@ -1,12 +1,13 @@
 # make demo: render the walk GIF; make test: run the suite; make bench: time it all (prints
-# a table, writes out/bench.json). Each sets everything up first
+# a table, writes out/bench.json); make fuzz: the property tests with many random examples
+# (FUZZ_EXAMPLES per test, default 10000). Each sets everything up first
 # (system libraries, .venv, the package with its test extra) and are quick the second time.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.skinrender-installed
 
-.PHONY: demo test bench setup system assets clean
+.PHONY: demo test fuzz bench setup system assets clean
 
 demo: setup
 	@mkdir -p out
@@ -15,6 +16,9 @@ demo: setup
 
 test: setup
 	$(PY) -m pytest -q
+
+fuzz: setup
+	$(PY) -m pytest -q --hypothesis-profile=fuzz tests/test_properties.py
 
 setup: system $(STAMP)
 

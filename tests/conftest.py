@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "golden"
@@ -21,6 +22,17 @@ GOLDEN_SHARE = 0.005      # ... and at most this share of pixels may differ
 GOLDEN_SIZE = (200, 150)
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+
+# Hypothesis: `make test` and CI run the "ci" profile, the same examples on every run
+# (derandomized, no example database, so no run depends on an earlier one); `make fuzz`
+# runs the "fuzz" profile: many more examples from random seeds, failures remembered in
+# .hypothesis/. Each example fuzzing finds goes into the tests as an explicit case.
+_COMMON = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("ci", derandomize=True, database=None, max_examples=200,
+                          print_blob=True, **_COMMON)
+settings.register_profile("fuzz", derandomize=False, print_blob=True,
+                          max_examples=int(os.environ.get("FUZZ_EXAMPLES", "10000")), **_COMMON)
+settings.load_profile("ci")
 
 
 def pytest_addoption(parser):
