@@ -6,9 +6,20 @@ import numpy as np
 
 
 def normalize_quaternions(q: np.ndarray) -> np.ndarray:
-    """(..., 4) -> (..., 4) of unit length."""
+    """(..., 4) -> (..., 4) of unit length, for any finite non-zero input.
+
+    Each quaternion is first scaled by the power of two that brings its largest component
+    into [0.5, 1), so that the sum of squares neither overflows (1e200 squared) nor
+    underflows (1e-200 squared); scaling by a power of two is exact, so ordinary inputs
+    give the same bits as q / |q|. A zero quaternion (no direction) raises ValueError.
+    """
     q = np.asarray(q, dtype=np.float64)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    largest = np.max(np.abs(q), axis=-1, keepdims=True)
+    if np.any(largest == 0):
+        raise ValueError("cannot normalize a zero quaternion")
+    _, exponent = np.frexp(largest)
+    scaled = np.ldexp(q, -exponent)
+    return scaled / np.linalg.norm(scaled, axis=-1, keepdims=True)
 
 
 def quaternion_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
