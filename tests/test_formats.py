@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from skinrender.errors import FormatError
 from skinrender.formats import read_bf, read_dmat, read_names, read_obj, write_bf, write_dmat, write_obj
 from skinrender.formats.dmat import format_dmat
+
+from .conftest import ROOT
 
 
 def write(tmp_path, name, content):
@@ -197,3 +202,185 @@ def test_names_skip_blank_lines(tmp_path):
 def test_missing_file_is_a_format_error(tmp_path):
     with pytest.raises(FormatError, match="file not found"):
         read_obj(tmp_path / "nope.obj")
+
+
+# --- counts, sizes and numbers the files cannot be trusted with -------------------------
+
+@pytest.mark.parametrize("content, words", [
+    (b"0 99999999999999999999", "99999999999999999999 rows"),   # found by Hypothesis
+    (b"99999999999999999999 0\n", "99999999999999999999 cols"),
+    (b"2147483648 1\n", "2147483648 cols"),
+    (b"0 3\n", "empty"),
+    (b"3 0\n", "empty"),
+    (b"0 0\n", "empty"),
+    (b"0 0\n \n", "empty"),
+    (b"-1 2\n", "negative"),
+    (b"0 0\n0 5\n", "empty"),
+    (b"0 0\n-1 1\n", "negative"),
+    (b"0 0\n99999999999 99999999999999999999\n", "99999999999 cols"),
+    (b"0 0\n1 99999999999999999999\n" + b"\x00" * 8, "99999999999999999999 rows"),
+    (b"2147483647 1\n1\n", "(2147483647 values), but 1 values follow"),   # the largest size
+    (b"1 " + b"9" * 5000 + b"\n1\n", "9999999999"),       # int() refuses 5000 digits
+])
+def test_dmat_header_sizes_are_refused_in_one_line(tmp_path, content, words):
+    path = write(tmp_path, "m.dmat", content)
+    with pytest.raises(FormatError) as info:
+        read_dmat(path)
+    assert words in str(info.value)
+    assert "\n" not in str(info.value)
+    assert str(info.value).startswith(str(path))
+
+
+UNICODE_THREE = "\u0663"      # ARABIC-INDIC DIGIT THREE: float() and int() take it as 3
+WIDE_ONE = "\uff11"           # FULLWIDTH DIGIT ONE
+
+
+@pytest.mark.parametrize("text, line, token", [
+    ("v -0_3 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 1, "-0_3"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0_3\n", 4, "0_3"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -0_1\n", 4, "-0_1"),
+    (f"v 0 {UNICODE_THREE} 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 1, UNICODE_THREE),
+    (f"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 {WIDE_ONE}\n", 4, WIDE_ONE),
+    ("v 0 0 1e5_0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 1, "1e5_0"),
+])
+def test_obj_numbers_are_ascii_decimals_without_underscores(tmp_path, text, line, token):
+    path = write(tmp_path, "m.obj", text)
+    with pytest.raises(FormatError) as info:
+        read_obj(path)
+    assert info.value.line == line
+    assert repr(token) in str(info.value)
+
+
+@pytest.mark.parametrize("text, line, token", [
+    ("0 -1 -0_3 0 0\n", 1, "-0_3"),
+    ("0_0 -1 0 0 0\n", 1, "0_0"),
+    ("0 -1 0 0 0\n1 0_0 0 0 0\n", 2, "0_0"),
+    (f"0 -1 0 0 0\n1 0 {UNICODE_THREE} 0 0\n", 2, UNICODE_THREE),
+    (f"0 -1 0 0 0\n{WIDE_ONE} 0 0 0 0\n", 2, WIDE_ONE),
+])
+def test_bf_numbers_are_ascii_decimals_without_underscores(tmp_path, text, line, token):
+    path = write(tmp_path, "s.bf", text)
+    with pytest.raises(FormatError) as info:
+        read_bf(path)
+    assert info.value.line == line
+    assert repr(token) in str(info.value)
+
+
+@pytest.mark.parametrize("content, line, token", [
+    ("1 2\n1_0\n2\n", 2, "1_0"),
+    ("1 1\n1e1_0\n", 2, "1e1_0"),
+    ("1_0 1\n" + "1\n" * 10, 1, "1_0"),
+    ("1 1_0\n" + "1\n" * 10, 1, "1_0"),
+    (f"1 {WIDE_ONE}\n1\n", 1, WIDE_ONE),
+    (f"1 1\n{UNICODE_THREE}\n", 2, UNICODE_THREE),
+])
+def test_dmat_numbers_are_ascii_decimals_without_underscores(tmp_path, content, line, token):
+    path = write(tmp_path, "m.dmat", content)
+    with pytest.raises(FormatError) as info:
+        read_dmat(path)
+    assert info.value.line == line
+    assert repr(token) in str(info.value)
+
+
+def test_signs_and_exponent_forms_still_read(tmp_path):
+    vertices, _ = read_obj(write(tmp_path, "m.obj", "v +1 -.5 1.e3\nv 1E-2 -0.3 1e-3\nv 0 1 0\n"
+                                 "f 1 +2 003\n"))
+    np.testing.assert_array_equal(vertices[:2], [[1, -0.5, 1000], [0.01, -0.3, 0.001]])
+    np.testing.assert_array_equal(read_dmat(write(tmp_path, "m.dmat", "+1 2\n+.5\n-1e-3\n")),
+                                  [[0.5], [-0.001]])
+
+
+BOM = "\ufeff"
+
+
+def test_a_bom_before_the_first_vertex_keeps_it(tmp_path):
+    vertices, faces = read_obj(write(tmp_path, "m.obj", BOM + "v 5 6 7\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"))
+    assert vertices.tolist() == [[5, 6, 7], [1, 0, 0], [0, 1, 0]]
+    assert faces.tolist() == [[0, 1, 2]]
+
+
+def test_a_bom_is_stripped_by_every_text_reader(tmp_path):
+    parents, offsets = read_bf(write(tmp_path, "s.bf", BOM + "0 -1 1 2 3\n1 0 0 1 0\n"))
+    assert parents.tolist() == [-1, 0] and offsets[0].tolist() == [1, 2, 3]
+    np.testing.assert_array_equal(read_dmat(write(tmp_path, "m.dmat", BOM + "1 2\n4\n5\n")), [[4], [5]])
+    binary = (BOM + "0 0\n1 1\n").encode() + np.array([2.5]).tobytes()
+    np.testing.assert_array_equal(read_dmat(write(tmp_path, "b.dmat", binary)), [[2.5]])
+    assert read_names(write(tmp_path, "j.txt", BOM + "root\nhip\n")) == ["root", "hip"]
+
+
+def test_a_device_is_refused_without_reading_it(tmp_path):
+    link = tmp_path / "mesh.obj"
+    link.symlink_to("/dev/zero")
+    for reader in (read_obj, read_bf, read_dmat, read_names):
+        with pytest.raises(FormatError, match="not a regular file"):
+            reader(link)
+
+
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
+    import threading
+
+    fifo = tmp_path / "pose.dmat"
+    os.mkfifo(fifo)
+    outcome = []
+
+    def read() -> None:
+        try:
+            read_dmat(fifo)
+        except FormatError as e:
+            outcome.append(str(e))
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    reader.join(timeout=10)
+    if reader.is_alive():   # blocked in open(): let it go before failing
+        os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+        reader.join(timeout=10)
+        pytest.fail("reading a FIFO waited for a writer")
+    assert len(outcome) == 1 and "not a regular file" in outcome[0]
+
+
+def test_files_beyond_the_size_limit_are_refused(tmp_path, monkeypatch):
+    from skinrender.formats import _text
+
+    monkeypatch.setattr(_text, "MAX_FILE_BYTES", 64)
+    write(tmp_path, "ok.txt", "a\n" * 32)
+    assert read_names(tmp_path / "ok.txt") == ["a"] * 32
+    path = write(tmp_path, "big.txt", "a\n" * 32 + "b")
+    with pytest.raises(FormatError, match="65 bytes, more than the 64 bytes"):
+        read_names(path)
+
+
+def test_the_size_limit_is_generous():
+    from skinrender.formats._text import MAX_FILE_BYTES
+
+    assert MAX_FILE_BYTES >= 2 ** 31
+
+
+def test_reading_does_not_reserve_the_size_limit(tmp_path):
+    # read(MAX_FILE_BYTES + 1) would allocate 2 GiB for every file: a MemoryError where
+    # address space is limited. Here 1.5 GiB is, and a small file must still read.
+    import subprocess
+    import sys
+
+    path = write(tmp_path, "j.txt", "hip\n")
+    code = ("import resource\nresource.setrlimit(resource.RLIMIT_AS, (3 << 29, 3 << 29))\n"
+            "from skinrender.formats import read_names\n"
+            f"print(len(read_names({str(path)!r})))")
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, timeout=60)
+    assert proc.returncode == 0 and proc.stdout == "1\n", proc.stderr
+
+
+def test_a_link_inside_the_model_folder_is_followed(tmp_path):
+    import shutil
+
+    from skinrender.formats.folder import read_folder
+
+    folder = tmp_path / "model"
+    shutil.copytree(ROOT / "assets" / "capsule", folder)
+    (folder / "parts").mkdir()
+    (folder / "mesh.obj").rename(folder / "parts" / "real.obj")
+    (folder / "mesh.obj").symlink_to(Path("parts") / "real.obj")
+    model = read_folder(folder)
+    assert model.vertices.shape == (2082, 3)

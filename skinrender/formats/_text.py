@@ -1,55 +1,124 @@
-"""Shared helpers for the text formats."""
+"""Shared helpers for the text formats: bounded reading of regular files, decoding, and
+the formats' number syntax."""
 
 from __future__ import annotations
 
 import math
 import os
+import stat
 
 from ..errors import FormatError
 
+# Real meshes are hundreds of MB at most; this bounds what a stranger's file (or a link
+# to /dev/zero) can make skinrender read.
+MAX_FILE_BYTES = 2 ** 31
+# Vertices and joint offsets beyond this are refused: their squares, products and the
+# camera's distances must stay far from overflow (models from 1e-3 to 1e6 units work).
+MAX_COORDINATE = 1e12
+BOM = "\ufeff"
+
 
 def read_bytes(path: str | os.PathLike) -> bytes:
-    """The file's contents; a missing or unreadable file raises FormatError."""
+    """The contents of a regular file of at most MAX_FILE_BYTES; anything else raises
+    FormatError: a missing or unreadable file, a folder, a device, FIFO or socket (refused
+    without reading, and without waiting for a FIFO's writer), a larger file."""
     try:
-        with open(path, "rb") as f:
-            return f.read()
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
         raise FormatError(path, "file not found") from None
     except IsADirectoryError:
         raise FormatError(path, "is a directory, not a file") from None
     except OSError as e:
         raise FormatError(path, f"cannot read: {e.strerror or e}") from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise FormatError(path, "is a directory, not a file")
+        if not stat.S_ISREG(info.st_mode):
+            raise FormatError(path, "not a regular file (a device, FIFO or socket)")
+        _check_size(path, info.st_size)
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            data = _read_at_most(f, MAX_FILE_BYTES + 1, first=info.st_size + 1)
+    except OSError as e:
+        raise FormatError(path, f"cannot read: {e.strerror or e}") from None
+    finally:
+        os.close(fd)
+    _check_size(path, len(data))
+    return data
+
+
+def _read_at_most(f, limit: int, first: int) -> bytes:
+    """Up to ``limit`` bytes: ``first`` (the size stat gave, plus one) in one read, then
+    what the file may have grown by. read(limit) would allocate the whole limit."""
+    parts, total, size = [], 0, first
+    while total < limit:
+        chunk = f.read(min(size, limit - total))
+        if not chunk:
+            break
+        parts.append(chunk)
+        total += len(chunk)
+        size = 1 << 20
+    return b"".join(parts)
+
+
+def _check_size(path, size: int) -> None:
+    if size > MAX_FILE_BYTES:
+        raise FormatError(path, f"{size} bytes, more than the {MAX_FILE_BYTES} bytes a model "
+                          "file may have")
+
+
+def shown(token: str, longest: int = 40) -> str:
+    """``repr(token)``, cut short: one line of an error message, not a megabyte."""
+    return repr(token if len(token) <= longest else token[:longest] + "...")
 
 
 def read_text(path: str | os.PathLike) -> str:
-    """The file's contents as text; unreadable or non-UTF-8 files raise FormatError."""
+    """The file's contents as text, a leading byte-order mark dropped; unreadable or
+    non-UTF-8 files raise FormatError."""
     return decode_text(path, read_bytes(path))
 
 
 def decode_text(path: str | os.PathLike, data: bytes) -> str:
     try:
-        return data.decode("utf-8")
+        return data.decode("utf-8").removeprefix(BOM)
     except UnicodeDecodeError as e:
         line = data.count(b"\n", 0, e.start) + 1
         raise FormatError(path, "not a text file (invalid UTF-8)", line=line) from None
 
 
-def parse_float(path, token: str, line: int, what: str) -> float:
-    """A finite float, or a FormatError naming the line and the offending token."""
+def is_decimal(token: str) -> bool:
+    """Whether float() and int() read ``token`` as the formats do (C's strtod and strtol,
+    decimal): beyond that syntax they also take underscores (``1_0`` is 10) and non-ASCII
+    digits, and nothing else but inf and nan, which callers refuse as not finite."""
+    return token.isascii() and "_" not in token
+
+
+def parse_float(path, token: str, line: int, what: str, limit: float | None = None) -> float:
+    """A finite float (of magnitude at most ``limit``), or a FormatError naming the line
+    and the offending token."""
     try:
+        if not is_decimal(token):
+            raise ValueError
         value = float(token)
     except ValueError:
-        raise FormatError(path, f"{what}: expected a number, got {token!r}", line=line) from None
+        raise FormatError(path, f"{what}: expected a number, got {shown(token)}",
+                          line=line) from None
     if not math.isfinite(value):
-        raise FormatError(path, f"{what}: {token!r} is not a finite number", line=line)
+        raise FormatError(path, f"{what}: {shown(token)} is not a finite number", line=line)
+    if limit is not None and abs(value) > limit:
+        raise FormatError(path, f"{what}: {shown(token)} is beyond the limit of {limit:g} "
+                          "in magnitude", line=line)
     return value
 
 
 def parse_int(path, token: str, line: int, what: str) -> int:
     try:
+        if not is_decimal(token):
+            raise ValueError
         return int(token)
     except ValueError:
-        raise FormatError(path, f"{what}: expected an integer, got {token!r}", line=line) from None
+        raise FormatError(path, f"{what}: expected an integer, got {shown(token)}",
+                          line=line) from None
 
 
 def write_atomic_text(path: str | os.PathLike, text: str) -> None:

@@ -42,14 +42,15 @@ class FolderModel:
 def read_folder(folder: str | os.PathLike) -> FolderModel:
     """Read and cross-check the files of a model folder."""
     folder = Path(folder)
-    vertices, faces = read_obj(folder / "mesh.obj")
-    parents, offsets = read_bf(folder / "skeleton.bf")
-    weights = check_weights(folder / "weights.dmat", read_dmat(folder / "weights.dmat"),
+    vertices, faces = read_obj(inside(folder, "mesh.obj"))
+    parents, offsets = read_bf(inside(folder, "skeleton.bf"))
+    weights = check_weights(folder / "weights.dmat", read_dmat(inside(folder, "weights.dmat")),
                             vertex_count=len(vertices), joint_count=len(parents))
-    poses = check_poses(folder / "pose.dmat", read_dmat(folder / "pose.dmat"), len(parents))
+    poses = check_poses(folder / "pose.dmat", read_dmat(inside(folder, "pose.dmat")),
+                        len(parents))
     names_path = folder / "joints.txt"
     if names_path.exists():
-        names = read_names(names_path)
+        names = read_names(inside(folder, "joints.txt"))
         if len(names) != len(parents):
             raise FormatError(names_path, f"{len(names)} names for the {len(parents)} joints "
                               f"of {folder / 'skeleton.bf'}")
@@ -58,6 +59,19 @@ def read_folder(folder: str | os.PathLike) -> FolderModel:
     return FolderModel(vertices=vertices, faces=faces, parents=parents, offsets=offsets,
                        weights=weights, poses=poses, joint_names=tuple(names),
                        name=folder.resolve().name)
+
+
+def inside(folder: Path, name: str) -> Path:
+    """``folder / name``, refused when it is a link that leads out of the folder: a
+    stranger's model folder must not make skinrender read other files (or devices)."""
+    path = folder / name
+    try:
+        target, root = path.resolve(), folder.resolve()
+    except (OSError, RuntimeError):   # a loop of links: reading it fails with its reason
+        return path
+    if not target.is_relative_to(root):
+        raise FormatError(path, f"a link to {target}, outside the model folder")
+    return path
 
 
 def check_weights(path, weights: np.ndarray, vertex_count: int, joint_count: int) -> np.ndarray:
@@ -73,6 +87,12 @@ def check_weights(path, weights: np.ndarray, vertex_count: int, joint_count: int
     if negative.size:
         v, j = (int(i) for i in negative[0])
         raise FormatError(path, f"negative weight {weights[v, j]:.6g}", field=f"vertex {v}, joint {j}")
+    # Checked before summing: a row of 1e308s would overflow the sum.
+    over = np.argwhere(weights > 1.0 + WEIGHT_SUM_TOLERANCE)
+    if over.size:
+        v, j = (int(i) for i in over[0])
+        raise FormatError(path, f"weight {weights[v, j]:.6g} is above 1 (weights are "
+                          "non-negative and sum to 1)", field=f"vertex {v}, joint {j}")
     weights = np.clip(weights, 0.0, None)
     sums = weights.sum(axis=1)
     off = np.flatnonzero(np.abs(sums - 1.0) > WEIGHT_SUM_TOLERANCE)
@@ -94,8 +114,9 @@ def check_poses(path, matrix: np.ndarray, joint_count: int) -> np.ndarray:
     if cols < 1:
         raise FormatError(path, "no poses (at least the rest pose is needed)")
     poses = matrix.T.reshape(cols, joint_count, 4)
-    norms = np.linalg.norm(poses, axis=2)
-    zero = np.argwhere(norms < 1e-12)
+    # Only an exact zero has no direction: normalizing scales first, so that tiny and
+    # huge quaternions (1e-200, 1e200) are rotations like any other.
+    zero = np.argwhere(~poses.any(axis=2))
     if zero.size:
         p, j = (int(i) for i in zero[0])
         raise FormatError(path, "zero quaternion (it is no rotation)",

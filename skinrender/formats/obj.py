@@ -4,19 +4,22 @@ Read: ``v`` (x y z, extra columns ignored), ``f`` with corners ``a``, ``a/b``, `
 or ``a/b/c`` and negative (relative) indices, polygons fan-triangulated. ``vt``, ``vn``,
 comments, groups, smoothing, materials and other statements are ignored. Vertex i is the
 i-th ``v`` line, always: vertices are never reordered, merged or dropped, because row i
-of the skinning weights belongs to vertex i.
+of the skinning weights belongs to vertex i. Numbers are decimal with ASCII digits, and
+coordinates at most 1e12 in magnitude; a leading byte-order mark is skipped.
 """
 
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 
 from ..errors import FormatError
-from ._text import parse_float, read_text, write_atomic_text
+from ._text import MAX_COORDINATE, parse_float, read_text, shown, write_atomic_text
 
 MAX_INDEX = 2 ** 62
+INDEX = re.compile(r"[+-]?[0-9]+")     # ASCII digits: int() also takes "1_0" and "\u0663"
 
 
 def read_obj(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
@@ -38,9 +41,10 @@ def read_obj(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         keyword = words[0]
         if keyword == "v":
             if len(words) < 4:
-                raise FormatError(path, f"vertex needs x y z, got {line.strip()!r}", line=number)
-            vertices.append(tuple(parse_float(path, w, number, "vertex coordinate")
-                                  for w in words[1:4]))
+                raise FormatError(path, f"vertex needs x y z, got {shown(line.strip())}",
+                                  line=number)
+            vertices.append(tuple(parse_float(path, w, number, "vertex coordinate",
+                                              limit=MAX_COORDINATE) for w in words[1:4]))
         elif keyword == "f":
             corners = [_corner_index(path, w, number, len(vertices)) for w in words[1:]]
             if len(corners) < 3:
@@ -67,11 +71,14 @@ def read_obj(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
 def _corner_index(path, word: str, line: int, vertices_so_far: int) -> int:
     """Zero-based vertex index of one face corner (``a``, ``a/b``, ``a//c``, ``a/b/c``)."""
     token = word.split("/", 1)[0]
-    try:
-        index = int(token)
-    except ValueError:
-        raise FormatError(path, f"face corner {word!r} does not start with a vertex index",
-                          line=line) from None
+    if not INDEX.fullmatch(token):
+        raise FormatError(path, f"face corner {shown(word)} does not start with a vertex index",
+                          line=line)
+    if len(token.lstrip("+-").lstrip("0")) > 19:  # int() refuses thousands of digits
+        digits = token if len(token) <= 30 else token[:30] + "..."
+        raise FormatError(path, f"face refers to vertex {digits}, far beyond any vertex count",
+                          line=line)
+    index = int(token)
     if index == 0:
         raise FormatError(path, "face index 0 (OBJ indices start at 1)", line=line)
     if index < 0:
