@@ -103,6 +103,41 @@ def binary_weights_short(folder: Path) -> None:
     path.write_bytes(path.read_bytes()[:-8])
 
 
+def all_of(*corruptions):
+    def corrupt(folder: Path) -> None:
+        for change in corruptions:
+            change(folder)
+    return corrupt
+
+
+def huge_weights(w):
+    w[3, :2] = 1e308          # their sum overflows
+    return w
+
+
+def link_to(name: str, target: str):
+    def corrupt(folder: Path) -> None:
+        (folder / name).unlink()
+        (folder / name).symlink_to(target)
+    return corrupt
+
+
+def link_outside(name: str):
+    """A link to a good copy of the file outside the model folder."""
+    def corrupt(folder: Path) -> None:
+        outside = folder.parent / f"elsewhere-{name}"
+        (folder / name).rename(outside)
+        (folder / name).symlink_to(outside)
+    return corrupt
+
+
+def fifo_instead(name: str):
+    def corrupt(folder: Path) -> None:
+        (folder / name).unlink()
+        os.mkfifo(folder / name)
+    return corrupt
+
+
 # (id, corruption, file named in the message, text the message must hold)
 CASES = [
     ("dmat-truncated", edit_bytes("weights.dmat", lambda b: b[:len(b) // 2]),
@@ -146,6 +181,32 @@ CASES = [
     ("obj-vertex-word", replace_line("mesh.obj", "v 0 -0.3 0", "v 0 low 0"), "mesh.obj:2:", "'low'"),
     ("obj-not-text", edit_bytes("mesh.obj", lambda b: b[:100] + b"\xff\xfe" + b[100:]),
      "mesh.obj:", "UTF-8"),
+    ("dmat-header-zero-cols", edit_bytes("pose.dmat", lambda b: b"0 99999999999999999999"),
+     "pose.dmat:1:", "99999999999999999999 rows"),
+    ("dmat-header-empty", edit_text("weights.dmat", lambda t: "0 2082\n"), "weights.dmat:1:",
+     "empty"),
+    ("dmat-header-underscore", edit_text("pose.dmat", lambda t: t.replace("4 16", "4 1_6", 1)),
+     "pose.dmat:1:", "'1_6'"),
+    ("dmat-underscore", edit_text("weights.dmat", set_value(10, "1_0")), "weights.dmat:12:",
+     "'1_0'"),
+    ("weights-huge", edit_matrix("weights.dmat", huge_weights), "weights.dmat",
+     "vertex 3, joint 0: weight 1e+308"),
+    ("bf-offset-huge", replace_line("skeleton.bf", "1 0 0.0 0.5 0.0", "1 0 0.0 1e300 0.0"),
+     "skeleton.bf:2:", "1e+12"),
+    ("bf-chain-reach", all_of(replace_line("skeleton.bf", "1 0 0.0 0.5 0.0", "1 0 0.0 9e11 0.0"),
+                              replace_line("skeleton.bf", "2 1 0.0 0.5 0.0", "2 1 0.0 9e11 0.0")),
+     "skeleton.bf:3:", "joint 2"),
+    ("bf-underscore", replace_line("skeleton.bf", "1 0 0.0 0.5 0.0", "1 0 0.0 0_5 0.0"),
+     "skeleton.bf:2:", "'0_5'"),
+    ("obj-vertex-huge", replace_line("mesh.obj", "v 0 -0.3 0", "v 0 1e308 0"), "mesh.obj:2:",
+     "1e+12"),
+    ("obj-underscore", replace_line("mesh.obj", "v 0 -0.3 0", "v 0 -0_3 0"), "mesh.obj:2:",
+     "'-0_3'"),
+    ("obj-unicode-digit", replace_line("mesh.obj", "f 1 3 2", "f 1 \u0663 2"), "mesh.obj:",
+     "'\u0663'"),
+    ("mesh-dev-zero", link_to("mesh.obj", "/dev/zero"), "mesh.obj", "outside the model folder"),
+    ("pose-fifo", fifo_instead("pose.dmat"), "pose.dmat", "not a regular file"),
+    ("mesh-link-outside", link_outside("mesh.obj"), "mesh.obj", "outside the model folder"),
     ("joints-count", edit_text("joints.txt", lambda t: t + "extra\n"), "joints.txt",
      "5 names for the 4 joints"),
     *[(f"missing-{name}", remove(name), name, "not found")
@@ -241,6 +302,8 @@ OPTION_CASES = [
     ("fps-too-fast-for-gif", ["--fps", "60"], "'--fps'"),
     ("cycles-inf", ["--cycles", "inf"], "'--cycles'"),
     ("cycles-nan", ["--cycles", "nan"], "'--cycles'"),
+    ("cycles-huge", ["--cycles", "1e308"], "'--cycles'"),       # gave a blank GIF
+    ("cycles-above-max", ["--cycles", "1000000.5"], "'--cycles'"),
     ("model-missing", ["--model", "no-such-model"], "no-such-model"),
 ]
 
@@ -341,6 +404,12 @@ def test_a_full_disk_while_writing_an_obj(tmp_path):
             tmp.write_text("v 0 0 0\n")
             raise OSError(errno.ENOSPC, "No space left on device")
     assert files_in(tmp_path) == set()
+
+
+def test_info_with_an_empty_pose_header_of_huge_height(broken_model):
+    # Hypothesis found it: zero columns expect zero values, and numpy refused the shape.
+    folder = broken_model(edit_bytes("pose.dmat", lambda b: b"0 99999999999999999999"))
+    assert_clean_failure(invoke("info", "--model", str(folder)), "pose.dmat:1:", code=1)
 
 
 # --- through a real process: exit codes and stderr as a user sees them -------------------

@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import signal
 import sys
+import warnings
 
 import click
 
 from ..errors import SkinrenderError
+
+# The start of numpy's floating-point warnings (RuntimeWarning), matched without importing
+# numpy, which `skinrender --help` must not pay for.
+FP_WARNING = r"(overflow|underflow|divide by zero|invalid value) encountered"
 
 
 class Main(click.Group):
@@ -34,9 +39,18 @@ class Main(click.Group):
     def invoke(self, ctx):
         previous = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
-            return super().invoke(ctx)
+            with warnings.catch_warnings():
+                # numpy's floating-point warnings ("overflow encountered in multiply", ...)
+                # become errors: a result they spoil is never written, nor are they printed
+                # as multi-line warnings.
+                warnings.filterwarnings("error", category=RuntimeWarning, message=FP_WARNING)
+                return super().invoke(ctx)
         except SkinrenderError as e:
             click.echo(f"skinrender: error: {e}", err=True)
+            ctx.exit(1)
+        except RuntimeWarning as e:
+            click.echo(f"skinrender: error: numerical failure ({e}): the model's numbers are "
+                       "beyond what can be computed", err=True)
             ctx.exit(1)
         except KeyboardInterrupt:
             click.echo("skinrender: interrupted, no output written", err=True)

@@ -12,13 +12,17 @@ from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, method_option, model_op
                       weights_and_out, weights_view)
 
 
+# Phases 2π·cycles·k/N stay exact to about 1e-9 radians up to here (and finite far beyond).
+MAX_CYCLES = 1e6
+
+
 @main.command()
 @model_option
 @click.option("--frames", type=click.IntRange(min=1), default=60, show_default=True,
               help="Frames in the animation.")
 @click.option("--fps", type=FiniteFloat(min=MIN_FPS, max=MAX_GIF_FPS), default=30,
               show_default=True, help="Frames per second (GIF timing).")
-@click.option("--cycles", type=FiniteFloat(min=0, min_open=True), default=1.0,
+@click.option("--cycles", type=FiniteFloat(min=0, min_open=True, max=MAX_CYCLES), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @render_options()
 @method_option
