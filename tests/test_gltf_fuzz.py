@@ -16,8 +16,10 @@ from skinrender.gltf import load_document
 
 from .gltf_tools import load_everything, skinned_builder
 
-SETTINGS = settings(max_examples=300, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+# The number of examples and the seed come from the profile (tests/conftest.py): fixed for
+# make test, many and random for make fuzz.
+SETTINGS = settings(suppress_health_check=[HealthCheck.too_slow,
+                                           HealthCheck.function_scoped_fixture])
 
 BASE = skinned_builder()
 GLB = BASE.to_glb()
