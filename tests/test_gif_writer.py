@@ -7,10 +7,12 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from PIL import Image, ImageSequence
 
 from skinrender.errors import SkinrenderError
-from skinrender.output import GifWriter
+from skinrender.output import GifWriter, colour_keys
 
 
 def decoded(path) -> list[np.ndarray]:
@@ -129,3 +131,68 @@ def test_colours_from_before_a_palette_reset_come_back_exactly(tmp_path):
     writer.close()
     back = decoded(tmp_path / "reset.gif")
     assert np.array_equal(back[2][:, :100], third)
+
+
+def gradient(width=50, height=40, colours=250) -> np.ndarray:
+    """(H, W, 3) uint8: a horizontal ramp of ``colours`` distinct colours."""
+    levels = np.linspace(0, 1, colours)
+    ramp = np.stack([levels * 255, 255 - levels * 200, levels * 120], axis=1).astype(np.uint8)
+    index = (np.arange(width * height) * colours // (width * height)).reshape(height, width)
+    return ramp[index]
+
+
+def test_a_frame_after_a_quantized_one_comes_back_exactly(tmp_path):
+    """The issue's case: A is the 250-colour gradient plus a 20x20 block of random colours
+    (quantized), B the plain gradient; B must not keep A's quantized colours."""
+    b = gradient()
+    a = b.copy()
+    a[10:30, 15:35] = np.random.default_rng(4).integers(0, 256, (20, 20, 3), dtype=np.uint8)
+    assert len(np.unique(colour_keys(a))) > 256 >= len(np.unique(colour_keys(b)))
+    writer = GifWriter(tmp_path / "q.gif", fps=10, background=False)
+    for frame in (a, b, a, b):
+        writer.append(frame)
+    writer.close()
+    back = decoded(tmp_path / "q.gif")
+    for k in (1, 3):
+        wrong = np.any(back[k] != b, axis=2).sum()
+        assert wrong == 0, f"frame {k}: {wrong} wrong pixels"
+    # A is no worse than Pillow's median cut of A alone (frame 2 redraws only the block).
+    alone = Image.fromarray(a).quantize(colors=256, method=Image.Quantize.MEDIANCUT,
+                                        dither=Image.Dither.NONE).convert("RGB")
+    bound = np.abs(np.asarray(alone).astype(int) - a).mean()
+    for k in (0, 2):
+        assert np.abs(back[k].astype(int) - a).mean() <= bound + 1e-9, f"frame {k}"
+
+
+FRAME_STEPS = st.lists(st.tuples(
+    st.integers(0, 39), st.integers(0, 49), st.integers(1, 40), st.integers(1, 50),
+    st.sampled_from([1, 2, 30, 255, 400, 2000]), st.integers(0, 2**32 - 1)),
+    min_size=1, max_size=6)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(steps=FRAME_STEPS, background=st.booleans())
+def test_any_sequence_decodes_to_its_frames(tmp_path_factory, steps, background):
+    """Each frame is the last with a box painted in n random colours: frames of at most
+    256 colours come back exactly, others close (median cut of random colours)."""
+    path = tmp_path_factory.mktemp("seq") / "s.gif"
+    frame, frames = gradient(colours=200), []
+    for top, left, height, width, n, seed in steps:
+        rng = np.random.default_rng(seed)
+        palette = rng.integers(0, 256, (n, 3), dtype=np.uint8)
+        frame = frame.copy()
+        box = frame[top:top + height, left:left + width]
+        box[...] = palette[rng.integers(0, n, box.shape[:2])]
+        frames.append(frame)
+    writer = GifWriter(path, fps=20, background=background)
+    for f in frames:
+        writer.append(f)
+    writer.close()
+    back = decoded(path)
+    assert len(back) == len(frames)
+    for k, (got, want) in enumerate(zip(back, frames)):
+        if len(np.unique(colour_keys(want))) <= 256:
+            assert np.array_equal(got, want), f"frame {k}"
+        else:
+            error = np.abs(got.astype(int) - want)
+            assert error.mean() < 12, f"frame {k}"

@@ -5,92 +5,48 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-import queue
-import threading
-from pathlib import Path
 
 import numpy as np
 
-from ..errors import SkinrenderError
-from .atomic import cannot_write, discard, publish, temporary_beside
+from .atomic import cannot_write, check_not_folder, discard, publish, temporary_beside
+from .background import BackgroundWriter
 
 
-class GifWriter:
+class GifWriter(BackgroundWriter):
     """A looping GIF written as frames arrive: memory stays flat in the number of frames.
 
     Each frame becomes one image block with its own colour table and a delay, so frame k
     lasts round(100(k+1)/fps) - round(100k/fps) centiseconds (the total stays true to fps).
-    Encoding runs in a background thread fed by a short queue, overlapping the renderer
-    (Pillow and numpy release the GIL); see :class:`GifFrameEncoder` for what it does.
+    Encoding runs in a background thread (see :class:`.BackgroundWriter`); see
+    :class:`GifFrameEncoder` for what it does.
     """
 
-    QUEUE_FRAMES = 3
-
     def __init__(self, path: str | os.PathLike, fps: float, background: bool = True):
-        self.path = Path(path)
+        check_not_folder(path)
         self.fps = fps
-        self._tmp = temporary_beside(self.path)
-        self._file = open(self._tmp, "wb")
+        self._tmp = temporary_beside(path)
+        try:
+            self._file = open(self._tmp, "wb")
+        except OSError as e:
+            discard(self._tmp)
+            raise cannot_write(path, e) from None
         self._encoder = GifFrameEncoder()
         self._count = 0
-        self._failure: BaseException | None = None
-        self._queue = None
-        if background:
-            self._queue = queue.Queue(maxsize=self.QUEUE_FRAMES)
-            self._thread = threading.Thread(target=self._drain, name="gif-encoder", daemon=True)
-            self._thread.start()
+        super().__init__(path, background)
 
-    def append(self, frame: np.ndarray) -> None:
-        """Add one (H, W, 3) uint8 frame (kept, not copied: do not change it afterwards)."""
-        self._raise_failure()
-        if self._queue is None:
-            self._write(frame)
-        else:
-            self._queue.put(frame)
-
-    def close(self) -> None:
-        """Finish the file and move it to its final name."""
-        if self._queue is not None:
-            self._queue.put(None)
-            self._thread.join()
-        self._raise_failure()
+    def _finish(self) -> None:
         try:
             self._file.write(b"\x3b")
             self._file.close()
         except OSError as e:
+            self._discard()
             raise cannot_write(self.path, e) from None
         publish(self._tmp, self.path)
 
-    def abort(self) -> None:
-        """Stop encoding and drop the temporary file."""
-        if self._queue is not None and self._thread.is_alive():
-            self._failure = self._failure or SkinrenderError("aborted")
-            with contextlib.suppress(queue.Empty):
-                while True:
-                    self._queue.get_nowait()
-            self._queue.put(None)
-            self._thread.join()
+    def _discard(self) -> None:
         with contextlib.suppress(OSError):
             self._file.close()
         discard(self._tmp)
-
-    def _drain(self) -> None:
-        while (frame := self._queue.get()) is not None:
-            if self._failure is None:
-                try:
-                    self._write(frame)
-                except BaseException as e:  # handed to the main thread at its next call
-                    self._failure = e
-
-    def _raise_failure(self) -> None:
-        if self._failure is not None:
-            raise self._failure
-
-    def _write(self, frame: np.ndarray) -> None:
-        try:
-            self._write_frame(frame)
-        except OSError as e:  # a full disk, say: one line, not a traceback
-            raise SkinrenderError(f"{self.path}: cannot write: {e.strerror or e}") from None
 
     def _write_frame(self, frame: np.ndarray) -> None:
         screen, block = self._encoder.encode(frame)
@@ -108,23 +64,23 @@ class GifWriter:
 class GifFrameEncoder:
     """Frames to GIF image blocks, each drawn over the one before.
 
-    - Only the bounding box of the pixels that changed since the previous frame is encoded
-      (the first frame whole): the rest would show the same colours again.
+    - Only the bounding box of the pixels that differ from what the screen shows after
+      the previous frame is encoded (the first frame whole): the rest is right already.
     - A frame of at most 256 colours (rendered grey shading is) is stored exactly, with
       indices into a palette that carries over from frame to frame through a lookup table
-      over all 2^24 colours; a frame with more colours is median-cut quantized.
+      over all 2^24 colours; a frame with more colours is median-cut quantized, and the
+      screen then shows the quantized colours, which the next frame's box accounts for.
     """
 
     def __init__(self):
         self._lut = None                    # (2^24,) uint8 colour key -> palette index
         self._palette: dict[int, int] = {}  # colour key -> palette index
-        self._previous = None               # (H, W) uint32 colour keys of the last frame
+        self._screen = None                 # (H, W) uint32 colour keys on screen now
 
     def encode(self, frame: np.ndarray) -> tuple[bytes, bytes]:
         """(H, W, 3) uint8 -> the logical screen descriptor and one image block."""
         keys = colour_keys(frame)
         left, top, right, bottom = self._changed_box(keys)
-        self._previous = keys
         crop = frame[top:bottom, left:right]
         image = self._exact(keys[top:bottom, left:right])
         if image is None:
@@ -132,6 +88,10 @@ class GifFrameEncoder:
 
             image = Image.fromarray(np.ascontiguousarray(crop)).quantize(
                 colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+            if self._screen is not None and self._screen.shape == keys.shape:
+                keys = self._screen.copy()   # outside the box the screen is right already
+            keys[top:bottom, left:right] = colour_keys(np.asarray(image.convert("RGB")))
+        self._screen = keys
         buffer = io.BytesIO()
         image.save(buffer, format="GIF", optimize=False)
         _, block = split_gif(buffer.getvalue())
@@ -142,11 +102,11 @@ class GifFrameEncoder:
         return screen, block
 
     def _changed_box(self, keys: np.ndarray) -> tuple[int, int, int, int]:
-        """(left, top, right, bottom) of what differs from the previous frame."""
+        """(left, top, right, bottom) of what differs from the screen."""
         height, width = keys.shape
-        if self._previous is None or self._previous.shape != keys.shape:
+        if self._screen is None or self._screen.shape != keys.shape:
             return 0, 0, width, height
-        changed = keys != self._previous
+        changed = keys != self._screen
         rows = np.flatnonzero(changed.any(axis=1))
         if not rows.size:
             return 0, 0, 1, 1               # nothing changed: one pixel carries the delay
