@@ -1,35 +1,39 @@
-"""PNG output: numbered frame sequences and single images."""
+"""PNG output: numbered frame sequences, published whole or not at all, and single
+images."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import shutil
-import tempfile
+import stat
 from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_path, cannot_write, publish
+from ..errors import SkinrenderError
+from .atomic import atomic_path, cannot_write, temporary_folder_beside
 
 FRAME_PATTERN = re.compile(r"%(0\d+)?d")   # %d or %0Nd: the frame number in a file name
+EARLIER = "earlier"                        # in the staging folder: the frames replaced
 
 
 class PngWriter:
     """Numbered PNG frames: ``folder/frame_0000.png`` or a pattern such as ``walk_%03d.png``.
 
-    Frames go to a hidden temporary folder beside them and are moved into place at close;
-    frames of an earlier, longer run under the same pattern are removed then, so the
-    folder holds one sequence.
+    Frames go to a hidden temporary folder beside them. At close every final name is
+    checked first (no folder in the way, the folder writable); then each earlier file
+    under a name of this run, and each frame of an earlier, longer run under the same
+    pattern, is moved aside into the staging folder and the new frames moved in. If a
+    rename still fails, every move is undone: the folder holds the earlier sequence or
+    the new one, never a mix.
     """
 
     def __init__(self, pattern: str | os.PathLike):
         pattern = Path(pattern)
         self.folder, self.name_pattern = pattern.parent, pattern.name
-        try:
-            self._staging = Path(tempfile.mkdtemp(prefix=".skinrender-", dir=self.folder))
-        except OSError as e:
-            raise cannot_write(pattern, e) from None
+        self._staging = temporary_folder_beside(pattern)
         self._names: list[str] = []
 
     @classmethod
@@ -40,9 +44,11 @@ class PngWriter:
         return cls(target)
 
     def append(self, frame: np.ndarray) -> None:
+        """Stage one (H, W, 3) uint8 frame; a folder in the way of its name fails now."""
         from PIL import Image
 
         name = self.name_pattern % len(self._names)
+        _check_replaceable(self.folder / name)
         try:
             Image.fromarray(frame).save(self._staging / name, format="PNG", compress_level=1)
         except OSError as e:
@@ -50,14 +56,37 @@ class PngWriter:
         self._names.append(name)
 
     def close(self) -> None:
+        """Publish the staged frames in place of the earlier sequence."""
+        stale = self._earlier_frames()
         for name in self._names:
-            publish(self._staging / name, self.folder / name)
-        for stale in self._earlier_frames():
-            stale.unlink()
+            _check_replaceable(self.folder / name)
+        if not os.access(self.folder, os.W_OK | os.X_OK):
+            raise cannot_write(self.folder, PermissionError(13, os.strerror(13)))
+        moves = SequenceMoves(self.folder, self._staging)
+        try:
+            for name in self._names:
+                moves.replace(name)
+            for path in stale:
+                moves.remove(path.name)
+        except OSError as e:
+            self._undo(moves, e)
         shutil.rmtree(self._staging, ignore_errors=True)
 
     def abort(self) -> None:
-        shutil.rmtree(self._staging, ignore_errors=True)
+        if self._staging is not None:
+            shutil.rmtree(self._staging, ignore_errors=True)
+
+    def _undo(self, moves: "SequenceMoves", error: OSError):
+        failed = moves.undo()
+        message = f"{self.folder / moves.current}: cannot write: {error.strerror or error}"
+        if not failed:
+            shutil.rmtree(self._staging, ignore_errors=True)
+            raise SkinrenderError(f"{message} (the earlier frames are back in place)") from None
+        kept, self._staging = self._staging, None        # abort() must not remove it now
+        with contextlib.suppress(OSError):               # out of reach of stale-file cleanup
+            kept = kept.rename(kept.with_name(kept.name[:-len(".tmp")] + ".kept"))
+        raise SkinrenderError(f"{message}; could not restore {', '.join(failed)}: the "
+                              f"earlier files are in {kept / EARLIER}") from None
 
     def _earlier_frames(self) -> list[Path]:
         """Files in the folder that the pattern names with a frame number past this run's."""
@@ -72,6 +101,56 @@ class PngWriter:
             if match and int(match[1]) >= len(self._names) and path.is_file():
                 found.append(path)
         return found
+
+
+class SequenceMoves:
+    """The renames that publish a sequence, recorded so that they can be undone."""
+
+    def __init__(self, folder: Path, staging: Path):
+        self.folder, self.staging = folder, staging
+        self.earlier = staging / EARLIER
+        self.current = ""
+        self._done: list[tuple[str, bool, bool]] = []   # (name, moved aside, new placed)
+
+    def replace(self, name: str) -> None:
+        """Move the earlier ``name`` (if any) aside, then the staged one into place."""
+        self.current = name
+        aside = self._move_aside(name)
+        self._done.append((name, aside, False))
+        os.rename(self.staging / name, self.folder / name)
+        self._done[-1] = (name, aside, True)
+
+    def remove(self, name: str) -> None:
+        """Move an earlier frame past this run's last aside (deleted with the staging)."""
+        self.current = name
+        self._done.append((name, self._move_aside(name), False))
+
+    def undo(self) -> list[str]:
+        """Put every earlier file back and take the new ones out; the names that failed."""
+        failed = []
+        for name, aside, placed in reversed(self._done):
+            try:
+                if aside:
+                    os.rename(self.earlier / name, self.folder / name)
+                elif placed:
+                    os.unlink(self.folder / name)
+            except OSError:
+                failed.append(name)
+        return failed
+
+    def _move_aside(self, name: str) -> bool:
+        if not os.path.lexists(self.folder / name):
+            return False
+        self.earlier.mkdir(exist_ok=True)
+        os.rename(self.folder / name, self.earlier / name)
+        return True
+
+
+def _check_replaceable(path: Path) -> None:
+    """A frame may replace a file or a link, not a folder."""
+    with contextlib.suppress(FileNotFoundError):
+        if stat.S_ISDIR(os.lstat(path).st_mode):
+            raise cannot_write(path, IsADirectoryError(21, os.strerror(21)))
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
