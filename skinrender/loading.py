@@ -37,10 +37,13 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
     path = Path(text)
     if os.sep not in text and "/" not in text and text in bundled_model_names():
         return bundled_models_dir() / text
-    if path.is_dir():
-        return path
-    if path.exists():
-        raise SkinrenderError(f"{text}: not a model folder (expected a directory)")
+    try:
+        if path.is_dir():
+            return path
+        if path.exists():
+            raise SkinrenderError(f"{text}: not a model folder (expected a directory)")
+    except OSError as e:                    # a name over 255 bytes, say
+        raise SkinrenderError(f"{text}: no such model folder: {e.strerror or e}") from None
     names = ", ".join(bundled_model_names()) or "none"
     raise SkinrenderError(f"{text}: no such model folder or bundled model (bundled: {names})")
 

@@ -126,7 +126,7 @@ def test_info_lists_the_model():
     (["walk", "--frames", "-3", "x.gif"], "--frames"),
     (["walk", "--size", "huge", "x.gif"], "--size"),
     (["walk", "--size", "0x10", "x.gif"], "--size"),
-    (["walk", "x.mp4"], "unknown output type"),
+    (["walk", "x.avi"], "unknown output type"),
     (["walk", "nofolder/x.gif"], "does not exist"),
     (["walk", "nofolder/"], "does not exist"),
     (["walk", "--backend", "vulkan", "x.gif"], "--backend"),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from fractions import Fraction
 from pathlib import Path
 
 import click
@@ -13,7 +14,11 @@ MAX_SIZE = 8192
 # GIF delays are whole centiseconds up to 65535, and browsers slow delays under 2 cs to 10.
 MIN_FPS = 0.01
 MAX_GIF_FPS = 50
+MAX_VIDEO_FPS = 240
 DEFAULT_MODEL = "ogre"
+FILE_SUFFIXES = (".gif", ".mp4", ".webm")   # one file for the whole animation
+# The NTSC family N/1.001, which 29.97, 23.976 (or 23.98), 59.94 ... mean.
+NTSC_RATES = [Fraction(n * 1000, 1001) for n in (24, 30, 48, 60, 120, 240)]
 
 
 class SizeType(click.ParamType):
@@ -41,6 +46,39 @@ class FiniteFloat(click.FloatRange):
         if number != number or number in (float("inf"), float("-inf")):
             self.fail(f"{value!r} is not a finite number", param, ctx)
         return number
+
+
+class FrameRate(click.ParamType):
+    """Frames per second as an exact fraction: ``30``, ``12.5`` (25/2), ``30000/1001``;
+    29.97, 23.976 (or 23.98), 59.94, 47.952, 119.88 and 239.76 mean N/1.001 exactly."""
+
+    name = "FPS"
+
+    def __init__(self, min: float = MIN_FPS, max: float = MAX_VIDEO_FPS):
+        self.bounds = f"{min:g} to {max:g}"
+        self.min, self.max = Fraction(str(min)), Fraction(str(max))
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, Fraction):
+            return value
+        text = str(value).strip()
+        try:
+            rate = Fraction(text)            # the decimal as written, not a binary float
+        except (ValueError, ZeroDivisionError):
+            self.fail(f"{value!r} is not a frame rate like 30, 12.5 or 30000/1001", param, ctx)
+        if not self.min <= rate <= self.max:
+            self.fail(f"{text} is not {self.bounds} frames per second", param, ctx)
+        return ntsc_rate(text, rate)
+
+
+def ntsc_rate(text: str, rate: Fraction) -> Fraction:
+    """N/1.001 where ``text`` is that rate rounded to 2 or more decimals, else ``rate``."""
+    decimals = len(text.partition(".")[2]) if re.fullmatch(r"\d+\.\d+", text) else 0
+    if decimals >= 2:
+        for ntsc in NTSC_RATES:
+            if round(ntsc, decimals) == rate:
+                return ntsc
+    return rate
 
 
 def model_option(f):
@@ -131,23 +169,32 @@ def check_output_folder(out: str, param_hint: str = "OUT") -> Path:
     """OUT as a file to write: its folder exists and it is not a folder itself."""
     path = Path(out)
     parent = path.parent
-    if not parent.is_dir():
+    if not is_folder(parent, param_hint):
         raise click.BadParameter(f"folder {str(parent)!r} does not exist", param_hint=param_hint)
-    if path.is_dir():
+    if is_folder(path, param_hint):
         raise click.BadParameter(f"{out!r} is a folder, not a file", param_hint=param_hint)
     return path
 
 
+def is_folder(path: Path, param_hint: str = "OUT") -> bool:
+    """Path.is_dir, with a name the system refuses (over 255 bytes, say) a usage error."""
+    try:
+        return path.is_dir()
+    except OSError as e:
+        raise click.BadParameter(f"{str(path)!r}: {e.strerror or e}", param_hint=param_hint)
+
+
 def walk_target(out: str) -> Path:
-    """Check OUT for walk: ``*.gif``, an existing folder, or a ``%d`` pattern ending ``.png``."""
+    """Check OUT for walk: a ``.gif``, ``.mp4`` or ``.webm`` file, an existing folder, or
+    a ``%d`` pattern ending ``.png``."""
     path = Path(out)
-    if path.is_dir():
+    if path.suffix.lower() in FILE_SUFFIXES:
+        return check_output_folder(out)         # a folder named x.gif is refused now
+    if is_folder(path):
         return path
     if out.endswith(("/", "\\")):
         raise click.BadParameter(f"folder {out!r} does not exist", param_hint="OUT")
     check_output_folder(out)
-    if path.suffix.lower() == ".gif":
-        return path
     if path.suffix.lower() == ".png":
         from ..output import FRAME_PATTERN
 
@@ -155,5 +202,36 @@ def walk_target(out: str) -> Path:
             return path
         raise click.BadParameter(f"{out!r}: PNG frames need a folder or a pattern with one "
                                  "frame number such as walk_%03d.png", param_hint="OUT")
-    raise click.BadParameter(f"{out!r}: unknown output type (use a .gif file, a folder, or a "
-                             "pattern such as walk_%03d.png)", param_hint="OUT")
+    raise click.BadParameter(f"{out!r}: unknown output type (use a .gif, .mp4 or .webm file, "
+                             "a folder, or a pattern such as walk_%03d.png)", param_hint="OUT")
+
+
+def check_output_settings(target: Path, fps: Fraction, size: tuple[int, int],
+                          crf: int | None) -> None:
+    """What the output type allows: GIF's rates, a video's CRF scale and H.264's even
+    sizes; --crf only for a video."""
+    suffix = target.suffix.lower()
+    if suffix == ".gif" and fps > MAX_GIF_FPS:
+        raise click.BadParameter(f"{fps_text(fps)} is too fast for a GIF (at most "
+                                 f"{MAX_GIF_FPS}: its delays are whole centiseconds; .mp4 and "
+                                 f".webm take up to {MAX_VIDEO_FPS})", param_hint="'--fps'")
+    if suffix not in (".mp4", ".webm"):
+        if crf is not None:
+            raise click.BadParameter("only a .mp4 or .webm OUT has a CRF",
+                                     param_hint="'--crf'")
+        return
+    from ..errors import SkinrenderError
+    from ..output.video import VIDEO_FORMATS, check_video_size
+
+    spec = VIDEO_FORMATS[suffix]
+    if crf is not None and crf > spec.max_crf:
+        raise click.BadParameter(f"{crf} is past {spec.label}'s scale, 0 (best) to "
+                                 f"{spec.max_crf}", param_hint="'--crf'")
+    try:
+        check_video_size(target, *size)
+    except SkinrenderError as e:
+        raise click.BadParameter(str(e), param_hint="'--size'") from None
+
+
+def fps_text(fps: Fraction) -> str:
+    return str(fps.numerator) if fps.denominator == 1 else f"{fps} ({float(fps):.6g})"

@@ -7,17 +7,21 @@ import sys
 import click
 
 from .main import StopRequest, main
-from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, method_option, model_option,
-                      render_options, require_step_pose, view_options, walk_target,
-                      weights_and_out, weights_view)
+from .options import (FiniteFloat, FrameRate, check_output_settings, method_option,
+                      model_option, render_options, require_step_pose, view_options,
+                      walk_target, weights_and_out, weights_view)
 
 
 @main.command()
 @model_option
 @click.option("--frames", type=click.IntRange(min=1), default=60, show_default=True,
               help="Frames in the animation.")
-@click.option("--fps", type=FiniteFloat(min=MIN_FPS, max=MAX_GIF_FPS), default=30,
-              show_default=True, help="Frames per second (GIF timing).")
+@click.option("--fps", type=FrameRate(), default="30", show_default=True,
+              help="Frames per second, a decimal or a fraction such as 30000/1001: 0.01 "
+                   "to 50 for a GIF, to 240 for a video; 29.97, 23.976, 59.94 mean N/1.001.")
+@click.option("--crf", type=click.IntRange(min=0), default=None, metavar="N",
+              help="Video quality, lower is better: H.264 0-51 (default 20), VP9 0-63 "
+                   "(default 32).")
 @click.option("--cycles", type=FiniteFloat(min=0, min_open=True), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @render_options()
@@ -27,11 +31,13 @@ from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, method_option, model_op
               help="Render in this many worker processes (same frames).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT", required=False)
-def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weights_joint,
-         camera, jobs, quiet, out):
-    """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
+def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
+         weights_joint, camera, jobs, quiet, out):
+    """Render the walk cycle to OUT: a looping .gif, an .mp4 or .webm video, a folder of
+    PNGs, or walk_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
+    check_output_settings(target, fps, size, crf)
     from ..loading import load_model
     from ..output import open_frame_writer
     from ..pipeline import render_walk
@@ -42,7 +48,7 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
     show = not quiet and sys.stderr.isatty()
     writer = None
     try:
-        writer = open_frame_writer(target, fps)
+        writer = open_frame_writer(target, fps, crf)
         with StopRequest() as stop, click.progressbar(
                 length=frames, label="rendering", file=sys.stderr, hidden=not show) as bar:
             def progress(n: int) -> None:
