@@ -2,7 +2,8 @@
 
 For each model (capsule, ogre): skinning throughput (LBS, DQS when the Skinner has it,
 and a dense libigl-style M @ T product on the same rig), the per-frame time split into
-posing, skinning, upload, render + readback and encoding, the wall time of
+posing, skinning, upload, render + readback and GIF encoding (with MP4 and WebM encoding
+of the same frames beside it), the wall time of
 `walk --frames 60` (--jobs 1 and 2) against a plain pyrender + imageio loop, and the peak
 memory of a 60- and a 600-frame walk. Also the time of `skinrender --help`. Writes
 out/bench.json and prints a markdown table.
@@ -112,6 +113,7 @@ def frame_split(folder: Path, frames: int) -> dict:
     phases = walk_phases(frames)
     encoder = GifFrameEncoder()
     stages = dict(posing=[], skinning=[], upload=[], render_readback=[], encoding=[])
+    images = []
     vertices, normals = skinner.skin(rotations[0])
     with Renderer(model.faces, vertices, normals, SIZE) as renderer:
         renderer.render()
@@ -128,13 +130,36 @@ def frame_split(folder: Path, frames: int) -> dict:
             t4 = time.perf_counter()
             encoder.encode(image)
             t5 = time.perf_counter()
+            images.append(image)
             for name, seconds in zip(stages, np.diff([t0, t1, t2, t3, t4, t5])):
                 stages[name].append(seconds)
         backend = renderer.backend
     split = {name: float(np.median(values)) * 1e3 for name, values in stages.items()}
     total = sum(split.values())
     return {"backend": backend, "ms": split, "total_ms": total,
-            "skinning_share": (split["posing"] + split["skinning"]) / total}
+            "skinning_share": (split["posing"] + split["skinning"]) / total,
+            "video_ms": video_encoding(images)}
+
+
+def video_encoding(images: list) -> dict:
+    """Per frame, wall and CPU (all threads) ms of encoding the frames to MP4 and WebM.
+
+    A video encoder keeps a lookahead and threads of its own, so one frame's call says
+    little: the whole sequence is timed, flush included, and divided by its length.
+    """
+    from skinrender.output import VideoWriter
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for suffix in (".mp4", ".webm"):
+            wall, cpu = time.perf_counter(), time.process_time()
+            writer = VideoWriter(Path(tmp) / f"bench{suffix}", FPS, background=False)
+            for image in images:
+                writer.append(image)
+            writer.close()
+            out[suffix[1:]] = {"wall_ms": (time.perf_counter() - wall) * 1e3 / len(images),
+                               "cpu_ms": (time.process_time() - cpu) * 1e3 / len(images)}
+    return out
 
 
 # --- whole runs --------------------------------------------------------------------------
@@ -250,8 +275,13 @@ def table(results: dict) -> str:
             ("DQS, vertex-influences/s", lambda r: "n/a" if r["skin"]["dqs_ms"] is None else
              f"{r['skin']['dqs_vertex_influences_per_s']:.3g} ({r['skin']['dqs_ms']:.2f} ms)")]
     for stage in ("posing", "skinning", "upload", "render_readback", "encoding"):
-        rows.append((f"frame: {stage.replace('_', ' + ')}, ms",
+        label = "encoding GIF" if stage == "encoding" else stage.replace('_', ' + ')
+        rows.append((f"frame: {label}, ms",
                      lambda r, s=stage: f"{r['frame']['ms'][s]:.2f}"))
+    for kind, label in (("mp4", "MP4 (H.264)"), ("webm", "WebM (VP9)")):
+        rows.append((f"frame: encoding {label}, ms wall (CPU)",
+                     lambda r, k=kind: f"{r['frame']['video_ms'][k]['wall_ms']:.2f} "
+                                       f"({r['frame']['video_ms'][k]['cpu_ms']:.2f})"))
     rows += [("frame total (stages in series), ms", lambda r: f"{r['frame']['total_ms']:.1f}"),
              ("posing + skinning share of frame", lambda r: f"{100 * r['frame']['skinning_share']:.1f} %"),
              ("walk --frames 60, s", lambda r: f"{r['runs']['walk_jobs1_s']:.2f}"),

@@ -31,9 +31,9 @@ from .test_interrupt import start_walk, wait_until_writing
 imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
 FFMPEG = imageio_ffmpeg.get_ffmpeg_exe()
 SIZE = (160, 120)
-# At the default CRF grey shading comes back at 42-46 dB; coloured edges lose chroma to
-# 4:2:0 (half resolution each way), a large share of pixels at 160x120, so 36 dB. A frame
-# compared with its neighbour gives 22-29 dB: a missing, repeated or shifted frame fails.
+# At the default CRF grey shading comes back at 41.5-44 dB; coloured edges lose chroma
+# to 4:2:0 (half resolution each way), a large share of pixels at 160x120: 34.5-35.5 dB.
+# A frame against its neighbour gives 22-29 dB: a missing, repeated or shifted frame fails.
 GREY_PSNR, COLOUR_PSNR = 40.0, 33.0
 
 

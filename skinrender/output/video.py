@@ -31,13 +31,14 @@ class VideoFormat:
 
 VIDEO_FORMATS = {
     # yuv420p High profile: what every browser and phone plays. moov before mdat
-    # (+faststart) so that playback starts before the whole file has arrived.
-    ".mp4": VideoFormat("mp4", "libx264", "H.264", 51, 20, True, {"preset": "medium"},
+    # (+faststart) so that playback starts before the whole file has arrived. On renders
+    # "veryfast" costs 0.6 of "medium" for the same size and 0.6 dB less (see README).
+    ".mp4": VideoFormat("mp4", "libx264", "H.264", 51, 20, True, {"preset": "veryfast"},
                         {"movflags": "+faststart"}),
-    # Constant quality (b=0); speed 4 with row threads: near "good" quality at a third of
-    # the default's time.
+    # Constant quality (b=0). The realtime deadline at speed 8 costs a quarter of "good"
+    # on renders, at the same PSNR and 1.5 times the (small) size.
     ".webm": VideoFormat("webm", "libvpx-vp9", "VP9", 63, 32, False,
-                         {"b": "0", "deadline": "good", "cpu-used": "4", "row-mt": "1"}),
+                         {"b": "0", "deadline": "realtime", "cpu-used": "8", "row-mt": "1"}),
 }
 
 
