@@ -26,8 +26,8 @@ def dead_pid() -> int:
 def stale_name(final: str, pid: int, host: str | None = None) -> str:
     """The temporary name that process ``pid`` (on ``host``) would have used."""
     name = temporary_name(final)
-    digest, own_host, own_pid, rest = name[len(".skinrender-"):].split("-", 3)
-    return f".skinrender-{digest}-{host or own_host}-{pid}-{rest}"
+    match = TEMPORARY.fullmatch(name)
+    return name[:match.start(2)] + (host or match[2]) + f"-{pid}" + name[match.end(3):]
 
 
 @pytest.mark.parametrize("final", ["a" * 255, "é" * 125 + ".gif", "walk.gif",

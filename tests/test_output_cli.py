@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from skinrender import pipeline
 from skinrender.cli import main
-from skinrender.output.atomic import temporary_name
+from skinrender.output.atomic import TEMPORARY, temporary_name
 
 SMALL = ["--model", "capsule", "--frames", "2", "--size", "32x24", "--backend", "osmesa"]
 LONG = "a" * 300                                # over any filesystem's 255-byte name
@@ -79,8 +79,8 @@ def test_stale_temporaries_of_a_killed_run_go_and_a_live_runs_stay(tmp_path):
     try:
         def left_by(pid: int) -> str:
             own = temporary_name("walk.gif")
-            head, rest = own.split(f"-{os.getpid()}-", 1)
-            return f"{head}-{pid}-{rest}"
+            start, end = TEMPORARY.fullmatch(own).span(3)
+            return own[:start] + str(pid) + own[end:]
 
         killed, running = left_by(dead.pid), left_by(live.pid)
         (tmp_path / killed).write_bytes(b"GIF89a, half written")

@@ -4,6 +4,9 @@ fails midway, leaves the earlier sequence exactly as it was and nothing hidden b
 from __future__ import annotations
 
 import os
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +17,7 @@ from skinrender.cli import main
 from skinrender.errors import SkinrenderError
 from skinrender.output import PngWriter
 from skinrender.output import png as png_module
+from skinrender.output.atomic import remove_stale
 
 
 def earlier_sequence(folder, count=8) -> dict[str, bytes]:
@@ -133,6 +137,14 @@ def test_a_target_turning_into_a_folder_midway(tmp_path, monkeypatch):
     assert len(kept) == 1 and after.pop(kept[0]) == b"<dir>"
     assert after == {**before, "frame_0002.png": b"<dir>"}
     assert snapshot(folder / kept[0] / "earlier") == {"frame_0002.png": before["frame_0002.png"]}
+    # Even once its process is gone, a later run's cleanup leaves it be.
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    pid = re.search(r"^\.skinrender-[0-9a-f]{8}-[0-9a-f]{8}-(\d+)-", kept[0]).span(1)
+    orphan = folder / (kept[0][:pid[0]] + str(dead.pid) + kept[0][pid[1]:])
+    (folder / kept[0]).rename(orphan)
+    remove_stale(folder / "frame_%04d.png")
+    assert orphan.is_dir()
 
 
 def test_a_shorter_run_replaces_the_sequence_and_leaves_other_files(tmp_path):
