@@ -197,6 +197,15 @@ def test_fast_rates_and_odd_sizes_where_they_work(tmp_path):
     check_timestamps(tmp_path / "odd.webm", 3, Fraction(120))
 
 
+def test_weights_then_a_video_out_means_all_joints(tmp_path):
+    """`--weights out.mp4`: OUT, not a joint named out.mp4 (as for .gif and .png)."""
+    result = CliRunner().invoke(main, ["walk", "--model", "capsule", "--frames", "2", "--size",
+                                       "32x24", "--backend", "osmesa", "--weights",
+                                       str(tmp_path / "w.mp4")])
+    assert result.exit_code == 0, result.output
+    assert len(decode(tmp_path / "w.mp4", 32, 24)) == 2
+
+
 def test_crf_trades_size_for_quality(tmp_path, capsule_frames):
     fine = write(tmp_path / "fine.mp4", capsule_frames[1], crf=10)
     coarse = write(tmp_path / "coarse.mp4", capsule_frames[1], crf=40)

@@ -151,8 +151,8 @@ def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | N
 
 
 def looks_like_output(text: str) -> bool:
-    return Path(text).suffix.lower() in (".png", ".gif", ".obj") or Path(text).is_dir() \
-        or text.endswith(("/", "\\"))
+    return Path(text).suffix.lower() in (".png", ".obj", *FILE_SUFFIXES) \
+        or is_folder(Path(text)) or text.endswith(("/", "\\"))
 
 
 def weights_view(model, weights_joint: str | None):
