@@ -5,17 +5,19 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, clip_option, load, make_view,
-                      method_option, model_option, pick_clip, render_options, view_options,
-                      walk_target, weights_and_out)
+from .options import (FrameRate, check_output_settings, clip_option, crf_option, load,
+                      make_view, method_option, model_option, pick_clip, render_options,
+                      view_options, walk_target, weights_and_out)
 from .render import write_animation
 
 
 @main.command()
 @model_option
 @clip_option()
-@click.option("--fps", type=FiniteFloat(min=MIN_FPS, max=MAX_GIF_FPS), default=30,
-              show_default=True, help="Frames per second: frame k shows the clip at k/fps.")
+@click.option("--fps", type=FrameRate(), default="30", show_default=True,
+              help="Frames per second (frame k shows the clip at k/fps), as for walk: up to "
+                   "50 for a GIF, 240 for a video.")
+@crf_option
 @click.option("--frames", type=click.IntRange(min=1), default=None,
               help="Sample this many frames evenly over the clip instead "
                    "(default: round(duration x fps)).")
@@ -26,14 +28,17 @@ from .render import write_animation
               help="Render in this many worker processes (same frames).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT", required=False)
-def play(model_name, clip_key, fps, frames, size, backend, method, skeleton, weights_joint,
-         camera, jobs, quiet, out):
-    """Render a clip to OUT: a looping .gif, a folder of PNGs, or clip_%03d.png."""
+def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton,
+         weights_joint, camera, jobs, quiet, out):
+    """Render a clip to OUT: a looping .gif, an .mp4 or .webm video, a folder of PNGs, or
+    clip_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
+    check_output_settings(target, fps, size, crf)
     from ..pipeline import play_shot
 
     model = load(model_name)
     clip = pick_clip(model, clip_key)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
-    write_animation(play_shot(model, clip, view, fps, frames), target, fps, jobs, quiet)
+    write_animation(play_shot(model, clip, view, float(fps), frames), target, fps, crf,
+                    jobs, quiet)

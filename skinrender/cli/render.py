@@ -10,16 +10,18 @@ import click
 from .main import StopRequest
 
 
-def write_animation(shot, target, fps: float, jobs: int = 1, quiet: bool = False) -> None:
-    """Render every frame of ``shot`` into the writer for ``target`` (a GIF, a PNG folder
-    or pattern), atomically: on any error or a stop, nothing is left behind."""
+def write_animation(shot, target, fps, crf: int | None = None, jobs: int = 1,
+                    quiet: bool = False) -> None:
+    """Render every frame of ``shot`` into the writer for ``target`` (a GIF, a video, a
+    PNG folder or pattern) at ``fps`` (a Fraction), atomically: on any error or a stop,
+    nothing is left behind."""
     from ..output import open_frame_writer
     from ..pipeline import render_animation
 
     show = not quiet and sys.stderr.isatty()
     writer = None
     try:
-        writer = open_frame_writer(target, fps)
+        writer = open_frame_writer(target, fps, crf)
         with StopRequest() as stop, click.progressbar(
                 length=shot.timeline.frames, label="rendering", file=sys.stderr,
                 hidden=not show) as bar:

@@ -1,14 +1,14 @@
-"""``skinrender walk``: the walk cycle to a GIF or PNG frames."""
+"""``skinrender walk``: the walk cycle to a GIF, a video or PNG frames."""
 
 from __future__ import annotations
 
 import click
 
 from .main import main
-from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, load, make_view, method_option,
-                      model_option, render_options, view_options, walk_target, weights_and_out)
+from .options import (FiniteFloat, FrameRate, check_output_settings, crf_option, load,
+                      make_view, method_option, model_option, render_options, view_options,
+                      walk_target, weights_and_out)
 from .render import write_animation
-
 
 # Phases 2π·cycles·k/N stay exact to about 1e-9 radians up to here (and finite far beyond).
 MAX_CYCLES = 1e6
@@ -18,8 +18,10 @@ MAX_CYCLES = 1e6
 @model_option
 @click.option("--frames", type=click.IntRange(min=1), default=60, show_default=True,
               help="Frames in the animation.")
-@click.option("--fps", type=FiniteFloat(min=MIN_FPS, max=MAX_GIF_FPS), default=30,
-              show_default=True, help="Frames per second (GIF timing).")
+@click.option("--fps", type=FrameRate(), default="30", show_default=True,
+              help="Frames per second, a decimal or a fraction such as 30000/1001: 0.01 "
+                   "to 50 for a GIF, to 240 for a video; 29.97, 23.976, 59.94 mean N/1.001.")
+@crf_option
 @click.option("--cycles", type=FiniteFloat(min=0, min_open=True, max=MAX_CYCLES), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @render_options()
@@ -29,13 +31,16 @@ MAX_CYCLES = 1e6
               help="Render in this many worker processes (same frames).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT", required=False)
-def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weights_joint,
-         camera, jobs, quiet, out):
-    """Render the walk cycle to OUT: a looping .gif, a folder of PNGs, or walk_%03d.png."""
+def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
+         weights_joint, camera, jobs, quiet, out):
+    """Render the walk cycle to OUT: a looping .gif, an .mp4 or .webm video, a folder of
+    PNGs, or walk_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
+    check_output_settings(target, fps, size, crf)
     from ..pipeline import walk_shot
 
     model = load(model_name)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
-    write_animation(walk_shot(model, frames, cycles, view, fps), target, fps, jobs, quiet)
+    write_animation(walk_shot(model, frames, cycles, view, float(fps)), target, fps, crf,
+                    jobs, quiet)
