@@ -1,6 +1,6 @@
 """Run skinrender from a checkout without installing it: ``python cli.py walk out.gif``."""
 
-from skinrender.cli import main
+from skinrender.__main__ import run
 
 if __name__ == "__main__":
-    main(prog_name="skinrender")
+    run()

@@ -1,3 +1,26 @@
-from .cli import main
+"""``python -m skinrender`` and the ``skinrender`` command (see pyproject.toml)."""
 
-main(prog_name="skinrender")
+import sys
+
+
+def run() -> None:
+    """Arm the stop state before click and the commands load, so that a Ctrl-C or SIGTERM
+    from the first moment ends the command with 130 (see :mod:`.stopping`)."""
+    from . import stopping
+
+    stopping.arm()
+    try:
+        with stopping.deferred():      # held for the command, which checks it first
+            from .cli import main
+    except KeyboardInterrupt:          # a second signal
+        sys.stderr.write("skinrender: interrupted, no output written\n")
+        stopping.hold_for_exit()
+        sys.exit(130)
+    try:
+        main(prog_name="skinrender")
+    finally:
+        stopping.hold_for_exit()
+
+
+if __name__ == "__main__":
+    run()

@@ -6,16 +6,26 @@ frame to the parent through its own short queue; the parent reads the queues in 
 frames reach the writer in order and at most N * QUEUE_FRAMES frames wait in memory.
 Every worker frames the camera exactly as :func:`pipeline.render_walk` does, so the
 frames are the same as with one process.
+
+Stop signals: only the parent decides to stop (between frames, see :mod:`.stopping`),
+then it kills the workers. A signal that comes while workers start is held, not lost:
+the parent blocks the stop signals while it starts them, so that it takes a pending one
+right after and the workers inherit the blocked mask until they set their own handling
+(Ctrl-C ignored, SIGTERM ends a worker). A worker dies with its parent, even when the
+parent was killed outright.
 """
 
 from __future__ import annotations
 
-import contextlib
+import ctypes
 import multiprocessing
+import multiprocessing.connection
 import os
 import queue
 import signal
+import threading
 
+from . import stopping
 from .errors import SkinrenderError
 
 QUEUE_FRAMES = 2
@@ -32,32 +42,25 @@ def render_walk_parallel(model, writer, frames: int, cycles: float, size: tuple[
     queues = [context.Queue(maxsize=QUEUE_FRAMES) for _ in range(jobs)]
     threads = _threads_per_worker(jobs)
     workers = [context.Process(target=_work, name=f"skinrender-render-{w}", daemon=True,
-                               args=(model, range(w, frames, jobs), frames, cycles, size,
-                                     backend, view or {}, threads, queues[w]))
+                               args=(os.getpid(), model, range(w, frames, jobs), frames,
+                                     cycles, size, backend, view or {}, threads, queues[w]))
                for w in range(jobs)]
+    started = []
     try:
-        with _stop_signals_ignored():   # inherited: a worker is never interrupted starting
+        with stopping.deferred(), stopping.signals_held():
             for worker in workers:
                 worker.start()
+                started.append(worker)
+        stopping.check()           # a stop that came while they started
         for k in range(frames):
             writer.append(_receive(queues[k % jobs], workers[k % jobs], k))
             if progress is not None:
                 progress(1)
     finally:
-        for worker in workers:
+        for worker in started:
             if worker.is_alive():
-                worker.kill()      # they ignore SIGTERM (below)
+                worker.kill()
             worker.join()
-
-
-@contextlib.contextmanager
-def _stop_signals_ignored():
-    previous = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
 
 
 def _receive(source, worker, k: int):
@@ -67,11 +70,16 @@ def _receive(source, worker, k: int):
             kind, payload = source.get(timeout=POLL_SECONDS)
         except queue.Empty:
             if not worker.is_alive():
+                stopping.check()
+                if worker.exitcode in (-signal.SIGINT, -signal.SIGTERM):
+                    raise KeyboardInterrupt from None    # someone stopped the worker
                 raise SkinrenderError(f"render worker {worker.name} stopped (exit code "
                                       f"{worker.exitcode}) before frame {k}") from None
             continue
         if kind == "error":
             raise SkinrenderError(payload)
+        if kind == "memory":
+            raise MemoryError(payload)
         return payload
 
 
@@ -82,12 +90,16 @@ def _threads_per_worker(jobs: int) -> str | None:
     return str(max(1, (os.cpu_count() or 1) // jobs))
 
 
-def _work(model, frame_numbers, frames, cycles, size, backend, view, threads, sink) -> None:
+def _work(parent: int, model, frame_numbers, frames, cycles, size, backend, view, threads,
+          sink) -> None:
     """Worker body: render the given frames of the walk into ``sink``, in order."""
+    _die_with(parent)
     # Ctrl-C in a terminal reaches the whole process group: only the parent decides to
     # stop (between frames), and then it kills the workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):      # held since the parent started us
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, stopping.SIGNALS)
     if threads is not None:
         os.environ["LP_NUM_THREADS"] = threads
     try:
@@ -98,5 +110,31 @@ def _work(model, frame_numbers, frames, cycles, size, backend, view, threads, si
             sink.put(("frame", frame))
     except SkinrenderError as e:
         sink.put(("error", str(e)))
+    except MemoryError as e:
+        sink.put(("memory", str(e)))
     except Exception as e:  # reported by the parent in one line; no traceback from here
         sink.put(("error", f"render worker failed: {type(e).__name__}: {e}"))
+
+
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with(parent: int) -> None:
+    """End this process when ``parent`` ends, even by SIGKILL (a worker left behind would
+    block on its full queue for ever): Linux's parent-death signal, elsewhere a thread
+    that waits for the parent's end."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        armed = libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        armed = False
+    if not armed:
+        sentinel = multiprocessing.parent_process().sentinel
+        threading.Thread(target=_exit_when_ready, args=(sentinel,), daemon=True).start()
+    if os.getppid() != parent:       # it ended before we asked
+        os._exit(1)
+
+
+def _exit_when_ready(sentinel) -> None:
+    multiprocessing.connection.wait([sentinel])
+    os._exit(1)

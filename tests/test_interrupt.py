@@ -1,5 +1,6 @@
-"""An interrupted walk (Ctrl-C or SIGTERM) leaves no file under the final name, no
-temporary files, and says so in one short line."""
+"""An interrupted command (Ctrl-C or SIGTERM), wherever the signal lands, leaves no file
+under the final name and no temporary files, and says so in one short line; a signal
+that comes while the output goes into place lets it finish."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from .conftest import ROOT
+from .faulted import COMMANDS, OLD, names, run_faulted
 
 
 def start_walk(out: Path, *options: str) -> subprocess.Popen:
@@ -63,3 +65,89 @@ def test_interrupted_walk_leaves_nothing(tmp_path, signum, target, jobs, group):
     assert stderr.strip() == "skinrender: interrupted, no output written"
     left = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*"))
     assert left == (["frames"] if target == "frames" else []), left
+
+
+# A stop signal at exact moments of every command, sent by the command itself through
+# tests/fault_at.py: during the imports (inside trimesh's, which swallow
+# KeyboardInterrupt), while --jobs workers start, and around putting the output in place.
+# The invariant: exit 130 with the old output untouched and nothing else left, or, once
+# the output was being put in place, exit 0 with the complete new output.
+
+START = "after:multiprocessing.process:BaseProcess.start"
+HALTED = [  # (command, moment, signal): each must end with 130, nothing written
+    ("pose", "import:click", "INT"),
+    ("pose", "import:networkx", "TERM"),      # inside trimesh's guarded import
+    ("compare", "import:networkx", "INT"),
+    ("pose", "before:skinrender.stopping:publishing", "TERM"),
+    ("walk", "import:numpy", "INT"),
+    ("walk-frames", "before:skinrender.stopping:publishing", "INT"),
+    ("walk-jobs2", START, "INT"),             # while the workers start
+    ("walk-jobs2", START, "TERM@group"),      # ... and the workers get it too
+    ("info", "import:numpy", "TERM"),
+]
+FINISHED = [  # the output was being put in place: it is finished, exit 0
+    ("pose", "before:os:replace", "TERM"),
+    ("walk-frames", "after:os:replace", "TERM"),   # after the first of 3 frames
+]
+
+
+@pytest.mark.parametrize("command, moment, fault", HALTED,
+                         ids=[f"{c}-{m.split(':')[-1]}-{f}" for c, m, f in HALTED])
+def test_a_stop_before_the_output_is_in_place_writes_nothing(tmp_path, command, moment,
+                                                             fault):
+    proc, outs = run_faulted(tmp_path, command, moment, fault)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip() == "skinrender: interrupted, no output written"
+    assert proc.stdout == ""
+    assert names(tmp_path) == sorted(p.name for p in outs), "something was left behind"
+    assert all(p.read_bytes() == OLD for p in outs), "an output was replaced"
+
+
+@pytest.mark.parametrize("command, moment, fault", FINISHED,
+                         ids=[f"{c}-{m.split(':')[-1]}-{f}" for c, m, f in FINISHED])
+def test_a_stop_while_the_output_goes_in_place_lets_it_finish(tmp_path, command, moment,
+                                                              fault):
+    from PIL import Image
+
+    proc, outs = run_faulted(tmp_path, command, moment, fault)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    assert names(tmp_path) == sorted(p.name for p in outs)
+    size = (64, 48) if command == "pose" else (32, 24)
+    for out in outs:                     # each is a whole new image
+        with Image.open(out) as image:
+            image.load()
+            assert image.size == size
+
+
+DELAYS = [0.1, 0.3, 0.5, 0.8, 1.1, 1.5, 2.0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", ["pose", "walk-jobs2"])
+def test_a_stop_at_any_moment_writes_all_or_nothing(tmp_path, command):
+    """Signals at a sweep of moments from start-up to the end: every run ends with 130
+    and the old output, or 0 and the whole new one; never an error or a traceback."""
+    from PIL import Image
+
+    arguments, name = COMMANDS[command]
+    for k, delay in enumerate(DELAYS):
+        folder = tmp_path / str(k)
+        folder.mkdir()
+        out = folder / name
+        out.write_bytes(OLD)
+        proc = subprocess.Popen([sys.executable, "-m", "skinrender", *arguments, str(out)],
+                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True, start_new_session=True)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGTERM if k % 2 else signal.SIGINT)   # if still running
+        _, stderr = proc.communicate(timeout=60)
+        assert "Traceback" not in stderr, stderr
+        assert names(folder) == [name], f"at {delay} s: {names(folder)}"
+        if proc.returncode == 130:
+            assert stderr.strip() == "skinrender: interrupted, no output written"
+            assert out.read_bytes() == OLD, f"at {delay} s: exit 130, output replaced"
+        else:
+            assert proc.returncode == 0, f"at {delay} s: {stderr}"
+            with Image.open(out) as image:
+                image.load()

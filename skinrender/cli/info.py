@@ -15,9 +15,11 @@ def info(model_name):
     """Describe a model: vertices, faces, joints, poses, bounds."""
     import numpy as np
 
+    from .. import stopping
     from ..loading import load_model, resolve_model
 
     model = load_model(model_name)
+    stopping.check()        # nothing printed after a stop (the loading may have held it)
     used = np.unique(model.faces)
     lo, hi = model.vertices.min(axis=0), model.vertices.max(axis=0)
     influences = int((model.weights > 0).sum(axis=1).max())

@@ -2,82 +2,83 @@
 
 from __future__ import annotations
 
-import signal
 import sys
 
 import click
 
+from .. import stopping
 from ..errors import SkinrenderError
 
 
 class Main(click.Group):
-    """Turns SkinrenderError, usage errors and interruptions into one-line messages."""
+    """Turns SkinrenderError, usage errors, running out of memory and interruptions into
+    one-line messages and exit codes (1 errors, 2 usage, 130 interrupted).
+
+    A command runs with the stop state armed (:mod:`..stopping`): a Ctrl-C or SIGTERM
+    ends it with 130 wherever it lands, also when a library swallowed the interruption.
+    """
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
              **extra):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, False, **extra)
+        with stopping.armed():
+            code = self._run(args, prog_name, complete_var, **extra)
+            stopping.settle()
+        sys.exit(code)
+
+    def _run(self, args, prog_name, complete_var, **extra) -> int:
         try:
             code = super().main(args, prog_name, complete_var, False, **extra)
+        except click.Abort:                  # a KeyboardInterrupt while click parsed
+            return interrupted()
         except click.UsageError as e:
+            if stopping.requested():
+                return interrupted()
             hint = f" (try '{e.ctx.command_path} --help')" if e.ctx is not None else ""
-            click.echo(f"skinrender: error: {e.format_message().rstrip('.')}{hint}", err=True)
-            sys.exit(e.exit_code)
+            return error(f"{e.format_message().rstrip('.')}{hint}", e.exit_code)
         except click.ClickException as e:
-            click.echo(f"skinrender: error: {e.format_message()}", err=True)
-            sys.exit(e.exit_code)
-        except click.Abort:
-            click.echo("skinrender: interrupted, no output written", err=True)
-            sys.exit(130)
-        sys.exit(code if isinstance(code, int) else 0)
+            return interrupted() if stopping.requested() else error(e.format_message(),
+                                                                    e.exit_code)
+        code = code if isinstance(code, int) else 0
+        if code == 0 and stopping.requested() and not stopping.written():
+            return interrupted()             # a stop that some library swallowed
+        return code
 
     def invoke(self, ctx):
-        previous = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
+            stopping.check()                 # a stop that came while Python started
             return super().invoke(ctx)
-        except SkinrenderError as e:
-            click.echo(f"skinrender: error: {e}", err=True)
-            ctx.exit(1)
         except KeyboardInterrupt:
-            click.echo("skinrender: interrupted, no output written", err=True)
-            ctx.exit(130)
-        finally:
-            signal.signal(signal.SIGTERM, previous)
+            ctx.exit(interrupted())
+        except MemoryError as e:
+            ctx.exit(interrupted() if stopping.requested() else out_of_memory(e))
+        except SkinrenderError as e:
+            ctx.exit(interrupted() if stopping.requested() else error(str(e), 1))
+        except Exception:
+            if stopping.requested():  # say, a module left half imported by a swallowed stop
+                ctx.exit(interrupted())
+            raise
 
 
-def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt
+def error(message: str, code: int) -> int:
+    click.echo(f"skinrender: error: {message}", err=True)
+    return code
 
 
-class StopRequest:
-    """Ctrl-C or SIGTERM during a walk: finish the frame in hand, then stop cleanly.
+def interrupted() -> int:
+    if stopping.written():    # only a command of several outputs gets here (build-assets)
+        click.echo("skinrender: interrupted; the files written before the stop are kept",
+                   err=True)
+    else:
+        click.echo("skinrender: interrupted, no output written", err=True)
+    return 130
 
-    Raising at once could land inside an OpenGL call and leave the context unusable for
-    the cleanup; a second signal still stops at once.
-    """
 
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-    def __init__(self):
-        self.requested = False
-
-    def __enter__(self) -> "StopRequest":
-        self._previous = {s: signal.signal(s, self._handle) for s in self.SIGNALS}
-        return self
-
-    def __exit__(self, *exc) -> None:
-        for s, handler in self._previous.items():
-            signal.signal(s, handler)
-
-    def _handle(self, signum, frame) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
-
-    def check(self) -> None:
-        """Raise KeyboardInterrupt if a stop was asked for."""
-        if self.requested:
-            raise KeyboardInterrupt
+def out_of_memory(e: MemoryError) -> int:
+    detail = f" ({e})" if str(e) else ""
+    return error(f"out of memory{detail}: free some memory, or try a smaller --size or "
+                 "fewer --jobs", 1)
 
 
 @click.group(cls=Main, context_settings={"help_option_names": ["-h", "--help"]})

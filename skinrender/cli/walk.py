@@ -6,7 +6,8 @@ import sys
 
 import click
 
-from .main import StopRequest, main
+from .. import stopping
+from .main import main
 from .options import (MAX_GIF_FPS, MIN_FPS, FiniteFloat, method_option, model_option,
                       render_options, require_step_pose, view_options, walk_target,
                       weights_and_out, weights_view)
@@ -43,16 +44,19 @@ def walk(model_name, frames, fps, cycles, size, backend, method, skeleton, weigh
     writer = None
     try:
         writer = open_frame_writer(target, fps)
-        with StopRequest() as stop, click.progressbar(
+        # A stop signal ends the walk after the frame in hand (a second one at once):
+        # raising inside OpenGL work could leave the context unusable for the cleanup.
+        with stopping.deferred(), click.progressbar(
                 length=frames, label="rendering", file=sys.stderr, hidden=not show) as bar:
             def progress(n: int) -> None:
                 bar.update(n)
-                stop.check()
+                stopping.check()
 
             render_walk(model, writer, frames=frames, cycles=cycles, size=size,
                         backend=backend, orbit=camera == "orbit", progress=progress,
                         method=method, skeleton=skeleton, colors=colors, jobs=jobs)
-        writer.close()
+        with stopping.publishing():     # PNG frames are one output: all in place or none
+            writer.close()
     except BaseException:
         if writer is not None:
             writer.abort()

@@ -8,6 +8,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from .. import stopping
 from ..errors import SkinrenderError
 
 
@@ -28,12 +29,18 @@ def temporary_beside(path: str | os.PathLike) -> Path:
 
 
 def publish(tmp: Path, path: str | os.PathLike) -> None:
-    """Rename the finished temporary file to its final name."""
+    """Rename the finished temporary file to its final name, unless a stop was asked for
+    (then KeyboardInterrupt, and the temporary file is gone)."""
     try:
-        os.replace(tmp, path)
+        with stopping.publishing():
+            os.replace(tmp, path)
+            stopping.mark_written()
     except OSError as e:
         discard(tmp)
         raise cannot_write(path, e) from None
+    except KeyboardInterrupt:
+        discard(tmp)
+        raise
 
 
 def discard(tmp: Path) -> None:

@@ -3,14 +3,20 @@ new vertex data and reads back colour."""
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
+from .. import stopping
 from ..errors import SkinrenderError
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend
 from .camera import YFOV, DrawFrame
 
 BACKGROUND = (1.0, 1.0, 1.0)
 MATERIAL_GREY = 0.8
+# GL_OUT_OF_MEMORY, and GL_INVALID_FRAMEBUFFER_OPERATION: at the sizes we allow, the
+# framebuffer is incomplete only when its storage could not be allocated.
+GL_MEMORY_ERRORS = (0x0505, 0x0506)
 
 
 def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
@@ -80,18 +86,27 @@ class Renderer:
     colors: optional (V, 3) sRGB in [0, 1] (the weights view); size: (width, height).
     Each frame is drawn in a :class:`DrawFrame` fitted to its drawn vertices and camera:
     near and far planes that hold the mesh, at any scale and any distance from the origin.
+
+    A stop signal (:mod:`..stopping`) never interrupts pyrender's imports or OpenGL work
+    (trimesh's imports swallow KeyboardInterrupt; a half-done GL call could break the
+    cleanup): it is honoured when the next frame starts. OpenGL running out of memory is
+    a MemoryError.
     """
 
     def __init__(self, faces: np.ndarray, vertices: np.ndarray, normals: np.ndarray,
                  size: tuple[int, int], backend: str = "auto", colors: np.ndarray | None = None):
         self.backend = choose_backend(backend)
+        self.width, self.height = size
+        with stopping.deferred():
+            self._setup(faces, vertices, normals, colors)
+
+    def _setup(self, faces, vertices, normals, colors) -> None:
         try:
             import pyrender
         except Exception as e:  # a broken GL stack fails inside PyOpenGL's import
             raise SkinrenderError(f"cannot load OpenGL through {self.backend} ({e}); install "
                                   f"'sudo apt-get install {ALL_PACKAGES}'") from None
         self._pyrender = pyrender
-        self.width, self.height = size
         self._drawn = np.unique(faces)     # unused vertices do not move the clip planes
         self._vertices = np.asarray(vertices, dtype=np.float64)
         self._normals = normals
@@ -114,7 +129,10 @@ class Renderer:
             yfov=YFOV, aspectRatio=self.width / self.height))
         self._light = self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
         try:
-            self._renderer = pyrender.OffscreenRenderer(self.width, self.height)
+            with self._memory_errors():
+                self._renderer = pyrender.OffscreenRenderer(self.width, self.height)
+        except MemoryError:
+            raise
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
                                   f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
@@ -131,6 +149,7 @@ class Renderer:
     def render(self, vertices: np.ndarray | None = None,
                normals: np.ndarray | None = None) -> np.ndarray:
         """Draw the mesh at new (V, 3) vertices and normals; returns (H, W, 3) uint8 RGB."""
+        stopping.check()
         if vertices is not None:
             self._vertices = np.asarray(vertices, dtype=np.float64)
             self._normals = normals
@@ -139,10 +158,28 @@ class Renderer:
         self.scene.set_pose(self._light, frame.pose)
         camera = self._camera.camera
         camera.znear, camera.zfar = frame.near, frame.far
-        self._upload(frame.local(self._vertices), self._normals)
-        color = self._draw()
+        with stopping.deferred(), self._memory_errors():
+            self._upload(frame.local(self._vertices), self._normals)
+            color = self._draw()
         self._uploaded = True
         return color
+
+    @contextlib.contextmanager
+    def _memory_errors(self):
+        """OpenGL's out-of-memory errors as a MemoryError that says what did not fit."""
+        from OpenGL.error import GLError
+
+        what = f"OpenGL ({self.backend}) could not allocate the {self.width}x{self.height} frame"
+        try:
+            yield
+        except GLError as e:
+            if e.err not in GL_MEMORY_ERRORS:
+                raise
+            raise MemoryError(what) from None
+        except MemoryError as e:
+            if str(e):
+                raise
+            raise MemoryError(what) from None     # PyOpenGL's readback says nothing
 
     def _draw(self) -> np.ndarray:
         """OffscreenRenderer.render without the depth readback (and its linearization) that
@@ -187,7 +224,8 @@ class Renderer:
 
     def close(self) -> None:
         if getattr(self, "_renderer", None) is not None:
-            self._renderer.delete()
+            with stopping.deferred():
+                self._renderer.delete()
             self._renderer = None
 
     def __enter__(self) -> "Renderer":
