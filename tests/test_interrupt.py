@@ -151,3 +151,17 @@ def test_a_stop_at_any_moment_writes_all_or_nothing(tmp_path, command):
             assert proc.returncode == 0, f"at {delay} s: {stderr}"
             with Image.open(out) as image:
                 image.load()
+
+
+def test_build_assets_stopped_after_a_file_keeps_it_and_says_so(tmp_path):
+    """build-assets writes several files; a stop after the first ends it at the next,
+    and the message does not claim that nothing was written."""
+    from .faulted import HELPER
+
+    proc = subprocess.run([sys.executable, str(HELPER), "after:os:replace", "INT",
+                           "build-assets", "--only", "capsule", str(tmp_path)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip() == \
+        "skinrender: interrupted; the files written before the stop are kept"
+    assert names(tmp_path / "capsule") == ["mesh.obj"]
