@@ -75,7 +75,7 @@ def test_draw_frame_holds_the_points_in_numbers_near_one(scale, shift):
     eye = centre + fit_distance(points, centre, direction, 4 / 3) * direction
     frame = DrawFrame.fitted(points, look_at(eye, centre))
     local = frame.local(points)
-    assert 0.5 <= np.linalg.norm(local, axis=1).max() <= 1.5
+    assert 0.5 <= np.linalg.norm(local, axis=1).max() <= 2.0
     depth = -local @ frame.pose[:3, 2]
     assert frame.near < depth.min() and depth.max() < frame.far
     assert frame.far / frame.near < 20                  # a tight range: depth precision

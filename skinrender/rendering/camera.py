@@ -102,8 +102,8 @@ class DrawFrame:
 
     World points become (point - origin) / unit, in float64 before the float32 upload:
     origin is the eye, so a model far from the world's origin loses no precision, and
-    unit is a power of two near the farthest point's distance, so the numbers the GPU
-    sees are about 1 whatever the model's scale (and dividing by it rounds nothing).
+    unit is a power of two near the farthest point's depth, so the numbers the GPU sees
+    are about 1 whatever the model's scale (and dividing by it rounds nothing).
     pose: (4, 4) the camera in these coordinates; near, far: the clip distances that
     hold the points, in these coordinates too.
     """
@@ -118,18 +118,25 @@ class DrawFrame:
     def fitted(cls, points: np.ndarray, pose: np.ndarray) -> "DrawFrame":
         """The frame for (N, 3) world points seen from a (4, 4) camera-to-world pose."""
         pose = np.asarray(pose, dtype=np.float64)
-        origin = pose[:3, 3].copy()
-        offsets = np.asarray(points, dtype=np.float64) - origin
-        reach = float(np.sqrt((offsets ** 2).sum(axis=1).max())) if len(offsets) else 0.0
-        unit = 2.0 ** np.round(np.log2(reach)) if np.isfinite(reach) and reach > 0 else 1.0
+        points = np.asarray(points, dtype=np.float64)
+        eye, back = pose[:3, 3], pose[:3, 2]          # the camera looks down -back
+        depths = eye @ back - points @ back
+        farthest = float(depths.max()) if len(depths) else 0.0
+        if not (np.isfinite(farthest) and farthest > 0) and len(points):
+            farthest = float(np.abs(points - eye).max())     # nothing in front
+        unit = 2.0 ** np.round(np.log2(farthest)) if np.isfinite(farthest) and farthest > 0 \
+            else 1.0
         local_pose = pose.copy()
         local_pose[:3, 3] = 0.0
-        near, far = clip_distances(-(offsets @ pose[:3, 2]) / unit)
-        return cls(origin, float(unit), local_pose, near, far)
+        near, far = clip_distances(depths / unit)
+        return cls(eye.copy(), float(unit), local_pose, near, far)
 
-    def local(self, points: np.ndarray) -> np.ndarray:
-        """(N, 3) world points in this frame, float64."""
-        return (np.asarray(points, dtype=np.float64) - self.origin) / self.unit
+    def local(self, points: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """(N, 3) world points in this frame, subtracted in float64 and rounded once into
+        ``out`` if given (float32 for the upload, say)."""
+        out = np.subtract(np.asarray(points, dtype=np.float64), self.origin, out=out)
+        out *= 1.0 / self.unit          # a power of two: exact
+        return out
 
 
 def clip_distances(depths: np.ndarray) -> tuple[float, float]:

@@ -107,7 +107,8 @@ class Renderer:
             raise SkinrenderError(f"cannot load OpenGL through {self.backend} ({e}); install "
                                   f"'sudo apt-get install {ALL_PACKAGES}'") from None
         self._pyrender = pyrender
-        self._drawn = np.unique(faces)     # unused vertices do not move the clip planes
+        used = np.unique(faces)            # unused vertices do not move the clip planes
+        self._drawn = None if len(used) == len(vertices) else used
         self._vertices = np.asarray(vertices, dtype=np.float64)
         self._normals = normals
         self._pose = np.eye(4)
@@ -141,6 +142,7 @@ class Renderer:
         if self._renderer._platform.supports_framebuffers():
             inner._read_main_framebuffer = self._read_resolved_color
         self._uploaded = False
+        self._interleaved = None     # the float32 vertex buffer, made at the second frame
 
     def set_camera(self, pose: np.ndarray) -> None:
         """Move the camera, and the light with it, to a (4, 4) camera-to-world pose."""
@@ -153,13 +155,14 @@ class Renderer:
         if vertices is not None:
             self._vertices = np.asarray(vertices, dtype=np.float64)
             self._normals = normals
-        frame = DrawFrame.fitted(self._vertices[self._drawn], self._pose)
+        drawn = self._vertices if self._drawn is None else self._vertices[self._drawn]
+        frame = DrawFrame.fitted(drawn, self._pose)
         self.scene.set_pose(self._camera, frame.pose)
         self.scene.set_pose(self._light, frame.pose)
         camera = self._camera.camera
         camera.znear, camera.zfar = frame.near, frame.far
         with stopping.deferred(), self._memory_errors():
-            self._upload(frame.local(self._vertices), self._normals)
+            self._upload(frame)
             color = self._draw()
         self._uploaded = True
         return color
@@ -208,13 +211,21 @@ class Renderer:
         data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
         return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
 
-    def _upload(self, vertices: np.ndarray, normals: np.ndarray) -> None:
+    def _upload(self, frame: DrawFrame) -> None:
+        """The frame's vertices and normals into the vertex buffer (float32, interleaved
+        as pyrender lays it out: position, normal, then colour)."""
         if not self._uploaded:  # before the first render pyrender uploads it itself
-            self._primitive.positions = vertices
-            self._primitive.normals = normals
+            self._primitive.positions = frame.local(self._vertices)
+            self._primitive.normals = self._normals
             return
-        columns = [vertices, normals] if self._colors is None else [vertices, normals, self._colors]
-        data = np.ascontiguousarray(np.hstack(columns), dtype=np.float32)
+        if self._interleaved is None:
+            columns = 6 if self._colors is None else 10
+            self._interleaved = np.empty((len(self._vertices), columns), dtype=np.float32)
+            if self._colors is not None:
+                self._interleaved[:, 6:] = self._colors
+        data = self._interleaved
+        frame.local(self._vertices, out=data[:, :3])
+        data[:, 3:6] = self._normals
         from OpenGL import GL
 
         self._renderer._platform.make_current()
