@@ -121,8 +121,8 @@ def frame_split(folder: Path, frames: int) -> dict:
             t1 = time.perf_counter()
             vertices, normals = skinner.blend(transforms)
             t2 = time.perf_counter()
+            renderer.set_camera(camera.pose(phases[k]))   # the upload is camera-relative
             renderer._upload(vertices, normals)
-            renderer.set_camera(camera.pose(phases[k]))
             t3 = time.perf_counter()
             image = renderer._draw()
             t4 = time.perf_counter()

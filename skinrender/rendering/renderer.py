@@ -141,7 +141,6 @@ class Renderer:
         inner._program_cache = OneContextProgramCache(inner._program_cache)
         if self._renderer._platform.supports_framebuffers():
             inner._read_main_framebuffer = self._read_resolved_color
-        self._uploaded = False
         self._interleaved = None     # the float32 vertex buffer, made at the second frame
 
     def set_camera(self, pose: np.ndarray) -> None:
@@ -152,6 +151,14 @@ class Renderer:
                normals: np.ndarray | None = None) -> np.ndarray:
         """Draw the mesh at new (V, 3) vertices and normals; returns (H, W, 3) uint8 RGB."""
         stopping.check()
+        self._upload(vertices, normals)
+        with stopping.deferred(), self._memory_errors():
+            return self._draw()
+
+    def _upload(self, vertices: np.ndarray | None = None,
+                normals: np.ndarray | None = None) -> None:
+        """Fit the draw frame to the camera and the vertices (new ones if given), and put
+        them in the vertex buffer, in that frame."""
         if vertices is not None:
             self._vertices = np.asarray(vertices, dtype=np.float64)
             self._normals = normals
@@ -162,10 +169,7 @@ class Renderer:
         camera = self._camera.camera
         camera.znear, camera.zfar = frame.near, frame.far
         with stopping.deferred(), self._memory_errors():
-            self._upload(frame)
-            color = self._draw()
-        self._uploaded = True
-        return color
+            self._write_buffer(frame)
 
     @contextlib.contextmanager
     def _memory_errors(self):
@@ -211,10 +215,10 @@ class Renderer:
         data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
         return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
 
-    def _upload(self, frame: DrawFrame) -> None:
-        """The frame's vertices and normals into the vertex buffer (float32, interleaved
-        as pyrender lays it out: position, normal, then colour)."""
-        if not self._uploaded:  # before the first render pyrender uploads it itself
+    def _write_buffer(self, frame: DrawFrame) -> None:
+        """The vertices in ``frame`` and the normals into the vertex buffer (float32,
+        interleaved as pyrender lays it out: position, normal, then colour)."""
+        if not self._primitive._buffers:   # not in the context yet: the first draw uploads
             self._primitive.positions = frame.local(self._vertices)
             self._primitive.normals = self._normals
             return
