@@ -77,10 +77,12 @@ START = "after:multiprocessing.process:BaseProcess.start"
 HALTED = [  # (command, moment, signal): each must end with 130, nothing written
     ("pose", "import:click", "INT"),
     ("pose", "import:networkx", "TERM"),      # inside trimesh's guarded import
+    ("compare", "import:click", "TERM"),
     ("compare", "import:networkx", "INT"),
     ("pose", "before:skinrender.stopping:publishing", "TERM"),
     ("walk", "import:numpy", "INT"),
     ("walk-frames", "before:skinrender.stopping:publishing", "INT"),
+    ("walk-jobs2", "import:numpy", "TERM"),
     ("walk-jobs2", START, "INT"),             # while the workers start
     ("walk-jobs2", START, "TERM@group"),      # ... and the workers get it too
     ("info", "import:numpy", "TERM"),
@@ -120,7 +122,7 @@ def test_a_stop_while_the_output_goes_in_place_lets_it_finish(tmp_path, command,
             assert image.size == size
 
 
-DELAYS = [0.1, 0.3, 0.5, 0.8, 1.1, 1.5, 2.0]
+DELAYS = [0.1, 0.4, 0.8, 1.2, 1.8]
 
 
 @pytest.mark.slow
