@@ -1,8 +1,15 @@
-"""The one exception type that user-facing code raises for bad input."""
+"""The one exception type that user-facing code raises for bad input, and how numerical
+failures become one."""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import warnings
+
+# The start of numpy's floating-point warnings (RuntimeWarning), matched without importing
+# numpy, which `skinrender --help` must not pay for.
+FP_WARNING = r"(overflow|underflow|divide by zero|invalid value) encountered"
 
 
 class SkinrenderError(Exception):
@@ -28,3 +35,17 @@ class FormatError(SkinrenderError):
         if field is not None:
             where += f": {field}"
         super().__init__(f"{where}: {problem}")
+
+
+@contextlib.contextmanager
+def numerical_failures():
+    """numpy's floating-point warnings ("overflow encountered in multiply", ...) raised
+    as a one-line SkinrenderError: a result they spoil is never written, nor are they
+    printed as multi-line warnings."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", category=RuntimeWarning, message=FP_WARNING)
+        try:
+            yield
+        except RuntimeWarning as e:
+            raise SkinrenderError(f"numerical failure ({e}): the model's numbers are beyond "
+                                  "what can be computed") from None

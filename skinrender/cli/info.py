@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from .. import stopping
 from .main import main
 from .options import load, model_option
 
@@ -15,6 +16,7 @@ def info(model_name):
     from ..loading import resolve_model
 
     model = load(model_name)
+    stopping.check()        # nothing printed after a stop (the loading may have held it)
     for line in describe(model, str(resolve_model(model_name))):
         click.echo(line)
 

@@ -7,7 +7,7 @@ import sys
 
 import click
 
-from .main import StopRequest
+from .. import stopping
 
 
 def write_animation(shot, target, fps, crf: int | None = None, jobs: int = 1,
@@ -22,15 +22,18 @@ def write_animation(shot, target, fps, crf: int | None = None, jobs: int = 1,
     writer = None
     try:
         writer = open_frame_writer(target, fps, crf)
-        with StopRequest() as stop, click.progressbar(
+        # A stop signal ends the render after the frame in hand (a second one at once):
+        # raising inside OpenGL work could leave the context unusable for the cleanup.
+        with stopping.deferred(), click.progressbar(
                 length=shot.timeline.frames, label="rendering", file=sys.stderr,
                 hidden=not show) as bar:
             def progress(n: int) -> None:
                 bar.update(n)
-                stop.check()
+                stopping.check()
 
             render_animation(shot, writer, progress=progress, jobs=jobs)
-        writer.close()
+        with stopping.publishing():     # PNG frames are one output: all in place or none
+            writer.close()
     except BaseException:
         if writer is not None:
             writer.abort()

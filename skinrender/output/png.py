@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import stopping
 from ..errors import SkinrenderError
 from .atomic import atomic_path, cannot_write, temporary_folder_beside
 
@@ -63,13 +64,17 @@ class PngWriter:
         if not os.access(self.folder, os.W_OK | os.X_OK):
             raise cannot_write(self.folder, PermissionError(13, os.strerror(13)))
         moves = SequenceMoves(self.folder, self._staging)
-        try:
-            for name in self._names:
-                moves.replace(name)
-            for path in stale:
-                moves.remove(path.name)
-        except OSError as e:
-            self._undo(moves, e)
+        # The whole sequence is one output: refused if a stop came first, and once the
+        # first file moves, finished whatever signal comes.
+        with stopping.publishing():
+            stopping.mark_written()
+            try:
+                for name in self._names:
+                    moves.replace(name)
+                for path in stale:
+                    moves.remove(path.name)
+            except OSError as e:
+                self._undo(moves, e)
         shutil.rmtree(self._staging, ignore_errors=True)
 
     def abort(self) -> None:

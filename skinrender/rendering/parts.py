@@ -128,12 +128,13 @@ class PartBuffer:
 
     def fill(self, posed, local) -> None:
         """Write one frame: ``posed`` has vertices (V, 3) and normals (V, 3), or faces and
-        face_normals (F, 3) for a flat part; ``local`` maps world points to draw coordinates."""
+        face_normals (F, 3) for a flat part; ``local(points, out=)`` writes world points
+        in draw coordinates (DrawFrame.local)."""
         if self.part.flat:
-            self.data[:, :3] = local(posed.vertices[posed.faces.reshape(-1)])
+            local(posed.vertices[posed.faces.reshape(-1)], out=self.data[:, :3])
             self.data[:, 3:6] = np.repeat(posed.face_normals, 3, axis=0)
         else:
-            self.data[:, :3] = local(posed.vertices)
+            local(posed.vertices, out=self.data[:, :3])
             self.data[:, 3:6] = posed.normals
 
     def upload(self, gl) -> None:

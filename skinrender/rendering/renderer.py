@@ -3,14 +3,20 @@ new vertex data and reads back colour."""
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
+from .. import stopping
 from ..errors import SkinrenderError
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend
 from .camera import YFOV, DrawFrame
 from .parts import DrawPart, PartBuffer
 
 BACKGROUND = (1.0, 1.0, 1.0)
+# GL_OUT_OF_MEMORY, and GL_INVALID_FRAMEBUFFER_OPERATION: at the sizes we allow, the
+# framebuffer is incomplete only when its storage could not be allocated.
+GL_MEMORY_ERRORS = (0x0505, 0x0506)
 
 
 class OneContextProgramCache:
@@ -46,18 +52,27 @@ class Renderer:
     parts: the DrawParts, in draw order; size: (width, height). Each frame is drawn in a
     :class:`DrawFrame` fitted to its drawn vertices and the camera: near and far planes
     that hold the model, at any scale and any distance from the origin.
+
+    A stop signal (:mod:`..stopping`) never interrupts pyrender's imports or OpenGL work
+    (trimesh's imports swallow KeyboardInterrupt; a half-done GL call could break the
+    cleanup): it is honoured when the next frame starts. OpenGL running out of memory is
+    a MemoryError.
     """
 
     def __init__(self, parts: list[DrawPart], size: tuple[int, int], backend: str = "auto"):
         self.backend = choose_backend(backend)
+        self.width, self.height = size
+        self.parts = list(parts)
+        with stopping.deferred():
+            self._setup()
+
+    def _setup(self) -> None:
         try:
             import pyrender
         except Exception as e:  # a broken GL stack fails inside PyOpenGL's import
             raise SkinrenderError(f"cannot load OpenGL through {self.backend} ({e}); install "
                                   f"'sudo apt-get install {ALL_PACKAGES}'") from None
         self._pyrender = pyrender
-        self.width, self.height = size
-        self.parts = list(parts)
         # Unused vertices do not move the clip planes.
         self._drawn = [np.unique(p.faces) for p in self.parts]
         self._buffers = None
@@ -67,7 +82,10 @@ class Renderer:
             yfov=YFOV, aspectRatio=self.width / self.height))
         self._light = self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
         try:
-            self._renderer = pyrender.OffscreenRenderer(self.width, self.height)
+            with self._memory_errors():
+                self._renderer = pyrender.OffscreenRenderer(self.width, self.height)
+        except MemoryError:
+            raise
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
                                   f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
@@ -88,17 +106,23 @@ class Renderer:
     def render(self, posed: list) -> np.ndarray:
         """Draw the parts posed as given (one PosedPart per DrawPart: vertices, faces,
         normals or face_normals); returns (H, W, 3) uint8 RGB."""
+        stopping.check()
         self.upload(posed)
         return self.draw()
 
     def upload(self, posed: list) -> None:
         """Fit the draw frame to the posed parts and send their vertex data to the GPU."""
+        with stopping.deferred(), self._memory_errors():
+            self._upload(posed)
+
+    def _upload(self, posed: list) -> None:
         if self._buffers is None:
             self._buffers = [PartBuffer(self._pyrender, part, len(p.vertices))
                              for part, p in zip(self.parts, posed)]
             for buffer in self._buffers:
                 self.scene.add(self._pyrender.Mesh([buffer.primitive]))
-        points = np.concatenate([p.vertices[d] for p, d in zip(posed, self._drawn)])
+        points = np.concatenate([p.vertices if len(d) == len(p.vertices) else p.vertices[d]
+                                 for p, d in zip(posed, self._drawn)])
         frame = DrawFrame.fitted(points, self._pose)
         self.scene.set_pose(self._camera, frame.pose)
         self.scene.set_pose(self._light, frame.pose)
@@ -113,10 +137,29 @@ class Renderer:
 
     def draw(self) -> np.ndarray:
         """Render what was uploaded last: (H, W, 3) uint8 RGB."""
-        color = self._draw()
+        with stopping.deferred(), self._memory_errors():
+            color = self._draw()
         for buffer in self._buffers:
             buffer.uploaded = True
         return color
+
+    @contextlib.contextmanager
+    def _memory_errors(self):
+        """OpenGL's out-of-memory errors as a MemoryError that says what did not fit."""
+        from OpenGL.error import GLError
+
+        what = f"OpenGL ({self.backend}) could not allocate the {self.width}x{self.height} frame"
+        try:
+            yield
+        except GLError as e:
+            if e.err not in GL_MEMORY_ERRORS:
+                raise
+            raise MemoryError(what) from None
+        except MemoryError as e:
+            if str(e):
+                raise
+            raise MemoryError(what) from None     # PyOpenGL's readback says nothing
+
     def _draw(self) -> np.ndarray:
         """OffscreenRenderer.render without the depth readback (and its linearization) that
         pyrender always does: only the colour comes back, as a fresh (H, W, 3) array."""
@@ -146,7 +189,8 @@ class Renderer:
 
     def close(self) -> None:
         if getattr(self, "_renderer", None) is not None:
-            self._renderer.delete()
+            with stopping.deferred():
+                self._renderer.delete()
             self._renderer = None
 
     def __enter__(self) -> "Renderer":
