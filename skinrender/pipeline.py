@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .animation import LocalPose, Still, Timeline, blend_pose, pose_rotations
+from .animation import LocalPose, Still, Timeline, WalkClip, blend_pose, pose_rotations
 from .errors import SkinrenderError
 from .frames import Shot, View, render_frames, render_still
 from .model import Model
@@ -35,11 +35,20 @@ def render_animation(shot: Shot, writer, progress=None, jobs: int = 1) -> None:
             progress(1)
 
 
-def walk_clip(model: Model):
-    """The model's walk clip; an error naming the model when it has no step pose."""
+def key_pose_walk(model: Model) -> WalkClip | None:
+    """The walk between the model's key poses: a folder's walk clip, or one made from the
+    key poses of a glTF file (clips pose1, pose2, ...); None with fewer than 2 poses."""
     for clip in model.clips:
         if clip.name == "walk" and hasattr(clip, "key_poses"):
             return clip
+    return WalkClip(model.key_poses) if model.pose_count >= 2 else None
+
+
+def walk_clip(model: Model):
+    """The model's walk clip; an error naming the model when it has no step pose."""
+    clip = key_pose_walk(model)
+    if clip is not None:
+        return clip
     where = f"{model.source}/pose.dmat" if model.kind == "folder" else model.source
     raise SkinrenderError(f"{where}: only the rest pose; the walk needs pose 2 (and pose 3 "
                           "for the back swing)" if model.kind == "folder" else
@@ -61,10 +70,8 @@ def play_shot(model: Model, clip, view: View, fps: float = 30.0,
 
 def _framed_like_walk(model: Model, pose: LocalPose, view: View) -> Shot:
     """A held pose seen by the walk's camera (framing every key pose)."""
-    framing = None
-    for clip in model.clips:
-        if clip.name == "walk" and hasattr(clip, "key_poses"):
-            framing = (clip, Timeline.walk(clip, 1))
+    clip = key_pose_walk(model)
+    framing = None if clip is None else (clip, Timeline.walk(clip, 1))
     return Shot(model, Still(pose, framing), Timeline.still(), view)
 
 

@@ -1,13 +1,17 @@
 """A glTF 2.0 file to the project's Model: the document read and validated by
 :func:`.document.load_document`, then one small loader per concept (nodes, skins,
-materials, meshes, animations)."""
+materials, meshes, animations); single-key clips pose1, pose2, ... (as ``skinrender
+export`` writes them) become the model's key poses."""
 
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
-from ..model import Model
+import numpy as np
+
+from ..model import Model, Skeleton
 from . import plugins  # noqa: F401  (registers the extensions skinrender implements)
 from .animations import load_clips
 from .document import load_document
@@ -28,7 +32,8 @@ def load_gltf(path: str | os.PathLike) -> Model:
     morph_targets = morph_target_counts(doc)
     clips = load_clips(doc, morph_targets)
     return Model(skeleton=skeleton, skins=skins, parts=tuple(drawn), clips=clips,
-                 key_poses=None, name=Path(path).stem, source=os.fspath(path), kind="gltf",
+                 key_poses=key_poses(skeleton, clips), name=Path(path).stem,
+                 source=os.fspath(path), kind="gltf",
                  info=materials.describe(), notices=tuple(parts.notices))
 
 
@@ -40,3 +45,29 @@ def morph_target_counts(doc) -> dict[int, int]:
             primitives = doc.json["meshes"][node["mesh"]]["primitives"]
             counts[n] = len(primitives[0].get("targets", [])) if primitives else 0
     return counts
+
+
+POSE_CLIP = re.compile(r"pose([1-9][0-9]*)")
+
+
+def key_poses(skeleton: Skeleton, clips) -> np.ndarray | None:
+    """(P, N, 4) key poses from clips named pose1 .. poseP (as ``skinrender export``
+    writes them): each clip one key of rotations only; a node without a channel keeps its
+    rest rotation. P counts up from pose1 to the first number missing; None without pose1.
+    """
+    poses = {}
+    for clip in clips:
+        match = POSE_CLIP.fullmatch(clip.name)
+        if match and clip.channels and int(match[1]) not in poses and all(
+                c.path == "rotation" and len(c.times) == 1 for c in clip.channels):
+            poses[int(match[1])] = clip
+    count = 0
+    while count + 1 in poses:
+        count += 1
+    if not count:
+        return None
+    rotations = np.broadcast_to(skeleton.rotations, (count,) + skeleton.rotations.shape).copy()
+    for p in range(count):
+        for channel in poses[p + 1].channels:
+            rotations[p, channel.node] = channel.values[0]
+    return rotations
