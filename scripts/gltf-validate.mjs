@@ -1,10 +1,15 @@
 // Run the Khronos glTF validator (node_modules/gltf-validator) on the files given and print
-// one JSON report per line: {"file", "errors", "warnings", "messages": [first 20 errors and warnings]}.
+// one JSON report per line: {"file", "errors", "warnings", "infos", "hints", "messages": [first 20
+// errors and warnings], "notes": [first 20 infos and hints]}.
 // External resources are read only from inside each file's own folder.
 // Used by the test suite (tests/gltf_tools.py); install with `make setup`.
 import fs from "node:fs";
 import path from "node:path";
 import validator from "gltf-validator";
+
+function describe(m) {
+  return `${m.severity} ${m.code} ${m.pointer ?? ""}: ${m.message}`;
+}
 
 async function report(file) {
   const folder = path.resolve(path.dirname(file));
@@ -22,7 +27,10 @@ async function report(file) {
     file,
     errors: issues.numErrors,
     warnings: issues.numWarnings,
-    messages: issues.messages.filter((m) => m.severity <= 1).slice(0, 20).map((m) => `${m.severity} ${m.code} ${m.pointer ?? ""}: ${m.message}`),
+    infos: issues.numInfos,
+    hints: issues.numHints,
+    messages: issues.messages.filter((m) => m.severity <= 1).slice(0, 20).map(describe),
+    notes: issues.messages.filter((m) => m.severity > 1).slice(0, 20).map(describe),
   };
 }
 
