@@ -3,9 +3,9 @@
 For each model (capsule, ogre): skinning throughput (LBS, DQS when the Skinner has it,
 and a dense libigl-style M @ T product on the same rig), the per-frame time split into
 posing, skinning, upload, render + readback and encoding, the wall time of
-`walk --frames 60` (--jobs 1 and 2) against a plain pyrender + imageio loop, and the peak
-memory of a 60- and a 600-frame walk. Also the time of `skinrender --help`. Writes
-out/bench.json and prints a markdown table.
+`walk --frames 60` (--jobs 1 and 2) against a plain pyrender + imageio loop, the peak
+memory of a 60- and a 600-frame walk, and the wall time of `export` to a .glb. Also the
+time of `skinrender --help`. Writes out/bench.json and prints a markdown table.
 
     python scripts/bench.py [--quick] [--json out/bench.json]
 """
@@ -183,6 +183,14 @@ def memory_runs(folder: Path, tmp: Path, small=(400, 300)) -> dict:
             "peak_rss_600_mb": rss[600] / 1024, "growth_mb": (rss[600] - rss[60]) / 1024}
 
 
+def export_run(folder: Path, tmp: Path, repeat: int) -> dict:
+    """The whole `skinrender export --model FOLDER out.glb` process: load, build, write."""
+    out = tmp / "export.glb"
+    args = [sys.executable, "-m", "skinrender", "export", "--model", str(folder), str(out)]
+    seconds = min(timed_process(args)[0] for _ in range(repeat))
+    return {"glb_s": seconds, "glb_bytes": out.stat().st_size}
+
+
 def plain_loop(folder: str, frames: int, out: str) -> None:
     """The baseline: a fresh pyrender mesh per frame, rendered, written with imageio."""
     from skinrender.rendering import choose_backend
@@ -271,7 +279,9 @@ def table(results: dict) -> str:
              ("walk / plain loop", lambda r: f"{r['runs']['walk_vs_plain']:.2f}"),
              ("peak RSS 60 / 600 frames, MB", lambda r: f"{r['memory']['peak_rss_60_mb']:.0f} / "
                                                         f"{r['memory']['peak_rss_600_mb']:.0f} "
-                                                        f"({r['memory']['size']})")]
+                                                        f"({r['memory']['size']})"),
+             ("export --model M out.glb, s",
+              lambda r: f"{r['export']['glb_s']:.2f} ({r['export']['glb_bytes'] / 1e6:.2f} MB)")]
     lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for label, cell in rows:
         lines.append(f"| {label} | " + " | ".join(cell(results["models"][n]) for n in names) + " |")
@@ -304,6 +314,7 @@ def main() -> None:
                 "frame": frame_split(folder, 15 if args.quick else 30),
                 "runs": whole_runs(folder, Path(tmp), frames, repeat),
                 "memory": memory_runs(folder, Path(tmp)),
+                "export": export_run(folder, Path(tmp), repeat + 1),
             }
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
