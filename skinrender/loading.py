@@ -25,24 +25,35 @@ def bundled_models_dir() -> Path:
     raise SkinrenderError("the bundled models are missing (no skinrender/assets folder)")
 
 
-def bundled_model_names() -> list[str]:
+def bundled_models() -> dict[str, Path]:
+    """Bundled model name -> its folder (one with a mesh.obj) or its .glb file, named by
+    the folder's name or the file's stem."""
     try:
         root = bundled_models_dir()
     except SkinrenderError:
-        return []
-    return sorted(p.name for p in root.iterdir() if (p / "mesh.obj").is_file())
+        return {}
+    found = {}
+    for p in sorted(root.iterdir()):
+        if (p / "mesh.obj").is_file() or (p.suffix == ".glb" and p.is_file()):
+            found.setdefault(p.stem if p.is_file() else p.name, p)
+    return dict(sorted(found.items()))
+
+
+def bundled_model_names() -> list[str]:
+    return list(bundled_models())
 
 
 def resolve_model(name_or_path: str | os.PathLike) -> Path:
     """A model folder or glTF file from a bundled model's name or a path.
 
-    A bare bundled name (``ogre``) means the bundled model even when the current folder
-    holds a folder of that name; write ``./ogre`` for that one.
+    A bare bundled name (``ogre``, ``fish``) means the bundled model even when the current
+    folder holds a folder or file of that name; write ``./ogre`` for that one.
     """
     text = os.fspath(name_or_path)
     path = Path(text)
-    if os.sep not in text and "/" not in text and text in bundled_model_names():
-        return bundled_models_dir() / text
+    bundled = bundled_models()
+    if os.sep not in text and "/" not in text and text in bundled:
+        return bundled[text]
     if path.is_dir():
         return path
     if path.suffix.lower() in GLTF_SUFFIXES and path.is_file():
