@@ -25,6 +25,7 @@ def test_wheel_installs_and_loads_bundled_models(tmp_path):
     for model in ("capsule", "ogre"):
         for name in ("mesh.obj", "skeleton.bf", "weights.dmat", "pose.dmat", "joints.txt"):
             assert f"skinrender/assets/{model}/{name}" in names
+    assert "skinrender/assets/fish.glb" in names
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
                     str(target), str(wheel)], check=True, capture_output=True, timeout=120)
@@ -38,3 +39,9 @@ def test_wheel_installs_and_loads_bundled_models(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith(str(target))
     assert str(target / "skinrender" / "assets" / "ogre") in result.stdout
+    fish = subprocess.run([sys.executable, "-c",
+                           "import skinrender.cli as c; c.main(['info', '--model', 'fish'])"],
+                          cwd=elsewhere, env=env, capture_output=True, text=True, timeout=60)
+    assert fish.returncode == 0, fish.stderr
+    assert str(target / "skinrender" / "assets" / "fish.glb") in fish.stdout
+    assert "swim: 1.2 s" in fish.stdout and "idle: 3 s" in fish.stdout
