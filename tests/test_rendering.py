@@ -135,3 +135,20 @@ def test_inward_wound_closed_meshes_are_drawn_from_both_sides():
     inward = mesh(model).faces[:, ::-1]
     assert not homework_part(inward, mesh(model).vertices).cull
     assert homework_part(mesh(model).faces, mesh(model).vertices).cull
+
+
+def test_rendering_does_not_load_the_interactive_viewer(tmp_path):
+    """pyrender's Viewer needs pyglet and X11: an offscreen render never imports them."""
+    import subprocess
+    import sys
+
+    from .conftest import ROOT
+
+    code = ("import sys\nfrom skinrender.cli import main\n"
+            "try:\n    main(['pose', '--model', 'capsule', '--size', '32x24', '--backend', "
+            f"'osmesa', {str(tmp_path / 'p.png')!r}], prog_name='skinrender')\n"
+            "except SystemExit as e:\n    assert e.code == 0, e.code\n"
+            "print('pyrender' in sys.modules, 'pyglet' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+    assert proc.stdout.split() == ["True", "False"], proc.stderr

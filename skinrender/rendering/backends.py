@@ -93,3 +93,17 @@ def _imported_platform() -> str | None:
     if "OpenGL" not in sys.modules:
         return None
     return os.environ.get("PYOPENGL_PLATFORM") or "unknown"
+
+
+def import_pyrender():
+    """pyrender, without its interactive Viewer: that needs pyglet and the X11 libraries,
+    which an offscreen renderer never uses (and importing them costs about 0.1 s)."""
+    if "pyrender" not in sys.modules and "pyrender.viewer" not in sys.modules:
+        import types
+
+        viewer = types.ModuleType("pyrender.viewer")
+        viewer.Viewer = None      # pyrender's __init__ imports the name, nothing calls it
+        sys.modules["pyrender.viewer"] = viewer
+    import pyrender
+
+    return pyrender

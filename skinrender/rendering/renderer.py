@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import stopping
 from ..errors import SkinrenderError
-from .backends import ALL_PACKAGES, PACKAGES, choose_backend
+from .backends import ALL_PACKAGES, PACKAGES, choose_backend, import_pyrender
 from .camera import YFOV, DrawFrame
 from .parts import DrawPart, PartBuffer
 
@@ -68,7 +68,7 @@ class Renderer:
 
     def _setup(self) -> None:
         try:
-            import pyrender
+            pyrender = import_pyrender()
         except Exception as e:  # a broken GL stack fails inside PyOpenGL's import
             raise SkinrenderError(f"cannot load OpenGL through {self.backend} ({e}); install "
                                   f"'sudo apt-get install {ALL_PACKAGES}'") from None
