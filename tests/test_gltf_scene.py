@@ -136,3 +136,10 @@ def test_skinned_normals_follow_the_joints(rig):
     armature_z = np.array([0.0, 0.0, 1.0])             # Armature rotates about z only
     np.testing.assert_allclose(ribbon.normals, np.tile(armature_z, (len(ribbon.normals), 1)),
                                atol=1e-6)
+
+
+def test_joints_outside_the_scene_are_posed_and_noted(rig):
+    path, _ = rig
+    notices = load_model(path).notices
+    assert notices == ("skin 1 has 1 joint outside the scene ('outside'); posed as the "
+                       "file's nodes say (the glTF specification wants them in the scene)",)

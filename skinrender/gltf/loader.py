@@ -28,13 +28,15 @@ def load_gltf(path: str | os.PathLike) -> Model:
     skins = load_skins(doc)
     materials = Materials(doc)
     parts = Parts(doc, materials, skins)
-    drawn = parts.for_nodes(scene_nodes(doc))
+    in_scene = scene_nodes(doc)
+    drawn = parts.for_nodes(in_scene)
     morph_targets = morph_target_counts(doc)
     clips = load_clips(doc, morph_targets)
+    notices = parts.notices + outside_scene(skins, in_scene, skeleton)
     return Model(skeleton=skeleton, skins=skins, parts=tuple(drawn), clips=clips,
                  key_poses=key_poses(skeleton, clips), name=Path(path).stem,
-                 source=os.fspath(path), kind="gltf",
-                 info=materials.describe(), notices=tuple(parts.notices))
+                 source=os.fspath(path), kind="gltf", info=materials.describe(),
+                 notices=tuple(notices))
 
 
 def morph_target_counts(doc) -> dict[int, int]:
@@ -71,3 +73,18 @@ def key_poses(skeleton: Skeleton, clips) -> np.ndarray | None:
         for channel in poses[p + 1].channels:
             rotations[p, channel.node] = channel.values[0]
     return rotations
+
+
+def outside_scene(skins, in_scene: list[int], skeleton) -> list[str]:
+    """A notice per skin with joints the drawn scene does not hold (the specification
+    wants them in it; engines differ: skinrender poses them as the file's nodes say)."""
+    notices, drawn = [], set(in_scene)
+    for i, skin in enumerate(skins):
+        outside = [int(j) for j in skin.joints if int(j) not in drawn]
+        if outside:
+            names = ", ".join(repr(skeleton.names[j]) for j in outside[:3])
+            more = f" and {len(outside) - 3} more" if len(outside) > 3 else ""
+            notices.append(f"skin {i} has {len(outside)} joint{'s' * (len(outside) > 1)} "
+                           f"outside the scene ({names}{more}); posed as the file's nodes "
+                           "say (the glTF specification wants them in the scene)")
+    return notices
