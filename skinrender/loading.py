@@ -57,8 +57,8 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
     try:
         if path.is_dir():
             return path
-        if path.suffix.lower() in GLTF_SUFFIXES and path.is_file():
-            return path
+        if path.suffix.lower() in GLTF_SUFFIXES and path.exists():
+            return path             # the reader says what is wrong with a non-file
         if path.exists():
             raise SkinrenderError(f"{text}: not a model (expected a model folder, or a .glb "
                                   "or .gltf file)")
@@ -72,7 +72,7 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
 def load_model(name_or_path: str | os.PathLike) -> Model:
     """Load and cross-check a model folder, a glTF file, or a bundled model by name."""
     path = resolve_model(name_or_path)
-    if path.is_file():
+    if not path.is_dir():
         from .gltf import load_gltf
 
         return load_gltf(path)

@@ -277,3 +277,12 @@ def test_info_describes_a_gltf_file(tmp_path):
     assert "0 legs: 2 joints: hip, knee" in text
     assert "0 move: 2 s, 4 channels, CUBICSPLINE, LINEAR, STEP" in text
     assert "ribbon /meshes/0/primitives/0: 18 vertices, 16 triangles" in text
+
+
+def test_a_fifo_named_like_a_gltf_file_is_refused_without_waiting(tmp_path):
+    import os
+
+    fifo = tmp_path / "stranger.glb"
+    os.mkfifo(fifo)
+    with pytest.raises(SkinrenderError, match="stranger.glb: not a regular file"):
+        load_model(fifo)

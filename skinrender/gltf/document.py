@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FormatError
+from ..files import read_bytes
 from .accessors import decode_accessor
 from .container import parse_container
 from .fields import printable
@@ -24,22 +25,10 @@ from .validate import validate
 
 def load_document(path: str | os.PathLike) -> Document:
     """Read, parse and validate the glTF file at ``path``."""
-    data = _read(path)
+    data = read_bytes(path)       # a regular file, of a bounded size
     root, binary = parse_container(path, data)
     validate(path, root)
     return Document(path, root, binary)
-
-
-def _read(path) -> bytes:
-    try:
-        with open(path, "rb") as f:
-            return f.read()
-    except FileNotFoundError:
-        raise FormatError(path, "file not found") from None
-    except IsADirectoryError:
-        raise FormatError(path, "is a directory, not a file") from None
-    except OSError as e:
-        raise FormatError(path, f"cannot read: {e.strerror or e}") from None
 
 
 class Document:
