@@ -57,39 +57,14 @@ class LocalPose:
 
 
 @dataclass(frozen=True)
-class Still:
-    """One pose held: a clip of no length, for single images.
-
-    pose: a LocalPose of one frame; framed_with: (clip, timeline) whose frames the camera
-    frames instead of the pose alone (so that a still of a clip, or of a key pose, has the
-    camera of the whole animation).
-    """
-
-    pose: LocalPose
-    framed_with: tuple | None = None
-    name: str = "pose"
-    duration: float = 0.0
-
-    def sample(self, skeleton, times) -> LocalPose:
-        return self.pose.frames(np.zeros(len(np.atleast_1d(times)), dtype=np.int64))
-
-    def framing(self, skeleton, timeline):
-        if self.framed_with is None:
-            yield self.pose
-        else:
-            clip, clip_timeline = self.framed_with
-            yield from clip.framing(skeleton, clip_timeline)
-
-    def centre_pose(self, skeleton) -> LocalPose | None:
-        """The framed clip's centre pose, if it has one (see :func:`framing.frame_camera`)."""
-        clip = None if self.framed_with is None else self.framed_with[0]
-        return getattr(clip, "centre_pose", lambda skeleton: None)(skeleton)
-
-
-@dataclass(frozen=True)
 class PoseSequence:
-    """Given poses shown one after another: frame k (at time k) is pose k. For contact
-    sheets; framed_with as for :class:`Still`."""
+    """Given poses shown one after another: frame k (at time k) is pose k; one pose is a
+    still, held at any time.
+
+    poses: a LocalPose of P frames; framed_with: (clip, timeline) whose frames the camera
+    frames instead of these poses alone (so that a still of a clip, or of a key pose, has
+    the camera of the whole animation).
+    """
 
     poses: LocalPose
     framed_with: tuple | None = None
@@ -97,7 +72,7 @@ class PoseSequence:
 
     @property
     def duration(self) -> float:
-        return float(len(self.poses))
+        return float(len(self.poses)) if len(self.poses) > 1 else 0.0
 
     def sample(self, skeleton, times) -> LocalPose:
         index = np.clip(np.round(np.atleast_1d(times)).astype(np.int64), 0, len(self.poses) - 1)
@@ -114,3 +89,8 @@ class PoseSequence:
         """The framed clip's centre pose, if it has one (see :func:`framing.frame_camera`)."""
         clip = None if self.framed_with is None else self.framed_with[0]
         return getattr(clip, "centre_pose", lambda skeleton: None)(skeleton)
+
+
+def Still(pose: LocalPose, framed_with: tuple | None = None) -> PoseSequence:  # noqa: N802
+    """One pose (a LocalPose of one frame) held: a clip of no length, for single images."""
+    return PoseSequence(pose, framed_with, name="pose")
