@@ -26,6 +26,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
+
+import bench_gltf  # noqa: E402  (beside this script)
 SIZE = (800, 600)
 FPS = 30
 
@@ -346,9 +348,13 @@ def main() -> None:
                 "memory": memory_runs(folder, Path(tmp)),
                 "export": export_run(folder, Path(tmp), repeat + 1),
             }
+        print("benchmarking glTF models ...", file=sys.stderr)
+        results["gltf"] = bench_gltf.numbers(Path(tmp), repeat, timed_process, args.quick)
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
     print(table(results))
+    print()
+    print(bench_gltf.table(results["gltf"]))
     print(f"\nwrote {args.json}", file=sys.stderr)
 
 
