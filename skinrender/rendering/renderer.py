@@ -77,6 +77,8 @@ class Renderer:
         self._drawn = [np.unique(p.faces) for p in self.parts]
         self._buffers = None
         self._pose = np.eye(4)
+        self._frame = None
+        self._depth_pass = None
         self.scene = pyrender.Scene(bg_color=[*BACKGROUND, 1.0], ambient_light=[0.3] * 3)
         self._camera = self.scene.add(pyrender.PerspectiveCamera(
             yfov=YFOV, aspectRatio=self.width / self.height))
@@ -123,7 +125,7 @@ class Renderer:
                 self.scene.add(self._pyrender.Mesh([buffer.primitive]))
         points = np.concatenate([p.vertices if len(d) == len(p.vertices) else p.vertices[d]
                                  for p, d in zip(posed, self._drawn)])
-        frame = DrawFrame.fitted(points, self._pose)
+        frame = self._frame = DrawFrame.fitted(points, self._pose)
         self.scene.set_pose(self._camera, frame.pose)
         self.scene.set_pose(self._light, frame.pose)
         camera = self._camera.camera
@@ -142,6 +144,27 @@ class Renderer:
         for buffer in self._buffers:
             buffer.uploaded = True
         return color
+
+    def depth(self, back: bool = False) -> np.ndarray:
+        """The camera-plane distance (z in camera coordinates, scene units) of the model's
+        nearest surface at each pixel centre, as uploaded last: (H, W) float32 at the
+        output size, 0 where no part is. ``back``: the nearest back-facing surface instead
+        (see :mod:`.depth`). Only the model's parts are drawn, nothing else in the scene."""
+        with stopping.deferred(), self._memory_errors():
+            from OpenGL import GL
+
+            from .depth import DepthPass, linear_depth
+
+            self._renderer._platform.make_current()
+            if self._depth_pass is None:
+                self._depth_pass = DepthPass(GL, (self.width, self.height))
+            frame = self._frame
+            camera = self._camera.camera
+            clip_from_draw = camera.get_projection_matrix(self.width, self.height) \
+                @ np.linalg.inv(frame.pose)
+            buffer = self._depth_pass.draw([b.primitive for b in self._buffers],
+                                           [p.cull for p in self.parts], clip_from_draw, back)
+        return linear_depth(buffer, frame.near, frame.far, frame.unit)
 
     @contextlib.contextmanager
     def _memory_errors(self):
@@ -190,6 +213,10 @@ class Renderer:
     def close(self) -> None:
         if getattr(self, "_renderer", None) is not None:
             with stopping.deferred():
+                if self._depth_pass is not None:
+                    self._renderer._platform.make_current()
+                    self._depth_pass.delete()
+                    self._depth_pass = None
                 self._renderer.delete()
             self._renderer = None
 

@@ -1,0 +1,129 @@
+"""The depth readback: the model's parts alone drawn once more into a depth buffer of the
+output's size, without multisampling, so that each pixel holds the surface at its centre.
+
+It draws the renderer's own vertex buffers with a program of its own (positions only, no
+shading) into a framebuffer of its own: whatever else the scene holds (a floor, say) and
+whatever size the colour pass renders at stay out of it. The front pass culls back faces
+where the colour pass does, so that it sees what the image shows; the back pass culls
+front faces, which leaves the nearest back-facing surface along each ray: for a closed
+surface, where the ray leaves the body it first entered (see :func:`..annotate`).
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+
+VERTEX_SHADER = """#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 clip_from_draw;
+void main() { gl_Position = clip_from_draw * vec4(position, 1.0); }
+"""
+FRAGMENT_SHADER = """#version 330 core
+void main() {}
+"""
+
+
+def linear_depth(buffer: np.ndarray, near: float, far: float, unit: float) -> np.ndarray:
+    """(H, W) depth buffer values in [0, 1] -> (H, W) float32 camera-plane distances.
+
+    near, far: the clip planes the buffer was drawn with, in draw units; unit: scene units
+    per draw unit (:class:`.camera.DrawFrame`). 1 (nothing drawn) becomes 0. Inverts the
+    perspective projection's z_ndc = (f + n) / (f - n) - 2 f n / ((f - n) z), in float64.
+    """
+    d = np.asarray(buffer, dtype=np.float64)
+    ndc = 2.0 * d - 1.0
+    with np.errstate(divide="ignore"):
+        z = 2.0 * near * far / (far + near - ndc * (far - near))
+    z *= unit                      # a power of two: exact
+    z[d >= 1.0] = 0.0
+    return z.astype(np.float32)
+
+
+class DepthPass:
+    """A depth-only framebuffer of ``size`` (width, height) and the program that fills it,
+    made in the current OpenGL context and used only there."""
+
+    def __init__(self, gl, size: tuple[int, int]):
+        self.gl = gl
+        self.width, self.height = size
+        self.program = self._program()
+        self.matrix = gl.glGetUniformLocation(self.program, "clip_from_draw")
+        self.renderbuffer = gl.glGenRenderbuffers(1)
+        gl.glBindRenderbuffer(gl.GL_RENDERBUFFER, self.renderbuffer)
+        gl.glRenderbufferStorage(gl.GL_RENDERBUFFER, gl.GL_DEPTH_COMPONENT24, self.width,
+                                 self.height)
+        self.framebuffer = gl.glGenFramebuffers(1)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self.framebuffer)
+        gl.glFramebufferRenderbuffer(gl.GL_FRAMEBUFFER, gl.GL_DEPTH_ATTACHMENT,
+                                     gl.GL_RENDERBUFFER, self.renderbuffer)
+        gl.glDrawBuffer(gl.GL_NONE)
+        gl.glReadBuffer(gl.GL_NONE)
+        status = gl.glCheckFramebufferStatus(gl.GL_FRAMEBUFFER)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
+        if status != gl.GL_FRAMEBUFFER_COMPLETE:
+            raise RuntimeError(f"the depth framebuffer is incomplete (status {status:#x})")
+
+    def _program(self) -> int:
+        gl = self.gl
+        program = gl.glCreateProgram()
+        for kind, source in ((gl.GL_VERTEX_SHADER, VERTEX_SHADER),
+                             (gl.GL_FRAGMENT_SHADER, FRAGMENT_SHADER)):
+            shader = gl.glCreateShader(kind)
+            gl.glShaderSource(shader, source)
+            gl.glCompileShader(shader)
+            if not gl.glGetShaderiv(shader, gl.GL_COMPILE_STATUS):
+                raise RuntimeError(f"depth shader: {gl.glGetShaderInfoLog(shader)!r}")
+            gl.glAttachShader(program, shader)
+            gl.glDeleteShader(shader)          # freed with the program
+        gl.glLinkProgram(program)
+        if not gl.glGetProgramiv(program, gl.GL_LINK_STATUS):
+            raise RuntimeError(f"depth program: {gl.glGetProgramInfoLog(program)!r}")
+        return program
+
+    def draw(self, primitives, culls, clip_from_draw: np.ndarray, back: bool) -> np.ndarray:
+        """Draw pyrender primitives (already in the context) and read the depth buffer.
+
+        culls: per primitive, whether the colour pass culls its back faces (the front pass
+        follows it; the back pass culls every front face); clip_from_draw: (4, 4) the
+        projection times the view matrix. Returns (H, W) float32 buffer values, top row
+        first.
+        """
+        gl = self.gl
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self.framebuffer)
+        gl.glViewport(0, 0, self.width, self.height)
+        gl.glDisable(gl.GL_MULTISAMPLE)
+        gl.glEnable(gl.GL_DEPTH_TEST)
+        gl.glDepthMask(gl.GL_TRUE)
+        gl.glDepthFunc(gl.GL_LESS)
+        gl.glDepthRange(0.0, 1.0)
+        gl.glPolygonMode(gl.GL_FRONT_AND_BACK, gl.GL_FILL)
+        gl.glClearDepth(1.0)
+        gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
+        gl.glUseProgram(self.program)
+        gl.glUniformMatrix4fv(self.matrix, 1, gl.GL_TRUE,
+                              np.ascontiguousarray(clip_from_draw, dtype=np.float32))
+        for primitive, cull in zip(primitives, culls):
+            if back or cull:
+                gl.glEnable(gl.GL_CULL_FACE)
+                gl.glCullFace(gl.GL_FRONT if back else gl.GL_BACK)
+            else:
+                gl.glDisable(gl.GL_CULL_FACE)
+            primitive._bind()
+            gl.glDrawElements(gl.GL_TRIANGLES, primitive.indices.size, gl.GL_UNSIGNED_INT,
+                              ctypes.c_void_p(0))
+            primitive._unbind()
+        gl.glUseProgram(0)
+        gl.glCullFace(gl.GL_BACK)
+        gl.glBindFramebuffer(gl.GL_READ_FRAMEBUFFER, self.framebuffer)
+        data = gl.glReadPixels(0, 0, self.width, self.height, gl.GL_DEPTH_COMPONENT,
+                               gl.GL_FLOAT)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
+        return np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)[::-1]
+
+    def delete(self) -> None:
+        gl = self.gl
+        gl.glDeleteFramebuffers(1, [self.framebuffer])
+        gl.glDeleteRenderbuffers(1, [self.renderbuffer])
+        gl.glDeleteProgram(self.program)
