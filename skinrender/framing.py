@@ -1,6 +1,8 @@
 """The camera framed to what an animation shows: every drawn vertex of every framed pose
 stays in view, and the camera looks at the centre of their bounding box (or of the
-clip's centre pose, where it names one: the walk looks at the rest pose's centre)."""
+clip's centre pose, where it names one: the walk looks at the rest pose's centre).
+Several views (``--views``) share that centre, each at the distance that frames the
+model from its own direction."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ import numpy as np
 
 from .posing import Poser
 from .rendering.camera import VIEW_DIRECTION, CameraPath, fit_distance, orbit_angle, \
-    orbit_direction
+    orbit_direction, turned
 
 # Posed points kept between the two passes over the framed poses (centre, then
 # distance) when they fit; beyond this the poses are skinned again instead.
@@ -29,11 +31,17 @@ def framed_points(poser: Poser, clip, timeline, poses=None):
             yield np.concatenate([p.vertices[u] for p, u in zip(parts, used)])
 
 
-def view_directions(orbit: bool) -> list[np.ndarray]:
-    """Unit directions from the centre to the camera that the views use."""
+ORBIT_SAMPLES = 24     # directions along an orbit that its distance frames
+
+
+def view_directions(orbit: bool, direction: np.ndarray | None = None) -> list[np.ndarray]:
+    """Unit directions from the centre to the camera that a view uses: the homework's
+    (``direction`` None) or ``direction``'s, fixed or along its orbit."""
+    turns = np.linspace(0, 2 * np.pi, ORBIT_SAMPLES, endpoint=False)
+    if direction is not None:
+        return [turned(direction, p) for p in turns] if orbit else [direction]
     if orbit:
-        directions = [orbit_direction(orbit_angle(p))
-                      for p in np.linspace(0, 2 * np.pi, 24, endpoint=False)]
+        directions = [orbit_direction(orbit_angle(p)) for p in turns]
     else:
         directions = [VIEW_DIRECTION]
     return [d / np.linalg.norm(d) for d in directions]
@@ -43,6 +51,13 @@ def frame_camera(posers: list[Poser], clip, timeline, aspect: float,
                  orbit: bool = False) -> CameraPath:
     """The camera for a render of ``clip`` along ``timeline`` (see the module docstring),
     framing what each of ``posers`` (one per skinning method shown) makes of it."""
+    return frame_cameras(posers, clip, timeline, aspect, orbit)[0]
+
+
+def frame_cameras(posers: list[Poser], clip, timeline, aspect: float, orbit: bool = False,
+                  directions=()) -> list[CameraPath]:
+    """One camera per view: per (3,) unit direction in ``directions``, or the homework's
+    one camera without any (see :func:`frame_camera`)."""
     def every_point():
         for poser in posers:
             yield from framed_points(poser, clip, timeline)
@@ -59,8 +74,13 @@ def frame_camera(posers: list[Poser], clip, timeline, aspect: float,
         points = np.concatenate(list(framed_points(posers[0], clip, timeline, [centre_pose])))
         low, high = points.min(axis=0), points.max(axis=0)
     centre = 0.5 * (low + high)
-    directions = view_directions(orbit)
-    distance = 0.0
+    views = [None] if not len(directions) else [np.asarray(d, dtype=np.float64)
+                                                for d in directions]
+    per_view = [view_directions(orbit, d) for d in views]
+    distances = [0.0] * len(views)
     for points in cache if cache is not None else every_point():
-        distance = max(distance, *(fit_distance(points, centre, d, aspect) for d in directions))
-    return CameraPath(centre, distance, orbit)
+        for v, directions_of_view in enumerate(per_view):
+            distances[v] = max(distances[v], *(fit_distance(points, centre, d, aspect)
+                                               for d in directions_of_view))
+    return [CameraPath(centre, distance, orbit, view)
+            for distance, view in zip(distances, views)]

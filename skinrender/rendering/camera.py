@@ -48,13 +48,17 @@ def fit_distance(points: np.ndarray, centre: np.ndarray, direction: np.ndarray,
 class CameraPath:
     """The camera for every frame: the fixed (2, 1, 2) view, or an orbit around y.
 
-    centre: (3,) what it looks at; distance: how far away it stays.
+    centre: (3,) what it looks at; distance: how far away it stays; direction: None for
+    the homework's view and orbit, else a (3,) unit direction from the centre to the
+    camera (a view of ``--view``/``--views``), which the orbit turns about y from there.
     """
 
-    def __init__(self, centre: np.ndarray, distance: float, orbit: bool = False):
+    def __init__(self, centre: np.ndarray, distance: float, orbit: bool = False,
+                 direction: np.ndarray | None = None):
         self.centre = np.asarray(centre, dtype=np.float64)
         self.distance = float(distance)
         self.orbit = orbit
+        self.direction = None if direction is None else np.asarray(direction, dtype=np.float64)
 
     @classmethod
     def framing(cls, points: np.ndarray, centre: np.ndarray, aspect: float,
@@ -71,9 +75,34 @@ class CameraPath:
 
     def pose(self, phase: float = 0.0) -> np.ndarray:
         """(4, 4) camera pose at walk phase ``phase`` (radians; one cycle is 2π)."""
-        direction = orbit_direction(orbit_angle(phase)) if self.orbit else VIEW_DIRECTION
-        direction = direction / np.linalg.norm(direction)
+        if self.direction is not None:
+            direction = turned(self.direction, phase) if self.orbit else self.direction
+        else:
+            direction = orbit_direction(orbit_angle(phase)) if self.orbit else VIEW_DIRECTION
+            direction = direction / np.linalg.norm(direction)
         return look_at(self.centre + self.distance * direction, self.centre)
+
+
+def view_direction(azimuth: float, elevation: float) -> np.ndarray:
+    """(3,) unit direction from the centre to the camera: ``azimuth`` degrees about y from
+    +z (the front of a glTF model) towards +x, ``elevation`` degrees above the horizontal.
+    The homework's (2, 1, 2) is azimuth 45°, elevation asin(1/3) = 19.47°."""
+    a, e = np.radians(azimuth), np.radians(elevation)
+    return np.array([np.sin(a) * np.cos(e), np.sin(e), np.cos(a) * np.cos(e)])
+
+
+def turned(direction: np.ndarray, angle: float) -> np.ndarray:
+    """(3,) ``direction`` turned by ``angle`` radians about y (+z towards +x); exactly
+    itself at angle 0."""
+    c, s = np.cos(angle), np.sin(angle)
+    x, y, z = direction
+    return np.array([x * c + z * s, y, z * c - x * s])
+
+
+def views_around(direction: np.ndarray, count: int) -> list[np.ndarray]:
+    """``count`` unit directions evenly around y, the first ``direction`` itself."""
+    direction = np.asarray(direction, dtype=np.float64) / np.linalg.norm(direction)
+    return [turned(direction, 2.0 * np.pi * i / count) for i in range(count)]
 
 
 def orbit_angle(phase: float) -> float:
