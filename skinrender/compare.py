@@ -56,7 +56,8 @@ def render_cells(model: Model, size: tuple[int, int], backend: str = "auto",
     for _title, method, weights_view in COLUMNS:
         view = View(size=size, backend=backend, method=method, skeleton=weights_view,
                     weights=ALL_JOINTS if weights_view else None)
-        columns.append(list(render_frames(Shot(model, rows, timeline, view, camera))))
+        columns.append([frame.image for frame in
+                        render_frames(Shot(model, rows, timeline, view, camera))])
     return titles, [list(row) for row in zip(*columns)]
 
 

@@ -2,8 +2,9 @@
 
 Worker w renders frames w, w + N, w + 2N, ... with its own offscreen context (made in the
 worker: an OpenGL context does not survive fork, so workers are spawned) and hands each
-frame to the parent through its own short queue; the parent reads the queues in turn, so
-frames reach the writer in order and at most N * QUEUE_FRAMES frames wait in memory.
+frame (each of its views, with what the dataset outputs ask for) to the parent through its
+own short queue; the parent reads the queues in turn, so frames reach the writer in order
+and at most N * QUEUE_FRAMES views of frames wait in memory.
 Every worker frames the camera exactly as :func:`frames.render_frames` does, so the
 frames are the same as with one process.
 
@@ -32,16 +33,21 @@ QUEUE_FRAMES = 2
 POLL_SECONDS = 0.5
 
 
-def render_parallel(shot, writer, jobs: int = 2, progress=None) -> None:
-    """Like :func:`pipeline.render_animation`, with ``jobs`` worker processes."""
+def render_parallel(shot, jobs: int = 2, extras=None):
+    """Yield the shot's Frames in order, as :func:`frames.render_frames` does, rendered by
+    ``jobs`` worker processes; closing the generator ends them."""
+    from .frames import NO_EXTRAS
+
+    extras = NO_EXTRAS if extras is None else extras
     frames = shot.timeline.frames
+    views = shot.view.count
     jobs = max(1, min(jobs, frames))
     context = multiprocessing.get_context("spawn")
     queues = [context.Queue(maxsize=QUEUE_FRAMES) for _ in range(jobs)]
     threads = _threads_per_worker(jobs)
     workers = [context.Process(target=_work, name=f"skinrender-render-{w}", daemon=True,
-                               args=(os.getpid(), shot, range(w, frames, jobs), threads,
-                                     queues[w]))
+                               args=(os.getpid(), shot, range(w, frames, jobs), extras,
+                                     threads, queues[w]))
                for w in range(jobs)]
     started = []
     try:
@@ -51,9 +57,8 @@ def render_parallel(shot, writer, jobs: int = 2, progress=None) -> None:
                 started.append(worker)
         stopping.check()           # a stop that came while they started
         for k in range(frames):
-            writer.append(_receive(queues[k % jobs], workers[k % jobs], k))
-            if progress is not None:
-                progress(1)
+            for _ in range(views):
+                yield _receive(queues[k % jobs], workers[k % jobs], k)
     finally:
         for worker in started:
             if worker.is_alive():
@@ -62,7 +67,7 @@ def render_parallel(shot, writer, jobs: int = 2, progress=None) -> None:
 
 
 def _receive(source, worker, k: int):
-    """Frame k from its worker, or the worker's error raised here."""
+    """Frame k (one of its views) from its worker, or the worker's error raised here."""
     while True:
         try:
             kind, payload = source.get(timeout=POLL_SECONDS)
@@ -88,8 +93,9 @@ def _threads_per_worker(jobs: int) -> str | None:
     return str(max(1, (os.cpu_count() or 1) // jobs))
 
 
-def _work(parent: int, shot, frame_numbers, threads, sink) -> None:
-    """Worker body: render the given frames of the shot into ``sink``, in order."""
+def _work(parent: int, shot, frame_numbers, extras, threads, sink) -> None:
+    """Worker body: render the given frames of the shot (every view, with ``extras``)
+    into ``sink``, in order."""
     _die_with(parent)
     # Ctrl-C in a terminal reaches the whole process group: only the parent decides to
     # stop (between frames), and then it kills the workers.
@@ -103,7 +109,7 @@ def _work(parent: int, shot, frame_numbers, threads, sink) -> None:
         from .frames import render_frames
 
         with numerical_failures():      # as in the parent's command (cli.main)
-            for frame in render_frames(shot, only=frame_numbers):
+            for frame in render_frames(shot, only=frame_numbers, extras=extras):
                 sink.put(("frame", frame))
     except SkinrenderError as e:
         sink.put(("error", str(e)))

@@ -94,9 +94,9 @@ def check_close(back: np.ndarray, frames: list[np.ndarray], bound: float) -> Non
 @pytest.fixture(scope="module")
 def capsule_frames():
     model = load_model("capsule")
-    grey = list(render_frames(walk_shot(model, 12, 1.0, View(SIZE, "osmesa"))))
-    colour = list(render_frames(walk_shot(model, 12, 1.0, View(SIZE, "osmesa",
-                                                               weights=ALL_JOINTS))))
+    grey = [f.image for f in render_frames(walk_shot(model, 12, 1.0, View(SIZE, "osmesa")))]
+    colour = [f.image for f in render_frames(walk_shot(model, 12, 1.0, View(
+        SIZE, "osmesa", weights=ALL_JOINTS)))]
     return grey, colour
 
 

@@ -217,7 +217,7 @@ def test_walk_with_every_view_option(tmp_path, capsule):
     # shows from frame 1 on, a third of the way round and bent.
     second = gif_frame(out, 1)
     view = View(size=size, backend="osmesa", orbit=True, skeleton=True, weights=2)
-    expected, = render_frames(walk_shot(capsule, 3, 1.0, view), only=[1])
+    expected, = (f.image for f in render_frames(walk_shot(capsule, 3, 1.0, view), only=[1]))
     assert rms(second, expected) < GIF_RMS
     fixed = run_views(tmp_path, "walk", args, options, left_out="--camera")
     assert rms(second, gif_frame(fixed, 1)) > CLEAR_RMS
