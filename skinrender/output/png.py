@@ -49,7 +49,7 @@ class PngWriter:
         from PIL import Image
 
         name = self.name_pattern % len(self._names)
-        _check_replaceable(self.folder / name)
+        check_replaceable(self.folder / name)
         try:
             Image.fromarray(frame).save(self._staging / name, format="PNG", compress_level=1)
         except OSError as e:
@@ -60,7 +60,7 @@ class PngWriter:
         """Publish the staged frames in place of the earlier sequence."""
         stale = self._earlier_frames()
         for name in self._names:
-            _check_replaceable(self.folder / name)
+            check_replaceable(self.folder / name)
         if not os.access(self.folder, os.W_OK | os.X_OK):
             raise cannot_write(self.folder, PermissionError(13, os.strerror(13)))
         moves = SequenceMoves(self.folder, self._staging)
@@ -87,25 +87,36 @@ class PngWriter:
         if not failed:
             shutil.rmtree(self._staging, ignore_errors=True)
             raise SkinrenderError(f"{message} (the earlier frames are back in place)") from None
-        kept, self._staging = self._staging, None        # abort() must not remove it now
-        with contextlib.suppress(OSError):               # out of reach of stale-file cleanup
-            kept = kept.rename(kept.with_name(kept.name[:-len(".tmp")] + ".kept"))
+        kept, self._staging = keep_staging(self._staging), None   # abort() must not remove it now
         raise SkinrenderError(f"{message}; could not restore {', '.join(failed)}: the "
                               f"earlier files are in {kept / EARLIER}") from None
 
     def _earlier_frames(self) -> list[Path]:
-        """Files in the folder that the pattern names with a frame number past this run's."""
-        head, tail = FRAME_PATTERN.split(self.name_pattern, maxsplit=1)[::2]
-        width = FRAME_PATTERN.search(self.name_pattern)[1]
-        # What "%0Nd" % k can give: N digits, or more without a leading zero.
-        digits = rf"\d{{{int(width)}}}|[1-9]\d{{{int(width)},}}" if width else r"0|[1-9]\d*"
-        numbered = re.compile(re.escape(head) + f"({digits})" + re.escape(tail))
-        found = []
-        for path in self.folder.iterdir():
-            match = numbered.fullmatch(path.name)
-            if match and int(match[1]) >= len(self._names) and path.is_file():
-                found.append(path)
-        return found
+        return earlier_files(self.folder, self.name_pattern, len(self._names))
+
+
+def keep_staging(staging: Path) -> Path:
+    """Rename a staging folder that holds earlier files which could not go back, out of
+    reach of stale-file cleanup (``.kept`` for ``.tmp``); its name after that."""
+    with contextlib.suppress(OSError):
+        staging = staging.rename(staging.with_name(staging.name[:-len(".tmp")] + ".kept"))
+    return staging
+
+
+def earlier_files(folder: Path, name_pattern: str, count: int) -> list[Path]:
+    """Files in ``folder`` that ``name_pattern`` names with a frame number of ``count`` or
+    more (those of an earlier, longer run)."""
+    head, tail = FRAME_PATTERN.split(name_pattern, maxsplit=1)[::2]
+    width = FRAME_PATTERN.search(name_pattern)[1]
+    # What "%0Nd" % k can give: N digits, or more without a leading zero.
+    digits = rf"\d{{{int(width)}}}|[1-9]\d{{{int(width)},}}" if width else r"0|[1-9]\d*"
+    numbered = re.compile(re.escape(head) + f"({digits})" + re.escape(tail))
+    found = []
+    for path in folder.iterdir():
+        match = numbered.fullmatch(path.name)
+        if match and int(match[1]) >= count and path.is_file():
+            found.append(path)
+    return found
 
 
 class SequenceMoves:
@@ -151,7 +162,7 @@ class SequenceMoves:
         return True
 
 
-def _check_replaceable(path: Path) -> None:
+def check_replaceable(path: Path) -> None:
     """A frame may replace a file or a link, not a folder."""
     with contextlib.suppress(FileNotFoundError):
         if stat.S_ISDIR(os.lstat(path).st_mode):
