@@ -146,6 +146,90 @@ def view_options(f):
     return f
 
 
+class ViewAngles(click.ParamType):
+    """``AZIMUTH,ELEVATION`` in degrees: any finite azimuth, an elevation strictly between
+    -90 and 90 (straight above or below, the camera's up is undefined)."""
+
+    name = "AZIMUTH,ELEVATION"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        words = str(value).split(",")
+        try:
+            azimuth, elevation = (float(w) for w in words)
+        except ValueError:
+            self.fail(f"{value!r} is not two angles in degrees like 45,20", param, ctx)
+        if not all(abs(a) < float("inf") for a in (azimuth, elevation)):
+            self.fail(f"{value!r}: the angles must be finite numbers", param, ctx)
+        if not -90 < elevation < 90:
+            self.fail(f"{value!r}: the elevation must be between -90 and 90 degrees "
+                      "(exclusive)", param, ctx)
+        return azimuth, elevation
+
+
+MAX_VIEWS = 360
+
+
+def dataset_options(f):
+    """--view, --views and the dataset outputs of walk and play."""
+    f = click.option("--annotations", metavar="OUT.json", default=None,
+                     help="Write the camera and the joints (3D, 2D, visible) of every frame "
+                          "to this JSON file (needs PNG frames).")(f)
+    f = click.option("--mask", is_flag=True,
+                     help="Write frame_0000_mask.png beside each frame: 255 where the model "
+                          "is, else 0 (needs PNG frames).")(f)
+    f = click.option("--depth", is_flag=True,
+                     help="Write frame_0000_depth.npy beside each frame: float32 distances "
+                          "from the camera plane in the model's units, 0 where no surface "
+                          "is (needs PNG frames).")(f)
+    f = click.option("--views", type=click.IntRange(1, MAX_VIEWS), default=None, metavar="K",
+                     help="Render every frame from K cameras evenly around the model (from "
+                          "--view on), into OUT's view0/ ... view<K-1>/ (needs PNG "
+                          "frames).")(f)
+    f = click.option("--view", "view_angles", type=ViewAngles(), default=None,
+                     help="The camera's direction from the model's centre, in degrees: "
+                          "azimuth about the vertical from the front (+z) towards +x, and "
+                          "elevation [default: the (2, 1, 2) view, 45,19.47].")(f)
+    return f
+
+
+def check_dataset(target: Path, views: int | None, depth: bool, mask: bool,
+                  annotations: str | None):
+    """The dataset outputs asked for, checked against OUT (they need PNG frames): a
+    :class:`.render.DatasetOutputs`, or None when none is."""
+    from .render import DatasetOutputs
+
+    asked = [name for name, given in (("--views", views is not None), ("--depth", depth),
+                                      ("--mask", mask), ("--annotations", annotations))
+             if given]
+    if not asked:
+        return None
+    suffix = target.suffix.lower()
+    if suffix in FILE_SUFFIXES:
+        kind = "a GIF" if suffix == ".gif" else "a video"
+        raise click.BadParameter(f"needs PNG frames (OUT a folder or a pattern such as "
+                                 f"frame_%04d.png), and {str(target)!r} is {kind}",
+                                 param_hint=" and ".join(f"'{name}'" for name in asked))
+    path = None
+    if annotations is not None:
+        if Path(annotations).suffix.lower() != ".json":
+            raise click.BadParameter(f"{annotations!r} is not a .json file name",
+                                     param_hint="'--annotations'")
+        path = check_output_folder(annotations, "'--annotations'")
+    return DatasetOutputs(by_view=views is not None, depth=depth, mask=mask, annotations=path)
+
+
+def view_directions(view_angles, views: int | None) -> tuple:
+    """The unit directions of --view and --views: () for the homework's one view."""
+    if view_angles is None and views is None:
+        return ()
+    from ..rendering.camera import VIEW_DIRECTION, view_direction, views_around
+
+    base = VIEW_DIRECTION if view_angles is None else view_direction(*view_angles)
+    return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
+
+
 def joint_index(model, text: str) -> int:
     """A joint by name or index, else a usage error that lists the choices."""
     names = model.joint_names
@@ -159,15 +243,16 @@ def joint_index(model, text: str) -> int:
 
 
 def make_view(model, size, backend: str = "auto", method: str = "lbs", camera: str = "fixed",
-              skeleton: bool = False, weights_joint: str | None = None):
-    """The View that the common options describe, checked against the model."""
+              skeleton: bool = False, weights_joint: str | None = None, directions=()):
+    """The View that the common options describe, checked against the model;
+    ``directions``: those of :func:`view_directions`."""
     from ..frames import ALL_JOINTS as ALL, View
 
     weights = None
     if weights_joint is not None:
         weights = ALL if weights_joint == ALL_JOINTS else joint_index(model, weights_joint)
     return View(size=size, backend=backend, method=method, orbit=camera == "orbit",
-                skeleton=skeleton, weights=weights)
+                skeleton=skeleton, weights=weights, directions=tuple(directions))
 
 
 def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | None, str]:
