@@ -1,6 +1,6 @@
 """Independent references for the dataset outputs: model folders of known triangles, rays
-cast on the CPU through pixel centres in the OpenCV convention, and readers of what a
-dataset run wrote."""
+cast on the CPU through pixel centres in the OpenCV convention, and running a dataset
+command and reading back what it wrote."""
 
 from __future__ import annotations
 
@@ -8,6 +8,11 @@ import json
 from pathlib import Path
 
 import numpy as np
+from click.testing import CliRunner
+
+from skinrender.cli import main
+
+SMALL = ["--size", "96x72", "--backend", "osmesa", "-q"]
 
 
 def write_folder(folder: Path, vertices, faces, joints=((0.0, 0.0, 0.0),)) -> Path:
@@ -56,19 +61,12 @@ def joined(*meshes):
     return np.concatenate(vertices), np.concatenate(faces)
 
 
-def camera_of(record: dict):
-    """(K (3, 3), R (3, 3), t (3,)) of an annotations record: x_cam = R x + t."""
-    c = record["camera"]
-    k = np.array([[c["fx"], 0, c["cx"]], [0, c["fy"], c["cy"]], [0, 0, 1.0]])
-    matrix = np.array(c["world_to_camera"])
-    return k, matrix[:3, :3], matrix[:3, 3]
-
-
 def pixel_rays(record: dict, size: tuple[int, int]):
     """World origin (3,) and (H*W, 3) directions of the rays through every pixel centre
     ((j + 0.5, i + 0.5) in the OpenCV convention), scaled so that a ray's parameter is
     the camera-plane distance; row-major order."""
-    k, r, t = camera_of(record)
+    k, to_cam = camera_matrices(record)
+    r, t = to_cam[:3, :3], to_cam[:3, 3]
     width, height = size
     u, v = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
     pixels = np.stack([u.reshape(-1), v.reshape(-1), np.ones(u.size)], axis=1)
@@ -112,3 +110,33 @@ def frame_files(folder: Path, record: dict):
     depth_path = png.with_name(png.stem + "_depth.npy")
     depth = np.load(depth_path) if depth_path.exists() else None
     return image, mask, depth
+
+
+def run(*args):
+    """A skinrender command through click's test runner."""
+    return CliRunner().invoke(main, list(args))
+
+
+def dataset(tmp_path, *options, command="walk", model="ogre", name="out", frames="3"):
+    """Run a dataset command into tmp_path/name/ and read its annotations."""
+    out = tmp_path / name
+    out.mkdir(exist_ok=True)
+    ann = tmp_path / f"{name}.json"
+    result = run(command, "--model", model, "--frames", frames, *SMALL, "--depth", "--mask",
+                 "--annotations", str(ann), *options, str(out))
+    assert result.exit_code == 0, result.output
+    return out, read_dataset(ann)
+
+
+def camera_matrices(record):
+    """(K (3, 3), world_to_camera (4, 4)) of an annotations record."""
+    c = record["camera"]
+    k = np.array([[c["fx"], 0, c["cx"]], [0, c["fy"], c["cy"]], [0, 0, 1.0]])
+    to_cam = np.array(c["world_to_camera"])
+    return k, to_cam
+
+
+def folder_bytes(folder: Path) -> dict[str, bytes]:
+    """Every file under ``folder`` by its relative path."""
+    return {p.relative_to(folder).as_posix(): p.read_bytes()
+            for p in sorted(folder.rglob("*")) if p.is_file()}

@@ -5,48 +5,23 @@ output."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
+from PIL import Image
 
-from skinrender.cli import main
 from skinrender.loading import load_model
-from skinrender.output import png as png_module
 from skinrender.rendering.camera import view_direction
 
 from .conftest import CORPUS
-from .dataset_tools import frame_files, ray_hits, read_dataset
+from .dataset_tools import (SMALL, camera_matrices, dataset, folder_bytes, frame_files,
+                            ray_hits, read_dataset, run)
 from .helpers import Skinner, walk_rotations
 
-SMALL = ["--size", "96x72", "--backend", "osmesa", "-q"]
 RECORD_KEYS = {"index", "view", "file", "time", "t", "camera", "joints_world", "joints_camera",
                "joints_pixel", "joints_visible", "bbox_world"}
 CAMERA_KEYS = {"fx", "fy", "cx", "cy", "world_to_camera"}
-
-
-def run(*args):
-    return CliRunner().invoke(main, list(args))
-
-
-def dataset(tmp_path, *options, command="walk", model="ogre", name="out", frames="3"):
-    """Run a dataset command into tmp_path/name/ and read its annotations."""
-    out = tmp_path / name
-    out.mkdir(exist_ok=True)
-    ann = tmp_path / f"{name}.json"
-    result = run(command, "--model", model, "--frames", frames, *SMALL, "--depth", "--mask",
-                 "--annotations", str(ann), *options, str(out))
-    assert result.exit_code == 0, result.output
-    return out, read_dataset(ann)
-
-
-def camera_matrices(record):
-    c = record["camera"]
-    k = np.array([[c["fx"], 0, c["cx"]], [0, c["fy"], c["cy"]], [0, 0, 1.0]])
-    to_cam = np.array(c["world_to_camera"])
-    return k, to_cam
 
 
 def eye_direction(record, centre):
@@ -69,6 +44,8 @@ def test_the_shape_is_exactly_the_documented_one(tmp_path):
         assert r["file"] == f"view{r['view']}/frame_{r['index']:04d}.png"
         assert (out / r["file"]).is_file()
         assert np.shape(r["camera"]["world_to_camera"]) == (4, 4)
+        assert r["camera"]["fx"] == r["camera"]["fy"] == pytest.approx(72 / (2 * np.tan(np.pi / 8)))
+        assert (r["camera"]["cx"], r["camera"]["cy"]) == (48.0, 36.0)
         assert np.shape(r["joints_world"]) == np.shape(r["joints_camera"]) == (joints, 3)
         assert np.shape(r["joints_pixel"]) == (joints, 2)
         assert len(r["joints_visible"]) == joints and {type(v) for v in r["joints_visible"]} == {bool}
@@ -154,6 +131,7 @@ def joints_against_parity(out, data, model, vertices_of):
     return seen, hidden
 
 
+@pytest.mark.slow
 def test_joints_inside_show_in_the_mask_and_visibility_follows_parity(tmp_path):
     model = load_model("ogre")
     out, data = dataset(tmp_path, "--views", "3", frames="2")
@@ -188,11 +166,7 @@ def test_a_view_is_azimuth_from_the_front_and_elevation(tmp_path):
         assert np.allclose(eye_axis, expected, atol=1e-9), angles
 
 
-def folder_bytes(folder: Path) -> dict[str, bytes]:
-    return {p.relative_to(folder).as_posix(): p.read_bytes()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
+@pytest.mark.slow
 def test_view0_is_the_plain_render_and_jobs_give_the_same_dataset(tmp_path):
     """--views renders each frame's views from one posing; view 0 is the default view,
     so its frames are those of a plain run; --jobs 2 writes the same bytes."""
@@ -220,88 +194,6 @@ def test_an_orbit_starts_at_each_view(tmp_path):
         assert np.allclose(eye_direction(r, centre), expected, atol=0.05)
         if r["index"] == 0:
             assert np.allclose(eye_direction(r, centre), start, atol=0.05)
-
-
-def test_a_pattern_names_the_companions_and_a_shorter_run_replaces_them(tmp_path):
-    folder = tmp_path / "p"
-    folder.mkdir()
-    pattern = str(folder / "walk_%03d.png")
-    assert run("walk", "--frames", "4", *SMALL, "--depth", "--mask", pattern).exit_code == 0
-    (folder / "notes.txt").write_text("mine")
-    assert run("walk", "--frames", "2", *SMALL, "--depth", pattern).exit_code == 0
-    names = sorted(p.name for p in folder.iterdir())
-    # Masks are not part of the second run: left as they were (as other files are).
-    assert names == sorted(["notes.txt"] + [f"walk_{k:03d}{end}" for k in range(2)
-                                            for end in (".png", "_depth.npy")]
-                           + [f"walk_{k:03d}_mask.png" for k in range(4)])
-
-
-@pytest.mark.parametrize("args, message", [
-    (["--depth", "x.gif"], r"Invalid value for '--depth': needs PNG frames .*'x\.gif' is a GIF"),
-    (["--mask", "--views", "2", "x.mp4"],
-     r"Invalid value for '--views' and '--mask': needs PNG frames .* is a video"),
-    (["--annotations", "a.json", "x.webm"], r"'--annotations': needs PNG frames"),
-    (["--annotations", "a.txt", "out/"], r"'a\.txt' is not a \.json file name"),
-    (["--annotations", "nowhere/a.json", "out/"], r"folder 'nowhere' does not exist"),
-    (["--view", "10", "out/"], r"'10' is not two angles"),
-    (["--view", "10,90", "out/"], r"the elevation must be between -90 and 90"),
-    (["--view", "nan,0", "out/"], r"must be finite"),
-    (["--views", "0", "out/"], r"--views"),
-])
-def test_usage_errors(tmp_path, monkeypatch, args, message):
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "out").mkdir()
-    result = CliRunner().invoke(main, ["walk", "--model", "capsule", *args],
-                                prog_name="skinrender")
-    assert result.exit_code == 2, result.output
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.output
-    import re
-
-    assert re.search(message, lines[0]), lines[0]
-    assert sorted(p.name for p in tmp_path.rglob("*")) == ["out"]
-
-
-def earlier_dataset(tmp_path) -> dict[str, bytes]:
-    """A dataset of an earlier run: two views, its annotations, a file of the user's."""
-    out, _ = dataset(tmp_path, "--views", "2", model="capsule", frames="2")
-    (out / "notes.txt").write_text("mine")
-    return {**folder_bytes(out), "ann": (tmp_path / "out.json").read_bytes()}
-
-
-@pytest.mark.parametrize("fail", ["view0", "view2", "json"])
-def test_a_failing_rename_puts_the_earlier_dataset_back(tmp_path, monkeypatch, fail):
-    """The new run has three views and another camera: a rename failing in view 0 (after
-    some frames moved), placing the new view2/ folder, or putting the JSON in place
-    leaves the earlier dataset, byte for byte, and nothing hidden."""
-    before = earlier_dataset(tmp_path)
-    out = tmp_path / "out"
-    real_rename, real_replace = os.rename, os.replace
-
-    def failing(real, when):
-        state = {"failed": False}
-
-        def call(src, dst):
-            if not state["failed"] and when(Path(src), Path(dst)):
-                state["failed"] = True
-                raise PermissionError(13, "Permission denied")
-            return real(src, dst)
-        return call
-
-    if fail == "json":
-        monkeypatch.setattr(png_module.os, "replace",
-                            failing(real_replace, lambda s, d: d.suffix == ".json"))
-    else:
-        target = out / "view0" / "frame_0001_depth.npy" if fail == "view0" else out / "view2"
-        monkeypatch.setattr(png_module.os, "rename", failing(real_rename, lambda s, d: d == target))
-    result = run("walk", "--model", "capsule", "--frames", "2", *SMALL, "--views", "3",
-                 "--view", "10,5", "--depth", "--mask", "--annotations",
-                 str(tmp_path / "out.json"), str(out))
-    assert result.exit_code == 1
-    assert result.stderr.strip().endswith("Permission denied (the earlier files are back "
-                                          "in place)"), result.stderr
-    assert {**folder_bytes(out), "ann": (tmp_path / "out.json").read_bytes()} == before
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "out.json"]
 
 
 @pytest.mark.slow
@@ -339,3 +231,65 @@ def test_the_issue_command_on_cesium_man(tmp_path, monkeypatch):
 
     seen, hidden = joints_against_parity(tmp_path / "frames", data, model, vertices_of)
     assert seen > 0 and hidden > 0
+
+
+def test_each_frame_is_posed_once_for_all_its_views(monkeypatch):
+    from skinrender.frames import View, render_frames
+    from skinrender.pipeline import walk_shot
+    from skinrender.posing import Poser
+    from skinrender.rendering.camera import VIEW_DIRECTION, views_around
+
+    calls = []
+    real = Poser.pose_frame
+    monkeypatch.setattr(Poser, "pose_frame", lambda self, *a: (calls.append(1), real(self, *a))[1])
+    model = load_model("capsule")
+    counts = []
+    for views in (1, 4):
+        calls.clear()
+        directions = tuple(map(tuple, views_around(VIEW_DIRECTION, views)))
+        frames = list(render_frames(walk_shot(model, 3, 1.0, View((32, 24), "osmesa",
+                                                                   directions=directions))))
+        assert [(f.index, f.view) for f in frames] == [(k, v) for k in range(3)
+                                                       for v in range(views)]
+        counts.append(len(calls))
+    assert counts[0] == counts[1]
+
+
+def test_the_default_view_is_azimuth_45_elevation_asin_one_third():
+    from skinrender.rendering.camera import VIEW_DIRECTION
+
+    assert np.allclose(view_direction(45, np.degrees(np.arcsin(1 / 3))),
+                       VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION), atol=1e-15)
+
+
+def test_play_of_the_walk_clip_gives_t(tmp_path):
+    _, data = dataset(tmp_path, "--clip", "walk", command="play", model="capsule", frames="4")
+    assert [r["t"] for r in data["frames"]] == pytest.approx([0, 1, 0, -1], abs=1e-12)
+    assert [r["time"] for r in data["frames"]] == pytest.approx([0, 0.5, 1, 1.5])
+
+
+def readme_snippet() -> str:
+    """The README's indented Python block that reads a frame and draws its joints."""
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    start = text.index("\n    import json\n") + 1
+    end = text.index("\n\n", text.index("world = M[:3, :3].T", start))
+    return "\n".join(line[4:] for line in text[start:end].splitlines())
+
+
+def test_the_readme_snippet_reads_a_dataset(tmp_path, monkeypatch):
+    out, data = dataset(tmp_path, "--views", "2", model="capsule", frames="2", name="frames")
+    (tmp_path / "frames.json").rename(tmp_path / "ann.json")
+    monkeypatch.chdir(tmp_path)
+    names = {}
+    exec(compile(readme_snippet(), "README.md", "exec"), names)
+    record = data["frames"][0]
+    assert np.allclose([names["u"], names["v"]], record["joints_pixel"][0])
+    # The pixel taken back to the world projects onto that pixel's centre, at its depth.
+    back = names["M"][:3, :3] @ names["world"] + names["M"][:3, 3]
+    assert np.isclose(back[2], names["depth"][names["i"], names["j"]])
+    assert np.allclose((names["K"] @ (back / back[2]))[:2], [names["j"] + 0.5, names["i"] + 0.5])
+    drawn = np.asarray(Image.open(tmp_path / "joints.png").convert("RGB"))
+    image, _, _ = frame_files(out, record)
+    for (u, v), seen in zip(record["joints_pixel"], record["joints_visible"]):
+        assert tuple(drawn[int(v), int(u)]) == ((0, 255, 0) if seen else (255, 0, 0))
+    assert (drawn != image).any(axis=2).mean() < 0.05

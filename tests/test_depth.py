@@ -161,16 +161,18 @@ def test_the_back_pass_is_the_nearest_back_facing_surface(tmp_path):
 def test_joints_visible_follows_ray_parity(tmp_path):
     """A joint is visible when the ray to it crosses no surface but that of the body it
     is in (none, outside every body): inside the far octahedron behind the near one, no;
-    inside the near one, or beside it, yes; behind everything, no; in front, yes."""
+    inside the near one, or beside it, yes; behind everything, no; in front, yes; behind
+    the camera, no (and it has no pixel)."""
     vertices, faces = two_bodies()
     side = np.array([-1.0, 0.0, 1.0]) / np.sqrt(2)     # across the view, horizontally
     joints = [(0, 0, 0), 1.6 * CAMERA_SIDE, 0.55 * side, -2.0 * CAMERA_SIDE,
-              1.4 * CAMERA_SIDE + 0.8 * side]
+              1.4 * CAMERA_SIDE + 0.8 * side, 20 * CAMERA_SIDE]
     out, data = dataset_run(tmp_path, write_folder(tmp_path / "two", vertices, faces, joints))
     record, = data["frames"]
-    assert record["joints_visible"] == [False, True, True, False, True]
+    assert record["joints_visible"] == [False, True, True, False, True, False]
+    assert record["joints_camera"][5][2] < 0 and record["joints_pixel"][5] is None
     _, mask, _ = frame_files(out, record)
-    for (u, v), inside in zip(record["joints_pixel"], [True, True, True, False, False]):
+    for (u, v), inside in zip(record["joints_pixel"][:5], [True, True, True, False, False]):
         if inside:
             assert mask[int(v), int(u)] == 255
 
@@ -240,3 +242,28 @@ def test_the_mask_is_what_the_image_covers():
         frame = first_frame(load_model(name), size=(120, 90))
         drawn = (frame.image != 255).any(axis=2)
         assert np.array_equal(drawn, frame.depth > 0), name
+
+
+def test_the_depth_pass_culls_as_the_image_does_and_ignores_texture_alpha(tmp_path):
+    """A single-sided quad seen from behind is in neither the image nor the depth; seen
+    double-sided, in both. A MASK material's cut-out texels count as surface."""
+    from .test_gltf_materials import BACK, CHECKER, UV, quad_scene
+
+    def frame(path):
+        return first_frame(load_model(path), size=(96, 72), extras=Extras(depth=True))
+
+    plain = {"pbrMetallicRoughness": {"metallicFactor": 0}}
+    single = frame(quad_scene(tmp_path, plain, faces=BACK, name="single"))
+    double = frame(quad_scene(tmp_path, {**plain, "doubleSided": True}, faces=BACK,
+                              name="double"))
+    assert not (single.depth > 0).any() and (single.image == 255).all()
+    drawn = (double.image != 255).any(axis=2)
+    assert drawn.mean() > 0.1 and np.array_equal(drawn, double.depth > 0)
+    holes = CHECKER.copy()
+    holes[0, :, 3] = 0
+    masked = frame(quad_scene(tmp_path, {"alphaMode": "MASK", "pbrMetallicRoughness": {
+        "baseColorTexture": {"index": 0}, "metallicFactor": 0}}, image=holes,
+        extra_attributes={"TEXCOORD_0": UV}, name="masked"))
+    opaque = frame(quad_scene(tmp_path, plain, name="opaque"))
+    assert (masked.image != 255).any(axis=2).sum() < 0.7 * (masked.depth > 0).sum()
+    assert np.array_equal(masked.depth > 0, opaque.depth > 0)

@@ -30,15 +30,15 @@ def linear_depth(buffer: np.ndarray, near: float, far: float, unit: float) -> np
 
     near, far: the clip planes the buffer was drawn with, in draw units; unit: scene units
     per draw unit (:class:`.camera.DrawFrame`). 1 (nothing drawn) becomes 0. Inverts the
-    perspective projection's z_ndc = (f + n) / (f - n) - 2 f n / ((f - n) z), in float64.
+    perspective projection's z_ndc = (f + n) / (f - n) - 2 f n / ((f - n) z), in float64,
+    only where a surface is.
     """
-    d = np.asarray(buffer, dtype=np.float64)
-    ndc = 2.0 * d - 1.0
-    with np.errstate(divide="ignore"):
-        z = 2.0 * near * far / (far + near - ndc * (far - near))
-    z *= unit                      # a power of two: exact
-    z[d >= 1.0] = 0.0
-    return z.astype(np.float32)
+    buffer = np.asarray(buffer)
+    surface = buffer < 1.0
+    ndc = 2.0 * buffer[surface].astype(np.float64) - 1.0
+    z = np.zeros(buffer.shape, dtype=np.float32)
+    z[surface] = 2.0 * near * far / (far + near - ndc * (far - near)) * unit
+    return z
 
 
 class DepthPass:
