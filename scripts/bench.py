@@ -5,7 +5,8 @@ and a dense libigl-style M @ T product on the same rig), the per-frame time spli
 posing, skinning, upload, render + readback and GIF encoding (with MP4 and WebM encoding
 of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and 2)
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
-and the wall time of `export` to a .glb. Also the time of `skinrender --help`. Writes
+the wall time of `export` to a .glb, and what the dataset outputs (--depth, --mask,
+--annotations) add to a frame. Also the time of `skinrender --help`. Writes
 out/bench.json and prints a markdown table.
 
     python scripts/bench.py [--quick] [--json out/bench.json]
@@ -168,6 +169,54 @@ def video_encoding(images: list) -> dict:
     return out
 
 
+# --- dataset outputs ---------------------------------------------------------------------
+
+def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
+    """Per frame, ms: the depth pass and the back-face pass (for joints_visible) alone,
+    each after a frame's colour render; and a PNG walk with --depth --mask --annotations
+    against the same walk without them, whole runs in this process divided by frames."""
+    import numpy as np
+
+    from skinrender.cli.render import DatasetOutputs, write_animation
+    from skinrender.frames import View, draw_parts
+    from skinrender.loading import load_model
+    from skinrender.pipeline import walk_shot
+    from skinrender.posing import Poser
+    from skinrender.rendering import Renderer
+
+    model = load_model(folder)
+    shot = walk_shot(model, frames, 1.0, View(SIZE))
+    poser = Poser(model)
+    camera = shot.framed_camera(poser)
+    pose = shot.clip.sample(model.skeleton, shot.timeline.times())
+    world = poser.world(pose)
+    passes = {"depth": [], "back": []}
+    with Renderer(draw_parts(model, shot.view), SIZE) as renderer:
+        for k in range(frames):
+            renderer.set_camera(camera.pose(shot.timeline.phases([k])[0]))
+            renderer.render(poser.pose_frame(world, pose, k))
+            for name, back in (("depth", False), ("back", True)):
+                start = time.perf_counter()
+                renderer.depth(back=back)
+                passes[name].append(time.perf_counter() - start)
+    out = {f"{name}_pass_ms": float(np.median(t[1:])) * 1e3 for name, t in passes.items()}
+    with tempfile.TemporaryDirectory() as tmp:
+        def run(with_dataset: bool) -> float:
+            target = Path(tempfile.mkdtemp(dir=tmp))
+            dataset = DatasetOutputs(depth=True, mask=True,
+                                     annotations=Path(tmp) / f"{target.name}.json")
+            start = time.perf_counter()
+            write_animation(shot, target, FPS, quiet=True,
+                            dataset=dataset if with_dataset else None)
+            return time.perf_counter() - start
+
+        plain = min(run(False) for _ in range(repeat))
+        full = min(run(True) for _ in range(repeat))
+    out.update(png_frame_ms=plain * 1e3 / frames, dataset_frame_ms=full * 1e3 / frames,
+               extra_ms=(full - plain) * 1e3 / frames)
+    return out
+
+
 # --- whole runs --------------------------------------------------------------------------
 
 def timed_process(args: list[str]) -> tuple[float, int]:
@@ -311,7 +360,12 @@ def table(results: dict) -> str:
                                                         f"{r['memory']['peak_rss_600_mb']:.0f} "
                                                         f"({r['memory']['size']})"),
              ("export --model M out.glb, s",
-              lambda r: f"{r['export']['glb_s']:.2f} ({r['export']['glb_bytes'] / 1e6:.2f} MB)")]
+              lambda r: f"{r['export']['glb_s']:.2f} ({r['export']['glb_bytes'] / 1e6:.2f} MB)"),
+             ("frame: depth pass / back-face pass, ms",
+              lambda r: f"{r['dataset']['depth_pass_ms']:.2f} / {r['dataset']['back_pass_ms']:.2f}"),
+             ("frame: PNG walk, plain / --depth --mask --annotations, ms",
+              lambda r: f"{r['dataset']['png_frame_ms']:.1f} / {r['dataset']['dataset_frame_ms']:.1f}"
+                        f" (+{r['dataset']['extra_ms']:.1f})")]
     lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for label, cell in rows:
         lines.append(f"| {label} | " + " | ".join(cell(results["models"][n]) for n in names) + " |")
@@ -345,6 +399,7 @@ def main() -> None:
                 "runs": whole_runs(folder, Path(tmp), frames, repeat),
                 "memory": memory_runs(folder, Path(tmp)),
                 "export": export_run(folder, Path(tmp), repeat + 1),
+                "dataset": dataset_cost(folder, 15 if args.quick else 30, repeat),
             }
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
