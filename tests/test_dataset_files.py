@@ -105,3 +105,22 @@ def test_views_past_this_runs_are_left_alone(tmp_path):
     assert folder_bytes(out / "view2") == view2
     data = read_dataset(tmp_path / "out.json")
     assert {r["view"] for r in data["frames"]} == {0, 1}
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_an_interrupted_dataset_run_leaves_nothing(tmp_path, jobs):
+    """Ctrl-C in the middle: exit 130, no frame, no view folder, no JSON, no temporary."""
+    import signal
+
+    from .test_interrupt import start_walk, wait_until_writing
+
+    out = tmp_path / "frames"
+    out.mkdir()
+    proc = start_walk(out, "--views", "2", "--depth", "--mask", "--annotations",
+                      str(tmp_path / "ann.json"), "--jobs", jobs)
+    wait_until_writing(proc, tmp_path)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 130, stderr
+    assert stderr.strip() == "skinrender: interrupted, no output written"
+    assert sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*")) == ["frames"]
