@@ -174,7 +174,8 @@ def video_encoding(images: list) -> dict:
 def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
     """Per frame, ms: the depth pass and the back-face pass (for joints_visible) alone,
     each after a frame's colour render; and a PNG walk with --depth --mask --annotations
-    against the same walk without them, whole runs in this process divided by frames."""
+    against the same walk without them, whole runs in this process divided by frames,
+    wall and CPU (all threads: on a busy machine the steadier of the two)."""
     import numpy as np
 
     from skinrender.cli.render import DatasetOutputs, write_animation
@@ -201,19 +202,22 @@ def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
                 passes[name].append(time.perf_counter() - start)
     out = {f"{name}_pass_ms": float(np.median(t[1:])) * 1e3 for name, t in passes.items()}
     with tempfile.TemporaryDirectory() as tmp:
-        def run(with_dataset: bool) -> float:
+        def run(with_dataset: bool) -> tuple[float, float]:
             target = Path(tempfile.mkdtemp(dir=tmp))
             dataset = DatasetOutputs(depth=True, mask=True,
                                      annotations=Path(tmp) / f"{target.name}.json")
-            start = time.perf_counter()
+            wall, cpu = time.perf_counter(), time.process_time()
             write_animation(shot, target, FPS, quiet=True,
                             dataset=dataset if with_dataset else None)
-            return time.perf_counter() - start
+            return ((time.perf_counter() - wall) * 1e3 / frames,
+                    (time.process_time() - cpu) * 1e3 / frames)
 
-        plain = min(run(False) for _ in range(repeat))
-        full = min(run(True) for _ in range(repeat))
-    out.update(png_frame_ms=plain * 1e3 / frames, dataset_frame_ms=full * 1e3 / frames,
-               extra_ms=(full - plain) * 1e3 / frames)
+        for label, with_dataset in (("png", False), ("dataset", True)):
+            times = [run(with_dataset) for _ in range(repeat)]
+            out[f"{label}_frame_ms"] = min(t[0] for t in times)
+            out[f"{label}_frame_cpu_ms"] = min(t[1] for t in times)
+    out["extra_ms"] = out["dataset_frame_ms"] - out["png_frame_ms"]
+    out["extra_cpu_ms"] = out["dataset_frame_cpu_ms"] - out["png_frame_cpu_ms"]
     return out
 
 
@@ -363,9 +367,10 @@ def table(results: dict) -> str:
               lambda r: f"{r['export']['glb_s']:.2f} ({r['export']['glb_bytes'] / 1e6:.2f} MB)"),
              ("frame: depth pass / back-face pass, ms",
               lambda r: f"{r['dataset']['depth_pass_ms']:.2f} / {r['dataset']['back_pass_ms']:.2f}"),
-             ("frame: PNG walk, plain / --depth --mask --annotations, ms",
+             ("frame: PNG walk, plain / --depth --mask --annotations, ms wall (CPU)",
               lambda r: f"{r['dataset']['png_frame_ms']:.1f} / {r['dataset']['dataset_frame_ms']:.1f}"
-                        f" (+{r['dataset']['extra_ms']:.1f})")]
+                        f" ({r['dataset']['png_frame_cpu_ms']:.1f} / "
+                        f"{r['dataset']['dataset_frame_cpu_ms']:.1f})")]
     lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for label, cell in rows:
         lines.append(f"| {label} | " + " | ".join(cell(results["models"][n]) for n in names) + " |")

@@ -14,8 +14,8 @@ from .errors import SkinrenderError
 from .frames import NO_EXTRAS, Extras, Frame, Shot, View, render_frames, render_still
 from .model import Model
 
-__all__ = ["Extras", "Frame", "Shot", "View", "render_frames", "render_still", "render_animation",
-           "walk_clip", "walk_shot", "play_shot", "key_pose_shot", "walk_point_shot",
+__all__ = ["Extras", "Frame", "Shot", "View", "render_frames", "render_still",
+           "render_animation", "walk_clip", "walk_shot", "play_shot", "key_pose_shot", "walk_point_shot",
            "clip_instant_shot", "bind_pose_shot"]
 
 

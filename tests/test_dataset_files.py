@@ -29,6 +29,11 @@ def test_a_pattern_names_the_companions_and_a_shorter_run_replaces_them(tmp_path
     assert names == sorted(["notes.txt"] + [f"walk_{k:03d}{end}" for k in range(2)
                                             for end in (".png", "_depth.npy")]
                            + [f"walk_{k:03d}_mask.png" for k in range(4)])
+    # With --views, each view's folder under the pattern's folder, the same names in it.
+    assert run("walk", "--frames", "2", *SMALL, "--views", "2", "--mask", pattern).exit_code == 0
+    for v in range(2):
+        assert sorted(p.name for p in (folder / f"view{v}").iterdir()) == [
+            "walk_000.png", "walk_000_mask.png", "walk_001.png", "walk_001_mask.png"]
 
 
 @pytest.mark.parametrize("args, message", [
@@ -124,3 +129,16 @@ def test_an_interrupted_dataset_run_leaves_nothing(tmp_path, jobs):
     assert proc.returncode == 130, stderr
     assert stderr.strip() == "skinrender: interrupted, no output written"
     assert sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*")) == ["frames"]
+
+
+def test_a_file_in_the_way_of_a_view_folder_fails_and_changes_nothing(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "view1").write_text("mine")
+    result = run("walk", "--model", "capsule", "--frames", "2", *SMALL, "--views", "2",
+                 "--annotations", str(tmp_path / "ann.json"), str(out))
+    assert result.exit_code == 1
+    assert result.stderr.strip().splitlines() == [
+        f"skinrender: error: {out / 'view1'}: cannot write: Not a directory"]
+    assert folder_bytes(out) == {"view1": b"mine"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
