@@ -172,8 +172,8 @@ def video_encoding(images: list) -> dict:
 # --- dataset outputs ---------------------------------------------------------------------
 
 def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
-    """Per frame, ms: the depth pass and the back-face pass (for joints_visible) alone,
-    each after a frame's colour render; and a PNG walk with --depth --mask --annotations
+    """Per frame, ms: the colour render, then the depth pass and the back-face pass (for
+    joints_visible) after it, timed in the same loop; and a PNG walk with --depth --mask --annotations
     against the same walk without them, whole runs in this process divided by frames,
     wall and CPU (all threads: on a busy machine the steadier of the two)."""
     import numpy as np
@@ -191,11 +191,14 @@ def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
     camera = shot.framed_camera(poser)
     pose = shot.clip.sample(model.skeleton, shot.timeline.times())
     world = poser.world(pose)
-    passes = {"depth": [], "back": []}
+    passes = {"colour": [], "depth": [], "back": []}
     with Renderer(draw_parts(model, shot.view), SIZE) as renderer:
         for k in range(frames):
             renderer.set_camera(camera.pose(shot.timeline.phases([k])[0]))
-            renderer.render(poser.pose_frame(world, pose, k))
+            parts = poser.pose_frame(world, pose, k)
+            start = time.perf_counter()
+            renderer.render(parts)
+            passes["colour"].append(time.perf_counter() - start)
             for name, back in (("depth", False), ("back", True)):
                 start = time.perf_counter()
                 renderer.depth(back=back)
@@ -365,8 +368,9 @@ def table(results: dict) -> str:
                                                         f"({r['memory']['size']})"),
              ("export --model M out.glb, s",
               lambda r: f"{r['export']['glb_s']:.2f} ({r['export']['glb_bytes'] / 1e6:.2f} MB)"),
-             ("frame: depth pass / back-face pass, ms",
-              lambda r: f"{r['dataset']['depth_pass_ms']:.2f} / {r['dataset']['back_pass_ms']:.2f}"),
+             ("frame: colour / depth pass / back-face pass, ms",
+              lambda r: f"{r['dataset']['colour_pass_ms']:.2f} / {r['dataset']['depth_pass_ms']:.2f}"
+                        f" / {r['dataset']['back_pass_ms']:.2f}"),
              ("frame: PNG walk, plain / --depth --mask --annotations, ms wall (CPU)",
               lambda r: f"{r['dataset']['png_frame_ms']:.1f} / {r['dataset']['dataset_frame_ms']:.1f}"
                         f" ({r['dataset']['png_frame_cpu_ms']:.1f} / "
