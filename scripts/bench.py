@@ -369,12 +369,11 @@ def table(results: dict) -> str:
              ("export --model M out.glb, s",
               lambda r: f"{r['export']['glb_s']:.2f} ({r['export']['glb_bytes'] / 1e6:.2f} MB)"),
              ("frame: colour / depth pass / back-face pass, ms",
-              lambda r: f"{r['dataset']['colour_pass_ms']:.2f} / {r['dataset']['depth_pass_ms']:.2f}"
-                        f" / {r['dataset']['back_pass_ms']:.2f}"),
+              lambda r: "{colour_pass_ms:.2f} / {depth_pass_ms:.2f} / {back_pass_ms:.2f}"
+                        .format(**r["dataset"])),
              ("frame: PNG walk, plain / --depth --mask --annotations, ms wall (CPU)",
-              lambda r: f"{r['dataset']['png_frame_ms']:.1f} / {r['dataset']['dataset_frame_ms']:.1f}"
-                        f" ({r['dataset']['png_frame_cpu_ms']:.1f} / "
-                        f"{r['dataset']['dataset_frame_cpu_ms']:.1f})")]
+              lambda r: "{png_frame_ms:.1f} / {dataset_frame_ms:.1f} ({png_frame_cpu_ms:.1f} / "
+                        "{dataset_frame_cpu_ms:.1f})".format(**r["dataset"]))]
     lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for label, cell in rows:
         lines.append(f"| {label} | " + " | ".join(cell(results["models"][n]) for n in names) + " |")

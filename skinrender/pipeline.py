@@ -15,8 +15,8 @@ from .frames import NO_EXTRAS, Extras, Frame, Shot, View, render_frames, render_
 from .model import Model
 
 __all__ = ["Extras", "Frame", "Shot", "View", "render_frames", "render_still",
-           "render_animation", "walk_clip", "walk_shot", "play_shot", "key_pose_shot", "walk_point_shot",
-           "clip_instant_shot", "bind_pose_shot"]
+           "render_animation", "walk_clip", "walk_shot", "play_shot", "key_pose_shot",
+           "walk_point_shot", "clip_instant_shot", "bind_pose_shot"]
 
 
 def render_animation(shot: Shot, writer, progress=None, jobs: int = 1,

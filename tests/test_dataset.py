@@ -48,7 +48,8 @@ def test_the_shape_is_exactly_the_documented_one(tmp_path):
         assert (r["camera"]["cx"], r["camera"]["cy"]) == (48.0, 36.0)
         assert np.shape(r["joints_world"]) == np.shape(r["joints_camera"]) == (joints, 3)
         assert np.shape(r["joints_pixel"]) == (joints, 2)
-        assert len(r["joints_visible"]) == joints and {type(v) for v in r["joints_visible"]} == {bool}
+        assert len(r["joints_visible"]) == joints
+        assert {type(v) for v in r["joints_visible"]} == {bool}
         low, high = np.array(r["bbox_world"])
         assert (low < high).all()
         # The walk: frame k is clip time k * 2 s / 3, t = sin(phase).
@@ -213,7 +214,8 @@ def test_the_issue_command_on_cesium_man(tmp_path, monkeypatch):
     assert data["joint_names"] == list(model.joint_names)
     assert len(data["frames"]) == 12
     for r in data["frames"]:
-        assert r["t"] is None and r["time"] == pytest.approx(r["index"] * model.clips[0].duration / 3)
+        assert r["t"] is None
+        assert r["time"] == pytest.approx(r["index"] * model.clips[0].duration / 3)
         image, mask, depth = frame_files(tmp_path / "frames", r)
         assert np.array_equal(mask == 255, depth > 0) and (mask == 255).mean() > 0.02
         k, to_cam = camera_matrices(r)

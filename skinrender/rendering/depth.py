@@ -6,7 +6,8 @@ shading) into a framebuffer of its own: whatever else the scene holds (a floor, 
 whatever size the colour pass renders at stay out of it. The front pass culls back faces
 where the colour pass does, so that it sees what the image shows; the back pass culls
 front faces, which leaves the nearest back-facing surface along each ray: for a closed
-surface, where the ray leaves the body it first entered (see :func:`..annotate`).
+surface, where the ray leaves the body it first entered (see
+:func:`..annotations.joints_visible`).
 """
 
 from __future__ import annotations
