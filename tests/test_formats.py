@@ -340,9 +340,9 @@ def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
 
 
 def test_files_beyond_the_size_limit_are_refused(tmp_path, monkeypatch):
-    from skinrender.formats import _text
+    from skinrender import files
 
-    monkeypatch.setattr(_text, "MAX_FILE_BYTES", 64)
+    monkeypatch.setattr(files, "MAX_FILE_BYTES", 64)
     write(tmp_path, "ok.txt", "a\n" * 32)
     assert read_names(tmp_path / "ok.txt") == ["a"] * 32
     path = write(tmp_path, "big.txt", "a\n" * 32 + "b")
@@ -351,7 +351,7 @@ def test_files_beyond_the_size_limit_are_refused(tmp_path, monkeypatch):
 
 
 def test_the_size_limit_is_generous():
-    from skinrender.formats._text import MAX_FILE_BYTES
+    from skinrender.files import MAX_FILE_BYTES
 
     assert MAX_FILE_BYTES >= 2 ** 31
 
