@@ -5,8 +5,9 @@ and a dense libigl-style M @ T product on the same rig), the per-frame time spli
 posing, skinning, upload, render + readback and GIF encoding (with MP4 and WebM encoding
 of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and 2)
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
-and the wall time of `export` to a .glb. Also the time of `skinrender --help`. Writes
-out/bench.json and prints a markdown table.
+and the wall time of `export` to a .glb. Also the time of `skinrender --help`, and GIFs of
+many colours (scripts/bench_gif.py, which also runs alone). Writes out/bench.json and
+prints markdown tables.
 
     python scripts/bench.py [--quick] [--json out/bench.json]
 """
@@ -346,9 +347,14 @@ def main() -> None:
                 "memory": memory_runs(folder, Path(tmp)),
                 "export": export_run(folder, Path(tmp), repeat + 1),
             }
+        print("benchmarking many-colour GIFs ...", file=sys.stderr)
+        from bench_gif import colour_gif_numbers, colour_table
+        results["colour_gif"] = colour_gif_numbers(Path(tmp), 2 * repeat + 1)
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
     print(table(results))
+    print()
+    print(colour_table(results["colour_gif"]))
     print(f"\nwrote {args.json}", file=sys.stderr)
 
 

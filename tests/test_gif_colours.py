@@ -15,6 +15,7 @@ from PIL import Image, ImageSequence
 from skinrender.frames import View, render_frames
 from skinrender.loading import load_model
 from skinrender.output import GifWriter, colour_keys
+from skinrender.output import palette as palette_module
 from skinrender.output.palette import CarriedPalette, nearest_entries
 from skinrender.pipeline import play_shot
 
@@ -121,6 +122,51 @@ def test_another_decoder_reads_the_same_frames(tmp_path, render):
     theirs = np.frombuffer(proc.stdout, np.uint8).reshape(-1, SIZE[1], SIZE[0], 3)
     ours = np.stack(decoded(tmp_path / "d.gif"))
     assert theirs.shape == ours.shape and np.array_equal(theirs, ours)
+
+
+def random_frames(count, seed=8, size=(40, 30)) -> list[np.ndarray]:
+    """(H, W, 3) frames of new random colours each, dark and light in turn (a new
+    palette each)."""
+    rng = np.random.default_rng(seed)
+    return [rng.integers(128 * (k % 2), 128 * (k % 2) + 128, (size[1], size[0], 3),
+                         dtype=np.uint8) for k in range(count)]
+
+
+def test_colours_past_the_list_limit_are_forgotten_too(tmp_path, monkeypatch, builds):
+    """Past FORGET_ALL colours the palette stops listing them and a new palette clears
+    the whole table: no colour keeps the entry of the palette before."""
+    monkeypatch.setattr(palette_module, "FORGET_ALL", 2000)
+    frames = random_frames(6)
+    writer = GifWriter(tmp_path / "f.gif", fps=10, background=False)
+    palettes = []
+    for frame in frames:
+        writer.append(frame)
+        palettes.append(writer._encoder._carried.colours.copy())
+    writer.close()
+    assert len(builds) == 6 and writer._encoder._carried._mapped_count <= 2000 + 1200
+    for k, (got, want, colours) in enumerate(zip(decoded(tmp_path / "f.gif"), frames, palettes)):
+        _, nearest = nearest_entries(want.reshape(-1, 3), colours)
+        assert (distances(got, want).ravel() - nearest).max() <= 1.0 + 1e-3, f"frame {k}"
+
+
+def test_memory_stays_flat_as_new_colours_come(monkeypatch):
+    """Every frame brings 1200 new colours; past the list limit the encoder holds no more."""
+    import tracemalloc
+
+    from skinrender.output import GifFrameEncoder
+
+    monkeypatch.setattr(palette_module, "FORGET_ALL", 5000)
+    rng = np.random.default_rng(9)
+    encoder = GifFrameEncoder()
+    tracemalloc.start()
+    try:
+        held = []
+        for k in range(40):
+            encoder.encode(rng.integers(0, 256, (30, 40, 3), dtype=np.uint8))
+            held.append(tracemalloc.get_traced_memory()[0])
+    finally:
+        tracemalloc.stop()
+    assert held[-1] - held[9] < 20_000, f"{held[-1] - held[9]} bytes more after 30 frames"
 
 
 def test_nearest_entries_are_nearest():

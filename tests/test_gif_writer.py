@@ -90,9 +90,24 @@ def test_abort_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_delays_keep_the_frame_rate(tmp_path):
+def many_colour_frames(count=6, size=(40, 30), seed=5) -> list[np.ndarray]:
+    """Random colours, their left half moving: every frame is quantized (its graphic
+    control extension carries a transparent index)."""
+    noise = np.random.default_rng(seed).integers(0, 256, (size[1], size[0] + count, 3),
+                                                 dtype=np.uint8)
+    frames = []
+    for k in range(count):
+        frame = noise[:, count:].copy()
+        frame[:, :size[0] // 2] = noise[:, k:k + size[0] // 2]
+        frames.append(frame)
+    return frames
+
+
+@pytest.mark.parametrize("frames", [few_colour_frames, many_colour_frames],
+                         ids=["exact", "quantized"])
+def test_delays_keep_the_frame_rate(tmp_path, frames):
     writer = GifWriter(tmp_path / "e.gif", fps=30)
-    for frame in few_colour_frames()[:6]:
+    for frame in frames()[:6]:
         writer.append(frame)
     writer.close()
     with Image.open(tmp_path / "e.gif") as gif:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 FORGET_ALL = 1 << 20  # past this many colours mapped, a new palette clears whole tables
+                      # (the list of the colours mapped stops there: memory stays flat)
 CHUNK = 8192         # colours mapped at a time
 REFINE = 3           # k-means iterations after the median cut
 
@@ -27,7 +28,8 @@ class CarriedPalette:
         self.built_error = 0.0                      # see inexact_error: on the frame built from
         self._index = None                          # (2^24,) uint8 key -> entry
         self._error = None                          # (2^24,) uint16 key -> distance + 1
-        self._mapped: list[np.ndarray] = []         # the keys mapped, to forget them
+        self._mapped: list[np.ndarray] | None = []  # the keys mapped; None: too many
+        self._mapped_count = 0
 
     @property
     def empty(self) -> bool:
@@ -36,8 +38,9 @@ class CarriedPalette:
     def build(self, keys: np.ndarray) -> None:
         """Choose the palette for these (h, w) uint32 colour keys and forget every colour
         mapped through the previous one."""
-        # Median cut of every other pixel (a quarter of the time, no worse), refined
-        # over every pixel's colour: measured on rendered clips (README, Speed).
+        # The median cut of a quarter of the pixels (every other one of every other row:
+        # no worse than of all), refined by k-means over every pixel's colour: lower
+        # mean and worst errors, measured on rendered clips (README, Speed).
         self.colours = refined(median_cut(keys[::2, ::2], self.size), keys, REFINE)
         self.keys = colour_keys(self.colours)
         self._forget()
@@ -49,12 +52,12 @@ class CarriedPalette:
         if self._error is None:
             self._index = np.zeros(1 << 24, np.uint8)
             self._error = np.zeros(1 << 24, np.uint16)
-        elif sum(map(len, self._mapped)) > FORGET_ALL:
+        elif self._mapped is None:
             self._error.fill(0)
         else:
             for keys in self._mapped:
                 self._error[keys] = 0
-        self._mapped = []
+        self._mapped, self._mapped_count = [], 0
 
     def errors(self, keys: np.ndarray) -> np.ndarray:
         """(h, w) uint16: each key's distance to its nearest entry, mapping new keys."""
@@ -75,7 +78,11 @@ class CarriedPalette:
         nearest, distances = nearest_entries(unpack(new), self.colours)
         self._index[new] = nearest
         self._error[new] = np.rint(distances) + 1
-        self._mapped.append(new)
+        self._mapped_count += len(new)
+        if self._mapped_count > FORGET_ALL:
+            self._mapped = None
+        elif self._mapped is not None:
+            self._mapped.append(new)
 
 
 def inexact_error(errors: np.ndarray) -> float:
