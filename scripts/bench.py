@@ -6,8 +6,9 @@ posing, skinning, upload, render + readback and GIF encoding (with MP4 and WebM 
 of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and 2)
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
 the wall time of `export` to a .glb, and what the dataset outputs (--depth, --mask,
---annotations) add to a frame. Also the time of `skinrender --help`. Writes
-out/bench.json and prints a markdown table.
+--annotations) add to a frame; the glTF models (scripts/bench_gltf.py) and GIFs of many
+colours (scripts/bench_gif.py, which also runs alone). Also the time of `skinrender
+--help`. Writes out/bench.json and prints markdown tables.
 
     python scripts/bench.py [--quick] [--json out/bench.json]
 """
@@ -29,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
 import bench_gltf  # noqa: E402  (beside this script)
+from bench_gif import colour_gif_numbers, colour_table  # noqa: E402
 SIZE = (800, 600)
 FPS = 30
 
@@ -413,11 +415,15 @@ def main() -> None:
             }
         print("benchmarking glTF models ...", file=sys.stderr)
         results["gltf"] = bench_gltf.numbers(Path(tmp), repeat, timed_process, args.quick)
+        print("benchmarking many-colour GIFs ...", file=sys.stderr)
+        results["colour_gif"] = colour_gif_numbers(Path(tmp), 2 * repeat + 1)
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
     print(table(results))
     print()
     print(bench_gltf.table(results["gltf"]))
+    print()
+    print(colour_table(results["colour_gif"]))
     print(f"\nwrote {args.json}", file=sys.stderr)
 
 
