@@ -120,7 +120,7 @@ def colour_gif_numbers(tmp: Path, repeat: int) -> dict:
 
     out, models = {}, colour_models()
     for name, source in models.items():
-        frames = list(render_frames(colour_shot(source)))
+        frames = [f.image for f in render_frames(colour_shot(source))]
         row = {"frames": len(frames)}
         for label, make in (("carried", GifFrameEncoder), ("median_cut", median_cut_encoder)):
             path = tmp / f"{name}-{label}.gif"

@@ -38,8 +38,8 @@ def render(request) -> list[np.ndarray]:
     if name != "fish" and not source.exists():
         pytest.skip(f"{source} not here")
     model = load_model(source)
-    frames = list(render_frames(play_shot(model, model.clips[0], View(SIZE, "osmesa"),
-                                          frames=FRAMES)))
+    frames = [f.image for f in render_frames(play_shot(model, model.clips[0],
+                                                       View(SIZE, "osmesa"), frames=FRAMES))]
     assert min(len(np.unique(colour_keys(f))) for f in frames) > 256   # quantized, all
     return frames
 
@@ -99,8 +99,8 @@ def test_new_colours_get_a_new_palette(tmp_path, builds):
     """The fish, then the fish with its channels turned (blue where it was orange): the
     second part is served by a palette of its own, as well as the first by its own."""
     fish = load_model("fish")
-    frames = list(render_frames(play_shot(fish, fish.clips[0], View(SIZE, "osmesa"),
-                                          frames=8)))
+    frames = [f.image for f in render_frames(play_shot(fish, fish.clips[0],
+                                                       View(SIZE, "osmesa"), frames=8))]
     turned = [np.ascontiguousarray(f[..., [2, 0, 1]]) for f in frames]
     write(tmp_path / "n.gif", frames + turned)
     back = decoded(tmp_path / "n.gif")
