@@ -9,6 +9,7 @@ from skinrender.build import build_assets
 from .conftest import ROOT
 
 FILES = ["joints.txt", "mesh.obj", "pose.dmat", "skeleton.bf", "weights.dmat"]
+MODEL_FILES = {"capsule": FILES, "ogre": sorted(FILES + ["colors.dmat"])}
 
 
 @pytest.mark.parametrize("name", ["capsule", "ogre"])
@@ -18,9 +19,10 @@ def test_committed_model_equals_a_fresh_build(tmp_path, name):
     written = build_assets(tmp_path, names=[name])
     assert written == [tmp_path / name]
     committed = ROOT / "assets" / name
-    assert sorted(p.name for p in committed.iterdir()) == FILES
-    assert sorted(p.name for p in written[0].iterdir()) == FILES
-    for file in FILES:
+    files = MODEL_FILES[name]
+    assert sorted(p.name for p in committed.iterdir()) == files
+    assert sorted(p.name for p in written[0].iterdir()) == files
+    for file in files:
         fresh, kept = (written[0] / file).read_bytes(), (committed / file).read_bytes()
         assert fresh == kept, f"assets/{name}/{file} differs from a fresh build: " \
                               "run 'skinrender build-assets'"

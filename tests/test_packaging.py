@@ -25,6 +25,7 @@ def test_wheel_installs_and_loads_bundled_models(tmp_path):
     for model in ("capsule", "ogre"):
         for name in ("mesh.obj", "skeleton.bf", "weights.dmat", "pose.dmat", "joints.txt"):
             assert f"skinrender/assets/{model}/{name}" in names
+    assert "skinrender/assets/ogre/colors.dmat" in names
     assert "skinrender/assets/fish.glb" in names
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",

@@ -50,6 +50,24 @@ SIDE_JOINTS = [  # given for the left side (+x)
 ]
 
 # --- the body -------------------------------------------------------------------------
+# The primitives that the colours (ogre_colors.py) pick out by name; side ones for the left.
+MUZZLE = Ellipsoid((0.0, 1.63, 0.29), (0.24, 0.11, 0.17))
+JAW = Ellipsoid((0.0, 1.53, 0.31), (0.25, 0.1, 0.21))
+CHIN = Ellipsoid((0.0, 1.48, 0.4), (0.15, 0.07, 0.1))
+BROW = Capsule((0.0, 1.79, 0.41), (0.19, 1.795, 0.33), 0.056, 0.04)
+EYEBALL = Ellipsoid((0.105, 1.708, 0.368), (0.046, 0.046, 0.046))
+TUSK = Capsule((0.14, 1.55, 0.48), (0.21, 1.72, 0.53), 0.048, 0.012)
+# The three fingers, each from the palm to the knuckle and from the knuckle to its tip.
+FINGERS = [(Capsule(a, b, ra, rb), k) for a, b, ra, rb, k in (
+    ((0.72, 0.52, -0.055), (0.72, 0.41, -0.08), 0.05, 0.046, 0.02),
+    ((0.72, 0.41, -0.08), (0.67, 0.335, -0.09), 0.046, 0.04, 0.015),
+    ((0.72, 0.52, 0.045), (0.72, 0.41, 0.045), 0.052, 0.048, 0.02),
+    ((0.72, 0.41, 0.045), (0.67, 0.335, 0.045), 0.048, 0.042, 0.015),
+    ((0.72, 0.52, 0.145), (0.72, 0.41, 0.17), 0.05, 0.046, 0.02),
+    ((0.72, 0.41, 0.17), (0.67, 0.335, 0.18), 0.046, 0.04, 0.015))]
+FINGERTIPS = [shape for shape, _k in FINGERS[1::2]]
+THUMB_TIP = Capsule((0.62, 0.53, 0.23), (0.6, 0.47, 0.215), 0.044, 0.036)
+
 # part, primitive, blend radius. Side primitives are given for the left side. A Carve cuts
 # its shape out of the rows before it. Neighbouring shapes either overlap or keep over a
 # cell and a half apart (tusk and lip, finger and finger): a gap near the cell size closes
@@ -63,17 +81,17 @@ CENTRE_SHAPES = [
     ("chest", Ellipsoid((0.0, 1.4, -0.2), (0.38, 0.22, 0.2)), 0.08),
     ("neck", Capsule((0.0, 1.4, -0.02), (0.0, 1.6, 0.16), 0.18, 0.16), 0.06),
     ("head", Ellipsoid((0.0, 1.76, 0.16), (0.24, 0.21, 0.23)), 0.05),       # skull
-    ("head", Ellipsoid((0.0, 1.63, 0.29), (0.24, 0.11, 0.17)), 0.05),       # muzzle
+    ("head", MUZZLE, 0.05),
     ("head", Capsule((0.0, 1.76, 0.41), (0.0, 1.68, 0.47), 0.035, 0.05), 0.04),  # nose
     ("head", Ellipsoid((0.0, 1.65, 0.45), (0.105, 0.045, 0.05)), 0.03),    # its wings
-    ("jaw", Ellipsoid((0.0, 1.53, 0.31), (0.25, 0.1, 0.21)), 0.015),
-    ("jaw", Ellipsoid((0.0, 1.48, 0.4), (0.15, 0.07, 0.1)), 0.03),
+    ("jaw", JAW, 0.015),
+    ("jaw", CHIN, 0.03),
 ]
 SIDE_SHAPES = [
-    ("head", Capsule((0.0, 1.79, 0.41), (0.19, 1.795, 0.33), 0.056, 0.04), 0.04),  # brow
+    ("head", BROW, 0.04),
     ("head", Carve(Ellipsoid((0.105, 1.715, 0.43), (0.075, 0.06, 0.07))), 0.02),  # socket
-    ("head", Ellipsoid((0.105, 1.708, 0.368), (0.046, 0.046, 0.046)), 0.01),    # eyeball
-    ("jaw", Capsule((0.14, 1.55, 0.48), (0.21, 1.72, 0.53), 0.048, 0.012), 0.02),  # tusk
+    ("head", EYEBALL, 0.01),
+    ("jaw", TUSK, 0.02),
     ("ear", Capsule((0.22, 1.72, 0.16), (0.4, 1.83, 0.1), 0.055, 0.014), 0.03),
     ("arm", Ellipsoid((0.54, 1.38, -0.04), (0.16, 0.16, 0.16)), 0.06),
     ("arm", Capsule((0.54, 1.38, -0.04), (0.64, 1.02, -0.02), 0.13, 0.11), 0.05),
@@ -81,15 +99,9 @@ SIDE_SHAPES = [
     ("arm", Ellipsoid((0.655, 0.92, -0.01), (0.14, 0.17, 0.14)), 0.06),
     ("hand", Ellipsoid((0.7, 0.6, 0.05), (0.095, 0.13, 0.15)), 0.04),          # palm
     # Three thick fingers, joined in the palm, fanning apart below it and curling in (-x).
-    *[("hand", Capsule(a, b, ra, rb), k) for a, b, ra, rb, k in (
-        ((0.72, 0.52, -0.055), (0.72, 0.41, -0.08), 0.05, 0.046, 0.02),
-        ((0.72, 0.41, -0.08), (0.67, 0.335, -0.09), 0.046, 0.04, 0.015),
-        ((0.72, 0.52, 0.045), (0.72, 0.41, 0.045), 0.052, 0.048, 0.02),
-        ((0.72, 0.41, 0.045), (0.67, 0.335, 0.045), 0.048, 0.042, 0.015),
-        ((0.72, 0.52, 0.145), (0.72, 0.41, 0.17), 0.05, 0.046, 0.02),
-        ((0.72, 0.41, 0.17), (0.67, 0.335, 0.18), 0.046, 0.04, 0.015))],
+    *[("hand", shape, k) for shape, k in FINGERS],
     ("hand", Capsule((0.66, 0.63, 0.15), (0.62, 0.53, 0.23), 0.05, 0.044), 0.02),  # thumb
-    ("hand", Capsule((0.62, 0.53, 0.23), (0.6, 0.47, 0.215), 0.044, 0.036), 0.015),
+    ("hand", THUMB_TIP, 0.015),
     ("leg", Capsule((0.2, 0.78, 0.0), (0.25, 0.45, 0.04), 0.17, 0.14), 0.06),
     ("leg", Capsule((0.25, 0.45, 0.04), (0.27, 0.15, -0.02), 0.14, 0.11), 0.05),
     ("leg", Ellipsoid((0.25, 0.34, -0.03), (0.12, 0.12, 0.12)), 0.05),
@@ -267,6 +279,15 @@ def ogre_poses(names: list[str]) -> np.ndarray:
     return np.stack([rest, stride, mirror_pose(stride, names)])
 
 
+def colors(vertices: np.ndarray, faces: np.ndarray, rows) -> np.ndarray:
+    """(V, 3) sRGB vertex colours from the primitive each vertex lies on."""
+    from .ogre_colors import ogre_colors
+
+    named = dict(mirror=mirror_shape, muzzle=MUZZLE, jaw=JAW, chin=CHIN, brow=BROW,
+                 eyeball=EYEBALL, tusk=TUSK, fingertips=FINGERTIPS, thumb_tip=THUMB_TIP)
+    return ogre_colors(vertices, faces, rows, body_field(vertices, rows)[1], named)
+
+
 def build_ogre(folder) -> None:
     from . import write_model_folder
 
@@ -277,4 +298,5 @@ def build_ogre(folder) -> None:
                        offsets=relative_offsets(parents, positions),
                        weights=ogre_weights(vertices, faces, rows, names, positions, tails),
                        poses=ogre_poses(names), joint_names=names,
-                       header="skinrender ogre, written by skinrender.build.ogre")
+                       header="skinrender ogre, written by skinrender.build.ogre",
+                       colors=colors(vertices, faces, rows))
