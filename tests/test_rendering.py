@@ -13,7 +13,8 @@ from skinrender.formats.folder import read_folder
 from skinrender.loading import load_model, model_from_folder, resolve_model
 from skinrender.posing import PosedPart
 from skinrender.rendering import (VIEW_DIRECTION, YFOV, DrawFrame, Renderer, choose_backend,
-                                  fit_distance, homework_part, is_closed_oriented, look_at)
+                                  encloses_volume, fit_distance, homework_part,
+                                  is_closed_oriented, look_at)
 from skinrender.skinning import vertex_normals
 
 from .conftest import GOLDEN_SIZE
@@ -135,3 +136,12 @@ def test_inward_wound_closed_meshes_are_drawn_from_both_sides():
     inward = mesh(model).faces[:, ::-1]
     assert not homework_part(inward, mesh(model).vertices).cull
     assert homework_part(mesh(model).faces, mesh(model).vertices).cull
+
+
+def test_outward_winding_is_recognized_far_from_the_origin():
+    """From the origin, a mesh 1e6 away sums triple products of 1e18 whose sign is noise;
+    a wrong answer drew the ogre double-sided, and its shadow map from the wrong side."""
+    part = mesh(load_model("capsule"))
+    for shift in (0.0, 1e6, 1e9):
+        assert encloses_volume(part.vertices + shift, part.faces)
+        assert not encloses_volume(part.vertices + shift, part.faces[:, ::-1])

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import GREY, Material
+from ..srgb import srgb_decode
 
 
 @dataclass(frozen=True)
@@ -37,8 +38,7 @@ class DrawPart:
 def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
     """(..., 3) sRGB in [0, 1] -> linear RGB, which pyrender's shader takes for COLOR_0
     (it encodes its output as sRGB, so a colour comes out as given where fully lit)."""
-    colors = np.clip(np.asarray(colors, dtype=np.float64), 0.0, 1.0)
-    return np.where(colors <= 0.04045, colors / 12.92, ((colors + 0.055) / 1.055) ** 2.4)
+    return srgb_decode(colors)
 
 
 def is_closed_oriented(faces: np.ndarray) -> bool:
@@ -61,8 +61,13 @@ def is_closed_oriented(faces: np.ndarray) -> bool:
 
 
 def encloses_volume(vertices: np.ndarray, faces: np.ndarray) -> bool:
-    """Do (F, 3) faces over (V, 3) vertices wind outward (positive signed volume)?"""
+    """Do (F, 3) faces over (V, 3) vertices wind outward (positive signed volume)?
+
+    Measured from the middle of the mesh: from the origin, a model far from it (1e6
+    away) sums triple products of 1e18 that cancel to its volume, and the sign is noise.
+    """
     corners = vertices[faces]
+    corners = corners - 0.5 * (corners.min(axis=(0, 1)) + corners.max(axis=(0, 1)))
     return float(np.einsum("ij,ij->i", corners[:, 0],
                            np.cross(corners[:, 1], corners[:, 2])).sum()) > 0
 
@@ -152,13 +157,16 @@ WHITE = Material(name="white", base_color=(1.0, 1.0, 1.0, 1.0), metallic=0.0, ro
 
 
 def homework_part(faces: np.ndarray, rest_vertices: np.ndarray,
-                  colors: np.ndarray | None = None) -> DrawPart:
-    """A homework mesh as the homework viewer drew it: the light grey (or white under
-    sRGB vertex ``colors`` (V, 3)), back faces culled only where the surface is closed,
+                  colors: np.ndarray | None = None,
+                  linear: np.ndarray | None = None) -> DrawPart:
+    """A homework mesh as the homework viewer drew it: the light grey, or white under
+    vertex colours (sRGB ``colors`` (V, 3), the weights view, or ``linear`` (V, 4)
+    RGBA, a folder's own), back faces culled only where the surface is closed,
     consistently oriented and wound outward (that halves llvmpipe's work; an open or
     inconsistent mesh is drawn double-sided)."""
     cull = is_closed_oriented(faces) and encloses_volume(rest_vertices, faces)
-    if colors is None:
+    if colors is not None:
+        linear = np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
+    if linear is None:
         return DrawPart(faces=faces, material=GREY, cull=cull)
-    linear = np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
     return DrawPart(faces=faces, material=WHITE, colors=linear, cull=cull)

@@ -4,6 +4,8 @@ new vertex data and reads back colour."""
 from __future__ import annotations
 
 import contextlib
+import os
+import sys
 
 import numpy as np
 
@@ -11,7 +13,11 @@ from .. import stopping
 from ..errors import SkinrenderError
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend
 from .camera import YFOV, DrawFrame
-from .parts import DrawPart, PartBuffer
+from .floor import FLOOR, Floor, floor_mesh
+from .lights import HEADLIGHT, Lighting, direction_to, light_pose, pyrender_light
+from .parts import DrawPart, PartBuffer, pyrender_material
+from .shadows import SHADOW_DEFINES, light_camera, shadow_program, shadow_texture
+from .supersample import Downsampler
 
 BACKGROUND = (1.0, 1.0, 1.0)
 # GL_OUT_OF_MEMORY, and GL_INVALID_FRAMEBUFFER_OPERATION: at the sizes we allow, the
@@ -26,32 +32,52 @@ class OneContextProgramCache:
     is a new ctypes pointer on every call, and ctypes pointers compare by identity: every
     frame missed the cache and compiled and kept one more program (3 MB of llvmpipe code
     a frame). A renderer owns a single context, so the shaders and defines are key enough.
+    Programs that draw shadows are made here, with :func:`.shadows.shadow_program`'s
+    cheaper lookups.
     """
 
-    def __init__(self, cache):
+    def __init__(self, cache, pyrender=None):
         self._cache = cache
+        self._pyrender = pyrender
         self._programs = {}
+        self._own = []
 
     def get_program(self, vertex_shader, fragment_shader, geometry_shader=None,
                     defines=None):
         key = (vertex_shader, fragment_shader, geometry_shader,
                tuple(sorted((defines or {}).items())))
         if key not in self._programs:
-            self._programs[key] = self._cache.get_program(vertex_shader, fragment_shader,
-                                                          geometry_shader, defines)
+            if self._pyrender is not None and any(d in (defines or {}) for d in SHADOW_DEFINES):
+                paths = [None if name is None else os.path.join(self._cache.shader_dir, name)
+                         for name in (vertex_shader, fragment_shader, geometry_shader)]
+                program = shadow_program(self._pyrender, *paths, defines)
+                self._own.append(program)
+            else:
+                program = self._cache.get_program(vertex_shader, fragment_shader,
+                                                  geometry_shader, defines)
+            self._programs[key] = program
         return self._programs[key]
 
     def clear(self) -> None:
+        for program in self._own:
+            program.delete()
         self._cache.clear()
-        self._programs = {}
+        self._programs, self._own = {}, []
 
 
 class Renderer:
     """One offscreen context and scene per run; each frame only uploads new vertex data.
 
-    parts: the DrawParts, in draw order; size: (width, height). Each frame is drawn in a
-    :class:`DrawFrame` fitted to its drawn vertices and the camera: near and far planes
-    that hold the model, at any scale and any distance from the origin.
+    parts: the DrawParts, in draw order; size: (width, height) of the frames returned.
+    Each frame is drawn in a :class:`DrawFrame` fitted to its drawn vertices (and the
+    floor) and the camera: near and far planes that hold them, at any scale and any
+    distance from the origin.
+
+    ssaa: draw at ``ssaa`` times the size and average each block down in linear light
+    (:mod:`.supersample`); ``draw(supersample=False)`` draws at the output size instead.
+    lighting: the lights (:mod:`.lights`), placed each frame from the camera. floor: a
+    :class:`.Floor`, a node of its own that receives the key light's shadow (see
+    ``floor_visible``), or None.
 
     A stop signal (:mod:`..stopping`) never interrupts pyrender's imports or OpenGL work
     (trimesh's imports swallow KeyboardInterrupt; a half-done GL call could break the
@@ -59,12 +85,22 @@ class Renderer:
     a MemoryError.
     """
 
-    def __init__(self, parts: list[DrawPart], size: tuple[int, int], backend: str = "auto"):
+    def __init__(self, parts: list[DrawPart], size: tuple[int, int], backend: str = "auto",
+                 ssaa: int = 1, lighting: Lighting = HEADLIGHT, floor: Floor | None = None):
         self.backend = choose_backend(backend)
         self.width, self.height = size
         self.parts = list(parts)
+        self.ssaa = int(ssaa)
+        self._downsample = Downsampler(self.ssaa)
+        self.lighting = lighting
+        self.floor = floor
         with stopping.deferred():
             self._setup()
+
+    @property
+    def render_size(self) -> tuple[int, int]:
+        """(width, height) that a supersampled frame is drawn at."""
+        return self.width * self.ssaa, self.height * self.ssaa
 
     def _setup(self) -> None:
         try:
@@ -77,22 +113,66 @@ class Renderer:
         self._drawn = [np.unique(p.faces) for p in self.parts]
         self._buffers = None
         self._pose = np.eye(4)
-        self.scene = pyrender.Scene(bg_color=[*BACKGROUND, 1.0], ambient_light=[0.3] * 3)
+        self.scene = pyrender.Scene(bg_color=[*BACKGROUND, 1.0],
+                                    ambient_light=[self.lighting.ambient] * 3)
         self._camera = self.scene.add(pyrender.PerspectiveCamera(
             yfov=YFOV, aspectRatio=self.width / self.height))
-        self._light = self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
+        self._lights = [(light, self.scene.add(pyrender_light(pyrender, light)))
+                        for light in self.lighting.lights]
+        self._floor_node = None if self.floor is None else self.scene.add(
+            floor_mesh(pyrender, pyrender_material(pyrender, FLOOR, cull=True)))
+        self._shadows = None
+        self._setup_shadows(pyrender)
         try:
             with self._memory_errors():
-                self._renderer = pyrender.OffscreenRenderer(self.width, self.height)
+                # At the supersampled size: OSMesa draws into this buffer itself.
+                self._renderer = pyrender.OffscreenRenderer(*self.render_size)
         except MemoryError:
             raise
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
                                   f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
         inner = self._renderer._renderer
-        inner._program_cache = OneContextProgramCache(inner._program_cache)
+        inner._program_cache = OneContextProgramCache(inner._program_cache, pyrender)
         if self._renderer._platform.supports_framebuffers():
             inner._read_main_framebuffer = self._read_resolved_color
+            if self.ssaa > 1:
+                self._pyrender_framebuffer = inner._configure_main_framebuffer
+                inner._configure_main_framebuffer = self._single_sampled_framebuffer
+        if self._shadows is not None:
+            self._pyrender_shadow_pass = inner._shadow_mapping_pass
+            inner._shadow_mapping_pass = self._shadow_pass
+            inner._get_light_cam_matrices = self._light_camera
+
+    def _setup_shadows(self, pyrender) -> None:
+        """With a floor, the key light casts shadows on it (see :mod:`.shadows`)."""
+        key = self.lighting.key
+        if self.floor is None or key is None:
+            return
+        node = next(node for light, node in self._lights if light is key)
+        node.light.shadow_texture = shadow_texture(pyrender)
+        self._shadows = (key, node)
+        self._shadow_matrices = (np.eye(4), np.eye(4))
+
+    @property
+    def floor_visible(self) -> bool:
+        """Whether the floor is drawn (False: a pass that shows the model alone)."""
+        return self._floor_node is not None and self._floor_node.mesh.is_visible
+
+    @floor_visible.setter
+    def floor_visible(self, visible: bool) -> None:
+        if self._floor_node is not None:
+            self._floor_node.mesh.is_visible = bool(visible)
+
+    @property
+    def flags(self) -> int:
+        """pyrender's render flags for a colour frame (offscreen framebuffer or not)."""
+        flags = self._pyrender.RenderFlags
+        value = flags.OFFSCREEN if self._renderer._platform.supports_framebuffers() \
+            else flags.NONE
+        if self._shadows is not None:
+            value |= flags.SHADOWS_DIRECTIONAL
+        return value
 
     @property
     def culls_back_faces(self) -> bool:
@@ -100,7 +180,7 @@ class Renderer:
         return all(p.cull for p in self.parts)
 
     def set_camera(self, pose: np.ndarray) -> None:
-        """Move the camera, and the light with it, to a (4, 4) camera-to-world pose."""
+        """Move the camera, and the lights with it, to a (4, 4) camera-to-world pose."""
         self._pose = np.array(pose, dtype=np.float64)
 
     def render(self, posed: list) -> np.ndarray:
@@ -123,9 +203,16 @@ class Renderer:
                 self.scene.add(self._pyrender.Mesh([buffer.primitive]))
         points = np.concatenate([p.vertices if len(d) == len(p.vertices) else p.vertices[d]
                                  for p, d in zip(posed, self._drawn)])
-        frame = DrawFrame.fitted(points, self._pose)
+        rim = np.empty((0, 3)) if self.floor is None else self.floor.rim()
+        frame = DrawFrame.fitted(np.vstack([points, rim]), self._pose)
         self.scene.set_pose(self._camera, frame.pose)
-        self.scene.set_pose(self._light, frame.pose)
+        for light, node in self._lights:
+            self.scene.set_pose(node, light_pose(light, self._pose))
+        if self._floor_node is not None:
+            self.scene.set_pose(self._floor_node, self.floor.pose(frame.origin, frame.unit))
+        if self._shadows is not None:
+            self._shadow_matrices = light_camera(direction_to(self._shadows[0], self._pose),
+                                                 frame.local(points), frame.local(rim))
         camera = self._camera.camera
         camera.znear, camera.zfar = frame.near, frame.far
         from OpenGL import GL
@@ -135,20 +222,23 @@ class Renderer:
             buffer.fill(p, frame.local)
             buffer.upload(GL)
 
-    def draw(self) -> np.ndarray:
-        """Render what was uploaded last: (H, W, 3) uint8 RGB."""
-        with stopping.deferred(), self._memory_errors():
-            color = self._draw()
+    def draw(self, supersample: bool = True) -> np.ndarray:
+        """Render what was uploaded last: (H, W, 3) uint8 RGB, supersampled as the
+        renderer was made to, or (supersample=False) drawn at the output size."""
+        size = self.render_size if supersample else (self.width, self.height)
+        with stopping.deferred(), self._memory_errors(size):
+            color = self._draw(*size)
         for buffer in self._buffers:
             buffer.uploaded = True
-        return color
+        return self._downsample(color) if supersample else color
 
     @contextlib.contextmanager
-    def _memory_errors(self):
+    def _memory_errors(self, size: tuple[int, int] | None = None):
         """OpenGL's out-of-memory errors as a MemoryError that says what did not fit."""
         from OpenGL.error import GLError
 
-        what = f"OpenGL ({self.backend}) could not allocate the {self.width}x{self.height} frame"
+        width, height = size or self.render_size
+        what = f"OpenGL ({self.backend}) could not allocate the {width}x{height} frame"
         try:
             yield
         except GLError as e:
@@ -160,17 +250,62 @@ class Renderer:
                 raise
             raise MemoryError(what) from None     # PyOpenGL's readback says nothing
 
-    def _draw(self) -> np.ndarray:
+    def _draw(self, width: int, height: int) -> np.ndarray:
         """OffscreenRenderer.render without the depth readback (and its linearization) that
-        pyrender always does: only the colour comes back, as a fresh (H, W, 3) array."""
+        pyrender always does: only the colour comes back, as a fresh (height, width, 3)
+        array. Any size up to render_size (OSMesa draws into its buffer's lower left)."""
         offscreen = self._renderer
         offscreen._platform.make_current()
         inner = offscreen._renderer
-        inner.viewport_width, inner.viewport_height = self.width, self.height
+        inner.viewport_width, inner.viewport_height = width, height
+        color = inner.render(self.scene, self.flags)
         if offscreen._platform.supports_framebuffers():   # EGL: a multisampled framebuffer
-            return inner.render(self.scene, self._pyrender.RenderFlags.OFFSCREEN)
-        inner.render(self.scene, self._pyrender.RenderFlags.NONE)   # OSMesa: the front buffer
-        return np.ascontiguousarray(inner.read_color_buf())
+            return color
+        return np.ascontiguousarray(inner.read_color_buf())   # OSMesa: the front buffer
+
+    def _shadow_pass(self, scene, light_node, flags) -> None:
+        """pyrender's shadow map pass for the key light only, without the floor.
+
+        Where every part is a closed surface drawn with back faces culled, the map holds
+        their far sides (pyrender culls back faces in this pass: with clockwise as the
+        front, the faces towards the light are culled instead). A lit surface is then
+        compared against the depth of the model's other side, not its own, and does not
+        speckle where the map's texels slant across it (shadow acne); the far sides are
+        unlit anyway.
+        """
+        from OpenGL import GL
+
+        if light_node is not self._shadows[1]:
+            return
+        shown = self.floor_visible
+        self.floor_visible = False
+        if self.culls_back_faces:
+            GL.glFrontFace(GL.GL_CW)
+        try:
+            self._pyrender_shadow_pass(scene, light_node, flags)
+        finally:
+            GL.glFrontFace(GL.GL_CCW)
+            self.floor_visible = shown
+
+    def _light_camera(self, scene, light_node, flags) -> tuple[np.ndarray, np.ndarray]:
+        """The key light's shadow camera (V, P), fitted to this frame in _upload."""
+        return self._shadow_matrices
+
+    def _single_sampled_framebuffer(self) -> None:
+        """pyrender's framebuffer set-up with single-sampled storage in place of its 4x
+        multisampling: supersampling smooths the edges instead (on llvmpipe, 4x MSAA at
+        the supersampled size nearly doubled the frame's cost), as OSMesa's do."""
+        module = sys.modules[type(self._renderer._renderer).__module__]
+        multisampled = module.glRenderbufferStorageMultisample
+
+        def single_sampled(target, _samples, internal_format, width, height):
+            return multisampled(target, 0, internal_format, width, height)
+
+        module.glRenderbufferStorageMultisample = single_sampled
+        try:
+            self._pyrender_framebuffer()
+        finally:
+            module.glRenderbufferStorageMultisample = multisampled
 
     def _read_resolved_color(self, scene, flags) -> np.ndarray:
         """Resolve the multisampled colour buffer and read it, top row first."""
