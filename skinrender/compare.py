@@ -44,9 +44,11 @@ def compared_poses(model: Model, clip=None) -> tuple[list[str], LocalPose, tuple
             (clip, Timeline.play(clip)))
 
 
-def render_cells(model: Model, size: tuple[int, int], backend: str = "auto",
-                 clip=None) -> tuple[list[str], list[list[np.ndarray]]]:
-    """Row titles and (rows, columns) of (H, W, 3) uint8 images, columns as COLUMNS."""
+def render_cells(model: Model, size: tuple[int, int], backend: str = "auto", clip=None,
+                 material: str = "model",
+                 ssaa: int = 1) -> tuple[list[str], list[list[np.ndarray]]]:
+    """Row titles and (rows, columns) of (H, W, 3) uint8 images, columns as COLUMNS
+    (the skinning columns in ``material``, every cell supersampled ``ssaa`` times)."""
     titles, poses, framed_with = compared_poses(model, clip)
     rows = PoseSequence(poses, framed_with)
     timeline = Timeline(frames=len(poses), step=1.0, duration=rows.duration)
@@ -55,16 +57,18 @@ def render_cells(model: Model, size: tuple[int, int], backend: str = "auto",
     columns = []
     for _title, method, weights_view in COLUMNS:
         view = View(size=size, backend=backend, method=method, skeleton=weights_view,
-                    weights=ALL_JOINTS if weights_view else None)
+                    weights=ALL_JOINTS if weights_view else None, material=material,
+                    ssaa=ssaa)
         columns.append(list(render_frames(Shot(model, rows, timeline, view, camera))))
     return titles, [list(row) for row in zip(*columns)]
 
 
 def compare_sheet(model: Model, size: tuple[int, int] = (320, 240),
-                  backend: str = "auto", clip=None) -> np.ndarray:
+                  backend: str = "auto", clip=None, material: str = "model",
+                  ssaa: int = 1) -> np.ndarray:
     """The labelled sheet as one (H, W, 3) uint8 image; ``size`` is each cell's (w, h)."""
     legend = list(zip(model.joint_names, joint_colours(model.joint_count)))
-    titles, cells = render_cells(model, size, backend, clip)
+    titles, cells = render_cells(model, size, backend, clip, material, ssaa)
     return assemble_sheet(cells, model.name, [title for title, _, _ in COLUMNS], titles,
                           legend)
 

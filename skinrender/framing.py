@@ -64,3 +64,18 @@ def frame_camera(posers: list[Poser], clip, timeline, aspect: float,
     for points in cache if cache is not None else every_point():
         distance = max(distance, *(fit_distance(points, centre, d, aspect) for d in directions))
     return CameraPath(centre, distance, orbit)
+
+
+def lowest_point(poser: Poser, clip, timeline) -> float:
+    """The lowest height (world y) that a drawn vertex reaches in any frame of
+    ``timeline`` (where a floor goes so that nothing sinks into it)."""
+    used = [np.unique(part.faces) for part in poser.model.parts]
+    lowest = np.inf
+    for chunk in timeline.chunks(range(timeline.frames)):
+        pose = clip.sample(poser.model.skeleton, timeline.times(chunk))
+        world = poser.world(pose)
+        for i in range(len(chunk)):
+            for posed, u in zip(poser.pose_frame(world, pose, i), used):
+                if len(u):
+                    lowest = min(lowest, float(posed.vertices[u, 1].min()))
+    return lowest if np.isfinite(lowest) else 0.0

@@ -12,6 +12,7 @@ from .errors import SkinrenderError
 from .formats.folder import FolderModel, read_folder
 from .model import MeshPart, Model, Skeleton, Skin
 from .rig import compose, forward_kinematics
+from .srgb import srgb_decode
 
 GLTF_SUFFIXES = (".glb", ".gltf")
 
@@ -81,8 +82,9 @@ def load_model(name_or_path: str | os.PathLike) -> Model:
 
 def model_from_folder(data: FolderModel, source: str = "") -> Model:
     """A folder's joints become nodes (rest TRS: the offset and pose 1's rotation), one
-    skin over all of them with inverse bind matrices A(j)^-1, one part, and the walk
-    clip between its key poses."""
+    skin over all of them with inverse bind matrices A(j)^-1, one part (its colours, if
+    the folder has them, turned from sRGB into linear RGBA once here), and the walk clip
+    between its key poses."""
     joints = len(data.parents)
     ones = np.ones((joints, 3))
     skeleton = Skeleton(names=data.joint_names, parents=data.parents,
@@ -91,8 +93,11 @@ def model_from_folder(data: FolderModel, source: str = "") -> Model:
     rest_world = forward_kinematics(data.parents, data.offsets, data.poses[0])
     skin = Skin(joints=np.arange(joints), inverse_bind=np.linalg.inv(rest_world), name="skin")
     influences = _dense_to_sparse(data.weights)
+    colors = None
+    if data.colors is not None:
+        colors = np.hstack([srgb_decode(data.colors), np.ones((len(data.colors), 1))])
     part = MeshPart(vertices=data.vertices, faces=data.faces, smooth_normals=True, skin=0,
-                    joints=influences[0], weights=influences[1], name="mesh",
+                    joints=influences[0], weights=influences[1], colors=colors, name="mesh",
                     source="mesh.obj")
     clips = (WalkClip(data.poses),) if len(data.poses) >= 2 else ()
     return Model(skeleton=skeleton, skins=(skin,), parts=(part,), clips=clips,

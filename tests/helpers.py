@@ -52,11 +52,13 @@ def walk_framed(model, rotations) -> Still:
 
 
 def still(model, rotations, size, backend: str = "osmesa", method: str = "lbs",
-          orbit: bool = False, skeleton: bool = False, weights=None) -> np.ndarray:
+          orbit: bool = False, skeleton: bool = False, weights=None,
+          **look) -> np.ndarray:
     """(J, 4) rotations rendered as ``pose`` renders them: one (H, W, 3) uint8 image.
-    weights: None, "all" or a joint index (the weights view)."""
+    weights: None, "all" or a joint index (the weights view); look: View's material,
+    floor and ssaa."""
     view = View(size=size, backend=backend, method=method, orbit=orbit, skeleton=skeleton,
-                weights=ALL_JOINTS if weights == "all" else weights)
+                weights=ALL_JOINTS if weights == "all" else weights, **look)
     return render_still(Shot(model, walk_framed(model, rotations), Timeline.still(), view))
 
 

@@ -103,6 +103,22 @@ def binary_weights_short(folder: Path) -> None:
     path.write_bytes(path.read_bytes()[:-8])
 
 
+def colours(change):
+    """A colors.dmat for the capsule (a grey ramp), then ``change`` applied to it."""
+    def corrupt(folder: Path) -> None:
+        count = len(read_dmat(folder / "weights.dmat"))
+        ramp = np.repeat(np.linspace(0.0, 1.0, count)[:, None], 3, axis=1)
+        write_dmat(folder / "colors.dmat", change(ramp))
+    return corrupt
+
+
+def set_entry(row: int, col: int, value: float):
+    def change(matrix):
+        matrix[row, col] = value
+        return matrix
+    return change
+
+
 def all_of(*corruptions):
     def corrupt(folder: Path) -> None:
         for change in corruptions:
@@ -209,6 +225,20 @@ CASES = [
     ("mesh-link-outside", link_outside("mesh.obj"), "mesh.obj", "outside the model folder"),
     ("joints-count", edit_text("joints.txt", lambda t: t + "extra\n"), "joints.txt",
      "5 names for the 4 joints"),
+    ("colors-rows", colours(lambda c: c[:-1]), "colors.dmat",
+     "2081 rows, but mesh.obj has 2082 vertices"),
+    ("colors-cols", colours(lambda c: np.hstack([c, c[:, :1]])), "colors.dmat",
+     "4 columns, not 3"),
+    ("colors-above-one", colours(set_entry(5, 1, 1.5)), "colors.dmat",
+     "vertex 5, green: 1.5 is outside 0 to 1"),
+    ("colors-negative", colours(set_entry(9, 2, -0.25)), "colors.dmat",
+     "vertex 9, blue: -0.25 is outside 0 to 1"),
+    ("colors-nan", all_of(colours(lambda c: c), edit_text("colors.dmat", set_value(10, "nan"))),
+     "colors.dmat:12:", "finite"),
+    ("colors-link-outside", all_of(colours(lambda c: c), link_outside("colors.dmat")),
+     "colors.dmat", "outside the model folder"),
+    ("colors-unreadable", all_of(colours(lambda c: c), directory_instead("colors.dmat")),
+     "colors.dmat", "directory"),
     *[(f"missing-{name}", remove(name), name, "not found")
       for name in ("mesh.obj", "skeleton.bf", "weights.dmat", "pose.dmat")],
     *[(f"unreadable-{name}", directory_instead(name), name, "directory")
@@ -305,6 +335,9 @@ OPTION_CASES = [
     ("cycles-huge", ["--cycles", "1e308"], "'--cycles'"),       # gave a blank GIF
     ("cycles-above-max", ["--cycles", "1000000.5"], "'--cycles'"),
     ("model-missing", ["--model", "no-such-model"], "no-such-model"),
+    ("ssaa-four", ["--ssaa", "4"], "'--ssaa'"),
+    ("ssaa-too-large", ["--size", "8000x6000", "--ssaa", "3"], "'--ssaa'"),
+    ("material-unknown", ["--material", "chrome"], "'--material'"),
 ]
 
 

@@ -74,9 +74,11 @@ def test_the_ogres_file_holds_the_folder_as_it_is(tmp_path):
     assert accessors[primitive["attributes"]["POSITION"]]["componentType"] == 5126
     assert accessors[primitive["attributes"]["JOINTS_0"]]["componentType"] == 5121
     assert "JOINTS_1" not in primitive["attributes"]                         # 4 influences
-    # The grey of the render, culled (the ogre is closed and outward).
-    assert doc["materials"] == [{"name": "grey", "pbrMetallicRoughness": {
-        "baseColorFactor": [0.8, 0.8, 0.8, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.7}}]
+    # The white the render puts under the ogre's colours, culled (the ogre is closed and
+    # outward), and the colours as COLOR_0, linear as glTF means them.
+    assert doc["materials"] == [{"name": "white", "pbrMetallicRoughness": {
+        "metallicFactor": 0.0, "roughnessFactor": 0.7}}]
+    assert np.allclose(part.colors, source.colors, atol=1e-6)
     assert doc["asset"]["generator"].startswith("skinrender ")
 
 

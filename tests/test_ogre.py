@@ -274,5 +274,6 @@ def test_skin_bends_without_tears_flips_or_collapse(ogre, t):
                                          ("ogre_pose3", 3, None), ("ogre_t+0.5", None, 0.5),
                                          ("ogre_t-0.5", None, -0.5)])
 def test_golden(ogre, golden, name, pose, t):
+    """The homework's look, which --material grey keeps."""
     rotations = pose_rotations(ogre.key_poses, pose) if pose else blend_pose(ogre.key_poses, t)
-    golden(name, still(ogre, rotations, size=GOLDEN_SIZE, backend="osmesa"))
+    golden(name, still(ogre, rotations, size=GOLDEN_SIZE, backend="osmesa", material="grey"))

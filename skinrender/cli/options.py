@@ -10,6 +10,9 @@ import click
 
 
 MAX_SIZE = 8192
+# The largest frame drawn (--size times --ssaa): Mesa's llvmpipe renders up to 16384.
+MAX_RENDER_SIZE = 16384
+SSAA_FACTORS = ("1", "2", "3")
 # GIF delays are whole centiseconds up to 65535, and browsers slow delays under 2 cs to 10.
 MIN_FPS = 0.01
 MAX_GIF_FPS = 50
@@ -146,6 +149,40 @@ def view_options(f):
     return f
 
 
+def material_option(f):
+    return click.option("--material", type=click.Choice(["model", "grey"]), default="model",
+                        show_default=True,
+                        help="model: the model's own colours (a folder's colors.dmat, a "
+                             "glTF file's materials); grey: the homework's grey.")(f)
+
+
+def ssaa_option(f):
+    return click.option("--ssaa", type=click.Choice(SSAA_FACTORS), default="1",
+                        show_default=True,
+                        help="Smooth edges: render at N times the size and average down "
+                             "(1: off).")(f)
+
+
+def look_options(f):
+    """--material, --floor and --ssaa: how the picture looks (see the README's costs)."""
+    f = ssaa_option(f)
+    f = click.option("--floor", is_flag=True,
+                     help="A floor under the lowest point of the animation, with the key "
+                          "light's shadow.")(f)
+    return material_option(f)
+
+
+def check_ssaa(size: tuple[int, int], ssaa: str) -> int:
+    """The supersampling factor, refused where the supersampled frame is too large."""
+    factor = int(ssaa)
+    width, height = size
+    if max(width, height) * factor > MAX_RENDER_SIZE:
+        raise click.BadParameter(f"--size {width}x{height} at --ssaa {factor} would draw "
+                                 f"{width * factor}x{height * factor} pixels; at most "
+                                 f"{MAX_RENDER_SIZE} a side", param_hint="'--ssaa'")
+    return factor
+
+
 def joint_index(model, text: str) -> int:
     """A joint by name or index, else a usage error that lists the choices."""
     names = model.joint_names
@@ -159,7 +196,8 @@ def joint_index(model, text: str) -> int:
 
 
 def make_view(model, size, backend: str = "auto", method: str = "lbs", camera: str = "fixed",
-              skeleton: bool = False, weights_joint: str | None = None):
+              skeleton: bool = False, weights_joint: str | None = None,
+              material: str = "model", floor: bool = False, ssaa: str = "1"):
     """The View that the common options describe, checked against the model."""
     from ..frames import ALL_JOINTS as ALL, View
 
@@ -167,7 +205,8 @@ def make_view(model, size, backend: str = "auto", method: str = "lbs", camera: s
     if weights_joint is not None:
         weights = ALL if weights_joint == ALL_JOINTS else joint_index(model, weights_joint)
     return View(size=size, backend=backend, method=method, orbit=camera == "orbit",
-                skeleton=skeleton, weights=weights)
+                skeleton=skeleton, weights=weights, material=material, floor=floor,
+                ssaa=check_ssaa(size, ssaa))
 
 
 def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | None, str]:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FrameRate, check_output_settings, clip_option, crf_option, load,
-                      make_view, method_option, model_option, pick_clip, render_options,
-                      view_options, walk_target, weights_and_out)
+from .options import (FrameRate, check_output_settings, check_ssaa, clip_option, crf_option,
+                      load, look_options, make_view, method_option, model_option, pick_clip,
+                      render_options, view_options, walk_target, weights_and_out)
 from .render import write_animation
 
 
@@ -24,21 +24,24 @@ from .render import write_animation
 @render_options()
 @method_option
 @view_options
+@look_options
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
               help="Render in this many worker processes (same frames).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT", required=False)
 def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton,
-         weights_joint, camera, jobs, quiet, out):
+         weights_joint, camera, material, floor, ssaa, jobs, quiet, out):
     """Render a clip to OUT: a looping .gif, an .mp4 or .webm video, a folder of PNGs, or
     clip_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
     check_output_settings(target, fps, size, crf)
+    check_ssaa(size, ssaa)
     from ..pipeline import play_shot
 
     model = load(model_name)
     clip = pick_clip(model, clip_key)
-    view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
+    view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
+                     material, floor, ssaa)
     write_animation(play_shot(model, clip, view, float(fps), frames), target, fps, crf,
                     jobs, quiet)

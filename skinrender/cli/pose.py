@@ -6,9 +6,9 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FiniteFloat, check_output_folder, clip_option, load, make_view,
-                      method_option, model_option, pick_clip, render_options, view_options,
-                      weights_and_out)
+from .options import (FiniteFloat, check_output_folder, check_ssaa, clip_option, load,
+                      look_options, make_view, method_option, model_option, pick_clip,
+                      render_options, view_options, weights_and_out)
 
 
 @main.command()
@@ -23,9 +23,10 @@ from .options import (FiniteFloat, check_output_folder, clip_option, load, make_
 @render_options()
 @method_option
 @view_options
+@look_options
 @click.argument("out", metavar="OUT", required=False)
 def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skeleton,
-         weights_joint, camera, out):
+         weights_joint, camera, material, floor, ssaa, out):
     """Render one pose to OUT.png, or write the deformed mesh to OUT.obj.
 
     Without --pose, --t or --clip: the rest (bind) pose.
@@ -43,12 +44,16 @@ def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skelet
     if kind not in (".png", ".obj"):
         raise click.BadParameter(f"{out!r}: unknown output type (use .png or .obj)",
                                  param_hint="OUT")
-    if kind == ".obj" and (skeleton or weights_joint is not None or camera != "fixed"):
-        raise click.UsageError("--skeleton, --weights and --camera apply to .png output only")
+    if kind == ".obj" and (skeleton or weights_joint is not None or camera != "fixed"
+                           or material != "model" or floor or ssaa != "1"):
+        raise click.UsageError("--skeleton, --weights, --camera, --material, --floor and "
+                               "--ssaa apply to .png output only")
+    check_ssaa(size, ssaa)
     from ..pipeline import bind_pose_shot, clip_instant_shot, key_pose_shot, walk_point_shot
 
     model = load(model_name)
-    view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
+    view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
+                     material, floor, ssaa)
     if pose_number is not None:
         if pose_number > model.pose_count:
             have = f"poses 1..{model.pose_count}" if model.pose_count else "no key poses"

@@ -5,9 +5,9 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FiniteFloat, FrameRate, check_output_settings, crf_option, load,
-                      make_view, method_option, model_option, render_options, view_options,
-                      walk_target, weights_and_out)
+from .options import (FiniteFloat, FrameRate, check_output_settings, check_ssaa, crf_option,
+                      load, look_options, make_view, method_option, model_option,
+                      render_options, view_options, walk_target, weights_and_out)
 from .render import write_animation
 
 # Phases 2π·cycles·k/N stay exact to about 1e-9 radians up to here (and finite far beyond).
@@ -27,20 +27,23 @@ MAX_CYCLES = 1e6
 @render_options()
 @method_option
 @view_options
+@look_options
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
               help="Render in this many worker processes (same frames).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
 @click.argument("out", metavar="OUT", required=False)
 def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
-         weights_joint, camera, jobs, quiet, out):
+         weights_joint, camera, material, floor, ssaa, jobs, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, an .mp4 or .webm video, a folder of
     PNGs, or walk_%03d.png."""
     weights_joint, out = weights_and_out(weights_joint, out)
     target = walk_target(out)
     check_output_settings(target, fps, size, crf)
+    check_ssaa(size, ssaa)
     from ..pipeline import walk_shot
 
     model = load(model_name)
-    view = make_view(model, size, backend, method, camera, skeleton, weights_joint)
+    view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
+                     material, floor, ssaa)
     write_animation(walk_shot(model, frames, cycles, view, float(fps)), target, fps, crf,
                     jobs, quiet)

@@ -1,5 +1,5 @@
-"""A model folder (mesh.obj, skeleton.bf, weights.dmat, pose.dmat, joints.txt): read
-and cross-checked, file against file."""
+"""A model folder (mesh.obj, skeleton.bf, weights.dmat, pose.dmat, joints.txt, and
+optionally colors.dmat): read and cross-checked, file against file."""
 
 from __future__ import annotations
 
@@ -26,7 +26,8 @@ class FolderModel:
 
     vertices: (V, 3); faces: (F, 3); parents: (J,); offsets: (J, 3); weights: (V, J) rows
     summing to 1; poses: (P, J, 4) unit quaternions (w, x, y, z); joint_names: J names
-    (``joint0``, ... without joints.txt); name: the folder's name.
+    (``joint0``, ... without joints.txt); name: the folder's name; colors: (V, 3) sRGB
+    vertex colours in [0, 1] from colors.dmat, or None without one.
     """
 
     vertices: np.ndarray
@@ -37,6 +38,7 @@ class FolderModel:
     poses: np.ndarray
     joint_names: tuple[str, ...]
     name: str
+    colors: np.ndarray | None = None
 
 
 def read_folder(folder: str | os.PathLike) -> FolderModel:
@@ -56,9 +58,13 @@ def read_folder(folder: str | os.PathLike) -> FolderModel:
                               f"of {folder / 'skeleton.bf'}")
     else:
         names = [f"joint{j}" for j in range(len(parents))]
+    colors = None
+    if (folder / "colors.dmat").exists():
+        colors = check_colors(folder / "colors.dmat", read_dmat(inside(folder, "colors.dmat")),
+                              len(vertices))
     return FolderModel(vertices=vertices, faces=faces, parents=parents, offsets=offsets,
                        weights=weights, poses=poses, joint_names=tuple(names),
-                       name=folder.resolve().name)
+                       name=folder.resolve().name, colors=colors)
 
 
 def inside(folder: Path, name: str) -> Path:
@@ -103,6 +109,23 @@ def check_weights(path, weights: np.ndarray, vertex_count: int, joint_count: int
                           + (f"; {off.size} vertices are off" if off.size > 1 else ""),
                           field=f"vertex {v}")
     return weights / sums[:, None]
+
+
+def check_colors(path, colors: np.ndarray, vertex_count: int) -> np.ndarray:
+    """Validate (V, 3) sRGB vertex colours: one row per vertex, red, green and blue in
+    [0, 1]."""
+    rows, cols = colors.shape
+    if rows != vertex_count:
+        raise FormatError(path, f"{rows} rows, but mesh.obj has {vertex_count} vertices "
+                          "(one row per vertex)")
+    if cols != 3:
+        raise FormatError(path, f"{cols} columns, not 3 (sRGB red, green, blue, each 0 to 1)")
+    outside = np.argwhere((colors < 0.0) | (colors > 1.0))
+    if outside.size:
+        v, c = (int(i) for i in outside[0])
+        raise FormatError(path, f"{colors[v, c]:.6g} is outside 0 to 1 (sRGB values)",
+                          field=f"vertex {v}, {('red', 'green', 'blue')[c]}")
+    return colors
 
 
 def check_poses(path, matrix: np.ndarray, joint_count: int) -> np.ndarray:
