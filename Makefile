@@ -9,9 +9,11 @@ STAMP  := $(VENV)/.skinrender-installed
 
 .PHONY: demo test fuzz bench setup system node assets clean
 
+# The coloured ogre on a floor with its shadow, edges smoothed by 2x2 supersampling (the
+# README's Speed section says what each costs a frame).
 demo: setup
 	@mkdir -p out
-	$(PY) -m skinrender walk --frames 60 out/walk.gif
+	$(PY) -m skinrender walk --frames 60 --floor --ssaa 2 out/walk.gif
 	@echo "wrote out/walk.gif"
 
 test: setup

@@ -51,7 +51,11 @@ def test_the_floor_touches_the_lowest_foot_in_every_frame(ogre):
     # The homework's walk swings the legs about a pelvis that stays put (no root motion),
     # so mid-stride the lower foot rises a little; it stays within 1.5 % of the height.
     assert gaps.max() < 0.015 * height
-    assert np.allclose(floor.centre[[0, 2]], shot.framed_camera(poser).centre[[0, 2]])
+    camera = shot.framed_camera(poser)
+    assert np.allclose(floor.centre[[0, 2]], camera.centre[[0, 2]])
+    # The floor does not move the camera: it frames the model alone.
+    without = walk_shot(ogre, 24, 1.0, View(SMALL)).framed_camera(poser)
+    assert np.array_equal(camera.centre, without.centre) and camera.distance == without.distance
 
 
 def test_any_subset_of_frames_gets_the_whole_clips_floor(ogre):
@@ -207,3 +211,18 @@ def test_golden_floor(golden, ogre, name, pose, look):
 
     golden(name, still(ogre, pose_rotations(ogre.key_poses, pose), GOLDEN_SIZE, "osmesa",
                        **look))
+
+
+def test_the_shadow_lookup_is_made_one_bilinear_lookup():
+    """pyrender's own mesh.frag still holds the 3 x 3 lookup that shadows.py replaces (an
+    update that changes it would silently bring back the floor's old cost)."""
+    from pathlib import Path
+
+    import pyrender
+
+    from skinrender.rendering.shadows import BILINEAR_LOOKUP, PCF_LOOKUP, bilinear_shadows
+
+    source = (Path(pyrender.__file__).parent / "shaders" / "mesh.frag").read_text()
+    assert source.count(PCF_LOOKUP) == 1                   # in shadow_calc, for all lights
+    assert PCF_LOOKUP not in bilinear_shadows(source)
+    assert bilinear_shadows(source).count(BILINEAR_LOOKUP) == 1

@@ -16,7 +16,7 @@ from ..model import Material
 
 SEGMENTS = 96          # around the disc: its rim is a 96-gon
 RINGS = 24             # from the centre out; the fade gets most of them
-FADE_START = 0.45      # share of the radius where the grey starts fading out
+FADE_START = 0.3       # share of the radius where the grey starts fading out
 # Floor albedo (linear): lit by the three-point rig it shows as a soft grey (sRGB about
 # 0.85 in the open) against the white background; its shadow is a darker grey.
 FLOOR = Material(name="floor", base_color=(0.62, 0.62, 0.62, 1.0), metallic=0.0,

@@ -281,9 +281,14 @@ class Renderer:
         self.floor_visible = False
         if self.culls_back_faces:
             GL.glFrontFace(GL.GL_CW)
+        # pyrender sets the pass's viewport to its own default map size: ours instead.
+        module = sys.modules[type(self._renderer._renderer).__module__]
+        default_size = module.SHADOW_TEX_SZ
+        module.SHADOW_TEX_SZ = light_node.light.shadow_texture.width
         try:
             self._pyrender_shadow_pass(scene, light_node, flags)
         finally:
+            module.SHADOW_TEX_SZ = default_size
             GL.glFrontFace(GL.GL_CCW)
             self.floor_visible = shown
 

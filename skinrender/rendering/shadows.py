@@ -12,7 +12,7 @@ compare against itself and speckle.
 
 pyrender filters each shadow lookup with 3 x 3 bilinear lookups (36 depth fetches a
 fragment, for every fragment of the model and the floor), which on llvmpipe tripled the
-floor's cost; one bilinear lookup (4 fetches) gives a crisp, unjagged edge at 2048 texels
+floor's cost; one bilinear lookup (4 fetches) gives a crisp, unjagged edge at 1024 texels
 over the model, for a fifth of the cost (README, Speed).
 """
 
@@ -22,7 +22,9 @@ import numpy as np
 
 from .lights import facing_pose
 
-MAP_SIZE = 2048          # texels across: pyrender's, whose shadow pass draws this many
+# Texels across the model (pyrender's default is 2048): its shadow's edge is as sharp at
+# 800x600 either way, and the pass (a clear and a draw of the model) costs a quarter.
+MAP_SIZE = 1024
 # pyrender's mesh.frag filters each shadow lookup so; shadow_program makes it one lookup.
 PCF_LOOKUP = ("float shadow = PCF(shadow_map, textureSize(shadow_map, 0), "
               "light_coords.xy, compare);")
