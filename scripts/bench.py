@@ -5,10 +5,11 @@ and a dense libigl-style M @ T product on the same rig), the per-frame time spli
 posing, skinning, upload, render + readback and GIF encoding (with MP4 and WebM encoding
 of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and 2)
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
-and the wall time of `export` to a .glb. Also the time of `skinrender --help`. Writes
-out/bench.json and prints a markdown table.
+and the wall time of `export` to a .glb. Also the time of `skinrender --help`, and for the
+ogre what each look costs a frame on EGL and OSMesa and how far the two backends differ
+(scripts/bench_looks.py). Writes out/bench.json and prints markdown tables.
 
-    python scripts/bench.py [--quick] [--json out/bench.json]
+    python scripts/bench.py [--quick] [--only looks] [--json out/bench.json]
 """
 
 from __future__ import annotations
@@ -182,19 +183,27 @@ def timed_process(args: list[str]) -> tuple[float, int]:
     return wall, usage.ru_maxrss
 
 
-def walk_args(folder: Path, frames: int, out: Path, size=SIZE, jobs: int = 1) -> list[str]:
+def walk_args(folder: Path, frames: int, out: Path, size=SIZE, jobs: int = 1,
+              look: tuple = ()) -> list[str]:
     return [sys.executable, "-m", "skinrender", "walk", "--model", str(folder), "--frames",
-            str(frames), "--size", f"{size[0]}x{size[1]}", "--jobs", str(jobs), "-q", str(out)]
+            str(frames), "--size", f"{size[0]}x{size[1]}", "--jobs", str(jobs), *look, "-q",
+            str(out)]
+
+
+GREY = ("--material", "grey")              # the homework's look, as the plain loop draws
+DEMO = ("--floor", "--ssaa", "2")          # make demo's look
 
 
 def whole_runs(folder: Path, tmp: Path, frames: int, repeat: int) -> dict:
     out = {}
     for label, args in (("walk_jobs1_s", walk_args(folder, frames, tmp / "a.gif")),
+                        ("walk_grey_s", walk_args(folder, frames, tmp / "g.gif", look=GREY)),
+                        ("walk_demo_s", walk_args(folder, frames, tmp / "d.gif", look=DEMO)),
                         ("walk_jobs2_s", walk_args(folder, frames, tmp / "b.gif", jobs=2)),
                         ("plain_loop_s", [sys.executable, __file__, "--plain-loop", str(folder),
                                           str(frames), str(tmp / "c.gif")])):
         out[label] = min(timed_process(args)[0] for _ in range(repeat))
-    out["walk_vs_plain"] = out["walk_jobs1_s"] / out["plain_loop_s"]
+    out["walk_vs_plain"] = out["walk_grey_s"] / out["plain_loop_s"]
     out["jobs2_speedup"] = out["walk_jobs1_s"] / out["walk_jobs2_s"]
     return out
 
@@ -294,6 +303,7 @@ def table(results: dict) -> str:
              f"{r['skin']['dqs_vertex_influences_per_s']:.3g} ({r['skin']['dqs_ms']:.2f} ms)")]
     for stage in ("posing", "skinning", "upload", "render_readback", "encoding"):
         label = "encoding GIF" if stage == "encoding" else stage.replace('_', ' + ')
+        label += " (default look)" if stage in ("render_readback", "encoding") else ""
         rows.append((f"frame: {label}, ms",
                      lambda r, s=stage: f"{r['frame']['ms'][s]:.2f}"))
     for kind, label in (("mp4", "MP4 (H.264)"), ("webm", "WebM (VP9)")):
@@ -302,11 +312,15 @@ def table(results: dict) -> str:
                                        f"({r['frame']['video_ms'][k]['cpu_ms']:.2f})"))
     rows += [("frame total (stages in series), ms", lambda r: f"{r['frame']['total_ms']:.1f}"),
              ("posing + skinning share of frame", lambda r: f"{100 * r['frame']['skinning_share']:.1f} %"),
-             ("walk --frames 60, s", lambda r: f"{r['runs']['walk_jobs1_s']:.2f}"),
+             ("walk --frames 60 (default look), s", lambda r: f"{r['runs']['walk_jobs1_s']:.2f}"),
+             ("walk --frames 60 --material grey, s", lambda r: f"{r['runs']['walk_grey_s']:.2f}"),
+             ("walk --frames 60 --floor --ssaa 2 (make demo), s",
+              lambda r: f"{r['runs']['walk_demo_s']:.2f}"),
              ("walk --frames 60 --jobs 2, s", lambda r: f"{r['runs']['walk_jobs2_s']:.2f} "
                                                         f"(x{r['runs']['jobs2_speedup']:.2f})"),
-             ("plain pyrender + imageio loop, s", lambda r: f"{r['runs']['plain_loop_s']:.2f}"),
-             ("walk / plain loop", lambda r: f"{r['runs']['walk_vs_plain']:.2f}"),
+             ("plain pyrender + imageio loop (grey), s",
+              lambda r: f"{r['runs']['plain_loop_s']:.2f}"),
+             ("walk --material grey / plain loop", lambda r: f"{r['runs']['walk_vs_plain']:.2f}"),
              ("peak RSS 60 / 600 frames, MB", lambda r: f"{r['memory']['peak_rss_60_mb']:.0f} / "
                                                         f"{r['memory']['peak_rss_600_mb']:.0f} "
                                                         f"({r['memory']['size']})"),
@@ -325,18 +339,34 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=str(ROOT / "out" / "bench.json"))
     parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
+    parser.add_argument("--only", choices=["looks"],
+                        help="only the looks' costs (scripts/bench_looks.py)")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.plain_loop:
         plain_loop(args.plain_loop[0], int(args.plain_loop[1]), args.plain_loop[2])
         return
+    from bench_looks import look_numbers, look_table
+
+    folders = model_folders()
+    if args.only == "looks":
+        looks = look_numbers(folders["ogre"], 5 if args.quick else 10)
+        print(look_table(looks))
+        with tempfile.TemporaryDirectory() as tmp:
+            for label, look in (("default look", ()), ("--material grey", GREY),
+                                ("--floor --ssaa 2 (make demo)", DEMO)):
+                args_ = walk_args(folders["ogre"], 60, Path(tmp) / "w.gif", look=look)
+                seconds = min(timed_process(args_)[0] for _ in range(1 if args.quick else 2))
+                print(f"ogre walk --frames 60, {label}: {seconds:.2f} s")
+        print(f"Machine: {machine()}.")
+        return
     repeat = 1 if args.quick else 2
     frames = 60
     results = {"machine": machine(), "size": f"{SIZE[0]}x{SIZE[1]}", "models": {},
                "help_s": help_time(5)}
     with tempfile.TemporaryDirectory() as tmp:
-        for name, folder in model_folders().items():
+        for name, folder in folders.items():
             print(f"benchmarking {name} ({folder}) ...", file=sys.stderr)
             results["models"][name] = {
                 "folder": str(folder),
@@ -346,9 +376,14 @@ def main() -> None:
                 "memory": memory_runs(folder, Path(tmp)),
                 "export": export_run(folder, Path(tmp), repeat + 1),
             }
+    if "ogre" in folders:
+        print("benchmarking the looks (ogre) ...", file=sys.stderr)
+        results["looks"] = look_numbers(folders["ogre"], 5 if args.quick else 10)
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
     print(table(results))
+    if "looks" in results:
+        print("\n" + look_table(results["looks"]))
     print(f"\nwrote {args.json}", file=sys.stderr)
 
 
