@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import sys
 
 import numpy as np
 
@@ -16,8 +15,8 @@ from .camera import YFOV, DrawFrame
 from .floor import FLOOR, Floor, floor_mesh
 from .lights import HEADLIGHT, Lighting, direction_to, light_pose, pyrender_light
 from .parts import DrawPart, PartBuffer, pyrender_material
-from .shadows import SHADOW_DEFINES, light_camera, shadow_program, shadow_texture
-from .supersample import Downsampler
+from .shadows import SHADOW_DEFINES, KeyShadow, shadow_program
+from .supersample import Downsampler, single_sampled
 
 BACKGROUND = (1.0, 1.0, 1.0)
 # GL_OUT_OF_MEMORY, and GL_INVALID_FRAMEBUFFER_OPERATION: at the sizes we allow, the
@@ -121,8 +120,7 @@ class Renderer:
                         for light in self.lighting.lights]
         self._floor_node = None if self.floor is None else self.scene.add(
             floor_mesh(pyrender, pyrender_material(pyrender, FLOOR, cull=True)))
-        self._shadows = None
-        self._setup_shadows(pyrender)
+        self._shadows = self._key_shadow(pyrender)
         try:
             with self._memory_errors():
                 # At the supersampled size: OSMesa draws into this buffer itself.
@@ -137,22 +135,18 @@ class Renderer:
         if self._renderer._platform.supports_framebuffers():
             inner._read_main_framebuffer = self._read_resolved_color
             if self.ssaa > 1:
-                self._pyrender_framebuffer = inner._configure_main_framebuffer
-                inner._configure_main_framebuffer = self._single_sampled_framebuffer
+                single_sampled(inner)
         if self._shadows is not None:
-            self._pyrender_shadow_pass = inner._shadow_mapping_pass
-            inner._shadow_mapping_pass = self._shadow_pass
-            inner._get_light_cam_matrices = self._light_camera
+            self._shadows.install(inner)
 
-    def _setup_shadows(self, pyrender) -> None:
+    def _key_shadow(self, pyrender) -> KeyShadow | None:
         """With a floor, the key light casts shadows on it (see :mod:`.shadows`)."""
         key = self.lighting.key
         if self.floor is None or key is None:
-            return
+            return None
         node = next(node for light, node in self._lights if light is key)
-        node.light.shadow_texture = shadow_texture(pyrender)
-        self._shadows = (key, node)
-        self._shadow_matrices = (np.eye(4), np.eye(4))
+        return KeyShadow(pyrender, key, node, hidden=[self._floor_node.mesh],
+                         far_sides=self.culls_back_faces)
 
     @property
     def floor_visible(self) -> bool:
@@ -211,8 +205,8 @@ class Renderer:
         if self._floor_node is not None:
             self.scene.set_pose(self._floor_node, self.floor.pose(frame.origin, frame.unit))
         if self._shadows is not None:
-            self._shadow_matrices = light_camera(direction_to(self._shadows[0], self._pose),
-                                                 frame.local(points), frame.local(rim))
+            self._shadows.fit(direction_to(self._shadows.light, self._pose),
+                              frame.local(points), frame.local(rim))
         camera = self._camera.camera
         camera.znear, camera.zfar = frame.near, frame.far
         from OpenGL import GL
@@ -262,55 +256,6 @@ class Renderer:
         if offscreen._platform.supports_framebuffers():   # EGL: a multisampled framebuffer
             return color
         return np.ascontiguousarray(inner.read_color_buf())   # OSMesa: the front buffer
-
-    def _shadow_pass(self, scene, light_node, flags) -> None:
-        """pyrender's shadow map pass for the key light only, without the floor.
-
-        Where every part is a closed surface drawn with back faces culled, the map holds
-        their far sides (pyrender culls back faces in this pass: with clockwise as the
-        front, the faces towards the light are culled instead). A lit surface is then
-        compared against the depth of the model's other side, not its own, and does not
-        speckle where the map's texels slant across it (shadow acne); the far sides are
-        unlit anyway.
-        """
-        from OpenGL import GL
-
-        if light_node is not self._shadows[1]:
-            return
-        shown = self.floor_visible
-        self.floor_visible = False
-        if self.culls_back_faces:
-            GL.glFrontFace(GL.GL_CW)
-        # pyrender sets the pass's viewport to its own default map size: ours instead.
-        module = sys.modules[type(self._renderer._renderer).__module__]
-        default_size = module.SHADOW_TEX_SZ
-        module.SHADOW_TEX_SZ = light_node.light.shadow_texture.width
-        try:
-            self._pyrender_shadow_pass(scene, light_node, flags)
-        finally:
-            module.SHADOW_TEX_SZ = default_size
-            GL.glFrontFace(GL.GL_CCW)
-            self.floor_visible = shown
-
-    def _light_camera(self, scene, light_node, flags) -> tuple[np.ndarray, np.ndarray]:
-        """The key light's shadow camera (V, P), fitted to this frame in _upload."""
-        return self._shadow_matrices
-
-    def _single_sampled_framebuffer(self) -> None:
-        """pyrender's framebuffer set-up with single-sampled storage in place of its 4x
-        multisampling: supersampling smooths the edges instead (on llvmpipe, 4x MSAA at
-        the supersampled size nearly doubled the frame's cost), as OSMesa's do."""
-        module = sys.modules[type(self._renderer._renderer).__module__]
-        multisampled = module.glRenderbufferStorageMultisample
-
-        def single_sampled(target, _samples, internal_format, width, height):
-            return multisampled(target, 0, internal_format, width, height)
-
-        module.glRenderbufferStorageMultisample = single_sampled
-        try:
-            self._pyrender_framebuffer()
-        finally:
-            module.glRenderbufferStorageMultisample = multisampled
 
     def _read_resolved_color(self, scene, flags) -> np.ndarray:
         """Resolve the multisampled colour buffer and read it, top row first."""

@@ -18,6 +18,8 @@ over the model, for a fifth of the cost (README, Speed).
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from .lights import facing_pose
@@ -93,3 +95,58 @@ def shadow_program(pyrender, vertex_shader: str, fragment_shader: str,
             return bilinear_shadows(text) if shader_filename == fragment_shader else text
 
     return BilinearShadowProgram(vertex_shader, fragment_shader, geometry_shader, defines)
+
+
+class KeyShadow:
+    """The key light's shadow in one pyrender renderer.
+
+    Hooks pyrender's shadow pass (``install``): only the key light's node gets one, the
+    ``hidden`` meshes (the floor) are left out of it, it draws into the map's own size,
+    and with ``far_sides`` (every part a closed surface drawn with back faces culled) the
+    map holds the model's far sides: pyrender culls back faces in this pass, and with
+    clockwise as the front the faces towards the light are culled instead. A lit surface
+    is then compared against the depth of the model's other side, not its own, and does
+    not speckle where the texels slant across it (shadow acne); the far sides are unlit
+    anyway. The light camera is the one ``fit`` made for the frame.
+    """
+
+    def __init__(self, pyrender, light, node, hidden=(), far_sides: bool = False):
+        self.light, self.node = light, node
+        self.hidden, self.far_sides = list(hidden), far_sides
+        node.light.shadow_texture = shadow_texture(pyrender)
+        self.matrices = (np.eye(4), np.eye(4))
+
+    def install(self, inner) -> None:
+        """Hook into pyrender's Renderer ``inner``."""
+        self._module = sys.modules[type(inner).__module__]
+        self._pyrender_pass = inner._shadow_mapping_pass
+        inner._shadow_mapping_pass = self._shadow_pass
+        inner._get_light_cam_matrices = self._light_camera
+
+    def fit(self, direction: np.ndarray, casters: np.ndarray, receivers: np.ndarray) -> None:
+        """Fit the light camera to this frame (see :func:`light_camera`)."""
+        self.matrices = light_camera(direction, casters, receivers)
+
+    def _light_camera(self, scene, light_node, flags):
+        return self.matrices
+
+    def _shadow_pass(self, scene, light_node, flags) -> None:
+        from OpenGL import GL
+
+        if light_node is not self.node:
+            return
+        shown = [mesh.is_visible for mesh in self.hidden]
+        for mesh in self.hidden:
+            mesh.is_visible = False
+        if self.far_sides:
+            GL.glFrontFace(GL.GL_CW)
+        # pyrender sets the pass's viewport to its own default map size: ours instead.
+        default_size = self._module.SHADOW_TEX_SZ
+        self._module.SHADOW_TEX_SZ = light_node.light.shadow_texture.width
+        try:
+            self._pyrender_pass(scene, light_node, flags)
+        finally:
+            self._module.SHADOW_TEX_SZ = default_size
+            GL.glFrontFace(GL.GL_CCW)
+            for mesh, visible in zip(self.hidden, shown):
+                mesh.is_visible = visible

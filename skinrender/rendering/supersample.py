@@ -10,6 +10,8 @@ on the development machine (float arithmetic took 45 ms).
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from ..srgb import srgb_decode, srgb_encode
@@ -61,3 +63,26 @@ class Downsampler:
         for k in range(1, n):
             total += blocks[:, :, k]
         return np.take(self._encode, total)
+
+
+def single_sampled(inner) -> None:
+    """Make pyrender's Renderer ``inner`` set up its offscreen framebuffer with
+    single-sampled storage instead of 4x multisampling: under supersampling the average
+    smooths the edges, as OSMesa's are (on llvmpipe 4x MSAA at the supersampled size
+    nearly doubled a frame's cost), and EGL then gives OSMesa's pixels."""
+    module = sys.modules[type(inner).__module__]
+    configure = inner._configure_main_framebuffer
+
+    def configure_single_sampled() -> None:
+        multisampled = module.glRenderbufferStorageMultisample
+
+        def storage(target, _samples, internal_format, width, height):
+            return multisampled(target, 0, internal_format, width, height)
+
+        module.glRenderbufferStorageMultisample = storage
+        try:
+            configure()
+        finally:
+            module.glRenderbufferStorageMultisample = multisampled
+
+    inner._configure_main_framebuffer = configure_single_sampled
