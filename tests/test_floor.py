@@ -169,6 +169,15 @@ def test_the_floor_is_a_node_a_pass_can_leave_out(ogre):
         again = renderer.render(posed)
     background = bare.min(axis=2) == 255
     assert (with_floor[background].min(axis=1) < 250).mean() > 0.2   # the floor shows
+    # All of it, in front of the model and behind: the clip planes hold the floor too.
+    floor = shot_floor(shot, poser, camera)
+    radius, angle = np.meshgrid(np.linspace(0, 0.5, 40), np.linspace(0, 2 * np.pi, 200))
+    disc = floor.centre + floor.radius * np.stack(
+        [(radius * np.cos(angle)).ravel(), np.zeros(radius.size),
+         (radius * np.sin(angle)).ravel()], axis=1)
+    seen = splat(project(disc, camera.pose(0.0), SMALL), SMALL, 0) & ~grown(~background, 2)
+    assert seen.sum() > 2000
+    assert (with_floor[seen].min(axis=1) < 250).mean() > 0.99
     assert (model_only[background] == 255).all()                       # only the model
     assert np.array_equal(again, with_floor)
 
@@ -226,3 +235,18 @@ def test_the_shadow_lookup_is_made_one_bilinear_lookup():
     assert source.count(PCF_LOOKUP) == 1                   # in shadow_calc, for all lights
     assert PCF_LOOKUP not in bilinear_shadows(source)
     assert bilinear_shadows(source).count(BILINEAR_LOOKUP) == 1
+
+
+def test_the_lights_turn_with_the_camera():
+    """The rig is placed from the camera: seen from the camera, every light comes from
+    the same direction whichever way the orbit looks (and the key from above, on the
+    camera's left)."""
+    from skinrender.rendering import CameraPath
+
+    orbit = CameraPath(np.array([0.0, 1.0, 0.0]), 5.0, orbit=True)
+    for light in THREE_POINT.lights:
+        seen = [orbit.pose(phase)[:3, :3].T @ direction_to(light, orbit.pose(phase))
+                for phase in np.linspace(0, 2 * np.pi, 7)]
+        assert np.allclose(seen, seen[0], atol=1e-9)
+    key = orbit.pose(1.0)[:3, :3].T @ direction_to(THREE_POINT.key, orbit.pose(1.0))
+    assert key[0] < 0 and key[1] > 0.5 and key[2] > 0       # left, above, in front
