@@ -40,3 +40,19 @@ def test_make_demo_renders_the_coloured_ogre_on_a_floor_with_smooth_edges(tmp_pa
     assert green.mean() > 0.05                                  # the ogre, in its colours
     assert (grey & (image.max(axis=2) < 235)).mean() > 0.1      # a floor fading to white
     assert (grey & (image.max(axis=2) < 170)).sum() > 30        # and a shadow on it
+
+
+def test_the_readmes_walking_ogre_is_committed_as_its_command_says():
+    readme = (ROOT / "README.md").read_text()
+    assert "`skinrender walk --frames 60 --size 400x300 --floor --ssaa 3`" \
+           "](docs/images/ogre_walk.gif)" in readme
+    with Image.open(ROOT / "docs" / "images" / "ogre_walk.gif") as gif:
+        assert gif.size == (400, 300) and gif.n_frames == 60
+        image = np.asarray(gif.convert("RGB")).astype(int)
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    assert ((g > r + 8) & (g > b + 30)).mean() > 0.05          # in colour
+    grey = (np.abs(r - g) < 4) & (np.abs(g - b) < 4)
+    assert (grey & (image.max(axis=2) < 170)).sum() > 30       # its shadow on the floor
+    for sheet in ("compare_capsule", "compare_ogre"):
+        assert f"docs/images/{sheet}.png" in readme
+        assert f"skinrender compare --model {sheet[8:]}" in readme
