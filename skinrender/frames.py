@@ -15,39 +15,17 @@ import numpy as np
 
 from .animation import Timeline
 from .annotations import drawn_bounds, joints_visible, to_camera, world_to_camera
-from .framing import frame_cameras
+from .framing import frame_cameras, lowest_point
+from .looks import ALL_JOINTS, MATERIALS, View, draw_parts, make_renderer  # noqa: F401
 from .model import Model
-from .overlays import draw_skeleton, heat_colours, weight_colours
+from .overlays import draw_skeleton
 from .posing import Poser
-from .rendering import CameraPath, DrawPart, Renderer, homework_part, srgb_to_linear
-from .rendering.parts import WHITE
+from .rendering import CameraPath, Renderer
+from .rendering.floor import Floor
 
-ALL_JOINTS = "all"
-
-
-@dataclass(frozen=True)
-class View:
-    """How to look at a model.
-
-    size: (width, height); backend: auto, egl or osmesa; method: lbs or dqs; orbit: the
-    orbit camera instead of the fixed view; skeleton: draw the joints over the image;
-    weights: None, ALL_JOINTS (every joint's colour) or a joint index (its heat map);
-    directions: the views, each a unit (x, y, z) from the model's centre towards the
-    camera, rendered one after the other for every frame; none: the homework's view.
-    """
-
-    size: tuple[int, int]
-    backend: str = "auto"
-    method: str = "lbs"
-    orbit: bool = False
-    skeleton: bool = False
-    weights: str | int | None = None
-    directions: tuple[tuple[float, float, float], ...] = ()
-
-    @property
-    def count(self) -> int:
-        """How many views each frame is rendered in."""
-        return max(1, len(self.directions))
+# The floor's radius, in camera distances: its fade ends past the picture's sides, and
+# its near edge stays in front of the camera (which is 0.94 distances away horizontally).
+FLOOR_RADIUS = 0.8
 
 
 @dataclass(frozen=True)
@@ -113,18 +91,6 @@ class Shot:
                              self.view.directions)
 
 
-def part_colours(model: Model, weights) -> list[np.ndarray | None]:
-    """Per part, (V, 3) sRGB colours of the weights view, or None without it."""
-    if weights is None:
-        return [None] * len(model.parts)
-    colours = []
-    for part in model.parts:
-        dense = model.joint_weights(part)
-        colours.append(weight_colours(dense) if weights == ALL_JOINTS
-                       else heat_colours(dense[:, int(weights)]))
-    return colours
-
-
 def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS):
     """Yield the shot's :class:`Frame` s in order, each frame in every view before the next
     frame; ``only``: just these frame numbers; ``extras``: what to compute besides the
@@ -149,7 +115,8 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS):
             for i in range(len(chunk)):
                 parts = poser.pose_frame(world, pose, i)
                 if renderer is None:
-                    renderer = Renderer(draw_parts(model, view), view.size, view.backend)
+                    floor = shot_floor(shot, poser, cameras) if view.floor else None
+                    renderer = make_renderer(model, view, floor)
                 joints = poser.joint_positions(world[i]) \
                     if view.skeleton or extras.annotations else None
                 bounds = drawn_bounds(parts, drawn) if extras.annotations else None
@@ -181,25 +148,13 @@ def _with_extras(frame: Frame, renderer: Renderer, extras: Extras, joints, bound
                                visible=visible, bounds=bounds)
 
 
-def draw_parts(model: Model, view: View) -> list[DrawPart]:
-    """How each part is drawn: a folder's mesh in the homework's grey; a glTF part with its
-    material, UVs and vertex colours (back faces culled unless double-sided); in the
-    weights view, white under the weight colours."""
-    drawn = []
-    for part, colours in zip(model.parts, part_colours(model, view.weights)):
-        if model.kind == "folder":
-            drawn.append(homework_part(part.faces, part.vertices, colours))
-            continue
-        material, texcoords, vertex_colours = part.material, None, part.colors
-        if colours is not None:
-            material = dataclasses.replace(WHITE, double_sided=part.material.double_sided)
-            vertex_colours = np.hstack([srgb_to_linear(colours), np.ones((len(colours), 1))])
-        elif material.texture is not None:
-            texcoords = part.texcoords[material.texcoord]
-        drawn.append(DrawPart(faces=part.faces, material=material, texcoords=texcoords,
-                              colors=vertex_colours, flat=part.normals is None,
-                              cull=not material.double_sided))
-    return drawn
+def shot_floor(shot: Shot, poser: Poser, cameras: list[CameraPath]) -> Floor:
+    """The floor at the lowest point that any frame of the shot reaches (so that the
+    model never sinks into it), under the cameras' centre, wide enough for every view."""
+    height = lowest_point(poser, shot.clip, shot.timeline)
+    centre = cameras[0].centre
+    return Floor(np.array([centre[0], height, centre[2]]),
+                 FLOOR_RADIUS * max(camera.distance for camera in cameras))
 
 
 def render_still(shot: Shot) -> np.ndarray:
