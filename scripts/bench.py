@@ -107,7 +107,7 @@ def frame_split(folder: Path, frames: int) -> dict:
     """Each stage timed alone, one after the other, as the walk does them (no overlap)."""
     import numpy as np
 
-    from skinrender.frames import View, draw_parts
+    from skinrender.looks import View, draw_parts
     from skinrender.loading import load_model
     from skinrender.output import GifFrameEncoder
     from skinrender.pipeline import walk_shot
@@ -185,7 +185,7 @@ def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
     import numpy as np
 
     from skinrender.cli.render import DatasetOutputs, write_animation
-    from skinrender.frames import View, draw_parts
+    from skinrender.looks import View, draw_parts
     from skinrender.loading import load_model
     from skinrender.pipeline import walk_shot
     from skinrender.posing import Poser
@@ -295,7 +295,7 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
     import numpy as np
     import pyrender
 
-    from skinrender.frames import View
+    from skinrender.looks import View
     from skinrender.loading import load_model
     from skinrender.pipeline import walk_shot
     from skinrender.posing import Poser

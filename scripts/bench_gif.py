@@ -38,7 +38,7 @@ def colour_models() -> dict[str, str]:
 def colour_shot(source: str):
     """A glTF model's first clip from start to end; a folder's 30-frame walk in the
     weights view (every joint's colour)."""
-    from skinrender.frames import ALL_JOINTS, View
+    from skinrender.looks import ALL_JOINTS, View
     from skinrender.loading import load_model
     from skinrender.pipeline import play_shot, walk_shot
 

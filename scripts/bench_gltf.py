@@ -37,7 +37,7 @@ def frame_split(model_name: str, clip_key: str, size, frames: int) -> dict:
     """Each stage of a frame timed alone (as bench.frame_split does for folders)."""
     import numpy as np
 
-    from skinrender.frames import View, draw_parts
+    from skinrender.looks import View, draw_parts
     from skinrender.loading import load_model
     from skinrender.output import GifFrameEncoder
     from skinrender.pipeline import play_shot

@@ -38,8 +38,9 @@ def render_looks(folder: str, backend: str, frames: int, out: str) -> None:
     the medians (ms) to stdout as JSON."""
     import numpy as np
 
-    from skinrender.frames import View, make_renderer
+    from skinrender.frames import shot_floor
     from skinrender.loading import load_model
+    from skinrender.looks import View, make_renderer
     from skinrender.pipeline import walk_shot
     from skinrender.posing import Poser
 
@@ -48,7 +49,9 @@ def render_looks(folder: str, backend: str, frames: int, out: str) -> None:
              for _label, fields in LOOKS]
     poser = Poser(model)
     cameras = [shot.framed_camera(poser) for shot in shots]
-    renderers = [make_renderer(shot, poser, camera) for shot, camera in zip(shots, cameras)]
+    renderers = [make_renderer(model, shot.view, shot_floor(shot, poser, [camera])
+                               if shot.view.floor else None)
+                 for shot, camera in zip(shots, cameras)]
     times = shots[0].timeline.times()
     phases = shots[0].timeline.phases()
     spent = [[] for _ in LOOKS]

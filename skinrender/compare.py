@@ -8,7 +8,8 @@ import numpy as np
 
 from .animation import LocalPose, PoseSequence, Timeline
 from .framing import frame_camera
-from .frames import ALL_JOINTS, Shot, View, render_frames
+from .frames import Shot, render_frames
+from .looks import ALL_JOINTS, View
 from .model import Model
 from .overlays import joint_colours
 from .posing import Poser

@@ -16,7 +16,7 @@ import numpy as np
 from .animation import Timeline
 from .annotations import drawn_bounds, joints_visible, to_camera, world_to_camera
 from .framing import frame_cameras, lowest_point
-from .looks import ALL_JOINTS, MATERIALS, View, draw_parts, make_renderer  # noqa: F401
+from .looks import View, make_renderer
 from .model import Model
 from .overlays import draw_skeleton
 from .posing import Poser

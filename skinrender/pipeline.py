@@ -11,7 +11,8 @@ import numpy as np
 
 from .animation import LocalPose, Still, Timeline, WalkClip, blend_pose, pose_rotations
 from .errors import SkinrenderError
-from .frames import NO_EXTRAS, Extras, Frame, Shot, View, render_frames, render_still
+from .frames import NO_EXTRAS, Extras, Frame, Shot, render_frames, render_still
+from .looks import View
 from .model import Model
 
 __all__ = ["Extras", "Frame", "Shot", "View", "render_frames", "render_still",

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from skinrender.animation import LocalPose, Still, Timeline
-from skinrender.frames import ALL_JOINTS, Shot, View, render_still
+from skinrender.frames import Shot, render_still
+from skinrender.looks import ALL_JOINTS, View
 from skinrender.posing import Poser
 
 

@@ -15,7 +15,7 @@ from skinrender.animation import pose_rotations
 from skinrender.build import ogre as builder
 from skinrender.cli import main
 from skinrender.formats import read_dmat, write_dmat
-from skinrender.frames import View, draw_parts, lighting
+from skinrender.looks import View, draw_parts, lighting
 from skinrender.loading import load_model
 from skinrender.pipeline import bind_pose_shot, render_still
 from skinrender.rendering.lights import HEADLIGHT, THREE_POINT

@@ -167,7 +167,8 @@ def test_the_loader_reads_pose_clips_as_key_poses():
 
 
 def test_walk_and_pose_on_an_exported_file_work_as_on_the_folder(tmp_path):
-    from skinrender.frames import View, render_still
+    from skinrender.frames import render_still
+    from skinrender.looks import View
     from skinrender.pipeline import key_pose_shot
 
     out = tmp_path / "capsule.glb"

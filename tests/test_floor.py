@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from skinrender.frames import View, draw_parts, render_frames, shot_floor
+from skinrender.frames import render_frames, shot_floor
+from skinrender.looks import View, draw_parts
 from skinrender.loading import load_model
 from skinrender.pipeline import key_pose_shot, walk_shot
 from skinrender.posing import Poser
@@ -34,7 +35,7 @@ def ogre():
 def test_the_floor_touches_the_lowest_foot_in_every_frame(ogre):
     shot = walk_shot(ogre, 24, 1.0, View(SMALL, floor=True))
     poser = Poser(ogre)
-    floor = shot_floor(shot, poser, shot.framed_camera(poser))
+    floor = shot_floor(shot, poser, [shot.framed_camera(poser)])
     pose = shot.clip.sample(ogre.skeleton, shot.timeline.times())
     world = poser.world(pose)
     dominant = np.array(ogre.joint_names)[ogre.joint_weights(ogre.parts[0]).argmax(axis=1)]
@@ -62,8 +63,8 @@ def test_any_subset_of_frames_gets_the_whole_clips_floor(ogre):
     """--jobs workers render every N-th frame: each must put the floor where one process
     does, at the lowest point of the whole clip, not of its own frames."""
     shot = walk_shot(ogre, 6, 1.0, View((64, 48), "osmesa", floor=True))
-    every = list(render_frames(shot))
-    assert np.array_equal(next(render_frames(shot, only=[3])), every[3])
+    every = [frame.image for frame in render_frames(shot)]
+    assert np.array_equal(next(render_frames(shot, only=[3])).image, every[3])
 
 
 def project(points: np.ndarray, camera_pose: np.ndarray, size) -> np.ndarray:
@@ -110,7 +111,7 @@ def test_the_shadow_lies_where_the_key_light_puts_it(ogre):
     shot = key_pose_shot(ogre, 2, View(SMALL, "osmesa", floor=True))
     poser = Poser(ogre)
     camera = shot.framed_camera(poser)
-    floor = shot_floor(shot, poser, camera)
+    floor = shot_floor(shot, poser, [camera])
     pose = shot.clip.sample(ogre.skeleton, shot.timeline.times())
     posed = poser.pose_frame(poser.world(pose), pose, 0)
     parts = draw_parts(ogre, shot.view)
@@ -160,7 +161,7 @@ def test_the_floor_is_a_node_a_pass_can_leave_out(ogre):
         renderer.set_camera(camera.pose(0.0))
         bare = renderer.render(posed)
     with Renderer(parts, SMALL, "osmesa", lighting=THREE_POINT,
-                  floor=shot_floor(shot, poser, camera)) as renderer:
+                  floor=shot_floor(shot, poser, [camera])) as renderer:
         renderer.set_camera(camera.pose(0.0))
         with_floor = renderer.render(posed)
         renderer.floor_visible = False
@@ -170,7 +171,7 @@ def test_the_floor_is_a_node_a_pass_can_leave_out(ogre):
     background = bare.min(axis=2) == 255
     assert (with_floor[background].min(axis=1) < 250).mean() > 0.2   # the floor shows
     # All of it, in front of the model and behind: the clip planes hold the floor too.
-    floor = shot_floor(shot, poser, camera)
+    floor = shot_floor(shot, poser, [camera])
     radius, angle = np.meshgrid(np.linspace(0, 0.5, 40), np.linspace(0, 2 * np.pi, 200))
     disc = floor.centre + floor.radius * np.stack(
         [(radius * np.cos(angle)).ravel(), np.zeros(radius.size),

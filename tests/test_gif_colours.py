@@ -12,9 +12,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from PIL import Image, ImageSequence
 
-from skinrender.frames import View, render_frames
+from skinrender.frames import render_frames
+from skinrender.looks import View
 from skinrender.loading import load_model
-from skinrender.output import GifWriter, colour_keys
+from skinrender.output import GifFrameEncoder, GifWriter, colour_keys
 from skinrender.output import palette as palette_module
 from skinrender.output.palette import CarriedPalette, nearest_entries
 from skinrender.pipeline import play_shot
@@ -63,11 +64,19 @@ def distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 @pytest.fixture
 def builds(monkeypatch) -> list[int]:
-    """Counts the palettes cut (one entry per CarriedPalette.build call)."""
-    calls = []
-    build = CarriedPalette.build
+    """The frames at which a palette was cut: one entry per CarriedPalette.build call, the
+    number of the frame being encoded."""
+    calls, encoded = [], [0]
+    build, encode = CarriedPalette.build, GifFrameEncoder.encode
+
+    def counting(self, frame):
+        try:
+            return encode(self, frame)
+        finally:
+            encoded[0] += 1
+    monkeypatch.setattr(GifFrameEncoder, "encode", counting)
     monkeypatch.setattr(CarriedPalette, "build",
-                        lambda self, keys: (calls.append(1), build(self, keys))[1])
+                        lambda self, keys: (calls.append(encoded[0]), build(self, keys))[1])
     return calls
 
 
@@ -80,15 +89,20 @@ def test_a_render_comes_back_close(tmp_path, render, builds):
     mean = np.mean([e[m].mean() for e, m in zip(errors, model)])
     assert mean < MEAN_ERROR
     assert max(e.max() for e in errors) < WORST_ERROR
-    assert len(builds) == 1, "one palette serves a clip"
+    # One palette from the first frame; under the three-point light the Fox's clip turns
+    # enough colours to earn one rebuild.
+    assert builds[0] == 0 and len(builds) <= 2, f"palettes cut at frames {builds}"
 
 
-def test_what_does_not_move_does_not_flicker(tmp_path, render):
+def test_what_does_not_move_does_not_flicker(tmp_path, render, builds):
     """A pixel whose true colour is the same as in the frame before keeps its colour
-    (median cut of each frame alone changed 0.5-10 % of the model's unmoved pixels)."""
+    (median cut of each frame alone changed 0.5-10 % of the model's unmoved pixels),
+    except where a new palette is cut (rarely: see test_a_render_comes_back_close)."""
     write(tmp_path / "s.gif", render)
     back = decoded(tmp_path / "s.gif")
     for k in range(1, len(render)):
+        if k in builds:
+            continue
         still = np.all(render[k] == render[k - 1], axis=-1)
         flicker = np.any(back[k] != back[k - 1], axis=-1) & still
         assert still.sum() > SIZE[0] * SIZE[1] / 2

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from skinrender.frames import View
+from skinrender.looks import View
 from skinrender.gltf import GltfBuilder
 from skinrender.loading import load_model
 from skinrender.pipeline import bind_pose_shot, render_still

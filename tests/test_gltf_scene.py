@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from skinrender.animation import Timeline
-from skinrender.frames import View
+from skinrender.looks import View
 from skinrender.loading import load_model
 from skinrender.pipeline import bind_pose_shot, clip_instant_shot, posed_mesh
 from skinrender.posing import Poser

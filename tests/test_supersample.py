@@ -12,7 +12,7 @@ import pytest
 from PIL import Image
 
 from skinrender.animation import pose_rotations
-from skinrender.frames import View, draw_parts
+from skinrender.looks import View, draw_parts
 from skinrender.loading import load_model
 from skinrender.pipeline import key_pose_shot
 from skinrender.posing import Poser

@@ -23,7 +23,8 @@ from skinrender.cli.options import FrameRate
 from skinrender.errors import SkinrenderError
 from skinrender.loading import load_model
 from skinrender.output import VideoWriter
-from skinrender.frames import ALL_JOINTS, View, render_frames
+from skinrender.frames import render_frames
+from skinrender.looks import ALL_JOINTS, View
 from skinrender.pipeline import walk_shot
 
 from .conftest import ROOT

@@ -10,7 +10,8 @@ from PIL import Image
 
 from skinrender.animation import walk_phases
 from skinrender.cli import main
-from skinrender.frames import View, render_frames
+from skinrender.frames import render_frames
+from skinrender.looks import View
 from skinrender.loading import load_model
 from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
                                  joint_colours, project_points, weight_colours)

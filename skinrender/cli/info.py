@@ -25,7 +25,7 @@ def describe(model, where: str) -> list[str]:
     """The lines ``info`` prints."""
     import numpy as np
 
-    from ..frames import View
+    from ..looks import View
     from ..pipeline import bind_pose_shot, posed_mesh
 
     vertices, faces, _, _ = posed_mesh(bind_pose_shot(model, View((1, 1))))

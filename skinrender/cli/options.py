@@ -284,7 +284,7 @@ def make_view(model, size, backend: str = "auto", method: str = "lbs", camera: s
               material: str = "model", floor: bool = False, ssaa: str = "1"):
     """The View that the common options describe, checked against the model;
     ``directions``: those of :func:`view_directions`."""
-    from ..frames import ALL_JOINTS as ALL, View
+    from ..looks import ALL_JOINTS as ALL, View
 
     weights = None
     if weights_joint is not None:

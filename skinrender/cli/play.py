@@ -46,6 +46,7 @@ def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton
     model = load(model_name)
     clip = pick_clip(model, clip_key)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
-                     view_directions(view_angles, views), material, floor, ssaa)
+                     view_directions(view_angles, views), material=material, floor=floor,
+                     ssaa=ssaa)
     write_animation(play_shot(model, clip, view, float(fps), frames), target, fps, crf,
                     jobs, quiet, dataset)

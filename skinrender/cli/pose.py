@@ -53,7 +53,7 @@ def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skelet
 
     model = load(model_name)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
-                     material, floor, ssaa)
+                     material=material, floor=floor, ssaa=ssaa)
     if pose_number is not None:
         if pose_number > model.pose_count:
             have = f"poses 1..{model.pose_count}" if model.pose_count else "no key poses"

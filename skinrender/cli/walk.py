@@ -48,6 +48,7 @@ def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
 
     model = load(model_name)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
-                     view_directions(view_angles, views), material, floor, ssaa)
+                     view_directions(view_angles, views), material=material, floor=floor,
+                     ssaa=ssaa)
     write_animation(walk_shot(model, frames, cycles, view, float(fps)), target, fps, crf,
                     jobs, quiet, dataset)

@@ -38,7 +38,7 @@ class ExportedMeshes:
 
 def add_meshes(builder, model: Model) -> ExportedMeshes:
     """Every part with triangles as a primitive; meshes on nodes as the module says."""
-    from ..frames import View, draw_parts
+    from ..looks import View, draw_parts
 
     drawn = draw_parts(model, View((1, 1)))
     materials = MaterialWriter(builder)
