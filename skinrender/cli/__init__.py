@@ -4,7 +4,7 @@ Heavy modules (numpy's users, pyrender) are imported inside the commands, so tha
 ``skinrender --help`` answers at once.
 """
 
-from . import assets, compare, export, info, play, pose, walk  # noqa: F401  (each registers its command)
+from . import assets, batch, compare, export, info, play, pose, walk  # noqa: F401  (each registers its command)
 from .main import main
 
 __all__ = ["main"]

@@ -257,9 +257,18 @@ def fps_text(fps: Fraction) -> str:
     return str(fps.numerator) if fps.denominator == 1 else f"{fps} ({float(fps):.6g})"
 
 
+# ctx.meta key: a model loader that replaces load_model for this command. ``skinrender
+# batch`` passes its workers' model cache, and for its checks before anything runs one
+# that stops the command here, where its checks of the options end and its work begins.
+LOADER = "skinrender.loader"
+
+
 def load(model_name: str):
     """The model, its loader's notices told once on stderr (``skinrender: note: ...``)."""
-    from ..loading import load_model
+    ctx = click.get_current_context(silent=True)
+    load_model = ctx.meta.get(LOADER) if ctx is not None else None
+    if load_model is None:
+        from ..loading import load_model
 
     model = load_model(model_name)
     for notice in model.notices:

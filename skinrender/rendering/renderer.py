@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import stopping
 from ..errors import SkinrenderError
+from . import contexts
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend
 from .camera import YFOV, DrawFrame
 from .parts import DrawPart, PartBuffer
@@ -83,14 +84,15 @@ class Renderer:
         self._light = self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.0))
         try:
             with self._memory_errors():
-                self._renderer = pyrender.OffscreenRenderer(self.width, self.height)
+                self._renderer = contexts.offscreen(self.width, self.height)
         except MemoryError:
             raise
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
                                   f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
         inner = self._renderer._renderer
-        inner._program_cache = OneContextProgramCache(inner._program_cache)
+        if not isinstance(inner._program_cache, OneContextProgramCache):   # a kept context's is
+            inner._program_cache = OneContextProgramCache(inner._program_cache)
         if self._renderer._platform.supports_framebuffers():
             inner._read_main_framebuffer = self._read_resolved_color
 
@@ -190,7 +192,7 @@ class Renderer:
     def close(self) -> None:
         if getattr(self, "_renderer", None) is not None:
             with stopping.deferred():
-                self._renderer.delete()
+                contexts.release(self._renderer)
             self._renderer = None
 
     def __enter__(self) -> "Renderer":

@@ -1,0 +1,73 @@
+"""What came of a batch: every job's result, counted, and written as the JSON report.
+
+The report (``--report report.json``) is written when the batch ends, also when it was
+interrupted or failed, atomically:
+
+    {"manifest": "/abs/manifest.jsonl", "seconds": 12.5,
+     "counts": {"done": 10, "failed": 1, "skipped": 2, "interrupted": 0, "not run": 0},
+     "jobs": [{"line": 1, "command": "walk", "out": "/abs/out/a.gif", "status": "done",
+               "error": null, "seconds": 1.92, "attempts": 1, "notes": []}, ...]}
+
+in the manifest's order; ``seconds`` is a job's time in its worker (null for a job that
+did not run), ``attempts`` how many workers it was given to (2 after a worker died).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from .jobs import DONE, FAILED, INTERRUPTED, NOT_RUN, SKIPPED, Job, Result
+
+STATUSES = (DONE, FAILED, SKIPPED, INTERRUPTED, NOT_RUN)
+
+
+class Tally:
+    """The results of ``jobs`` so far; a job without one has not run."""
+
+    def __init__(self, jobs: list[Job]):
+        self.jobs = jobs
+        self.results: dict[int, Result] = {}
+
+    def add(self, result: Result) -> None:
+        self.results[result.line] = result
+
+    def result(self, job: Job) -> Result:
+        return self.results.get(job.line) or Result(job.line, job.out, NOT_RUN)
+
+    def counts(self) -> dict[str, int]:
+        counts = dict.fromkeys(STATUSES, 0)
+        for job in self.jobs:
+            counts[self.result(job).status] += 1
+        return counts
+
+    def summary(self) -> str:
+        counts = self.counts()
+        return ", ".join(f"{n} {status}" for status, n in counts.items()
+                         if n or status in (DONE, FAILED))
+
+    def as_json(self, manifest: Path, seconds: float) -> dict:
+        rows = []
+        for job in self.jobs:
+            r = self.result(job)
+            rows.append({"line": job.line, "command": job.command, "out": job.out,
+                         "status": r.status, "error": r.error,
+                         "seconds": None if r.seconds is None else round(r.seconds, 3),
+                         "attempts": r.attempts, "notes": r.notes})
+        return {"manifest": str(manifest.resolve()), "seconds": round(seconds, 3),
+                "counts": self.counts(), "jobs": rows}
+
+
+def write_report(path: str | os.PathLike, document: dict) -> None:
+    """Write the report under a temporary name and rename it. Not an output of the
+    batch's stop state: it is written after a stop too, saying what was left undone."""
+    from ..output.atomic import cannot_write, discard, temporary_beside
+
+    tmp = temporary_beside(path)
+    try:
+        tmp.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as e:
+        discard(tmp)
+        raise cannot_write(path, e) from None

@@ -1,0 +1,143 @@
+"""``skinrender batch``: many renders from one manifest, by local workers or on Ray."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import click
+
+from .. import stopping
+from .main import main
+from .options import FiniteFloat, check_output_folder
+
+LOCAL_RAY = "local"     # --ray without an address
+
+
+@main.command()
+@click.argument("manifest", metavar="MANIFEST", required=False)
+@click.option("--workers", "-w", type=click.IntRange(min=1), default=None,
+              help="Worker processes (default: the cores here; with --ray, the cluster's "
+                   "CPUs).")
+@click.option("--ray", "ray_address", is_flag=False, flag_value=LOCAL_RAY, default=None,
+              metavar="[ADDRESS]",
+              help="Run the jobs as Ray actors: on a new local Ray, or on the cluster at "
+                   "ADDRESS (host:port). Needs pip install 'skinrender[ray]'.")
+@click.option("--gpus-per-worker", type=FiniteFloat(min=0), default=0.0, metavar="F",
+              help="With --ray: ask Ray for this share of a GPU for each worker.")
+@click.option("--report", "report_path", default=None, metavar="REPORT.json",
+              help="Write every job's status, error, seconds and output path here.")
+@click.option("--force", is_flag=True, help="Redo jobs whose output exists already.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
+def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, quiet):
+    """Run the renders that MANIFEST lists, one JSON object a line, such as
+
+    {"command": "play", "model": "fox.glb", "clip": "Run", "out": "fox/run.gif"}
+
+    Jobs whose output exists are skipped (unless --force); the exit status is 1 if one
+    failed.
+    """
+    manifest, ray_address = manifest_and_ray(manifest, ray_address)
+    if gpus_per_worker and ray_address is None:
+        raise click.UsageError("--gpus-per-worker is for --ray")
+    if report_path is not None:
+        check_output_folder(report_path, "'--report'")
+    runner = make_runner(ray_address, workers, gpus_per_worker)
+    from ..batch.manifest import batch_backend, read_manifest
+
+    jobs, errors = read_manifest(manifest)
+    if errors:
+        for error in errors:
+            click.echo(f"skinrender: error: {error}", err=True)
+        plural = "s" if len(errors) > 1 else ""
+        click.echo(f"skinrender: error: {manifest}: {len(errors)} invalid line{plural}; "
+                   "nothing was run", err=True)
+        click.get_current_context().exit(1)
+    runner.backend = batch_backend(jobs)
+    tally = run_jobs(Path(manifest), jobs, runner, force, report_path, quiet)
+    if tally.counts()["failed"]:
+        click.get_current_context().exit(1)
+
+
+def manifest_and_ray(manifest: str | None, ray_address: str | None) -> tuple[Path, str | None]:
+    """MANIFEST checked; ``--ray MANIFEST`` (click reads the manifest as the address) put
+    right."""
+    if manifest is None and ray_address not in (None, LOCAL_RAY) \
+            and (ray_address.endswith(".jsonl") or os.path.isfile(ray_address)):
+        manifest, ray_address = ray_address, LOCAL_RAY
+    if manifest is None:
+        raise click.UsageError("Missing argument 'MANIFEST'.")
+    path = Path(manifest)
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "does not exist"
+        raise click.BadParameter(f"{manifest!r} {what}", param_hint="MANIFEST")
+    return path, ray_address
+
+
+def make_runner(ray_address: str | None, workers: int | None, gpus: float):
+    if ray_address is None:
+        from ..batch.pool import LocalPool
+
+        return LocalPool(workers or os.cpu_count() or 1)
+    from ..batch.ray_runner import RayRunner, ray_module
+
+    ray_module()             # installed? (before the manifest is read)
+    return RayRunner(None if ray_address == LOCAL_RAY else ray_address, workers, gpus=gpus)
+
+
+def run_jobs(manifest: Path, jobs, runner, force: bool, report_path, quiet: bool):
+    """Skip what is done, run the rest with one progress bar, write the report."""
+    from ..batch.jobs import FAILED, SKIPPED, Result, output_exists
+    from ..batch.report import Tally, write_report
+
+    start = time.perf_counter()
+    tally = Tally(jobs)
+    todo = []
+    for job in jobs:
+        if not force and output_exists(job):
+            tally.add(Result(job.line, job.out, SKIPPED))
+        else:
+            todo.append(job)
+    show = not quiet and sys.stderr.isatty()
+    told = set()
+    interrupted = False
+    try:
+        with click.progressbar(length=len(todo), label=progress_label(tally, todo),
+                               file=sys.stderr, hidden=not show) as bar:
+            def report(result) -> None:
+                tally.add(result)
+                for line in result.notes:
+                    if line not in told:
+                        told.add(line)
+                        echo(line, show)
+                if result.status == FAILED:
+                    echo(f"skinrender: error: {manifest}:{result.line}: {result.error}", show)
+                bar.label = progress_label(tally, todo)
+                bar.update(1)
+
+            runner.run(todo, report)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if report_path is not None:
+            write_report(report_path, tally.as_json(manifest, time.perf_counter() - start))
+    click.echo(f"skinrender: batch: {tally.summary()} ({time.perf_counter() - start:.1f} s)",
+               err=True)
+    if interrupted:
+        if tally.counts()["done"]:
+            stopping.mark_written()     # so the message says that those outputs are kept
+        raise KeyboardInterrupt
+    return tally
+
+
+def progress_label(tally, todo) -> str:
+    counts = tally.counts()
+    left = len(todo) - sum(1 for job in todo if job.line in tally.results)
+    return f"batch: {counts['done']} done, {counts['failed']} failed, {left} left"
+
+
+def echo(message: str, bar_shown: bool) -> None:
+    """A line on stderr, above the progress bar when there is one."""
+    click.echo(("\r\x1b[K" if bar_shown else "") + message, err=True)
