@@ -205,8 +205,9 @@ def _serve(parent: int, index: int, backend: str, threads: int, tasks, results) 
             if job is None:
                 return
             result = worker.run(job)
-            job = None
-            results.put((index, result))
+            with stopping.deferred():           # a result is sent whole
+                results.put((index, result))
+                job = None
     except KeyboardInterrupt:
         if job is not None:
             results.put((index, Result(job.line, job.out, INTERRUPTED)))

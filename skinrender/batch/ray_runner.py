@@ -82,7 +82,8 @@ class RayRunner:
         sigterm = signal.getsignal(signal.SIGTERM)
         try:
             with stopping.deferred():
-                ray.init(address=self.address, log_to_driver=False,
+                # "local": a new Ray, even where `ray start` left an address behind.
+                ray.init(address=self.address or "local", log_to_driver=False,
                          logging_level=logging.WARNING,
                          **({} if self.address else {"include_dashboard": False}))
         except Exception as e:
