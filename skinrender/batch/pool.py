@@ -120,6 +120,7 @@ class LocalPool:
                 continue
             job, code = slot.job, slot.process.exitcode
             slot.process.join()
+            _remove_stale(job)
             if self._attempts[job.line] < 2:
                 self._queue.put_back(job)
             else:
@@ -164,6 +165,14 @@ class LocalPool:
         for slot in slots:
             if slot.job is not None:
                 self._received(slot, Result(slot.job.line, slot.job.out, INTERRUPTED))
+
+
+def _remove_stale(job: Job) -> None:
+    """The temporary file a dead worker left beside its output (the next run to the
+    same path would remove it too)."""
+    from ..output import remove_stale
+
+    remove_stale(job.out)
 
 
 def _signal(process, signum) -> None:
