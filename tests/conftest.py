@@ -23,6 +23,8 @@ GOLDEN_SIZE = (200, 150)
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
 
+from .batch_helpers import batch_reference  # noqa: E402,F401  (a fixture of the batch tests)
+
 # Hypothesis: `make test` and CI run the "ci" profile, the same examples on every run
 # (derandomized, no example database, so no run depends on an earlier one); `make fuzz`
 # runs the "fuzz" profile: many more examples from random seeds, failures remembered in
