@@ -5,10 +5,12 @@ and a dense libigl-style M @ T product on the same rig), the per-frame time spli
 posing, skinning, upload, render + readback and GIF encoding (with MP4 and WebM encoding
 of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and 2)
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
-and the wall time of `export` to a .glb. Also the time of `skinrender --help`. Writes
-out/bench.json and prints a markdown table.
+and the wall time of `export` to a .glb. Also the time of `skinrender --help`, and
+`skinrender batch`: 8 ogre walks (30 frames at 400x300) as one batch with --workers 2,
+as 8 separate commands, and as a batch on a local Ray. Writes out/bench.json and prints
+a markdown table.
 
-    python scripts/bench.py [--quick] [--json out/bench.json]
+    python scripts/bench.py [--quick] [--batch-only] [--json out/bench.json]
 """
 
 from __future__ import annotations
@@ -261,6 +263,59 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
     renderer.delete()
 
 
+BATCH_JOBS, BATCH_FRAMES, BATCH_SIZE = 8, 30, "400x300"
+
+
+def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
+    """8 walks of the ogre: separate `walk` commands, one batch with 2 workers, and the
+    same batch as Ray actors on a new local Ray (in a private network namespace where
+    one can be made, so that Ray's traffic stays on loopback; token authentication off,
+    so that it writes no token into the home folder)."""
+    work = tmp / "batch"
+    work.mkdir(exist_ok=True)
+    options = ["--model", str(folder), "--frames", str(BATCH_FRAMES), "--size", BATCH_SIZE]
+    manifest = work / "m.jsonl"
+    manifest.write_text("".join(json.dumps({"command": "walk", "model": str(folder),
+                                            "frames": BATCH_FRAMES, "size": BATCH_SIZE,
+                                            "out": f"w{k}.gif"}) + "\n"
+                                for k in range(BATCH_JOBS)))
+    skinrender = [sys.executable, "-m", "skinrender"]
+    batch = [*skinrender, "batch", str(manifest), "--force", "-q", "--workers", "2"]
+    ray = [*batch, "--ray"]
+    if os.geteuid() == 0 and subprocess.run(["unshare", "-n", "true"],
+                                            capture_output=True).returncode == 0:
+        ray = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh", *ray]
+    os.environ["RAY_AUTH_MODE"] = "disabled"
+
+    def separate() -> None:
+        for k in range(BATCH_JOBS):
+            timed_process([*skinrender, "walk", *options, "-q", str(work / f"s{k}.gif")])
+
+    out = {"jobs": BATCH_JOBS, "frames": BATCH_FRAMES, "size": BATCH_SIZE}
+    for label, run in (("separate_s", separate),
+                       ("workers2_s", lambda: timed_process(batch)),
+                       ("ray_workers2_s", lambda: timed_process(ray))):
+        times = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            run()
+            times.append(time.perf_counter() - start)
+        out[label] = min(times)
+    out["batch_speedup"] = out["separate_s"] / out["workers2_s"]
+    out["ray_vs_workers2"] = out["ray_workers2_s"] / out["workers2_s"]
+    return out
+
+
+def batch_table(b: dict) -> str:
+    what = f"{b['jobs']} ogre walks ({b['frames']} frames at {b['size']})"
+    return "\n".join([
+        f"| {what} | s | |", "|---|---|---|",
+        f"| {b['jobs']} separate `walk` commands | {b['separate_s']:.1f} | |",
+        f"| `batch --workers 2` | {b['workers2_s']:.1f} | x{b['batch_speedup']:.2f} faster |",
+        f"| `batch --ray --workers 2` (local Ray) | {b['ray_workers2_s']:.1f} | "
+        f"x{b['ray_vs_workers2']:.2f} of --workers 2 |"])
+
+
 def help_time(repeat: int) -> float:
     return min(timed_process([sys.executable, "-m", "skinrender", "--help"])[0]
                for _ in range(repeat))
@@ -327,11 +382,18 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
+    parser.add_argument("--batch-only", action="store_true",
+                        help="only the batch rows (skinrender batch against separate runs)")
     args = parser.parse_args()
     if args.plain_loop:
         plain_loop(args.plain_loop[0], int(args.plain_loop[1]), args.plain_loop[2])
         return
     repeat = 1 if args.quick else 2
+    if args.batch_only:
+        with tempfile.TemporaryDirectory() as tmp:
+            numbers = batch_runs(model_folders()["ogre"], Path(tmp), repeat)
+        print(batch_table(numbers))
+        return
     frames = 60
     results = {"machine": machine(), "size": f"{SIZE[0]}x{SIZE[1]}", "models": {},
                "help_s": help_time(5)}
@@ -346,9 +408,15 @@ def main() -> None:
                 "memory": memory_runs(folder, Path(tmp)),
                 "export": export_run(folder, Path(tmp), repeat + 1),
             }
+        if "ogre" in results["models"]:
+            print("benchmarking batch ...", file=sys.stderr)
+            results["batch"] = batch_runs(Path(results["models"]["ogre"]["folder"]),
+                                          Path(tmp), repeat)
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
     print(table(results))
+    if "batch" in results:
+        print("\n" + batch_table(results["batch"]))
     print(f"\nwrote {args.json}", file=sys.stderr)
 
 

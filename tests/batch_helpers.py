@@ -50,6 +50,11 @@ JOBS = [
      ["export", "--model", "capsule", "--fps", "12"]),
     ("compare.png", {"command": "compare", "model": "capsule", "size": "64x48"},
      ["compare", "--model", "capsule", "--size", "64x48"]),
+    # Both tell the note that --frames applies to model folders: the batch tells it once.
+    ("fish.glb", {"command": "export", "model": "fish", "frames": 6},
+     ["export", "--model", "fish", "--frames", "6"]),
+    ("fish2.glb", {"command": "export", "model": "fish", "frames": 6},
+     ["export", "--model", "fish", "--frames", "6"]),
 ]
 BROKEN = ("broken.gif", {"command": "walk", "model": "rigs/broken", "frames": 2, "size": S})
 

@@ -1,16 +1,23 @@
 """Run by tests/test_batch_ray.py inside a private network namespace (``unshare -n``),
 where loopback is the only address, so that every byte stays on it and Ray's joining
 works: brings loopback up, starts a Ray head (``ray start --head --block``, token
-authentication off) in a process group of its own, runs ``skinrender batch ARGS --ray
-127.0.0.1:PORT``, then kills the head's process group (never ``ray stop``, which ends
-every Ray process on the machine). Prints the batch's output; exits with its status.
+authentication off) in a process group of its own, runs the batches that SPEC lists,
+each ``skinrender batch ARGS --ray 127.0.0.1:PORT`` in its folder, then kills the head's
+process group (never ``ray stop``, which ends every Ray process on the machine).
 
-    unshare -n python tests/ray_cluster.py TEMP_DIR FOLDER BATCH_ARGS...
+SPEC is JSON: [{"folder": ..., "args": [...], "act": null | "interrupt" | "kill"}, ...].
+"interrupt": a SIGINT to the batch once an output of out/ is finished and another is
+being written; "kill": a SIGKILL to the actor writing the first output (its pid is in
+the temporary file's name). RESULTS gets [{"code", "stdout", "stderr", "acted"}, ...].
+
+    unshare -n python tests/ray_cluster.py TEMP_DIR SPEC RESULTS
 """
 
 from __future__ import annotations
 
+import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -19,9 +26,10 @@ from pathlib import Path
 
 PORT = 6379          # the namespace's own port space: nothing else listens there
 START_SECONDS = 90
+TEMPORARY = re.compile(r"\.skinrender-[0-9a-f]{8}-[0-9a-f]{8}-([0-9]+)-")
 
 
-def main(temp_dir: str, folder: str, *batch_args: str) -> int:
+def main(temp_dir: str, spec: str, results: str) -> int:
     subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
     env = dict(os.environ, RAY_AUTH_MODE="disabled", RAY_USAGE_STATS_ENABLED="0")
     log = Path(temp_dir) / "head.log"
@@ -34,14 +42,37 @@ def main(temp_dir: str, folder: str, *batch_args: str) -> int:
                                 start_new_session=True)
     try:
         wait_started(head, log)
-        batch = subprocess.run([sys.executable, "-m", "skinrender", "batch", *batch_args,
-                                "--ray", f"127.0.0.1:{PORT}"], cwd=folder, env=env,
-                               capture_output=True, text=True, timeout=240)
-        sys.stdout.write(batch.stdout)
-        sys.stderr.write(batch.stderr)
-        return batch.returncode
+        done = [run_batch(run, env) for run in json.loads(Path(spec).read_text())]
+        Path(results).write_text(json.dumps(done))
+        return 0
     finally:
         stop(head)
+
+
+def run_batch(run: dict, env: dict) -> dict:
+    batch = subprocess.Popen([sys.executable, "-m", "skinrender", "batch", *run["args"],
+                              "--ray", f"127.0.0.1:{PORT}"], cwd=run["folder"], env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    acted = False
+    if run.get("act"):
+        acted = act(run["act"], batch, Path(run["folder"]) / "out")
+    stdout, stderr = batch.communicate(timeout=240)
+    return {"code": batch.returncode, "stdout": stdout, "stderr": stderr, "acted": acted}
+
+
+def act(what: str, batch: subprocess.Popen, out: Path) -> bool:
+    deadline = time.monotonic() + 120
+    while batch.poll() is None and time.monotonic() < deadline:
+        writing = [int(m[1]) for p in out.iterdir() if (m := TEMPORARY.match(p.name))]
+        finished = [p for p in out.iterdir() if not p.name.startswith(".")]
+        if writing and what == "kill":
+            os.kill(writing[0], signal.SIGKILL)     # an actor of the head started here
+            return True
+        if writing and finished and what == "interrupt":
+            batch.send_signal(signal.SIGINT)
+            return True
+        time.sleep(0.02)
+    return False
 
 
 def wait_started(head: subprocess.Popen, log: Path) -> None:

@@ -22,7 +22,9 @@ def test_a_batch_writes_what_the_commands_write_reports_it_and_resumes(tmp_path,
     broken_line = 7
     assert f"skinrender: error: {path}:{broken_line}: " in result.output
     assert "weights.dmat" in result.output
-    assert "skinrender: batch: 13 done, 1 failed (" in result.output
+    note = "--frames applies to model folders; a glTF file is exported with its own clips"
+    assert result.output.count(note) == 1
+    assert "skinrender: batch: 15 done, 1 failed (" in result.output
     made, expected = outputs(tmp_path / "out"), outputs(batch_reference)
     assert sorted(made) == sorted(expected)
     assert [name for name in made if not same_output(made[name], expected[name])] == []
@@ -30,10 +32,10 @@ def test_a_batch_writes_what_the_commands_write_reports_it_and_resumes(tmp_path,
 
     first = json.loads(report.read_text())
     assert first["manifest"] == str(path)
-    assert first["counts"] == {"done": 13, "failed": 1, "skipped": 0, "interrupted": 0,
+    assert first["counts"] == {"done": 15, "failed": 1, "skipped": 0, "interrupted": 0,
                                "not run": 0}
     rows = first["jobs"]
-    assert [row["line"] for row in rows] == list(range(1, 15))
+    assert [row["line"] for row in rows] == list(range(1, 17))
     assert [row["command"] for row in rows] == \
         [entry["command"] for _, entry, _ in JOBS[:6]] + ["walk"] + \
         [entry["command"] for _, entry, _ in JOBS[6:]]
@@ -50,7 +52,7 @@ def test_a_batch_writes_what_the_commands_write_reports_it_and_resumes(tmp_path,
     stamps = {name: p.stat().st_mtime_ns for name, p in made.items()}
     again = batch(path, "--workers", "2", "--report", report)
     assert again.exit_code == 1
-    assert "skinrender: batch: 0 done, 1 failed, 13 skipped (" in again.output
+    assert "skinrender: batch: 0 done, 1 failed, 15 skipped (" in again.output
     second = json.loads(report.read_text())
     assert [row["status"] for row in second["jobs"]] == \
         ["failed" if row is broken else "skipped" for row in rows]
@@ -59,7 +61,7 @@ def test_a_batch_writes_what_the_commands_write_reports_it_and_resumes(tmp_path,
 
     forced = batch(path, "--workers", "2", "--force", "--report", report)
     assert forced.exit_code == 1
-    assert json.loads(forced_report := report.read_text())["counts"]["done"] == 13, forced_report
+    assert json.loads(forced_report := report.read_text())["counts"]["done"] == 15, forced_report
     redone = outputs(tmp_path / "out")
     assert all(redone[name].stat().st_mtime_ns != stamps[name] for name in stamps)
     assert [name for name in redone if not same_output(redone[name], expected[name])] == []
@@ -71,7 +73,7 @@ def test_a_manifest_with_a_bad_line_runs_nothing(tmp_path):
     result = batch(path, "--workers", "2", "--report", tmp_path / "report.json")
     assert result.exit_code == 1
     assert result.output.splitlines() == [
-        f"skinrender: error: {path}:15: Invalid value for '--size': '48' is not a size like "
+        f"skinrender: error: {path}:17: Invalid value for '--size': '48' is not a size like "
         "800x600",
         f"skinrender: error: {path}: 1 invalid line; nothing was run"]
     assert outputs(tmp_path / "out") == {}

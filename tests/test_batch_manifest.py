@@ -158,3 +158,18 @@ def test_a_model_that_fails_to_load_is_not_kept(tmp_path):
     with pytest.raises(SkinrenderError, match="weights.dmat"):
         cache.load(str(folder))
     assert cache._models == {}
+
+
+def test_jobs_go_first_to_a_worker_that_has_their_model():
+    from skinrender.batch.jobs import Job, Queue
+
+    jobs = [Job(k, "pose", (), f"/o/{k}.png", model) for k, model in
+            enumerate(["ogre", "fish", "ogre", "capsule", "fish"], start=1)]
+    queue = Queue(jobs)
+    assert queue.take("fish").line == 2
+    assert queue.take("fish").line == 5
+    assert queue.take("fish").line == 1              # no fish left: the first in line
+    assert queue.take(None).line == 3
+    queue.put_back(jobs[0])                          # a job to run again goes first
+    assert queue.take("capsule").line == 4 and queue.take("capsule").line == 1
+    assert not queue

@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from pathlib import Path
 
 import pytest
 
@@ -34,31 +35,77 @@ def namespace_problem() -> str | None:
     return None
 
 
+def walk_lines(folder, frames: int, count: int) -> None:
+    (folder / "out").mkdir(parents=True)
+    (folder / "m.jsonl").write_text("".join(
+        json.dumps({"command": "walk", "model": "capsule", "frames": frames, "size": "32x24",
+                    "out": f"out/w{k}.gif"}) + "\n" for k in range(count)))
+
+
+def gif_frames(path) -> int:
+    from PIL import Image
+
+    with Image.open(path) as gif:
+        return gif.n_frames
+
+
 @pytest.mark.slow
-def test_a_manifest_through_a_ray_cluster_writes_what_the_commands_write(tmp_path,
-                                                                         batch_reference):
+def test_batches_on_a_ray_cluster_write_what_the_commands_write_retry_and_stop(
+        tmp_path, batch_reference):
     problem = namespace_problem()
     if problem:
         pytest.skip(problem)
-    path = write_manifest(tmp_path)
+    path = write_manifest(tmp_path / "all")
+    walk_lines(tmp_path / "killed", 400, 2)
+    walk_lines(tmp_path / "stopped", 300, 6)
+    spec = [{"folder": str(tmp_path / "all"), "args": [str(path), "--report", "report.json",
+             "--workers", "2", "--gpus-per-worker", "0.5"]},
+            {"folder": str(tmp_path / "killed"), "act": "kill",
+             "args": ["m.jsonl", "--report", "report.json", "--workers", "1"]},
+            {"folder": str(tmp_path / "stopped"), "act": "interrupt",
+             "args": ["m.jsonl", "--report", "report.json", "--workers", "2"]}]
+    (tmp_path / "spec.json").write_text(json.dumps(spec))
     temp = tempfile.mkdtemp(prefix="sr-ray-", dir="/tmp")    # Ray's socket paths are short
     try:
         proc = subprocess.run(["unshare", "-n", sys.executable,
-                               str(ROOT / "tests" / "ray_cluster.py"), temp, str(tmp_path),
-                               str(path), "--report", "report.json", "--workers", "2",
-                               "--gpus-per-worker", "0.5"],
-                              cwd=ROOT, capture_output=True, text=True, timeout=300)
+                               str(ROOT / "tests" / "ray_cluster.py"), temp,
+                               str(tmp_path / "spec.json"), str(tmp_path / "results.json")],
+                              cwd=ROOT, capture_output=True, text=True, timeout=400)
     finally:
         shutil.rmtree(temp, ignore_errors=True)
-    assert proc.returncode == 1, proc.stderr                   # the broken model
-    assert "skinrender: batch: 13 done, 1 failed (" in proc.stderr, proc.stderr
-    made, expected = outputs(tmp_path / "out"), outputs(batch_reference)
+    assert proc.returncode == 0, proc.stderr
+    every, killed, stopped = json.loads((tmp_path / "results.json").read_text())
+
+    # The dozen jobs and the broken model: the single commands' outputs, one failure.
+    assert every["code"] == 1, every["stderr"]
+    assert "skinrender: batch: 15 done, 1 failed (" in every["stderr"], every["stderr"]
+    made, expected = outputs(tmp_path / "all" / "out"), outputs(batch_reference)
     assert sorted(made) == sorted(expected)
     assert [name for name in made if not same_output(made[name], expected[name])] == []
-    report = json.loads((tmp_path / "report.json").read_text())
-    assert report["counts"] == {"done": 13, "failed": 1, "skipped": 0, "interrupted": 0,
+    report = json.loads((tmp_path / "all" / "report.json").read_text())
+    assert report["counts"] == {"done": 15, "failed": 1, "skipped": 0, "interrupted": 0,
                                 "not run": 0}
     broken = [row for row in report["jobs"] if row["status"] == "failed"]
     assert [row["line"] for row in broken] == [7]
-    assert broken[0]["error"].startswith(str(tmp_path / "rigs" / "broken" / "weights.dmat"))
+    assert broken[0]["error"].startswith(
+        str(tmp_path / "all" / "rigs" / "broken" / "weights.dmat"))
     assert all(row["attempts"] == 1 for row in report["jobs"])
+
+    # An actor killed while it writes: its job goes to a new actor, once.
+    assert killed["acted"] and killed["code"] == 0, killed["stderr"]
+    rows = json.loads((tmp_path / "killed" / "report.json").read_text())["jobs"]
+    assert [(r["status"], r["attempts"]) for r in rows] == [("done", 2), ("done", 1)]
+    assert gif_frames(tmp_path / "killed" / "out" / "w0.gif") == 400
+    assert not list((tmp_path / "killed" / "out").glob(".skinrender-*"))
+
+    # Ctrl-C: the jobs in hand finish, the rest do not start; 130.
+    assert stopped["acted"] and stopped["code"] == 130, stopped["stderr"]
+    assert stopped["stderr"].splitlines()[-1] == \
+        "skinrender: interrupted; the files written before the stop are kept"
+    out = tmp_path / "stopped" / "out"
+    assert not list(out.glob(".skinrender-*"))
+    finished = {p.name for p in out.iterdir()}
+    assert 2 <= len(finished) < 6 and all(gif_frames(out / n) == 300 for n in finished)
+    rows = json.loads((tmp_path / "stopped" / "report.json").read_text())["jobs"]
+    assert {Path(r["out"]).name for r in rows if r["status"] == "done"} == finished
+    assert {r["status"] for r in rows if r["status"] != "done"} == {"not run"}

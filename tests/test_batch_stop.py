@@ -123,3 +123,50 @@ def test_a_job_whose_worker_dies_is_retried_once(tmp_path, kills):
         assert f"m.jsonl:1: its worker died twice (killed by SIGKILL)" in stderr
         assert not (out / "long.gif").exists()
     assert not list(out.glob(".skinrender-*"))
+
+
+@pytest.mark.slow
+def test_workers_end_with_a_batch_killed_outright(tmp_path):
+    proc = start(tmp_path, [walk_line("long.gif", 100000)], "--workers", "1")
+    pid = wait_for(lambda: writers(tmp_path / "out"), proc).pop()
+    proc.kill()                                  # SIGKILL: no cleanup in the batch
+    proc.communicate()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.05)
+    os.kill(pid, signal.SIGKILL)
+    pytest.fail("the worker outlived its batch")
+
+
+def test_the_progress_bar_counts_jobs_on_a_terminal_only(tmp_path):
+    import pty
+
+    lines = [json.dumps({"command": "pose", "model": "capsule", "size": "32x24",
+                         "out": f"out/p{k}.png"}) for k in range(2)]
+    for quiet, expected in ((False, True), (True, False)):
+        leader, follower = pty.openpty()
+        (tmp_path / "out").mkdir(exist_ok=True)
+        (tmp_path / "m.jsonl").write_text("\n".join(lines) + "\n")
+        proc = subprocess.Popen([sys.executable, "-m", "skinrender", "batch", "m.jsonl",
+                                 "--workers", "1", "--force", *(["-q"] if quiet else [])],
+                                cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=follower)
+        os.close(follower)
+        shown = b""
+        while True:
+            try:
+                chunk = os.read(leader, 4096)
+            except OSError:                          # the batch closed the terminal
+                break
+            if not chunk:
+                break
+            shown += chunk
+        os.close(leader)
+        assert proc.wait(timeout=60) == 0
+        text = shown.decode()
+        assert ("batch: 0 done, 0 failed, 2 left" in text) is expected, text
+        assert ("batch: 2 done, 0 failed, 0 left" in text) is expected, text
+        assert "skinrender: batch: 2 done, 0 failed (" in text
