@@ -291,16 +291,18 @@ def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
         for k in range(BATCH_JOBS):
             timed_process([*skinrender, "walk", *options, "-q", str(work / f"s{k}.gif")])
 
-    out = {"jobs": BATCH_JOBS, "frames": BATCH_FRAMES, "size": BATCH_SIZE}
-    for label, run in (("separate_s", separate),
-                       ("workers2_s", lambda: timed_process(batch)),
-                       ("ray_workers2_s", lambda: timed_process(ray))):
-        times = []
-        for _ in range(repeat):
+    out = {"jobs": BATCH_JOBS, "frames": BATCH_FRAMES, "size": BATCH_SIZE,
+           "load_average_before": os.getloadavg()[0]}
+    runs = (("separate_s", separate), ("workers2_s", lambda: timed_process(batch)),
+            ("ray_workers2_s", lambda: timed_process(ray)))
+    times = {label: [] for label, _ in runs}
+    for _ in range(repeat):          # interleaved, so that the machine's load hits all alike
+        for label, run in runs:
             start = time.perf_counter()
             run()
-            times.append(time.perf_counter() - start)
-        out[label] = min(times)
+            times[label].append(time.perf_counter() - start)
+    out.update({label: min(values) for label, values in times.items()})
+    out["load_average_after"] = os.getloadavg()[0]
     out["batch_speedup"] = out["separate_s"] / out["workers2_s"]
     out["ray_vs_workers2"] = out["ray_workers2_s"] / out["workers2_s"]
     return out
@@ -311,9 +313,11 @@ def batch_table(b: dict) -> str:
     return "\n".join([
         f"| {what} | s | |", "|---|---|---|",
         f"| {b['jobs']} separate `walk` commands | {b['separate_s']:.1f} | |",
-        f"| `batch --workers 2` | {b['workers2_s']:.1f} | x{b['batch_speedup']:.2f} faster |",
+        f"| `batch --workers 2` | {b['workers2_s']:.1f} | x{b['batch_speedup']:.2f} the speed |",
         f"| `batch --ray --workers 2` (local Ray) | {b['ray_workers2_s']:.1f} | "
-        f"x{b['ray_vs_workers2']:.2f} of --workers 2 |"])
+        f"x{b['ray_vs_workers2']:.2f} of --workers 2 |",
+        "", f"Load average before / after: {b['load_average_before']:.1f} / "
+            f"{b['load_average_after']:.1f}."])
 
 
 def help_time(repeat: int) -> float:

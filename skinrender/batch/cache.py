@@ -41,7 +41,7 @@ class ModelCache:
         if model is not None:
             self._models.move_to_end(key)
             return model
-        model = load_model(path)
+        model = load_model(name_or_path)     # as the command would: the same messages
         self.loads += 1
         self._forget(str(path))
         self._models[key] = model

@@ -99,8 +99,13 @@ class RayRunner:
     def _run(self, ray, jobs: list[Job], report) -> None:
         count = self.workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         count = min(count, len(jobs))
-        actor = ray.remote(RayWorker).options(num_cpus=1, num_gpus=self.gpus,
-                                              max_restarts=0, max_task_retries=0)
+        options = dict(num_cpus=1, num_gpus=self.gpus, max_restarts=0, max_task_retries=0)
+        if self.address is None:
+            # Ray starts its workers at niceness 15, below every other process of the
+            # machine; on a local Ray the actors are the batch's workers, and run as
+            # local workers do (a machine doing other work slowed them down x1.7).
+            options["runtime_env"] = {"env_vars": {"RAY_worker_niceness": "0"}}
+        actor = ray.remote(RayWorker).options(**options)
         self._ray, self._actor, self._report = ray, actor, report
         self._queue, self._attempts, self._flying = Queue(jobs), {}, {}
         self._actors = [self._new_actor() for _ in range(count)]

@@ -44,7 +44,10 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
         raise click.UsageError("--gpus-per-worker is for --ray")
     if report_path is not None:
         check_output_folder(report_path, "'--report'")
-    runner = make_runner(ray_address, workers, gpus_per_worker)
+    if ray_address is not None:
+        from ..batch.ray_runner import ray_module
+
+        ray_module()             # installed? (before the manifest is read)
     from ..batch.manifest import batch_backend, read_manifest
 
     jobs, errors = read_manifest(manifest)
@@ -55,7 +58,7 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
         click.echo(f"skinrender: error: {manifest}: {len(errors)} invalid line{plural}; "
                    "nothing was run", err=True)
         click.get_current_context().exit(1)
-    runner.backend = batch_backend(jobs)
+    runner = make_runner(ray_address, workers, gpus_per_worker, batch_backend(jobs))
     tally = run_jobs(Path(manifest), jobs, runner, force, report_path, quiet)
     if tally.counts()["failed"]:
         click.get_current_context().exit(1)
@@ -76,15 +79,16 @@ def manifest_and_ray(manifest: str | None, ray_address: str | None) -> tuple[Pat
     return path, ray_address
 
 
-def make_runner(ray_address: str | None, workers: int | None, gpus: float):
+def make_runner(ray_address: str | None, workers: int | None, gpus: float, backend: str):
+    """Local workers, or Ray actors on a new local Ray or the cluster at the address."""
     if ray_address is None:
         from ..batch.pool import LocalPool
 
-        return LocalPool(workers or os.cpu_count() or 1)
-    from ..batch.ray_runner import RayRunner, ray_module
+        return LocalPool(workers or os.cpu_count() or 1, backend)
+    from ..batch.ray_runner import RayRunner
 
-    ray_module()             # installed? (before the manifest is read)
-    return RayRunner(None if ray_address == LOCAL_RAY else ray_address, workers, gpus=gpus)
+    return RayRunner(None if ray_address == LOCAL_RAY else ray_address, workers, backend,
+                     gpus)
 
 
 def run_jobs(manifest: Path, jobs, runner, force: bool, report_path, quiet: bool):
