@@ -286,6 +286,7 @@ def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
                                             capture_output=True).returncode == 0:
         ray = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh", *ray]
     os.environ["RAY_AUTH_MODE"] = "disabled"
+    os.environ["RAY_TMPDIR"] = str(work)          # the local Rays' session files go too
 
     def separate() -> None:
         for k in range(BATCH_JOBS):

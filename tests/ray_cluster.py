@@ -5,10 +5,12 @@ authentication off) in a process group of its own, runs the batches that SPEC li
 each ``skinrender batch ARGS --ray 127.0.0.1:PORT`` in its folder, then kills the head's
 process group (never ``ray stop``, which ends every Ray process on the machine).
 
-SPEC is JSON: [{"folder": ..., "args": [...], "act": null | "interrupt" | "kill"}, ...].
-"interrupt": a SIGINT to the batch once an output of out/ is finished and another is
-being written; "kill": a SIGKILL to the actor writing the first output (its pid is in
-the temporary file's name). RESULTS gets [{"code", "stdout", "stderr", "acted"}, ...].
+SPEC is JSON: [{"folder": ..., "args": [...], "act": null | "interrupt" | "kill" | "nice",
+"local": false}, ...]. "interrupt": a SIGINT to the batch once an output of out/ is
+finished and another is being written; "kill": a SIGKILL to the actor writing the first
+output (its pid is in the temporary file's name); "nice": that actor's niceness, read.
+A "local" batch runs with ``--ray`` alone (a local Ray of its own), before the head
+starts. RESULTS gets [{"code", "stdout", "stderr", "acted"}, ...] in SPEC's order.
 
     unshare -n python tests/ray_cluster.py TEMP_DIR SPEC RESULTS
 """
@@ -31,9 +33,13 @@ TEMPORARY = re.compile(r"\.skinrender-[0-9a-f]{8}-[0-9a-f]{8}-([0-9]+)-")
 
 def main(temp_dir: str, spec: str, results: str) -> int:
     subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
-    env = dict(os.environ, RAY_AUTH_MODE="disabled", RAY_USAGE_STATS_ENABLED="0")
+    # RAY_TMPDIR: a local Ray's files go to the test's folder too.
+    env = dict(os.environ, RAY_AUTH_MODE="disabled", RAY_USAGE_STATS_ENABLED="0",
+               RAY_TMPDIR=temp_dir)
     log = Path(temp_dir) / "head.log"
     ray = Path(sys.executable).with_name("ray")
+    runs = json.loads(Path(spec).read_text())
+    done = {k: run_batch(run, env) for k, run in enumerate(runs) if run.get("local")}
     with open(log, "w") as out:
         head = subprocess.Popen([str(ray), "start", "--head", "--block", f"--port={PORT}",
                                  "--num-cpus=2", "--num-gpus=1", f"--temp-dir={temp_dir}",
@@ -42,16 +48,19 @@ def main(temp_dir: str, spec: str, results: str) -> int:
                                 start_new_session=True)
     try:
         wait_started(head, log)
-        done = [run_batch(run, env) for run in json.loads(Path(spec).read_text())]
-        Path(results).write_text(json.dumps(done))
+        for k, run in enumerate(runs):
+            if not run.get("local"):
+                done[k] = run_batch(run, env)
+        Path(results).write_text(json.dumps([done[k] for k in range(len(runs))]))
         return 0
     finally:
         stop(head)
 
 
 def run_batch(run: dict, env: dict) -> dict:
+    where = [] if run.get("local") else [f"127.0.0.1:{PORT}"]
     batch = subprocess.Popen([sys.executable, "-m", "skinrender", "batch", *run["args"],
-                              "--ray", f"127.0.0.1:{PORT}"], cwd=run["folder"], env=env,
+                              "--ray", *where], cwd=run["folder"], env=env,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     acted = False
     if run.get("act"):
@@ -60,7 +69,7 @@ def run_batch(run: dict, env: dict) -> dict:
     return {"code": batch.returncode, "stdout": stdout, "stderr": stderr, "acted": acted}
 
 
-def act(what: str, batch: subprocess.Popen, out: Path) -> bool:
+def act(what: str, batch: subprocess.Popen, out: Path):
     deadline = time.monotonic() + 120
     while batch.poll() is None and time.monotonic() < deadline:
         writing = [int(m[1]) for p in out.iterdir() if (m := TEMPORARY.match(p.name))]
@@ -68,6 +77,8 @@ def act(what: str, batch: subprocess.Popen, out: Path) -> bool:
         if writing and what == "kill":
             os.kill(writing[0], signal.SIGKILL)     # an actor of the head started here
             return True
+        if writing and what == "nice":
+            return {"nice": os.getpriority(os.PRIO_PROCESS, writing[0])}
         if writing and finished and what == "interrupt":
             batch.send_signal(signal.SIGINT)
             return True

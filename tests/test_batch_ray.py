@@ -58,7 +58,10 @@ def test_batches_on_a_ray_cluster_write_what_the_commands_write_retry_and_stop(
     path = write_manifest(tmp_path / "all")
     walk_lines(tmp_path / "killed", 400, 2)
     walk_lines(tmp_path / "stopped", 300, 6)
-    spec = [{"folder": str(tmp_path / "all"), "args": [str(path), "--report", "report.json",
+    walk_lines(tmp_path / "local", 100, 1)
+    spec = [{"folder": str(tmp_path / "local"), "act": "nice", "local": True,
+             "args": ["m.jsonl", "--workers", "1"]},
+            {"folder": str(tmp_path / "all"), "args": [str(path), "--report", "report.json",
              "--workers", "2", "--gpus-per-worker", "0.5"]},
             {"folder": str(tmp_path / "killed"), "act": "kill",
              "args": ["m.jsonl", "--report", "report.json", "--workers", "1"]},
@@ -74,7 +77,12 @@ def test_batches_on_a_ray_cluster_write_what_the_commands_write_retry_and_stop(
     finally:
         shutil.rmtree(temp, ignore_errors=True)
     assert proc.returncode == 0, proc.stderr
-    every, killed, stopped = json.loads((tmp_path / "results.json").read_text())
+    local, every, killed, stopped = json.loads((tmp_path / "results.json").read_text())
+
+    # --ray alone: a Ray of its own, whose actors run at the normal niceness.
+    assert local["code"] == 0, local["stderr"]
+    assert "skinrender: batch: 1 done, 0 failed (" in local["stderr"]
+    assert local["acted"] == {"nice": 0} and gif_frames(tmp_path / "local" / "out" / "w0.gif") == 100
 
     # The dozen jobs and the broken model: the single commands' outputs, one failure.
     assert every["code"] == 1, every["stderr"]
