@@ -7,12 +7,13 @@ of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
 the wall time of `export` to a .glb, and what the dataset outputs (--depth, --mask,
 --annotations) add to a frame; the glTF models (scripts/bench_gltf.py), GIFs of many
-colours (scripts/bench_gif.py, which also runs alone) and, for the ogre, what each look
+colours (scripts/bench_gif.py, which also runs alone), for the ogre what each look
 costs a frame on EGL and OSMesa and how far the two backends differ
-(scripts/bench_looks.py). Also the time of `skinrender --help`. Writes out/bench.json and
-prints markdown tables.
+(scripts/bench_looks.py), and `skinrender batch`: 8 ogre walks (30 frames at 400x300) as
+one batch with --workers 2, as 8 separate commands, and as a batch on a local Ray. Also
+the time of `skinrender --help`. Writes out/bench.json and prints markdown tables.
 
-    python scripts/bench.py [--quick] [--only looks] [--json out/bench.json]
+    python scripts/bench.py [--quick] [--only looks|batch] [--json out/bench.json]
 """
 
 from __future__ import annotations
@@ -331,6 +332,64 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
     renderer.delete()
 
 
+BATCH_JOBS, BATCH_FRAMES, BATCH_SIZE = 8, 30, "400x300"
+
+
+def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
+    """8 walks of the ogre: separate `walk` commands, one batch with 2 workers, and the
+    same batch as Ray actors on a new local Ray (in a private network namespace where
+    one can be made, so that Ray's traffic stays on loopback; token authentication off,
+    so that it writes no token into the home folder)."""
+    work = tmp / "batch"
+    work.mkdir(exist_ok=True)
+    options = ["--model", str(folder), "--frames", str(BATCH_FRAMES), "--size", BATCH_SIZE]
+    manifest = work / "m.jsonl"
+    manifest.write_text("".join(json.dumps({"command": "walk", "model": str(folder),
+                                            "frames": BATCH_FRAMES, "size": BATCH_SIZE,
+                                            "out": f"w{k}.gif"}) + "\n"
+                                for k in range(BATCH_JOBS)))
+    command = [sys.executable, "-m", "skinrender"]
+    batch = [*command, "batch", str(manifest), "--force", "-q", "--workers", "2"]
+    ray = [*batch, "--ray"]
+    if os.geteuid() == 0 and subprocess.run(["unshare", "-n", "true"],
+                                            capture_output=True).returncode == 0:
+        ray = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh", *ray]
+    os.environ["RAY_AUTH_MODE"] = "disabled"
+    os.environ["RAY_TMPDIR"] = str(work)          # the local Rays' session files go too
+
+    def separate() -> None:
+        for k in range(BATCH_JOBS):
+            timed_process([*skinrender, "walk", *options, "-q", str(work / f"s{k}.gif")])
+
+    out = {"jobs": BATCH_JOBS, "frames": BATCH_FRAMES, "size": BATCH_SIZE,
+           "load_average_before": os.getloadavg()[0]}
+    runs = (("separate_s", separate), ("workers2_s", lambda: timed_process(batch)),
+            ("ray_workers2_s", lambda: timed_process(ray)))
+    times = {label: [] for label, _ in runs}
+    for _ in range(repeat):          # interleaved, so that the machine's load hits all alike
+        for label, run in runs:
+            start = time.perf_counter()
+            run()
+            times[label].append(time.perf_counter() - start)
+    out.update({label: min(values) for label, values in times.items()})
+    out["load_average_after"] = os.getloadavg()[0]
+    out["batch_speedup"] = out["separate_s"] / out["workers2_s"]
+    out["ray_vs_workers2"] = out["ray_workers2_s"] / out["workers2_s"]
+    return out
+
+
+def batch_table(b: dict) -> str:
+    what = f"{b['jobs']} ogre walks ({b['frames']} frames at {b['size']})"
+    return "\n".join([
+        f"| {what} | s | |", "|---|---|---|",
+        f"| {b['jobs']} separate `walk` commands | {b['separate_s']:.1f} | |",
+        f"| `batch --workers 2` | {b['workers2_s']:.1f} | x{b['batch_speedup']:.2f} the speed |",
+        f"| `batch --ray --workers 2` (local Ray) | {b['ray_workers2_s']:.1f} | "
+        f"x{b['ray_vs_workers2']:.2f} of --workers 2 |",
+        "", f"Load average before / after: {b['load_average_before']:.1f} / "
+            f"{b['load_average_after']:.1f}."])
+
+
 def help_time(repeat: int) -> float:
     return min(timed_process([sys.executable, "-m", "skinrender", "--help"])[0]
                for _ in range(repeat))
@@ -406,8 +465,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=str(ROOT / "out" / "bench.json"))
     parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
-    parser.add_argument("--only", choices=["looks"],
-                        help="only the looks' costs (scripts/bench_looks.py)")
+    parser.add_argument("--only", choices=["looks", "batch"],
+                        help="only the looks' costs (scripts/bench_looks.py), or only the "
+                             "batch rows (skinrender batch against separate runs)")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -429,6 +489,11 @@ def main() -> None:
         print(f"Machine: {machine()}.")
         return
     repeat = 1 if args.quick else 2
+    if args.only == "batch":
+        with tempfile.TemporaryDirectory() as tmp:
+            numbers = batch_runs(model_folders()["ogre"], Path(tmp), repeat)
+        print(batch_table(numbers))
+        return
     frames = 60
     results = {"machine": machine(), "size": f"{SIZE[0]}x{SIZE[1]}", "models": {},
                "help_s": help_time(5)}
@@ -448,6 +513,10 @@ def main() -> None:
         results["gltf"] = bench_gltf.numbers(Path(tmp), repeat, timed_process, args.quick)
         print("benchmarking many-colour GIFs ...", file=sys.stderr)
         results["colour_gif"] = colour_gif_numbers(Path(tmp), 2 * repeat + 1)
+        if "ogre" in results["models"]:
+            print("benchmarking batch ...", file=sys.stderr)
+            results["batch"] = batch_runs(Path(results["models"]["ogre"]["folder"]),
+                                          Path(tmp), repeat)
     if "ogre" in folders:
         print("benchmarking the looks (ogre) ...", file=sys.stderr)
         results["looks"] = look_numbers(folders["ogre"], 5 if args.quick else 10)
@@ -460,6 +529,8 @@ def main() -> None:
     print(colour_table(results["colour_gif"]))
     if "looks" in results:
         print("\n" + look_table(results["looks"]))
+    if "batch" in results:
+        print("\n" + batch_table(results["batch"]))
     print(f"\nwrote {args.json}", file=sys.stderr)
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import stopping
 from ..errors import SkinrenderError
+from . import contexts
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend, import_pyrender
 from .camera import YFOV, DrawFrame
 from .floor import FLOOR, Floor, floor_mesh
@@ -126,14 +127,15 @@ class Renderer:
         try:
             with self._memory_errors():
                 # At the supersampled size: OSMesa draws into this buffer itself.
-                self._renderer = pyrender.OffscreenRenderer(*self.render_size)
+                self._renderer = contexts.offscreen(*self.render_size)
         except MemoryError:
             raise
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
                                   f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
         inner = self._renderer._renderer
-        inner._program_cache = OneContextProgramCache(inner._program_cache, pyrender)
+        if not isinstance(inner._program_cache, OneContextProgramCache):   # a kept context's is
+            inner._program_cache = OneContextProgramCache(inner._program_cache, pyrender)
         if self._renderer._platform.supports_framebuffers():
             inner._read_main_framebuffer = self._read_resolved_color
             if self.ssaa > 1:
@@ -302,7 +304,7 @@ class Renderer:
                     self._renderer._platform.make_current()
                     self._depth_pass.delete()
                     self._depth_pass = None
-                self._renderer.delete()
+                contexts.release(self._renderer)
             self._renderer = None
 
     def __enter__(self) -> "Renderer":

@@ -1,0 +1,115 @@
+"""Run by tests/test_batch_ray.py inside a private network namespace (``unshare -n``),
+where loopback is the only address, so that every byte stays on it and Ray's joining
+works: brings loopback up, starts a Ray head (``ray start --head --block``, token
+authentication off) in a process group of its own, runs the batches that SPEC lists,
+each ``skinrender batch ARGS --ray 127.0.0.1:PORT`` in its folder, then kills the head's
+process group (never ``ray stop``, which ends every Ray process on the machine).
+
+SPEC is JSON: [{"folder": ..., "args": [...], "act": null | "interrupt" | "kill" | "nice",
+"local": false}, ...]. "interrupt": a SIGINT to the batch once an output of out/ is
+finished and another is being written; "kill": a SIGKILL to the actor writing the first
+output (its pid is in the temporary file's name); "nice": that actor's niceness, read.
+A "local" batch runs with ``--ray`` alone (a local Ray of its own), before the head
+starts. RESULTS gets [{"code", "stdout", "stderr", "acted"}, ...] in SPEC's order.
+
+    unshare -n python tests/ray_cluster.py TEMP_DIR SPEC RESULTS
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+PORT = 6379          # the namespace's own port space: nothing else listens there
+START_SECONDS = 90
+TEMPORARY = re.compile(r"\.skinrender-[0-9a-f]{8}-[0-9a-f]{8}-([0-9]+)-")
+
+
+def main(temp_dir: str, spec: str, results: str) -> int:
+    subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
+    # RAY_TMPDIR: a local Ray's files go to the test's folder too.
+    env = dict(os.environ, RAY_AUTH_MODE="disabled", RAY_USAGE_STATS_ENABLED="0",
+               RAY_TMPDIR=temp_dir)
+    log = Path(temp_dir) / "head.log"
+    ray = Path(sys.executable).with_name("ray")
+    runs = json.loads(Path(spec).read_text())
+    done = {k: run_batch(run, env) for k, run in enumerate(runs) if run.get("local")}
+    with open(log, "w") as out:
+        head = subprocess.Popen([str(ray), "start", "--head", "--block", f"--port={PORT}",
+                                 "--num-cpus=2", "--num-gpus=1", f"--temp-dir={temp_dir}",
+                                 "--include-dashboard=false", "--disable-usage-stats"],
+                                env=env, stdout=out, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+    try:
+        wait_started(head, log)
+        for k, run in enumerate(runs):
+            if not run.get("local"):
+                done[k] = run_batch(run, env)
+        Path(results).write_text(json.dumps([done[k] for k in range(len(runs))]))
+        return 0
+    finally:
+        stop(head)
+
+
+def run_batch(run: dict, env: dict) -> dict:
+    where = [] if run.get("local") else [f"127.0.0.1:{PORT}"]
+    batch = subprocess.Popen([sys.executable, "-m", "skinrender", "batch", *run["args"],
+                              "--ray", *where], cwd=run["folder"], env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    acted = False
+    if run.get("act"):
+        acted = act(run["act"], batch, Path(run["folder"]) / "out")
+    stdout, stderr = batch.communicate(timeout=240)
+    return {"code": batch.returncode, "stdout": stdout, "stderr": stderr, "acted": acted}
+
+
+def act(what: str, batch: subprocess.Popen, out: Path):
+    deadline = time.monotonic() + 120
+    while batch.poll() is None and time.monotonic() < deadline:
+        writing = [int(m[1]) for p in out.iterdir() if (m := TEMPORARY.match(p.name))]
+        finished = [p for p in out.iterdir() if not p.name.startswith(".")]
+        if writing and what == "kill":
+            os.kill(writing[0], signal.SIGKILL)     # an actor of the head started here
+            return True
+        if writing and what == "nice":
+            return {"nice": os.getpriority(os.PRIO_PROCESS, writing[0])}
+        if writing and finished and what == "interrupt":
+            batch.send_signal(signal.SIGINT)
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def wait_started(head: subprocess.Popen, log: Path) -> None:
+    deadline = time.monotonic() + START_SECONDS
+    while "Ray runtime started" not in log.read_text():
+        if head.poll() is not None or time.monotonic() > deadline:
+            raise SystemExit(f"the Ray head did not start:\n{log.read_text()}")
+        time.sleep(0.1)
+
+
+def stop(head: subprocess.Popen) -> None:
+    """Kill the head's process group (the ray start process, its GCS, raylet and
+    agents) and wait until it is gone."""
+    try:
+        os.killpg(head.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    head.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(head.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.05)
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:]))
