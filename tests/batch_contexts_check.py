@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from skinrender.frames import View
+from skinrender.looks import View
 from skinrender.loading import load_model
 from skinrender.pipeline import bind_pose_shot, render_still
 from skinrender.rendering import choose_backend, contexts

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from skinrender.frames import View, draw_parts
+from skinrender.looks import View, draw_parts
 from skinrender.loading import load_model
 from skinrender.pipeline import bind_pose_shot, render_frames
 from skinrender.posing import Poser
@@ -67,7 +67,7 @@ def test_without_keeping_every_renderer_has_its_own_context():
     finally:
         first.close()
         second.close()
-    assert next(render_frames(bind_pose_shot(model, view))).shape == (24, 32, 3)
+    assert next(render_frames(bind_pose_shot(model, view))).image.shape == (24, 32, 3)
 
 
 @pytest.mark.slow

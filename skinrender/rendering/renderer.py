@@ -4,6 +4,7 @@ new vertex data and reads back colour."""
 from __future__ import annotations
 
 import contextlib
+import sys
 import os
 
 import numpy as np
@@ -298,6 +299,8 @@ class Renderer:
         return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
 
     def close(self) -> None:
+        if sys.is_finalizing():     # a frame loop left suspended: the process is ending
+            return
         if getattr(self, "_renderer", None) is not None:
             with stopping.deferred():
                 if self._depth_pass is not None:
