@@ -19,7 +19,7 @@ import pytest
 from click.testing import CliRunner
 
 from skinrender.cli import main
-from skinrender.cli.options import FrameRate
+from skinrender.cli.outputs import FrameRate
 from skinrender.errors import SkinrenderError
 from skinrender.loading import load_model
 from skinrender.output import VideoWriter

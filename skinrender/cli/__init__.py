@@ -4,7 +4,8 @@ Heavy modules (numpy's users, pyrender) are imported inside the commands, so tha
 ``skinrender --help`` answers at once.
 """
 
-from . import assets, batch, compare, export, info, play, pose, walk  # noqa: F401  (each registers its command)
+# Each module registers its command with the group.
+from . import assets, batch, compare, export, info, play, pose, walk  # noqa: F401
 from .main import main
 
 __all__ = ["main"]

@@ -11,7 +11,8 @@ import click
 
 from .. import stopping
 from .main import main
-from .options import FiniteFloat, check_output_folder
+from .options import FiniteFloat
+from .outputs import check_output_folder
 
 LOCAL_RAY = "local"     # --ray without an address
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (check_output_folder, check_ssaa, clip_option, load, material_option,
-                      model_option, pick_clip, render_options, ssaa_option)
+from .options import (check_ssaa, clip_option, load, material_option, model_option, pick_clip,
+                      render_options, ssaa_option)
+from .outputs import check_output_folder
 
 
 @main.command()

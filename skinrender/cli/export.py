@@ -7,7 +7,8 @@ from pathlib import Path
 import click
 
 from .main import main
-from .options import MIN_FPS, FiniteFloat, check_output_folder, load, method_option, model_option
+from .options import FiniteFloat, load, method_option, model_option
+from .outputs import MIN_FPS, check_output_folder
 
 MAX_FRAMES = 100_000
 MAX_FPS = 1000

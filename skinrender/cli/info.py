@@ -41,7 +41,8 @@ def describe(model, where: str) -> list[str]:
         lines.append(f"skins     {len(model.skins)}")
         for i, skin in enumerate(model.skins):
             names = ", ".join(model.skeleton.names[n] for n in skin.joints)
-            lines.append(f"  {i:3d} {skin.name or '(unnamed)'}: {len(skin.joints)} joints: {names}")
+            lines.append(f"  {i:3d} {skin.name or '(unnamed)'}: {len(skin.joints)} joints: "
+                         f"{names}")
     skinned = [p for p in model.parts if p.skin is not None]
     influences = max(((p.weights > 0).sum(axis=1).max() for p in skinned), default=0)
     roots = int((model.joint_parents < 0).sum())

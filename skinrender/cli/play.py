@@ -5,10 +5,10 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FrameRate, check_dataset, check_output_settings, check_ssaa, clip_option,
-                      crf_option, dataset_options, load, look_options, make_view, method_option,
-                      model_option, pick_clip, render_options, view_directions, view_options,
-                      walk_target, weights_and_out)
+from .options import (check_ssaa, clip_option, frame_options, load, make_view, model_option,
+                      pick_clip, weights_and_out)
+from .outputs import (FrameRate, check_dataset, check_output_settings, crf_option,
+                      view_directions, walk_target)
 from .render import write_animation
 
 
@@ -22,15 +22,7 @@ from .render import write_animation
 @click.option("--frames", type=click.IntRange(min=1), default=None,
               help="Sample this many frames evenly over the clip instead "
                    "(default: round(duration x fps)).")
-@render_options()
-@method_option
-@view_options
-@dataset_options
-@look_options
-@click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Render in this many worker processes (same frames).")
-@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
-@click.argument("out", metavar="OUT", required=False)
+@frame_options
 def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton,
          weights_joint, camera, view_angles, views, depth, mask, annotations, material,
          floor, ssaa, jobs, quiet, out):

@@ -6,9 +6,10 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FiniteFloat, check_output_folder, check_ssaa, clip_option, load,
-                      look_options, make_view, method_option, model_option, pick_clip,
-                      render_options, view_options, weights_and_out)
+from .options import (FiniteFloat, check_ssaa, clip_option, load, look_options, make_view,
+                      method_option, model_option, pick_clip, render_options, view_options,
+                      weights_and_out)
+from .outputs import check_output_folder
 
 
 @main.command()

@@ -5,10 +5,10 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FiniteFloat, FrameRate, check_dataset, check_output_settings,
-                      check_ssaa, crf_option, dataset_options, load, look_options, make_view,
-                      method_option, model_option, render_options, view_directions,
-                      view_options, walk_target, weights_and_out)
+from .options import (FiniteFloat, check_ssaa, frame_options, load, make_view, model_option,
+                      weights_and_out)
+from .outputs import (FrameRate, check_dataset, check_output_settings, crf_option,
+                      view_directions, walk_target)
 from .render import write_animation
 
 # Phases 2π·cycles·k/N stay exact to about 1e-9 radians up to here (and finite far beyond).
@@ -25,15 +25,7 @@ MAX_CYCLES = 1e6
 @crf_option
 @click.option("--cycles", type=FiniteFloat(min=0, min_open=True, max=MAX_CYCLES), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
-@render_options()
-@method_option
-@view_options
-@dataset_options
-@look_options
-@click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Render in this many worker processes (same frames).")
-@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
-@click.argument("out", metavar="OUT", required=False)
+@frame_options
 def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
          weights_joint, camera, view_angles, views, depth, mask, annotations, material,
          floor, ssaa, jobs, quiet, out):
