@@ -22,7 +22,6 @@ import argparse
 import json
 import os
 import platform
-import subprocess
 import sys
 import tempfile
 import time
@@ -33,6 +32,9 @@ sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
 import bench_gltf  # noqa: E402  (beside this script)
+from bench_batch import batch_runs, batch_table  # noqa: E402
+from bench_common import timed_process  # noqa: E402
+from bench_frames import dataset_cost, frame_split  # noqa: E402
 from bench_gif import colour_gif_numbers, colour_table  # noqa: E402
 SIZE = (800, 600)
 FPS = 30
@@ -102,148 +104,7 @@ def skinning_numbers(folder: Path, repeat: int) -> dict:
     return out
 
 
-# --- per-frame split ---------------------------------------------------------------------
-
-def frame_split(folder: Path, frames: int) -> dict:
-    """Each stage timed alone, one after the other, as the walk does them (no overlap)."""
-    import numpy as np
-
-    from skinrender.looks import View, draw_parts
-    from skinrender.loading import load_model
-    from skinrender.output import GifFrameEncoder
-    from skinrender.pipeline import walk_shot
-    from skinrender.posing import Poser
-    from skinrender.rendering import Renderer
-
-    model = load_model(folder)
-    shot = walk_shot(model, frames, 1.0, View(SIZE))
-    poser = Poser(model)
-    camera = shot.framed_camera(poser)
-    phases = shot.timeline.phases()
-    times = shot.timeline.times()
-    encoder = GifFrameEncoder()
-    stages = dict(posing=[], skinning=[], upload=[], render_readback=[], encoding=[])
-    images = []
-    first = shot.clip.sample(model.skeleton, times[:1])
-    posed = poser.pose_frame(poser.world(first), first, 0)
-    with Renderer(draw_parts(model, shot.view), SIZE) as renderer:
-        renderer.render(posed)
-        for k in range(frames):
-            t0 = time.perf_counter()
-            # Posing: sampling the clip and forward kinematics, here for one frame (the
-            # walk does it for batches of frames, which is cheaper per frame).
-            pose = shot.clip.sample(model.skeleton, times[k:k + 1])
-            world = poser.world(pose)
-            t1 = time.perf_counter()
-            posed = poser.pose_frame(world, pose, 0)
-            t2 = time.perf_counter()
-            renderer.set_camera(camera.pose(phases[k]))
-            renderer.upload(posed)
-            t3 = time.perf_counter()
-            image = renderer.draw()
-            t4 = time.perf_counter()
-            encoder.encode(image)
-            t5 = time.perf_counter()
-            images.append(image)
-            for name, seconds in zip(stages, np.diff([t0, t1, t2, t3, t4, t5])):
-                stages[name].append(seconds)
-        backend = renderer.backend
-    split = {name: float(np.median(values)) * 1e3 for name, values in stages.items()}
-    total = sum(split.values())
-    return {"backend": backend, "ms": split, "total_ms": total,
-            "skinning_share": (split["posing"] + split["skinning"]) / total,
-            "video_ms": video_encoding(images)}
-
-
-def video_encoding(images: list) -> dict:
-    """Per frame, wall and CPU (all threads) ms of encoding the frames to MP4 and WebM.
-
-    A video encoder keeps a lookahead and threads of its own, so one frame's call says
-    little: the whole sequence is timed, flush included, and divided by its length.
-    """
-    from skinrender.output import VideoWriter
-
-    out = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        for suffix in (".mp4", ".webm"):
-            wall, cpu = time.perf_counter(), time.process_time()
-            writer = VideoWriter(Path(tmp) / f"bench{suffix}", FPS, background=False)
-            for image in images:
-                writer.append(image)
-            writer.close()
-            out[suffix[1:]] = {"wall_ms": (time.perf_counter() - wall) * 1e3 / len(images),
-                               "cpu_ms": (time.process_time() - cpu) * 1e3 / len(images)}
-    return out
-
-
-# --- dataset outputs ---------------------------------------------------------------------
-
-def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
-    """Per frame, ms: the colour render, then the depth pass and the back-face pass (for
-    joints_visible) after it, timed in the same loop; and a PNG walk with --depth --mask --annotations
-    against the same walk without them, whole runs in this process divided by frames,
-    wall and CPU (all threads: on a busy machine the steadier of the two)."""
-    import numpy as np
-
-    from skinrender.cli.render import DatasetOutputs, write_animation
-    from skinrender.looks import View, draw_parts
-    from skinrender.loading import load_model
-    from skinrender.pipeline import walk_shot
-    from skinrender.posing import Poser
-    from skinrender.rendering import Renderer
-
-    model = load_model(folder)
-    shot = walk_shot(model, frames, 1.0, View(SIZE))
-    poser = Poser(model)
-    camera = shot.framed_camera(poser)
-    pose = shot.clip.sample(model.skeleton, shot.timeline.times())
-    world = poser.world(pose)
-    passes = {"colour": [], "depth": [], "back": []}
-    with Renderer(draw_parts(model, shot.view), SIZE) as renderer:
-        for k in range(frames):
-            renderer.set_camera(camera.pose(shot.timeline.phases([k])[0]))
-            parts = poser.pose_frame(world, pose, k)
-            start = time.perf_counter()
-            renderer.render(parts)
-            passes["colour"].append(time.perf_counter() - start)
-            for name, back in (("depth", False), ("back", True)):
-                start = time.perf_counter()
-                renderer.depth(back=back)
-                passes[name].append(time.perf_counter() - start)
-    out = {f"{name}_pass_ms": float(np.median(t[1:])) * 1e3 for name, t in passes.items()}
-    with tempfile.TemporaryDirectory() as tmp:
-        def run(with_dataset: bool) -> tuple[float, float]:
-            target = Path(tempfile.mkdtemp(dir=tmp))
-            dataset = DatasetOutputs(depth=True, mask=True,
-                                     annotations=Path(tmp) / f"{target.name}.json")
-            wall, cpu = time.perf_counter(), time.process_time()
-            write_animation(shot, target, FPS, quiet=True,
-                            dataset=dataset if with_dataset else None)
-            return ((time.perf_counter() - wall) * 1e3 / frames,
-                    (time.process_time() - cpu) * 1e3 / frames)
-
-        for label, with_dataset in (("png", False), ("dataset", True)):
-            times = [run(with_dataset) for _ in range(repeat)]
-            out[f"{label}_frame_ms"] = min(t[0] for t in times)
-            out[f"{label}_frame_cpu_ms"] = min(t[1] for t in times)
-    out["extra_ms"] = out["dataset_frame_ms"] - out["png_frame_ms"]
-    out["extra_cpu_ms"] = out["dataset_frame_cpu_ms"] - out["png_frame_cpu_ms"]
-    return out
-
-
 # --- whole runs --------------------------------------------------------------------------
-
-def timed_process(args: list[str]) -> tuple[float, int]:
-    """Wall seconds and peak RSS (KiB) of one child process."""
-    start = time.perf_counter()
-    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    if status != 0:
-        raise RuntimeError(f"{' '.join(args)} failed: {proc.stderr.read().decode()}")
-    proc.stderr.close()
-    return wall, usage.ru_maxrss
-
 
 def walk_args(folder: Path, frames: int, out: Path, size=SIZE, jobs: int = 1,
               look: tuple = ()) -> list[str]:
@@ -332,62 +193,6 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
     renderer.delete()
 
 
-BATCH_JOBS, BATCH_FRAMES, BATCH_SIZE = 8, 30, "400x300"
-
-
-def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
-    """8 walks of the ogre: separate `walk` commands, one batch with 2 workers, and the
-    same batch as Ray actors on a new local Ray (in a private network namespace where
-    one can be made, so that Ray's traffic stays on loopback; token authentication off,
-    so that it writes no token into the home folder)."""
-    work = tmp / "batch"
-    work.mkdir(exist_ok=True)
-    options = ["--model", str(folder), "--frames", str(BATCH_FRAMES), "--size", BATCH_SIZE]
-    manifest = work / "m.jsonl"
-    manifest.write_text("".join(json.dumps({"command": "walk", "model": str(folder),
-                                            "frames": BATCH_FRAMES, "size": BATCH_SIZE,
-                                            "out": f"w{k}.gif"}) + "\n"
-                                for k in range(BATCH_JOBS)))
-    command = [sys.executable, "-m", "skinrender"]
-    batch = [*command, "batch", str(manifest), "--force", "-q", "--workers", "2"]
-    ray = [*batch, "--ray"]
-    if os.geteuid() == 0 and subprocess.run(["unshare", "-n", "true"],
-                                            capture_output=True).returncode == 0:
-        ray = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh", *ray]
-    os.environ["RAY_AUTH_MODE"] = "disabled"
-    os.environ["RAY_TMPDIR"] = str(work)          # the local Rays' session files go too
-
-    def separate() -> None:
-        for k in range(BATCH_JOBS):
-            timed_process([*skinrender, "walk", *options, "-q", str(work / f"s{k}.gif")])
-
-    out = {"jobs": BATCH_JOBS, "frames": BATCH_FRAMES, "size": BATCH_SIZE,
-           "load_average_before": os.getloadavg()[0]}
-    runs = (("separate_s", separate), ("workers2_s", lambda: timed_process(batch)),
-            ("ray_workers2_s", lambda: timed_process(ray)))
-    times = {label: [] for label, _ in runs}
-    for _ in range(repeat):          # interleaved, so that the machine's load hits all alike
-        for label, run in runs:
-            start = time.perf_counter()
-            run()
-            times[label].append(time.perf_counter() - start)
-    out.update({label: min(values) for label, values in times.items()})
-    out["load_average_after"] = os.getloadavg()[0]
-    out["batch_speedup"] = out["separate_s"] / out["workers2_s"]
-    out["ray_vs_workers2"] = out["ray_workers2_s"] / out["workers2_s"]
-    return out
-
-
-def batch_table(b: dict) -> str:
-    what = f"{b['jobs']} ogre walks ({b['frames']} frames at {b['size']})"
-    return "\n".join([
-        f"| {what} | s | |", "|---|---|---|",
-        f"| {b['jobs']} separate `walk` commands | {b['separate_s']:.1f} | |",
-        f"| `batch --workers 2` | {b['workers2_s']:.1f} | x{b['batch_speedup']:.2f} the speed |",
-        f"| `batch --ray --workers 2` (local Ray) | {b['ray_workers2_s']:.1f} | "
-        f"x{b['ray_vs_workers2']:.2f} of --workers 2 |",
-        "", f"Load average before / after: {b['load_average_before']:.1f} / "
-            f"{b['load_average_after']:.1f}."])
 
 
 def help_time(repeat: int) -> float:
