@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import tempfile
 import time
@@ -33,11 +31,9 @@ import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
 import bench_gltf  # noqa: E402  (beside this script)
 from bench_batch import batch_runs, batch_table  # noqa: E402
-from bench_common import timed_process  # noqa: E402
+from bench_common import FPS, SIZE, machine, timed_process  # noqa: E402,F401
 from bench_frames import dataset_cost, frame_split  # noqa: E402
 from bench_gif import colour_gif_numbers, colour_table  # noqa: E402
-SIZE = (800, 600)
-FPS = 30
 
 
 def model_folders() -> dict[str, Path]:
@@ -201,19 +197,6 @@ def help_time(repeat: int) -> float:
 
 
 # --- report ------------------------------------------------------------------------------
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, " \
-           f"Python {platform.python_version()}"
-
 
 def table(results: dict) -> str:
     names = list(results["models"])

@@ -1,13 +1,17 @@
-"""What the parts of `make bench` share: timing a whole child process."""
+"""What the parts of `make bench` share: the frame size and rate, timing a whole child
+process, and the machine it runs on."""
 
 from __future__ import annotations
 
 import os
+import platform
 import subprocess
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+SIZE = (800, 600)
+FPS = 30
 
 
 def timed_process(args: list[str]) -> tuple[float, int]:
@@ -20,3 +24,16 @@ def timed_process(args: list[str]) -> tuple[float, int]:
         raise RuntimeError(f"{' '.join(args)} failed: {proc.stderr.read().decode()}")
     proc.stderr.close()
     return wall, usage.ru_maxrss
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, " \
+           f"Python {platform.python_version()}"

@@ -7,8 +7,7 @@ import tempfile
 import time
 from pathlib import Path
 
-SIZE = (800, 600)
-FPS = 30
+from bench_common import FPS, SIZE  # noqa: F401
 
 
 # --- per-frame split ---------------------------------------------------------------------

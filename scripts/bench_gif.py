@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench import FPS, ROOT, SIZE, machine, timed_process
+from bench_common import FPS, ROOT, SIZE, machine, timed_process
 
 
 def colour_models() -> dict[str, str]:
