@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
+from hypothesis.database import DirectoryBasedExampleDatabase
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "golden"
@@ -32,7 +33,9 @@ from .batch_helpers import batch_reference  # noqa: E402,F401  (a fixture of the
 _COMMON = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("ci", derandomize=True, database=None, max_examples=200,
                           print_blob=True, **_COMMON)
+# The fuzz profile names its database: Hypothesis's own default is None on CI machines.
 settings.register_profile("fuzz", derandomize=False, print_blob=True,
+                          database=DirectoryBasedExampleDatabase(ROOT / ".hypothesis" / "examples"),
                           max_examples=int(os.environ.get("FUZZ_EXAMPLES", "10000")), **_COMMON)
 settings.load_profile("ci")
 
