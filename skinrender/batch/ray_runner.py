@@ -16,6 +16,7 @@ actors are killed.
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import time
 
@@ -80,6 +81,12 @@ class RayRunner:
         # ray.init sets its own SIGTERM handler (exit at once); the batch's stop state
         # stays in charge: the jobs in hand end first.
         sigterm = signal.getsignal(signal.SIGTERM)
+        if self.address is None:
+            # Ray starts its workers at niceness 15, below every other process of the
+            # machine; on a local Ray the actors are the batch's workers, and run as
+            # local workers do (a machine doing other work slowed them down x1.7). The
+            # local Ray's raylet reads this from the environment it starts in.
+            os.environ.setdefault("RAY_worker_niceness", "0")
         try:
             with stopping.deferred():
                 # "local": a new Ray, even where `ray start` left an address behind.
@@ -100,11 +107,6 @@ class RayRunner:
         count = self.workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         count = min(count, len(jobs))
         options = dict(num_cpus=1, num_gpus=self.gpus, max_restarts=0, max_task_retries=0)
-        if self.address is None:
-            # Ray starts its workers at niceness 15, below every other process of the
-            # machine; on a local Ray the actors are the batch's workers, and run as
-            # local workers do (a machine doing other work slowed them down x1.7).
-            options["runtime_env"] = {"env_vars": {"RAY_worker_niceness": "0"}}
         actor = ray.remote(RayWorker).options(**options)
         self._ray, self._actor, self._report = ray, actor, report
         self._queue, self._attempts, self._flying = Queue(jobs), {}, {}
