@@ -54,30 +54,25 @@ def temporary_name(final_name: str, name_max: int = 255) -> str:
 def temporary_beside(path: str | os.PathLike) -> Path:
     """A new empty file with a hidden name in ``path``'s folder, with a normal file's mode
     (the umask applies); stale temporaries of ``path`` go first."""
-    path = Path(path)
-    remove_stale(path)
-    try:
-        for _ in range(100):
-            tmp = path.parent / temporary_name(path.name, name_max(path.parent))
-            try:
-                os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-            except FileExistsError:
-                continue
-            return tmp
-        raise FileExistsError(17, os.strerror(17))
-    except OSError as e:
-        raise cannot_write(path, e) from None
+    return _new_beside(path, lambda tmp: os.close(
+        os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)))
 
 
 def temporary_folder_beside(path: str | os.PathLike) -> Path:
     """A new private folder with a hidden temporary name in ``path``'s folder."""
+    return _new_beside(path, lambda tmp: os.mkdir(tmp, 0o700))
+
+
+def _new_beside(path: str | os.PathLike, create) -> Path:
+    """The first temporary name of ``path`` that ``create(name)`` makes without finding it
+    taken (another run may be making one at the same moment)."""
     path = Path(path)
     remove_stale(path)
     try:
         for _ in range(100):
             tmp = path.parent / temporary_name(path.name, name_max(path.parent))
             try:
-                os.mkdir(tmp, 0o700)
+                create(tmp)
             except FileExistsError:
                 continue
             return tmp
