@@ -73,7 +73,23 @@ class RayRunner:
             self._run(ray, jobs, report)
         finally:
             with stopping.deferred():
-                ray.shutdown()
+                self._shutdown(ray)
+
+    def _shutdown(self, ray) -> None:
+        """ray.shutdown(), a second sooner on a local Ray: its autoscaler monitor takes a
+        second to end on SIGTERM, after which Ray's shutdown kills it anyway; in a Ray that
+        lives as long as the batch it has nothing to finish, so it is killed first."""
+        if self.address is None:
+            node = getattr(getattr(ray, "_private", None), "worker", None)
+            processes = getattr(getattr(node, "_global_node", None), "all_processes", {})
+            for info in processes.get("monitor", []) if isinstance(processes, dict) else []:
+                process = getattr(info, "process", None)
+                try:
+                    process.kill()
+                    process.wait(timeout=2)
+                except Exception:   # Ray's private layout changed: its shutdown does it
+                    pass
+        ray.shutdown()
 
     def _connect(self, ray) -> None:
         where = "start a local Ray" if self.address is None else \
@@ -99,7 +115,7 @@ class RayRunner:
             if sigterm is not None:
                 signal.signal(signal.SIGTERM, sigterm)
         if self.gpus and ray.cluster_resources().get("GPU", 0) < self.gpus:
-            ray.shutdown()
+            self._shutdown(ray)
             raise SkinrenderError(f"--gpus-per-worker {self.gpus:g}: the Ray cluster has "
                                   f"{ray.cluster_resources().get('GPU', 0):g} GPUs")
 
