@@ -133,7 +133,7 @@ def test_info_lists_the_model():
     (["walk", "--size", "0x10", "x.gif"], "--size"),
     (["walk", "x.avi"], "unknown output type"),
     (["walk", "nofolder/x.gif"], "does not exist"),
-    (["walk", "nofolder/"], "does not exist"),
+    (["walk", "nofolder/sub/"], "folder 'nofolder' does not exist"),
     (["walk", "--backend", "vulkan", "x.gif"], "--backend"),
     (["pose", "--pose", "1", "--t", "0", "x.png"], "at most one of"),
     (["pose", "--t", "0", "--clip", "walk", "x.png"], "at most one of"),

@@ -112,23 +112,44 @@ def test_views_past_this_runs_are_left_alone(tmp_path):
     assert {r["view"] for r in data["frames"]} == {0, 1}
 
 
-@pytest.mark.parametrize("jobs", ["1", "2"])
-def test_an_interrupted_dataset_run_leaves_nothing(tmp_path, jobs):
-    """Ctrl-C in the middle: exit 130, no frame, no view folder, no JSON, no temporary."""
+@pytest.mark.parametrize("jobs, folder", [("1", "existing"), ("2", "existing"), ("1", "new")])
+def test_an_interrupted_dataset_run_leaves_nothing(tmp_path, jobs, folder):
+    """Ctrl-C in the middle: exit 130, no frame, no view folder, no JSON, no temporary
+    (and no folder, where OUT/ was a new one)."""
     import signal
 
     from .test_interrupt import start_walk, wait_until_writing
 
     out = tmp_path / "frames"
-    out.mkdir()
-    proc = start_walk(out, "--views", "2", "--depth", "--mask", "--annotations",
+    if folder == "existing":
+        out.mkdir()
+    proc = start_walk(f"{out}/", "--views", "2", "--depth", "--mask", "--annotations",
                       str(tmp_path / "ann.json"), "--jobs", jobs)
     wait_until_writing(proc, tmp_path)
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=30)
     assert proc.returncode == 130, stderr
     assert stderr.strip() == "skinrender: interrupted, no output written"
-    assert sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*")) == ["frames"]
+    left = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*"))
+    assert left == (["frames"] if folder == "existing" else [])
+
+
+def test_a_new_folder_gets_what_an_existing_one_would(tmp_path):
+    """OUT/ that does not exist yet is made, holding the same files, and the annotations
+    name the same files, as a run into an existing folder."""
+    (tmp_path / "old").mkdir()
+    runs = {}
+    for name in ("old", "new"):
+        result = run("walk", "--model", "capsule", "--frames", "2", *SMALL, "--views", "2",
+                     "--depth", "--mask", "--annotations", str(tmp_path / f"{name}.json"),
+                     f"{tmp_path / name}/")
+        assert result.exit_code == 0, result.output
+        runs[name] = folder_bytes(tmp_path / name), read_dataset(tmp_path / f"{name}.json")
+    assert sorted(runs["new"][0]) == sorted(
+        f"view{v}/frame_{k:04d}{end}" for v in range(2) for k in range(2)
+        for end in (".png", "_depth.npy", "_mask.png"))
+    assert runs["new"] == runs["old"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["new", "new.json", "old", "old.json"]
 
 
 def test_a_file_in_the_way_of_a_view_folder_fails_and_changes_nothing(tmp_path):

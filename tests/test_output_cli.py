@@ -48,6 +48,18 @@ def test_a_folder_named_like_a_file_is_refused_first(tmp_path, no_rendering, nam
     assert [p.name for p in tmp_path.iterdir()] == [name]
 
 
+@pytest.mark.parametrize("out, message", [
+    ("x/", "'{}/x/' is not a folder"),                    # a file where the folder would go
+    ("f%03d/", "a new folder's name has no frame number"),
+    ("nowhere/new/", "folder '{}/nowhere' does not exist"),
+])
+def test_a_new_folder_that_cannot_be_is_refused_first(tmp_path, no_rendering, out, message):
+    (tmp_path / "x").write_bytes(b"mine")
+    line = one_error_line(walk(*SMALL, f"{tmp_path}/{out}"), code=2)
+    assert message.format(tmp_path) in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x"]
+
+
 @pytest.mark.parametrize("out", [LONG + ".gif", LONG + "/", LONG + "/x.gif", LONG + ".mp4",
                                  "walk_%03d" + LONG + ".png"])
 def test_names_the_system_refuses_are_usage_errors(tmp_path, no_rendering, out):

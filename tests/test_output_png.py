@@ -157,3 +157,46 @@ def test_a_shorter_run_replaces_the_sequence_and_leaves_other_files(tmp_path):
     for k, frame in enumerate(frames(6)):
         assert np.array_equal(np.asarray(Image.open(tmp_path / "pw" / f"frame_{k:04d}.png")),
                               frame)
+
+
+def test_a_new_folder_appears_whole_at_the_end(tmp_path):
+    """A folder that does not exist yet: staged beside, nothing under its name until the
+    sequence is complete, then there by one rename, holding the frames alone."""
+    target = tmp_path / "new"
+    writer = PngWriter.for_target(target)
+    for frame in frames(3):
+        writer.append(frame)
+        assert not target.exists()
+    writer.close()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["new"]
+    assert sorted(p.name for p in target.iterdir()) == [f"frame_{k:04d}.png" for k in range(3)]
+
+
+def test_an_aborted_new_folder_leaves_nothing(tmp_path):
+    writer = PngWriter.for_target(tmp_path / "new")
+    writer.append(frames(1)[0])
+    writer.abort()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_folder_that_appeared_meanwhile_is_left_as_it_is(tmp_path):
+    """Another program made the folder, with a file, while the frames were staged: the
+    run fails naming it, and the folder keeps what it held."""
+    target = tmp_path / "new"
+    writer = PngWriter.for_target(target)
+    writer.append(frames(1)[0])
+    target.mkdir()
+    (target / "theirs.txt").write_bytes(b"theirs")
+    with pytest.raises(SkinrenderError, match=f"^{re.escape(str(target))}: cannot write: "):
+        writer.close()
+    writer.abort()
+    assert snapshot(target) == {"theirs.txt": b"theirs"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["new"]
+
+
+def test_walk_makes_a_new_folder(tmp_path):
+    result = CliRunner().invoke(main, ["walk", "--model", "capsule", "--frames", "3", "--size",
+                                       "32x24", "-q", f"{tmp_path / 'pw'}/"])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (tmp_path / "pw").iterdir()) == [
+        f"frame_{k:04d}.png" for k in range(3)]

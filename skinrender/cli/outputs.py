@@ -3,6 +3,7 @@ name), the frame rate and video quality, and the dataset options that need PNG f
 
 from __future__ import annotations
 
+import os
 import re
 from fractions import Fraction
 from pathlib import Path
@@ -83,15 +84,16 @@ def is_folder(path: Path, param_hint: str = "OUT") -> bool:
 
 
 def walk_target(out: str) -> Path:
-    """Check OUT for walk: a ``.gif``, ``.mp4`` or ``.webm`` file, an existing folder, or
-    a ``%d`` pattern ending ``.png``."""
+    """Check OUT for walk: a ``.gif``, ``.mp4`` or ``.webm`` file, a folder (a new one
+    when OUT ends with a slash and its parent exists), or a ``%d`` pattern ending
+    ``.png``."""
     path = Path(out)
     if path.suffix.lower() in FILE_SUFFIXES:
         return check_output_folder(out)         # a folder named x.gif is refused now
     if is_folder(path):
         return path
     if out.endswith(("/", "\\")):
-        raise click.BadParameter(f"folder {out!r} does not exist", param_hint="OUT")
+        return new_folder(out)
     check_output_folder(out)
     if path.suffix.lower() == ".png":
         from ..output import FRAME_PATTERN
@@ -103,6 +105,21 @@ def walk_target(out: str) -> Path:
                                  "frame number such as walk_%03d.png", param_hint="OUT")
     raise click.BadParameter(f"{out!r}: unknown output type (use a .gif, .mp4 or .webm file, "
                              "a folder, or a pattern such as walk_%03d.png)", param_hint="OUT")
+
+
+def new_folder(out: str) -> Path:
+    """OUT, ending with a slash, as a folder to make: its parent exists, nothing is in its
+    place, and its name is no frame pattern (which the PNG writers would take it for)."""
+    from ..output import FRAME_PATTERN
+
+    path = Path(out)
+    check_output_folder(out.rstrip("/\\"))
+    if os.path.lexists(path):
+        raise click.BadParameter(f"{out!r} is not a folder", param_hint="OUT")
+    if FRAME_PATTERN.search(path.name):
+        raise click.BadParameter(f"{out!r}: a new folder's name has no frame number "
+                                 "(for a pattern, leave out the slash)", param_hint="OUT")
+    return path
 
 
 def check_output_settings(target: Path, fps: Fraction, size: tuple[int, int],

@@ -23,7 +23,8 @@ from .. import stopping
 from ..errors import SkinrenderError
 from .annotations import AnnotationFile
 from .atomic import cannot_write, temporary_folder_beside
-from .png import SequenceMoves, check_replaceable, earlier_files, keep_staging
+from .png import (SequenceMoves, check_replaceable, earlier_files, keep_staging,
+                  sequence_pattern)
 
 DEPTH_SUFFIX = "_depth.npy"
 MASK_SUFFIX = "_mask.png"
@@ -105,16 +106,16 @@ class DatasetWriter:
 
     def __init__(self, target: str | os.PathLike, *, by_view: bool, depth: bool, mask: bool,
                  annotations: str | os.PathLike | None, size: tuple[int, int], joint_names):
-        target = Path(target)
-        pattern = target / "frame_%04d.png" if target.is_dir() else target
+        pattern = sequence_pattern(target)
         self.folder, self.name_pattern = pattern.parent, pattern.name
+        self.new_folder = not self.folder.is_dir()     # staged whole, placed by one rename
         self.by_view, self.depth, self.mask = by_view, depth, mask
         self.patterns = [self.name_pattern]
         self.patterns += [companion(self.name_pattern, DEPTH_SUFFIX)] if depth else []
         self.patterns += [companion(self.name_pattern, MASK_SUFFIX)] if mask else []
         self._views: list[ViewFiles] = []
         self._annotations = None
-        self._staging = temporary_folder_beside(pattern)
+        self._staging = temporary_folder_beside(self.folder if self.new_folder else pattern)
         try:
             if annotations is not None:
                 self._annotations = AnnotationFile(annotations, size, joint_names)
@@ -163,7 +164,12 @@ class DatasetWriter:
         with stopping.publishing():       # one output: all in place, or none of it
             stopping.mark_written()
             try:
-                for files, earlier in zip(self._views, stale):
+                # A new folder is the staging renamed; an earlier one gets each view's files.
+                views = [] if self.new_folder else zip(self._views, stale)
+                if self.new_folder:
+                    current = self.folder
+                    done.append(PlacedFolder(self._staging, self.folder))
+                for files, earlier in views:
                     current = files.folder
                     if not files.folder.is_dir():
                         done.append(PlacedFolder(files.staging, files.folder))

@@ -28,21 +28,20 @@ class PngWriter:
     under a name of this run, and each frame of an earlier, longer run under the same
     pattern, is moved aside into the staging folder and the new frames moved in. If a
     rename still fails, every move is undone: the folder holds the earlier sequence or
-    the new one, never a mix.
+    the new one, never a mix. A folder that does not exist yet (its parent does) is
+    staged whole and renamed into place.
     """
 
     def __init__(self, pattern: str | os.PathLike):
         pattern = Path(pattern)
         self.folder, self.name_pattern = pattern.parent, pattern.name
-        self._staging = temporary_folder_beside(pattern)
+        self.new_folder = not self.folder.is_dir()
+        self._staging = temporary_folder_beside(self.folder if self.new_folder else pattern)
         self._names: list[str] = []
 
     @classmethod
     def for_target(cls, target: str | os.PathLike) -> "PngWriter":
-        target = Path(target)
-        if target.is_dir():
-            return cls(target / "frame_%04d.png")
-        return cls(target)
+        return cls(sequence_pattern(target))
 
     def append(self, frame: np.ndarray) -> None:
         """Stage one (H, W, 3) uint8 frame; a folder in the way of its name fails now."""
@@ -58,6 +57,9 @@ class PngWriter:
 
     def close(self) -> None:
         """Publish the staged frames in place of the earlier sequence."""
+        if self.new_folder:
+            self._staging = place_folder(self._staging, self.folder)
+            return
         stale = self._earlier_frames()
         for name in self._names:
             check_replaceable(self.folder / name)
@@ -93,6 +95,27 @@ class PngWriter:
 
     def _earlier_frames(self) -> list[Path]:
         return earlier_files(self.folder, self.name_pattern, len(self._names))
+
+
+def sequence_pattern(target: str | os.PathLike) -> Path:
+    """The file names of a PNG sequence: ``frame_%04d.png`` in a folder (one there, or a
+    new one), or the ``%d`` pattern given."""
+    target = Path(target)
+    if target.is_dir() or not FRAME_PATTERN.search(target.name):
+        return target / "frame_%04d.png"
+    return target
+
+
+def place_folder(staging: Path, folder: Path) -> None:
+    """Publish a staged folder as the new ``folder`` in one rename; the staging is gone
+    after, whether the rename succeeded or not."""
+    with stopping.publishing():
+        stopping.mark_written()
+        try:
+            os.rename(staging, folder)
+        except OSError as e:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise cannot_write(folder, e) from None
 
 
 def keep_staging(staging: Path) -> Path:
