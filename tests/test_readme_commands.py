@@ -1,0 +1,93 @@
+"""Every `skinrender ...` command the README shows, as written, in a fresh folder: each
+passes every check its command makes before it loads the model (options, values, the
+output's type and folder), `info` runs whole, and the batch lines' manifests and options
+are read as the batch reads them. What the commands then render is tested elsewhere."""
+
+from __future__ import annotations
+
+import re
+import shlex
+import shutil
+
+import pytest
+from click.testing import CliRunner
+
+from skinrender.batch.jobs import Job
+from skinrender.batch.manifest import check_job, read_manifest
+from skinrender.cli import main
+
+from .conftest import CORPUS, ROOT
+
+CHECKED = ("walk", "play", "pose", "export", "compare")
+CORPUS_FILES = ("Fox.glb", "CesiumMan.glb")      # the README's examples of glTF files
+
+
+def readme_commands() -> list[tuple[int, list[str]]]:
+    """(line number, argv after `skinrender`) of each indented command line."""
+    found = []
+    lines = (ROOT / "README.md").read_text().splitlines()
+    for number, line in enumerate(lines, 1):
+        match = re.match(r"    skinrender (.*)", line)
+        if match:
+            found.append((number, shlex.split(match[1], comments=True)))
+    return found
+
+
+COMMANDS = readme_commands()
+
+
+def test_the_readme_shows_every_command():
+    shown = {argv[0] for _, argv in COMMANDS}
+    assert shown >= {*CHECKED, "info", "batch", "build-assets"}
+
+
+@pytest.fixture
+def fresh_folder(tmp_path, monkeypatch):
+    """A user's folder: the README's example files where it names them."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "examples").mkdir()
+    shutil.copy(ROOT / "examples" / "batch.jsonl", tmp_path / "examples" / "batch.jsonl")
+    (tmp_path / "examples" / "out").mkdir()
+    shutil.copy(ROOT / "examples" / "batch.jsonl", tmp_path / "jobs.jsonl")   # "your manifest"
+    (tmp_path / "out").mkdir()                                 # where its lines write
+    shutil.copytree(ROOT / "assets" / "ogre", tmp_path / "path" / "to" / "folder")
+    for name in CORPUS_FILES:
+        if (CORPUS / "gltf" / name).exists():
+            shutil.copy(CORPUS / "gltf" / name, tmp_path / name)
+    return tmp_path
+
+
+def needs_corpus(argv: list[str]) -> None:
+    missing = [name for name in CORPUS_FILES
+               if name in argv and not (CORPUS / "gltf" / name).exists()]
+    if missing:
+        pytest.skip(f"{missing[0]} is not in ../shared/corpus/gltf")
+
+
+@pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] in CHECKED],
+                         ids=lambda v: str(v) if isinstance(v, int) else " ".join(v))
+def test_each_rendering_command_passes_its_checks(fresh_folder, number, argv):
+    name, args = argv[0], argv[1:]
+    before = sorted(p.name for p in fresh_folder.iterdir())
+    check_job(Job(line=number, command=name, args=tuple(args), out=str(fresh_folder / args[-1]),
+                  model="ogre"))
+    assert sorted(p.name for p in fresh_folder.iterdir()) == before     # nothing written
+
+
+@pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] == "info"],
+                         ids=lambda v: str(v) if isinstance(v, int) else " ".join(v))
+def test_info_runs(fresh_folder, number, argv):
+    needs_corpus(argv)
+    result = CliRunner().invoke(main, argv)
+    assert result.exit_code == 0, result.output
+    assert "joints" in result.output
+
+
+@pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] == "batch"],
+                         ids=lambda v: str(v) if isinstance(v, int) else " ".join(v))
+def test_each_batch_line_reads_its_manifest_and_options(fresh_folder, number, argv):
+    command = main.get_command(None, "batch")
+    with command.make_context("skinrender batch", argv[1:]) as ctx:
+        manifest = ctx.params["manifest"]
+    jobs, errors = read_manifest(manifest)
+    assert errors == [] and len(jobs) == 10
