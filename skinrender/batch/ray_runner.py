@@ -80,8 +80,9 @@ class RayRunner:
         second to end on SIGTERM, after which Ray's shutdown kills it anyway; in a Ray that
         lives as long as the batch it has nothing to finish, so it is killed first."""
         if self.address is None:
-            node = getattr(getattr(ray, "_private", None), "worker", None)
-            processes = getattr(getattr(node, "_global_node", None), "all_processes", {})
+            worker_module = getattr(getattr(ray, "_private", None), "worker", None)
+            node = getattr(worker_module, "_global_node", None)
+            processes = getattr(node, "all_processes", {})
             for info in processes.get("monitor", []) if isinstance(processes, dict) else []:
                 process = getattr(info, "process", None)
                 try:
