@@ -98,3 +98,28 @@ def test_the_example_manifest_is_valid():
     assert {job.command for job in jobs} == {"walk", "play", "pose", "export", "compare"}
     assert all(Path(job.out).parent.is_relative_to(example.parent) for job in jobs)
     assert os.path.isdir(example.parent / "out")
+
+
+def test_a_dataset_job_writes_beside_its_manifest_and_resumes_whole(tmp_path, monkeypatch):
+    """--annotations resolves against the manifest's folder, as out does (the batch runs
+    from elsewhere); a finished --views dataset is skipped, one whose JSON is gone is
+    redone."""
+    jobs = tmp_path / "jobs"
+    (jobs / "out").mkdir(parents=True)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    line = {"command": "walk", "model": "capsule", "frames": 2, "size": "48x36", "views": 2,
+            "depth": True, "annotations": "out/ds.json", "out": "out/ds/"}
+    path = jobs / "m.jsonl"
+    path.write_text(json.dumps(line) + "\n")
+    first = batch(path, "--workers", "1", "-q")
+    assert first.exit_code == 0, first.output
+    assert sorted(outputs(jobs / "out")) == ["ds.json"] + [
+        f"ds/view{v}/frame_{k:04d}{end}" for v in range(2) for k in range(2)
+        for end in (".png", "_depth.npy")]
+    assert list(elsewhere.iterdir()) == []
+    assert "0 done, 0 failed, 1 skipped" in batch(path, "--workers", "1", "-q").output
+    (jobs / "out" / "ds.json").unlink()
+    again = batch(path, "--workers", "1", "-q")
+    assert "1 done, 0 failed" in again.output and (jobs / "out" / "ds.json").is_file()

@@ -77,7 +77,7 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
         (8, "Invalid value for OUT: folder"),
         (9, "Invalid value for '--fps': 60 is too fast for a GIF"),
         (10, "Invalid value for '--method': glTF has no dual quaternion skinning"),
-        (11, "is also the output of line 1"),
+        (11, "is also an output of line 1"),
         (12, "not JSON: NaN is not a JSON number"),
         (13, "not JSON"),
         (14, "'size' takes a WxH value"),
@@ -89,6 +89,18 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
         assert text in line, line
     assert lines[-1] == f"skinrender: error: {path}: {len(expected)} invalid lines; nothing was run"
     assert os.listdir(tmp_path / "out") == []            # not even the good line ran
+
+
+def test_two_lines_writing_one_annotations_file_are_refused(tmp_path):
+    for name in ("a", "b", "c"):
+        (tmp_path / name).mkdir()
+    dataset = {"command": "walk", "frames": 2, "annotations": "a/ann.json"}
+    path = manifest(tmp_path, dict(dataset, out="a/"), dict(dataset, out="b/"),
+                    dict(dataset, out="c/", annotations="c/ann.json"))
+    jobs, errors = read_manifest(path)
+    assert [str(e) for e in errors] == [f"{path}:2: annotations {str(tmp_path / 'a/ann.json')!r} "
+                                        "is also an output of line 1"]
+    assert [job.line for job in jobs] == [1, 3]
 
 
 def test_jobs_of_two_backends_are_refused(tmp_path):

@@ -18,13 +18,16 @@ DONE, FAILED, SKIPPED, INTERRUPTED, NOT_RUN = "done", "failed", "skipped", "inte
 class Job:
     """line: the manifest line; command: one of COMMANDS; args: its command line (the
     options, then ``--`` and OUT); out: OUT, absolute; model: the --model argument
-    (which worker already has it loaded)."""
+    (which worker already has it loaded); annotations: the --annotations file, absolute,
+    or None; by_view: whether --views puts the frames in view folders."""
 
     line: int
     command: str
     args: tuple[str, ...]
     out: str
     model: str
+    annotations: str | None = None
+    by_view: bool = False
 
 
 @dataclass
@@ -101,15 +104,17 @@ def error_line(e: BaseException) -> str | None:
 
 def output_exists(job: Job) -> bool:
     """Is the job's output there (a finished earlier run)? A file; a .gltf with its .bin;
-    PNG frames (published whole) by their first frame."""
+    PNG frames (published whole) by their first frame (view 0's, with --views), and with
+    their annotations where the job writes them (published last)."""
     path = Path(job.out)
     if job.command in ("walk", "play"):
-        from ..output import FRAME_PATTERN
+        from ..output.png import FRAME_PATTERN, sequence_pattern
 
-        if path.is_dir():          # PngWriter.for_target's names
-            return (path / "frame_0000.png").is_file()
-        if path.suffix.lower() == ".png" and FRAME_PATTERN.search(path.name):
-            return (path.parent / (path.name % 0)).is_file()
+        if path.suffix.lower() not in (".gif", ".mp4", ".webm"):
+            pattern = sequence_pattern(path)
+            folder = pattern.parent / "view0" if job.by_view else pattern.parent
+            frames = (folder / (pattern.name % 0)).is_file()
+            return frames and (job.annotations is None or Path(job.annotations).is_file())
     if path.suffix.lower() == ".gltf":
         return path.is_file() and path.with_suffix(".bin").is_file()
     return path.is_file()

@@ -5,8 +5,9 @@ command's options by their long names (``{"command": "play", "model": "fox.glb",
 "clip": "Run", "fps": 24, "out": "fox/run.gif"}``). Each becomes the command's own
 command line and goes through the command's own click definition: its parsing, types
 and checks, and the checks its body makes of the options before it loads a model, so a
-line is refused for what the CLI would refuse, in the CLI's words. Relative paths (``out``
-and ``model``, but a bundled model's bare name) resolve against the manifest's folder.
+line is refused for what the CLI would refuse, in the CLI's words. Relative paths (``out``,
+``annotations`` and ``model``, but a bundled model's bare name) resolve against the
+manifest's folder; no two lines write the same file.
 """
 
 from __future__ import annotations
@@ -50,14 +51,26 @@ def read_manifest(path: str | os.PathLike) -> tuple[list[Job], list[FormatError]
         except _LineError as e:
             errors.append(FormatError(path, str(e), number))
             continue
-        first = outputs.setdefault(os.path.normpath(job.out), number)
-        if first != number:
-            errors.append(FormatError(path, f"out {job.out!r} is also the output of line "
-                                            f"{first}", number))
+        clash = _written_before(job, outputs)
+        if clash:
+            errors.append(FormatError(path, clash, number))
             continue
         jobs.append(job)
     errors.extend(_backend_conflicts(path, jobs))
     return jobs, sorted(errors, key=lambda e: e.line or 0)
+
+
+def _written_before(job: Job, outputs: dict[str, int]) -> str | None:
+    """Why the job cannot run beside the earlier lines (an output of one of them, by its
+    normalized path in ``outputs``), or None, its outputs then added."""
+    written = [(key, path) for key, path in (("out", job.out), ("annotations", job.annotations))
+               if path is not None]
+    for key, path in written:
+        first = outputs.get(os.path.normpath(path))
+        if first is not None:
+            return f"{key} {path!r} is also an output of line {first}"
+    outputs.update((os.path.normpath(path), job.line) for _, path in written)
+    return None
 
 
 class _LineError(Exception):
@@ -83,10 +96,15 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
     options = {k: v for k, v in entry.items() if k not in ("command", "out")}
     if isinstance(options.get("model"), str):
         options["model"] = model_path(options["model"], folder)
+    annotations = options.get("annotations")
+    if isinstance(annotations, str):
+        options["annotations"] = annotations = os.path.join(folder, annotations)
     out = os.path.join(folder, out)
     args = [*option_args(name, options), "--", out]
     return Job(line=number, command=name, args=tuple(args), out=out,
-               model=str(options.get("model", NO_MODEL_DEFAULT)))
+               model=str(options.get("model", NO_MODEL_DEFAULT)),
+               annotations=annotations if isinstance(annotations, str) else None,
+               by_view=options.get("views") is not None)
 
 
 def _no_constant(name: str):
