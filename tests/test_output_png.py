@@ -170,6 +170,8 @@ def test_a_new_folder_appears_whole_at_the_end(tmp_path):
     writer.close()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new"]
     assert sorted(p.name for p in target.iterdir()) == [f"frame_{k:04d}.png" for k in range(3)]
+    (tmp_path / "made").mkdir()      # the mode of a folder made as usual: not a staging's 0700
+    assert target.stat().st_mode == (tmp_path / "made").stat().st_mode
 
 
 def test_an_aborted_new_folder_leaves_nothing(tmp_path):

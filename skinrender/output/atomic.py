@@ -58,9 +58,10 @@ def temporary_beside(path: str | os.PathLike) -> Path:
         os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)))
 
 
-def temporary_folder_beside(path: str | os.PathLike) -> Path:
-    """A new private folder with a hidden temporary name in ``path``'s folder."""
-    return _new_beside(path, lambda tmp: os.mkdir(tmp, 0o700))
+def temporary_folder_beside(path: str | os.PathLike, private: bool = True) -> Path:
+    """A new folder with a hidden temporary name in ``path``'s folder: private, or (for
+    one that becomes the output itself) with a normal folder's mode (the umask applies)."""
+    return _new_beside(path, lambda tmp: os.mkdir(tmp, 0o700 if private else 0o777))
 
 
 def _new_beside(path: str | os.PathLike, create) -> Path:

@@ -115,7 +115,8 @@ class DatasetWriter:
         self.patterns += [companion(self.name_pattern, MASK_SUFFIX)] if mask else []
         self._views: list[ViewFiles] = []
         self._annotations = None
-        self._staging = temporary_folder_beside(self.folder if self.new_folder else pattern)
+        self._staging = (temporary_folder_beside(self.folder, private=False) if self.new_folder
+                         else temporary_folder_beside(pattern))
         try:
             if annotations is not None:
                 self._annotations = AnnotationFile(annotations, size, joint_names)

@@ -36,7 +36,8 @@ class PngWriter:
         pattern = Path(pattern)
         self.folder, self.name_pattern = pattern.parent, pattern.name
         self.new_folder = not self.folder.is_dir()
-        self._staging = temporary_folder_beside(self.folder if self.new_folder else pattern)
+        self._staging = (temporary_folder_beside(self.folder, private=False) if self.new_folder
+                         else temporary_folder_beside(pattern))
         self._names: list[str] = []
 
     @classmethod
