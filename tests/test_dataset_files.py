@@ -149,6 +149,8 @@ def test_a_new_folder_gets_what_an_existing_one_would(tmp_path):
         f"view{v}/frame_{k:04d}{end}" for v in range(2) for k in range(2)
         for end in (".png", "_depth.npy", "_mask.png"))
     assert runs["new"] == runs["old"]
+    for sub in ("", "view0", "view1"):          # folders of a normal mode, as made as usual
+        assert (tmp_path / "new" / sub).stat().st_mode == (tmp_path / "old" / sub).stat().st_mode
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new", "new.json", "old", "old.json"]
 
 
