@@ -13,6 +13,25 @@ from pathlib import Path
 from bench_common import timed_process
 
 BATCH_JOBS, BATCH_FRAMES, BATCH_SIZE = 8, 30, "400x300"
+# A local Ray started and stopped as `batch --ray` does it, with nothing to run.
+RAY_LIFE = """
+import json, time
+from skinrender.batch.ray_runner import RayRunner, ray_module
+runner, ray = RayRunner(None, 2), ray_module()
+start = time.perf_counter()
+runner._connect(ray)
+started = time.perf_counter()
+runner._shutdown(ray)
+print(json.dumps({"init_s": started - start, "shutdown_s": time.perf_counter() - started}))
+"""
+
+
+def job_seconds(report: Path) -> tuple[float, float]:
+    """The mean time of the workers' first jobs (the first two lines: each of the two
+    workers is given one to start with) and of the later ones, in a batch report."""
+    seconds = [job["seconds"] for job in json.loads(report.read_text())["jobs"]]
+    return sum(seconds[:2]) / 2, sum(seconds[2:]) / len(seconds[2:])
+
 
 def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
     """8 walks of the ogre: separate `walk` commands, one batch with 2 workers, and the
@@ -29,10 +48,13 @@ def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
                                 for k in range(BATCH_JOBS)))
     command = [sys.executable, "-m", "skinrender"]
     batch = [*command, "batch", str(manifest), "--force", "-q", "--workers", "2"]
-    ray = [*batch, "--ray"]
+    ray = [*batch, "--ray", "--report", str(work / "ray.json")]
+    batch = [*batch, "--report", str(work / "local.json")]
+    life = [sys.executable, "-c", RAY_LIFE]
     if os.geteuid() == 0 and subprocess.run(["unshare", "-n", "true"],
                                             capture_output=True).returncode == 0:
-        ray = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh", *ray]
+        private = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh"]
+        ray, life = [*private, *ray], [*private, *life]
     os.environ["RAY_AUTH_MODE"] = "disabled"
     os.environ["RAY_TMPDIR"] = str(work)          # the local Rays' session files go too
 
@@ -45,12 +67,22 @@ def batch_runs(folder: Path, tmp: Path, repeat: int) -> dict:
     runs = (("separate_s", separate), ("workers2_s", lambda: timed_process(batch)),
             ("ray_workers2_s", lambda: timed_process(ray)))
     times = {label: [] for label, _ in runs}
+    jobs = {"workers2": [], "ray_workers2": []}
     for _ in range(repeat):          # interleaved, so that the machine's load hits all alike
         for label, run in runs:
             start = time.perf_counter()
             run()
             times[label].append(time.perf_counter() - start)
+        jobs["workers2"].append(job_seconds(work / "local.json"))
+        jobs["ray_workers2"].append(job_seconds(work / "ray.json"))
     out.update({label: min(values) for label, values in times.items()})
+    for label, values in jobs.items():   # those of the fastest run
+        best = min(range(repeat), key=lambda k: times[f"{label}_s"][k])
+        out[f"{label}_first_job_s"], out[f"{label}_later_job_s"] = values[best]
+    lives = [json.loads(subprocess.run(life, capture_output=True, text=True, check=True)
+                        .stdout.strip().splitlines()[-1]) for _ in range(repeat)]
+    out["ray_init_s"] = min(life["init_s"] for life in lives)
+    out["ray_shutdown_s"] = min(life["shutdown_s"] for life in lives)
     out["load_average_after"] = os.getloadavg()[0]
     out["batch_speedup"] = out["separate_s"] / out["workers2_s"]
     out["ray_vs_workers2"] = out["ray_workers2_s"] / out["workers2_s"]
@@ -65,5 +97,10 @@ def batch_table(b: dict) -> str:
         f"| `batch --workers 2` | {b['workers2_s']:.1f} | x{b['batch_speedup']:.2f} the speed |",
         f"| `batch --ray --workers 2` (local Ray) | {b['ray_workers2_s']:.1f} | "
         f"x{b['ray_vs_workers2']:.2f} of --workers 2 |",
+        "", f"A job, first of its worker / later: {b['workers2_first_job_s']:.2f} / "
+            f"{b['workers2_later_job_s']:.2f} s with --workers 2, "
+            f"{b['ray_workers2_first_job_s']:.2f} / {b['ray_workers2_later_job_s']:.2f} s "
+            f"on Ray. A local Ray with nothing to run: start {b['ray_init_s']:.2f} s, stop "
+            f"{b['ray_shutdown_s']:.2f} s.",
         "", f"Load average before / after: {b['load_average_before']:.1f} / "
             f"{b['load_average_after']:.1f}."])
