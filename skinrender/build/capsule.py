@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..quaternions import axis_angle_to_quaternion
+from .model_folder import write_model_folder
 
 RADIUS = 0.3
 LENGTH = 2.0          # the cylindrical part, from y = 0 to y = LENGTH
@@ -91,8 +92,6 @@ def capsule_poses() -> np.ndarray:
 
 
 def build_capsule(folder) -> None:
-    from . import write_model_folder
-
     vertices, faces = capsule_mesh()
     parents, offsets = capsule_rig()
     write_model_folder(folder, vertices=vertices, faces=faces, parents=parents,

@@ -13,6 +13,7 @@ from ..quaternions import axis_angle_to_quaternion
 from .autoweights import part_weights
 from .implicit import (Capsule, Carve, Ellipsoid, blend, largest_component, polygonize,
                        taubin_smooth)
+from .model_folder import write_model_folder
 
 SPACING = 0.019         # marching cubes cell size: about 29k vertices
 SMOOTHING = 20          # Taubin iterations: no voxel staircase
@@ -289,8 +290,6 @@ def colors(vertices: np.ndarray, faces: np.ndarray, rows) -> np.ndarray:
 
 
 def build_ogre(folder) -> None:
-    from . import write_model_folder
-
     rows = shapes()
     names, parents, positions, tails = skeleton()
     vertices, faces = ogre_mesh(rows)
