@@ -44,7 +44,7 @@ def render_parallel(shot, jobs: int = 2, extras=None):
     jobs = max(1, min(jobs, frames))
     context = multiprocessing.get_context("spawn")
     queues = [context.Queue(maxsize=QUEUE_FRAMES) for _ in range(jobs)]
-    threads = _threads_per_worker(jobs)
+    threads = None if "LP_NUM_THREADS" in os.environ else str(threads_per_worker(jobs))
     workers = [context.Process(target=_work, name=f"skinrender-render-{w}", daemon=True,
                                args=(os.getpid(), shot, range(w, frames, jobs), extras,
                                      threads, queues[w]))
@@ -86,11 +86,10 @@ def _receive(source, worker, k: int):
         return payload
 
 
-def _threads_per_worker(jobs: int) -> str | None:
-    """llvmpipe's rasterizer threads per worker, so that workers share the cores."""
-    if "LP_NUM_THREADS" in os.environ:
-        return None
-    return str(max(1, (os.cpu_count() or 1) // jobs))
+def threads_per_worker(workers: int) -> int:
+    """llvmpipe's rasterizer threads for each of ``workers`` processes, so that they share
+    the machine's cores (also the batch's local workers)."""
+    return max(1, (os.cpu_count() or 1) // workers)
 
 
 def _work(parent: int, shot, frame_numbers, extras, threads, sink) -> None:

@@ -18,6 +18,8 @@ COMMANDS = {  # name: (arguments, output name or pattern or None)
                 "out.png"),
     "walk": (["walk", "--model", "capsule", "--frames", "6", "--size", "32x24",
               "--backend", "osmesa", "-q"], "out.gif"),
+    "walk-mp4": (["walk", "--model", "capsule", "--frames", "6", "--size", "32x24",
+                  "--backend", "osmesa", "-q"], "out.mp4"),
     "walk-jobs2": (["walk", "--model", "capsule", "--frames", "6", "--size", "32x24",
                     "--backend", "osmesa", "-q", "--jobs", "2"], "out.gif"),
     "walk-frames": (["walk", "--model", "capsule", "--frames", "3", "--size", "32x24",

@@ -86,6 +86,10 @@ HALTED = [  # (command, moment, signal): each must end with 130, nothing written
     ("walk-jobs2", START, "INT"),             # while the workers start
     ("walk-jobs2", START, "TERM@group"),      # ... and the workers get it too
     ("info", "import:numpy", "TERM"),
+    # while the encoder finishes the queued frames (and the video its flush): no
+    # publishing yet
+    ("walk", "before:skinrender.output.background:BackgroundWriter._join", "INT"),
+    ("walk-mp4", "before:skinrender.output.background:BackgroundWriter._join", "TERM"),
 ]
 FINISHED = [  # the output was being put in place: it is finished, exit 0
     ("pose", "before:os:replace", "TERM"),

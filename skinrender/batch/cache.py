@@ -18,8 +18,6 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 MODELS_KEPT = 16
-# What formats.folder.read_folder reads.
-FOLDER_FILES = ("mesh.obj", "skeleton.bf", "weights.dmat", "pose.dmat", "joints.txt")
 GLB_MAGIC = b"glTF"
 
 
@@ -64,6 +62,8 @@ def signature(path: Path) -> tuple:
 def model_files(path: Path) -> list[Path]:
     """The files a model folder or glTF file is read from (as far as a glance tells)."""
     if path.is_dir():
+        from ..formats.folder import FOLDER_FILES
+
         return [path / name for name in FOLDER_FILES]
     return [path, *(path.parent / uri for uri in _external_uris(path))]
 

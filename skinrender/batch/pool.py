@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 from .. import stopping
 from ..errors import SkinrenderError
+from ..parallel import threads_per_worker
 from .jobs import FAILED, INTERRUPTED, Job, Queue, Result
 
 POLL_SECONDS = 0.25
@@ -56,7 +57,7 @@ class LocalPool:
             return
         self._context = multiprocessing.get_context("spawn")
         self._results = self._context.Queue()
-        self._threads = max(1, (os.cpu_count() or 1) // min(self.workers, len(jobs)))
+        self._threads = threads_per_worker(min(self.workers, len(jobs)))
         self._queue, self._attempts, self._report = Queue(jobs), {}, report
         slots: list[_Slot] = []
         try:

@@ -31,7 +31,3 @@ class Worker:
     def run(self, job: Job) -> Result:
         return run_job(job, self.models.load)
 
-
-def threads_per_worker(workers: int, cores: int | None = None) -> int:
-    """llvmpipe threads for each of ``workers`` on a machine of ``cores``."""
-    return max(1, (cores or os.cpu_count() or 1) // workers)

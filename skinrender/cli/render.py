@@ -50,7 +50,9 @@ def write_animation(shot, target, fps, crf: int | None = None, jobs: int = 1,
                 stopping.check()
 
             render_animation(shot, writer, progress=progress, jobs=jobs, extras=extras)
-        with stopping.publishing():     # PNG frames are one output: all in place or none
+        # Finishing (the queued frames, the encoder's flush) is no publishing yet: a stop
+        # then is recorded, and the writer's publishing refuses to put the output in place.
+        with stopping.deferred():
             writer.close()
     except BaseException:
         if writer is not None:

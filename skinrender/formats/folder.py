@@ -41,6 +41,11 @@ class FolderModel:
     colors: np.ndarray | None = None
 
 
+# Every file read_folder reads (the last two only where they are there).
+FOLDER_FILES = ("mesh.obj", "skeleton.bf", "weights.dmat", "pose.dmat", "joints.txt",
+                "colors.dmat")
+
+
 def read_folder(folder: str | os.PathLike) -> FolderModel:
     """Read and cross-check the files of a model folder."""
     folder = Path(folder)
