@@ -63,7 +63,8 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
                     {"command": "walk", "fps": float("nan"), "out": "out/k.gif"},
                     '{"command": "walk",',
                     {"command": "walk", "size": [3, 4], "out": "out/l.gif"},
-                    {"command": "compare"})
+                    {"command": "compare"},
+                    {"command": "walk", "help": True, "out": "out/m.gif"})
     result = CliRunner().invoke(main, ["batch", str(path), "--workers", "1"])
     assert result.exit_code == 1
     lines = result.output.splitlines()
@@ -82,6 +83,7 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
         (13, "not JSON"),
         (14, "'size' takes a WxH value"),
         (15, "'out' must be the output's path"),
+        (16, "'help' is not for a batch job"),
     ]
     assert len(lines) == len(expected) + 1, result.output
     for (number, text), line in zip(expected, lines):

@@ -20,7 +20,8 @@ from ..errors import FormatError
 from .jobs import COMMANDS, Job
 
 # Options the CLI has that a batch job cannot take, and why.
-REFUSED = {"jobs": "a batch renders its jobs in parallel itself (skinrender batch --workers N)"}
+REFUSED = {"jobs": "a batch renders its jobs in parallel itself (skinrender batch --workers N)",
+           "help": "a job renders; for a command's options, run skinrender COMMAND --help"}
 NO_MODEL_DEFAULT = "ogre"      # --model's default, for which worker has it loaded
 
 
@@ -174,9 +175,10 @@ def check_job(job: Job) -> None:
             cmd.invoke(ctx)
     except _Checked:
         return
-    except (click.ClickException, click.exceptions.Exit) as e:
-        raise _LineError(error_line(e)) from None
-    except Exception as e:       # a SkinrenderError from a check, say
+    except click.exceptions.Exit as e:      # an eager option's exit (none is allowed)
+        raise _LineError(f"the command ended before rendering (exit status "
+                         f"{e.exit_code})") from None
+    except Exception as e:       # click's usage errors, a SkinrenderError from a check
         raise _LineError(error_line(e)) from None
 
 
