@@ -187,3 +187,22 @@ def test_jobs_go_first_to_a_worker_that_has_their_model():
     queue.put_back(jobs[0])                          # a job to run again goes first
     assert queue.take("capsule").line == 4 and queue.take("capsule").line == 1
     assert not queue
+
+
+def test_the_tally_counts_each_job_by_its_latest_result():
+    from skinrender.batch.jobs import Job, Result
+    from skinrender.batch.report import Tally
+    from skinrender.cli.batch import progress_label
+
+    jobs = [Job(line=k, command="walk", args=(), out=f"{k}.gif", model="ogre")
+            for k in range(1, 6)]
+    tally = Tally(jobs)
+    assert progress_label(tally) == "batch: 0 done, 0 failed, 5 left"
+    tally.add(Result(1, "1.gif", "skipped"))
+    tally.add(Result(2, "2.gif", "done"))
+    tally.add(Result(3, "3.gif", "failed"))
+    tally.add(Result(3, "3.gif", "done"))               # a later result replaces it
+    assert tally.counts() == {"done": 2, "failed": 0, "skipped": 1, "interrupted": 0,
+                              "not run": 2}
+    assert progress_label(tally) == "batch: 2 done, 0 failed, 2 left"
+    assert tally.summary() == "2 done, 0 failed, 1 skipped, 2 not run"

@@ -29,18 +29,20 @@ class Tally:
     def __init__(self, jobs: list[Job]):
         self.jobs = jobs
         self.results: dict[int, Result] = {}
+        self._counts = dict.fromkeys(STATUSES, 0)     # kept as results come: O(1) a job
+        self._counts[NOT_RUN] = len(jobs)
 
     def add(self, result: Result) -> None:
+        earlier = self.results.get(result.line)
+        self._counts[NOT_RUN if earlier is None else earlier.status] -= 1
+        self._counts[result.status] += 1
         self.results[result.line] = result
 
     def result(self, job: Job) -> Result:
         return self.results.get(job.line) or Result(job.line, job.out, NOT_RUN)
 
     def counts(self) -> dict[str, int]:
-        counts = dict.fromkeys(STATUSES, 0)
-        for job in self.jobs:
-            counts[self.result(job).status] += 1
-        return counts
+        return dict(self._counts)
 
     def summary(self) -> str:
         counts = self.counts()

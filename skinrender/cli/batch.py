@@ -109,7 +109,7 @@ def run_jobs(manifest: Path, jobs, runner, force: bool, report_path, quiet: bool
     told = set()
     interrupted = False
     try:
-        with click.progressbar(length=len(todo), label=progress_label(tally, todo),
+        with click.progressbar(length=len(todo), label=progress_label(tally),
                                file=sys.stderr, hidden=not show) as bar:
             def report(result) -> None:
                 tally.add(result)
@@ -119,7 +119,7 @@ def run_jobs(manifest: Path, jobs, runner, force: bool, report_path, quiet: bool
                         echo(line, show)
                 if result.status == FAILED:
                     echo(f"skinrender: error: {manifest}:{result.line}: {result.error}", show)
-                bar.label = progress_label(tally, todo)
+                bar.label = progress_label(tally)
                 bar.update(1)
 
             runner.run(todo, report)
@@ -137,10 +137,11 @@ def run_jobs(manifest: Path, jobs, runner, force: bool, report_path, quiet: bool
     return tally
 
 
-def progress_label(tally, todo) -> str:
-    counts = tally.counts()
-    left = len(todo) - sum(1 for job in todo if job.line in tally.results)
-    return f"batch: {counts['done']} done, {counts['failed']} failed, {left} left"
+def progress_label(tally) -> str:
+    from ..batch.jobs import DONE, FAILED, NOT_RUN
+
+    counts = tally.counts()        # the jobs left are those not run (skipped ones were)
+    return f"batch: {counts[DONE]} done, {counts[FAILED]} failed, {counts[NOT_RUN]} left"
 
 
 def echo(message: str, bar_shown: bool) -> None:
