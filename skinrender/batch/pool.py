@@ -198,6 +198,10 @@ def _serve(parent: int, index: int, backend: str, threads: int, tasks, results) 
 
     _die_with(parent)
     stopping.arm()
+    # A terminal's Ctrl-C reaches the whole process group; the parent then sends the busy
+    # workers SIGTERM. Only that one counts here: a second stop signal would raise at once,
+    # wherever the job is (inside OpenGL calls too).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if hasattr(signal, "pthread_sigmask"):      # held since the parent started us
         signal.pthread_sigmask(signal.SIG_UNBLOCK, stopping.SIGNALS)
     job = None
