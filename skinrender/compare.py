@@ -12,6 +12,7 @@ from .frames import Shot, render_frames
 from .looks import ALL_JOINTS, View
 from .model import Model
 from .overlays import joint_colours
+from .pipeline import key_pose_walk
 from .posing import Poser
 
 # (column title, skinning method, weights view with the skeleton?)
@@ -34,7 +35,7 @@ def compared_poses(model: Model, clip=None) -> tuple[list[str], LocalPose, tuple
     if clip is None and model.pose_count:
         numbers = list(range(2, model.pose_count + 1)) or [1]
         poses = LocalPose.of_rotations(skeleton, model.key_poses[[k - 1 for k in numbers]])
-        walk = next((c for c in model.clips if c.name == "walk"), None)
+        walk = key_pose_walk(model)
         return ([f"pose {k}" for k in numbers], poses,
                 None if walk is None else (walk, Timeline.walk(walk, 1)))
     clip = clip or (model.clips[0] if model.clips else None)
