@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from .extensions import check_extension_objects
+
 MAG_FILTERS = {9728: "NEAREST", 9729: "LINEAR"}
 MIN_FILTERS = {9728: "NEAREST", 9729: "LINEAR", 9984: "NEAREST_MIPMAP_NEAREST",
                9985: "LINEAR_MIPMAP_NEAREST", 9986: "NEAREST_MIPMAP_LINEAR",
@@ -66,6 +68,7 @@ def _texture_info(fields, owner, ptr, key):
         where = f"{ptr}/{key}"
         fields.index(info, where, "index", "textures", required=True)
         fields.integer(info, where, "texCoord", minimum=0)
+        check_extension_objects(fields, info, where, "textureInfo")
     return info
 
 

@@ -14,9 +14,29 @@ MESH_QUANTIZATION = "KHR_mesh_quantization"
 ANIMATION_POINTER = "KHR_animation_pointer"
 
 
-def register_extension(name: str) -> None:
-    """Declare extension ``name`` implemented, so that files requiring it load."""
+# What the implemented extensions check of their objects, by the kind of glTF object
+# they extend ("textureInfo"): {kind: {name: check(fields, object, pointer)}}.
+EXTENSION_CHECKS: dict[str, dict] = {}
+
+
+def register_extension(name: str, checks: dict | None = None) -> None:
+    """Declare extension ``name`` implemented, so that files requiring it load; ``checks``:
+    {kind of object it extends: check(fields, its object, its pointer)}, run by the
+    validation pass wherever it sits."""
     SUPPORTED_EXTENSIONS.add(name)
+    for kind, check in (checks or {}).items():
+        EXTENSION_CHECKS.setdefault(kind, {})[name] = check
+
+
+def check_extension_objects(fields, owner, ptr, kind: str) -> None:
+    """The implemented extensions' objects in ``owner``'s ``extensions``, each checked by
+    its plug-in (an unimplemented extension's object is not looked at)."""
+    checks = EXTENSION_CHECKS.get(kind)
+    extensions = fields.object(owner, ptr, "extensions") if checks else None
+    for name, check in (checks or {}).items() if extensions is not None else ():
+        obj = fields.object(extensions, f"{ptr}/extensions", name)
+        if obj is not None:
+            check(fields, obj, f"{ptr}/extensions/{name}")
 
 
 def check_extensions(fields) -> None:

@@ -15,8 +15,18 @@ from .extensions import register_extension
 
 TEXTURE_TRANSFORM = "KHR_texture_transform"
 
-for _name in ("KHR_mesh_quantization", TEXTURE_TRANSFORM):
-    register_extension(_name)
+
+
+def check_texture_transform(fields, transform: dict, ptr: str) -> None:
+    """A KHR_texture_transform object's fields, as the extension's schema has them."""
+    fields.numbers(transform, ptr, "offset", length=2)
+    fields.number(transform, ptr, "rotation")
+    fields.numbers(transform, ptr, "scale", length=2)
+    fields.integer(transform, ptr, "texCoord", minimum=0)
+
+
+register_extension("KHR_mesh_quantization")
+register_extension(TEXTURE_TRANSFORM, checks={"textureInfo": check_texture_transform})
 
 
 def texture_uv(info: dict, texcoords: tuple[np.ndarray, ...]) -> tuple[int, np.ndarray | None]:
