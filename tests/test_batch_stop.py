@@ -16,7 +16,6 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from .conftest import ROOT
 
 TEMPORARY = re.compile(r"\.skinrender-[0-9a-f]{8}-[0-9a-f]{8}-([0-9]+)-")
 
@@ -120,7 +119,7 @@ def test_a_job_whose_worker_dies_is_retried_once(tmp_path, kills):
         assert proc.returncode == 1
         assert long["status"] == "failed"
         assert long["error"] == "its worker died twice (killed by SIGKILL)"
-        assert f"m.jsonl:1: its worker died twice (killed by SIGKILL)" in stderr
+        assert "m.jsonl:1: its worker died twice (killed by SIGKILL)" in stderr
         assert not (out / "long.gif").exists()
     assert not list(out.glob(".skinrender-*"))
 

@@ -131,3 +131,36 @@ def test_back_faces_are_culled_unless_double_sided(tmp_path):
         "metallicFactor": 0}}, faces=BACK, name="double"))
     assert not covered(single).any()
     assert covered(double).mean() > 0.1
+
+
+def test_images_that_nothing_draws_are_not_decoded(tmp_path, monkeypatch):
+    """A load decodes the images its parts draw, no other: an unused image that does not
+    decode fails nothing, and `info` lists every texture from the images' headers."""
+    from click.testing import CliRunner
+
+    from skinrender.cli import main
+    from skinrender.gltf import images
+
+    from .gltf_tools import skinned_builder
+
+    b = skinned_builder()          # its quad draws image 0, 2 x 2
+    big = b.add("images", {"bufferView": b.add_buffer_view(png_bytes(
+        np.zeros((6, 7, 4), np.uint8))), "mimeType": "image/png"})
+    bad = b.add("images", {"bufferView": b.add_buffer_view(b"not an image"),
+                           "mimeType": "image/png"})
+    for source in (big, bad):
+        texture = b.add("textures", {"source": source})
+        b.add("materials", {"pbrMetallicRoughness": {"baseColorTexture": {"index": texture}}})
+    path = tmp_path / "m.glb"
+    path.write_bytes(b.to_glb())
+    decoded = []
+    decode = images.decode_image
+    monkeypatch.setattr("skinrender.gltf.document.decode_image",
+                        lambda data: decoded.append(data) or decode(data))
+    model = load_model(str(path))
+    assert len(decoded) == 1 and decode(decoded[0]).shape == (2, 2, 4)
+    result = CliRunner().invoke(main, ["info", "--model", str(path)])
+    assert result.exit_code == 0, result.output
+    assert f"image {big} 7x6 (image/png)" in result.output
+    assert f"image {bad} that does not decode (image/png)" in result.output
+    assert len(model.parts) == 1

@@ -18,7 +18,7 @@ from ..files import read_bytes
 from .accessors import decode_accessor
 from .container import parse_container
 from .fields import printable
-from .images import decode_image
+from .images import decode_image, image_size
 from .uris import read_uri
 from .validate import validate
 
@@ -103,18 +103,29 @@ class Document:
             self._images[i] = self._read_image(_check(self, "images", i))
         return self._images[i]
 
-    def _read_image(self, i: int) -> np.ndarray:
-        image, where = self.json["images"][i], f"/images/{i}"
-        if "bufferView" in image:
-            data = bytes(self.buffer_view(image["bufferView"]))
-        else:
-            data = read_uri(self._name, self.folder, image["uri"], f"{where}/uri", "image")
+    def image_size(self, i: int) -> tuple[int, int]:
+        """(width, height) of image ``i``, from its header (nothing decoded)."""
+        i = _check(self, "images", i)
+        if i in self._images:
+            return self._images[i].shape[1], self._images[i].shape[0]
         try:
-            pixels = decode_image(data)
+            return image_size(self._image_bytes(i))
         except ValueError as e:
-            raise self.error(where, f"does not decode as an image: {e}") from None
+            raise self.error(f"/images/{i}", f"does not decode as an image: {e}") from None
+
+    def _read_image(self, i: int) -> np.ndarray:
+        try:
+            pixels = decode_image(self._image_bytes(i))
+        except ValueError as e:
+            raise self.error(f"/images/{i}", f"does not decode as an image: {e}") from None
         pixels.flags.writeable = False
         return pixels
+
+    def _image_bytes(self, i: int) -> bytes:
+        image, where = self.json["images"][i], f"/images/{i}"
+        if "bufferView" in image:
+            return bytes(self.buffer_view(image["bufferView"]))
+        return read_uri(self._name, self.folder, image["uri"], f"{where}/uri", "image")
 
 
 def _check(doc: Document, collection: str, i: int) -> int:

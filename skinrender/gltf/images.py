@@ -29,6 +29,18 @@ def decode_image(data: bytes) -> np.ndarray:
         raise ValueError(_reason(e)) from None
 
 
+def image_size(data: bytes) -> tuple[int, int]:
+    """(width, height) of an encoded image from its header alone; ValueError(reason)
+    when it is not one."""
+    from PIL import Image
+
+    try:
+        with Image.open(io.BytesIO(data)) as image:
+            return image.size
+    except Exception as e:
+        raise ValueError(_reason(e)) from None
+
+
 def _rgba(image) -> np.ndarray:
     if image.mode in ("I", "I;16", "I;16B", "I;16L", "I;16N"):
         # Pillow would clip these to 0..255 rather than scale them.

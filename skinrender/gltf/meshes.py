@@ -9,11 +9,11 @@ sums other than 1.
 from __future__ import annotations
 
 import re
-from dataclasses import replace
 
 import numpy as np
 
 from ..model import MeshPart
+from ..skinning import normalize_rows
 from .plugins import texture_uv
 
 TRIANGLES, STRIP, FAN = 4, 5, 6
@@ -83,9 +83,7 @@ class Parts:
         faces = self.faces(primitive, where, count)
         normals = None
         if "NORMAL" in attributes:
-            normals = self.attribute(attributes, "NORMAL", where, count)
-            length = np.linalg.norm(normals, axis=1, keepdims=True)
-            normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+            normals = normalize_rows(self.attribute(attributes, "NORMAL", where, count))
         texcoords = []
         for k in range(len(attributes)):
             if f"TEXCOORD_{k}" not in attributes:
@@ -99,8 +97,7 @@ class Parts:
             if uv is None:
                 raise doc.error(f"{where}/attributes", f"the material's base colour texture "
                                 f"reads TEXCOORD_{index}, which this primitive lacks")
-            texcoords[index] = uv
-            material = replace(material, texcoord=index)
+            texcoords[index] = uv       # material.texcoord is this set already
         colors = None
         if "COLOR_0" in attributes:
             colors = self.attribute(attributes, "COLOR_0", where, count)

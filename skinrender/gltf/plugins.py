@@ -29,13 +29,17 @@ register_extension("KHR_mesh_quantization")
 register_extension(TEXTURE_TRANSFORM, checks={"textureInfo": check_texture_transform})
 
 
+def texture_set(info: dict) -> int:
+    """The UV set a textureInfo reads: its texCoord, or KHR_texture_transform's override."""
+    transform = info.get("extensions", {}).get(TEXTURE_TRANSFORM, {})
+    return transform.get("texCoord", info.get("texCoord", 0))
+
+
 def texture_uv(info: dict, texcoords: tuple[np.ndarray, ...]) -> tuple[int, np.ndarray | None]:
     """For a textureInfo ``info``: (the UV set it reads, that set's (V, 2) UVs after
     KHR_texture_transform, or None when the part lacks the set)."""
     transform = info.get("extensions", {}).get(TEXTURE_TRANSFORM)
-    index = info.get("texCoord", 0)
-    if transform is not None:
-        index = transform.get("texCoord", index)
+    index = texture_set(info)
     if index >= len(texcoords):
         return index, None
     uv = texcoords[index]
