@@ -136,7 +136,7 @@ def gltf_with_buffer(tmp_path, uri, byte_length=None, name="model/m.gltf"):
     ("%FF.bin", "percent-escapes that are not UTF-8"),
     ("a%00.bin", "a NUL character"),
     ("", "empty uri"),
-    (".", "is not a regular file"),
+    (".", "is a directory, not a file"),
 ], ids=["absolute", "file:", "http:", "drive letter", "..", "encoded ..", "inner ..",
         "symlink", "missing", "query", "bad escape", "NUL", "empty", "folder"])
 def test_buffer_uris_never_leave_the_folder(tmp_path, uri, phrase):
@@ -255,3 +255,9 @@ def test_images_that_do_not_decode_or_leave_the_folder(tmp_path):
         b = skinned_builder()
         b.json["images"][0] = {"uri": uri}
         expect_error(write(tmp_path, b.to_glb()), where, phrase)
+
+
+def test_a_buffer_uri_naming_a_fifo_is_refused_without_waiting(tmp_path):
+    path, _ = gltf_with_buffer(tmp_path, "pipe.bin")
+    os.mkfifo(path.parent / "pipe.bin")          # no writer: a plain open would block
+    expect_error(path, "/buffers/0/uri", "'pipe.bin': not a regular file")

@@ -12,11 +12,11 @@ import base64
 import binascii
 import os
 import re
-import stat
 from pathlib import Path
 from urllib.parse import unquote
 
 from ..errors import FormatError
+from ..files import read_bytes
 
 BUFFER_MEDIA_TYPES = ("application/octet-stream", "application/gltf-buffer")
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:")
@@ -96,21 +96,17 @@ def _resolve(path, folder: Path, uri: str, where: str) -> Path:
 
 
 def _read_file(path, target: Path, uri: str, where: str, size: int | None) -> bytes:
+    """The file's bytes through files.read_bytes (regular files of a bounded size), its
+    problems told at the URI's pointer."""
     shown = _name(uri)
     try:
-        info = target.stat()
-        if not stat.S_ISREG(info.st_mode):
-            raise FormatError(path, f"{shown} is not a regular file", field=where)
-        if size is not None and info.st_size != size:
-            raise FormatError(path, f"{shown} is {info.st_size} bytes, but byteLength says "
-                              f"{size}", field=where)
-        with open(target, "rb") as f:
-            return f.read()
-    except FileNotFoundError:
-        raise FormatError(path, f"{shown}: file not found", field=where) from None
-    except (OSError, ValueError) as e:  # ValueError: a name that the file system cannot encode
-        raise FormatError(path, f"{shown}: cannot read: {getattr(e, 'strerror', None) or e}",
-                          field=where) from None
+        data = read_bytes(target)
+    except FormatError as e:
+        raise FormatError(path, f"{shown}: {e.problem}", field=where) from None
+    if size is not None and len(data) != size:
+        raise FormatError(path, f"{shown} is {len(data)} bytes, but byteLength says {size}",
+                          field=where)
+    return data
 
 
 def _name(uri: str) -> str:
