@@ -57,11 +57,6 @@ def heat_colours(values: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(values, stops, VIRIDIS[:, c]) for c in range(3)], axis=-1)
 
 
-def weights_view_colours(weights: np.ndarray, joint: int | None = None) -> np.ndarray:
-    """(V, J) weights -> (V, 3): all joints' colours, or joint ``joint``'s heat map."""
-    return weight_colours(weights) if joint is None else heat_colours(weights[:, joint])
-
-
 # --- skeleton -----------------------------------------------------------------------------
 
 def project_points(points: np.ndarray, camera_pose: np.ndarray, size: tuple[int, int],

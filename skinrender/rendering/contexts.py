@@ -37,10 +37,6 @@ def keep(on: bool = True) -> None:
         _kept.offscreen = None
 
 
-def kept() -> bool:
-    return _kept.on
-
-
 def offscreen(width: int, height: int):
     """A pyrender OffscreenRenderer of ``width`` x ``height`` for one renderer: a new one,
     or the process's kept one, resized (a second renderer at once gets a new one)."""

@@ -58,7 +58,6 @@ THREE_POINT = Lighting("three-point", (
     Light("fill", "point", 0.9, azimuth=55.0, elevation=10.0),
     Light("rim", "point", 1.6, azimuth=160.0, elevation=35.0),
 ), ambient=0.22)
-LIGHTINGS = {lighting.name: lighting for lighting in (HEADLIGHT, THREE_POINT)}
 
 
 def rig_axes(camera_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

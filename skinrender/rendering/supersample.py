@@ -32,6 +32,8 @@ class Downsampler:
         if factor not in FACTORS:
             raise ValueError(f"supersampling factor {factor} (supported: {FACTORS})")
         self.factor = factor
+        if factor == 1:
+            return                  # __call__ passes the image through: no tables
         count = factor * factor
         scale = 65535 // count
         decoded = np.round(srgb_decode(np.arange(256) / 255.0) * scale).astype(np.uint32)
