@@ -202,3 +202,21 @@ def test_walk_makes_a_new_folder(tmp_path):
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in (tmp_path / "pw").iterdir()) == [
         f"frame_{k:04d}.png" for k in range(3)]
+
+
+def test_frame_0_goes_in_place_last(tmp_path, monkeypatch):
+    """So that a sequence cut off while its frames move in (a killed batch) never looks
+    finished to a batch's resume, which looks at frame 0."""
+    earlier_sequence(tmp_path / "pw", count=8)
+    placed = []
+    rename = os.rename
+
+    def recording(src, dst):
+        rename(src, dst)
+        placed.append(Path(dst).relative_to(tmp_path).as_posix())
+
+    monkeypatch.setattr(png_module.os, "rename", recording)
+    write_sequence(tmp_path / "pw", count=4)
+    into_place = [p for p in placed if not p.startswith("pw/.")]
+    assert into_place[-1] == "pw/frame_0000.png"
+    assert sorted(into_place) == [f"pw/frame_{k:04d}.png" for k in range(4)]

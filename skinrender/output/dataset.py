@@ -165,8 +165,9 @@ class DatasetWriter:
         with stopping.publishing():       # one output: all in place, or none of it
             stopping.mark_written()
             try:
-                # A new folder is the staging renamed; an earlier one gets each view's files.
-                views = [] if self.new_folder else zip(self._views, stale)
+                # A new folder is the staging renamed; an earlier one gets each view's files,
+                # view 0's last (see SequenceMoves.move_in).
+                views = [] if self.new_folder else reversed(list(zip(self._views, stale)))
                 if self.new_folder:
                     current = self.folder
                     done.append(PlacedFolder(self._staging, self.folder))
@@ -177,10 +178,7 @@ class DatasetWriter:
                         continue
                     moves = SequenceMoves(files.folder, files.staging)
                     done.append(moves)
-                    for name in files.names:
-                        moves.replace(name)
-                    for path in earlier:
-                        moves.remove(path.name)
+                    moves.move_in(files.names, earlier)
                 if self._annotations is not None:
                     current = self._annotations.path
                     self._annotations.publish()

@@ -72,10 +72,7 @@ class PngWriter:
         with stopping.publishing():
             stopping.mark_written()
             try:
-                for name in self._names:
-                    moves.replace(name)
-                for path in stale:
-                    moves.remove(path.name)
+                moves.move_in(self._names, stale)
             except OSError as e:
                 self._undo(moves, e)
         shutil.rmtree(self._staging, ignore_errors=True)
@@ -159,6 +156,17 @@ class SequenceMoves:
         self._done.append((name, aside, False))
         os.rename(self.staging / name, self.folder / name)
         self._done[-1] = (name, aside, True)
+
+    def move_in(self, names: list[str], earlier: list[Path]) -> None:
+        """Replace the earlier sequence by ``names``, removing the ``earlier`` frames past
+        it; the first name last, so that where it is in place the whole sequence is (a
+        batch's resume looks at it)."""
+        for name in names[1:]:
+            self.replace(name)
+        for path in earlier:
+            self.remove(path.name)
+        if names:
+            self.replace(names[0])
 
     def remove(self, name: str) -> None:
         """Move an earlier frame past this run's last aside (deleted with the staging)."""
