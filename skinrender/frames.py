@@ -104,7 +104,7 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS):
     renderer = None
     joint_parents = model.joint_parents
     parameters = getattr(shot.clip, "parameters", None)      # the walk's t
-    drawn = [np.unique(part.faces) for part in model.parts] if extras.annotations else None
+    drawn = [part.drawn for part in model.parts] if extras.annotations else None
     try:
         for chunk in timeline.chunks(numbers):
             times = timeline.times(chunk)

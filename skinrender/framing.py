@@ -22,7 +22,7 @@ def framed_points(poser: Poser, clip, timeline, poses=None):
     given LocalPoses), in world space; for DQS, first check that every framed frame's
     joints are rigid."""
     skeleton = poser.model.skeleton
-    used = [np.unique(part.faces) for part in poser.model.parts]
+    used = [part.drawn for part in poser.model.parts]
     for pose in clip.framing(skeleton, timeline) if poses is None else poses:
         world = poser.world(pose)
         poser.check_rigid(world)
@@ -89,7 +89,7 @@ def frame_cameras(posers: list[Poser], clip, timeline, aspect: float, orbit: boo
 def lowest_point(poser: Poser, clip, timeline) -> float:
     """The lowest height (world y) that a drawn vertex reaches in any frame of
     ``timeline`` (where a floor goes so that nothing sinks into it)."""
-    used = [np.unique(part.faces) for part in poser.model.parts]
+    used = [part.drawn for part in poser.model.parts]
     lowest = np.inf
     for chunk in timeline.chunks(range(timeline.frames)):
         pose = clip.sample(poser.model.skeleton, timeline.times(chunk))

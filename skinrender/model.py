@@ -148,6 +148,12 @@ class MeshPart:
     def morph_target_count(self) -> int:
         return 0 if self.morph_positions is None else len(self.morph_positions)
 
+    @cached_property
+    def drawn(self) -> np.ndarray:
+        """(U,) the sorted indices of the vertices some face uses (the others are not
+        drawn: they frame nothing and move no clip plane)."""
+        return np.unique(self.faces)
+
 
 @dataclass(frozen=True)
 class Model:
