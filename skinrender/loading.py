@@ -12,7 +12,7 @@ from .errors import SkinrenderError
 from .formats.folder import FolderModel, read_folder
 from .model import MeshPart, Model, Skeleton, Skin
 from .rig import compose, forward_kinematics
-from .srgb import srgb_decode
+from .srgb import linear_rgba
 
 GLTF_SUFFIXES = (".glb", ".gltf")
 
@@ -95,7 +95,7 @@ def model_from_folder(data: FolderModel, source: str = "") -> Model:
     influences = _dense_to_sparse(data.weights)
     colors = None
     if data.colors is not None:
-        colors = np.hstack([srgb_decode(data.colors), np.ones((len(data.colors), 1))])
+        colors = linear_rgba(data.colors)
     part = MeshPart(vertices=data.vertices, faces=data.faces, smooth_normals=True, skin=0,
                     joints=influences[0], weights=influences[1], colors=colors, name="mesh",
                     source="mesh.obj")

@@ -11,7 +11,8 @@ import numpy as np
 
 from .model import GREY, Model
 from .overlays import heat_colours, weight_colours
-from .rendering import DrawPart, Renderer, homework_part, srgb_to_linear
+from .rendering import DrawPart, Renderer, homework_part
+from .srgb import linear_rgba
 from .rendering.floor import Floor
 from .rendering.lights import HEADLIGHT, THREE_POINT, Lighting
 from .rendering.parts import WHITE
@@ -78,7 +79,7 @@ def draw_parts(model: Model, view: View) -> list[DrawPart]:
         material, texcoords, vertex_colours = part.material, None, part.colors
         if colours is not None:
             material = dataclasses.replace(WHITE, double_sided=part.material.double_sided)
-            vertex_colours = np.hstack([srgb_to_linear(colours), np.ones((len(colours), 1))])
+            vertex_colours = linear_rgba(colours)
         elif grey:
             material = dataclasses.replace(GREY, double_sided=part.material.double_sided)
             vertex_colours = None

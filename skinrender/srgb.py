@@ -12,6 +12,14 @@ def srgb_decode(values: np.ndarray) -> np.ndarray:
     return np.where(values <= 0.04045, values / 12.92, ((values + 0.055) / 1.055) ** 2.4)
 
 
+def linear_rgba(srgb: np.ndarray) -> np.ndarray:
+    """(V, 3) sRGB colours in [0, 1] -> (V, 4) opaque linear RGBA, as parts hold vertex
+    colours (and pyrender's shader takes COLOR_0: it encodes its output as sRGB, so a
+    colour comes out as given where fully lit)."""
+    linear = srgb_decode(srgb)
+    return np.hstack([linear, np.ones((len(linear), 1))])
+
+
 def srgb_encode(linear: np.ndarray) -> np.ndarray:
     """Linear light in [0, 1] (clipped to it) -> sRGB values in [0, 1]."""
     linear = np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)

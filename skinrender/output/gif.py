@@ -10,7 +10,7 @@ import numpy as np
 
 from .atomic import cannot_write, check_not_folder, discard, publish, temporary_beside
 from .background import BackgroundWriter
-from .palette import CarriedPalette, colour_keys, inexact_error
+from .palette import CarriedPalette, colour_keys, inexact_error, unpack
 
 TRANSPARENT = 255   # a quantized frame's index for "leave this pixel as it is"
 
@@ -153,8 +153,7 @@ class GifFrameEncoder:
             self._lut[table] = np.arange(len(table), dtype=np.uint8)
             indices = self._lut[keys]
         image = Image.fromarray(np.ascontiguousarray(indices), mode="P")
-        rgb = np.stack([table >> 16, (table >> 8) & 255, table & 255], axis=1).astype(np.uint8)
-        image.putpalette(rgb.tobytes())
+        image.putpalette(unpack(table).tobytes())
         return image
 
     def _quantized(self, keys: np.ndarray, box: tuple[int, int, int, int]):

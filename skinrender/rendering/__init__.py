@@ -10,12 +10,11 @@ from .backends import (ALL_PACKAGES, BACKENDS, PACKAGES, choose_backend, egl_ava
                        osmesa_available)
 from .camera import (FRAME_FILL, VIEW_DIRECTION, YFOV, CameraPath, DrawFrame, clip_distances,
                      fit_distance, look_at, orbit_angle, orbit_direction)
-from .parts import (DrawPart, encloses_volume, homework_part, is_closed_oriented,
-                    srgb_to_linear)
+from .parts import DrawPart, encloses_volume, homework_part, is_closed_oriented
 from .renderer import BACKGROUND, Renderer
 
 __all__ = ["ALL_PACKAGES", "BACKENDS", "PACKAGES", "choose_backend", "egl_available",
            "osmesa_available", "FRAME_FILL", "VIEW_DIRECTION", "YFOV", "CameraPath",
            "DrawFrame", "clip_distances", "fit_distance", "look_at", "orbit_angle",
            "orbit_direction", "DrawPart", "encloses_volume", "homework_part",
-           "is_closed_oriented", "srgb_to_linear", "BACKGROUND", "Renderer"]
+           "is_closed_oriented", "BACKGROUND", "Renderer"]

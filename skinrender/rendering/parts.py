@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import GREY, Material
-from ..srgb import srgb_decode
+from ..srgb import linear_rgba
 
 
 @dataclass(frozen=True)
@@ -33,12 +33,6 @@ class DrawPart:
     colors: np.ndarray | None = None
     flat: bool = False
     cull: bool = False
-
-
-def srgb_to_linear(colors: np.ndarray) -> np.ndarray:
-    """(..., 3) sRGB in [0, 1] -> linear RGB, which pyrender's shader takes for COLOR_0
-    (it encodes its output as sRGB, so a colour comes out as given where fully lit)."""
-    return srgb_decode(colors)
 
 
 def is_closed_oriented(faces: np.ndarray) -> bool:
@@ -166,7 +160,7 @@ def homework_part(faces: np.ndarray, rest_vertices: np.ndarray,
     inconsistent mesh is drawn double-sided)."""
     cull = is_closed_oriented(faces) and encloses_volume(rest_vertices, faces)
     if colors is not None:
-        linear = np.hstack([srgb_to_linear(colors), np.ones((len(colors), 1))])
+        linear = linear_rgba(colors)
     if linear is None:
         return DrawPart(faces=faces, material=GREY, cull=cull)
     return DrawPart(faces=faces, material=WHITE, colors=linear, cull=cull)
