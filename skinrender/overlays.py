@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .annotations import project, to_camera, world_to_camera
 from .rendering import YFOV
 
 
@@ -67,16 +68,10 @@ def project_points(points: np.ndarray, camera_pose: np.ndarray, size: tuple[int,
     height). Returns (N, 2) pixel coordinates (x right, y down, pixel centres at integers)
     and (N,) bool, True for points in front of the camera.
     """
-    width, height = size
-    local = (np.asarray(points, dtype=np.float64) - camera_pose[:3, 3]) @ camera_pose[:3, :3]
-    depth = -local[:, 2]
-    in_front = depth > 1e-9
-    safe = np.where(in_front, depth, 1.0)
-    tan_y = np.tan(yfov / 2)
-    ndc_x = local[:, 0] / (safe * tan_y * width / height)
-    ndc_y = local[:, 1] / (safe * tan_y)
-    pixels = np.stack([(ndc_x + 1) * width / 2 - 0.5, (1 - ndc_y) * height / 2 - 0.5], axis=-1)
-    return pixels, in_front
+    camera = to_camera(points, world_to_camera(camera_pose))
+    in_front = camera[:, 2] > 0
+    camera[~in_front, 2] = 1.0          # finite pixels for every point; in_front tells
+    return project(camera, size, yfov) - 0.5, in_front     # OpenCV's centres are at 0.5
 
 
 def draw_skeleton(image: np.ndarray, joint_positions: np.ndarray, parents: np.ndarray,
