@@ -96,9 +96,9 @@ def error_line(e: BaseException) -> str | None:
     if isinstance(e, SkinrenderError):
         return str(e)
     if isinstance(e, MemoryError):
-        detail = f" ({e})" if str(e) else ""
-        return f"out of memory{detail}: free some memory, or try a smaller --size or fewer " \
-               "--workers"
+        from ..cli.main import out_of_memory_message
+
+        return out_of_memory_message(e, "--workers")
     return f"internal error: {type(e).__name__}: {e}"
 
 

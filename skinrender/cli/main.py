@@ -78,9 +78,15 @@ def interrupted() -> int:
 
 
 def out_of_memory(e: MemoryError) -> int:
+    return error(out_of_memory_message(e), 1)
+
+
+def out_of_memory_message(e: MemoryError, processes: str = "--jobs") -> str:
+    """What to say of a MemoryError; ``processes``: the option that sets how many
+    processes render (a batch's is --workers)."""
     detail = f" ({e})" if str(e) else ""
-    return error(f"out of memory{detail}: free some memory, or try a smaller --size or "
-                 "fewer --jobs", 1)
+    return f"out of memory{detail}: free some memory, or try a smaller --size or fewer " \
+           f"{processes}"
 
 
 @click.group(cls=Main, context_settings={"help_option_names": ["-h", "--help"]})
