@@ -173,6 +173,9 @@ def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | N
     raise click.UsageError("Missing argument 'OUT'.")
 
 
+# ctx.meta key: a model loader that replaces load_model for this command. ``skinrender
+# batch`` passes its workers' model cache, and for its checks before anything runs one
+# that stops the command here, where its checks of the options end and its work begins.
 LOADER = "skinrender.loader"
 
 

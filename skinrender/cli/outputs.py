@@ -153,9 +153,6 @@ def fps_text(fps: Fraction) -> str:
     return str(fps.numerator) if fps.denominator == 1 else f"{fps} ({float(fps):.6g})"
 
 
-# ctx.meta key: a model loader that replaces load_model for this command. ``skinrender
-# batch`` passes its workers' model cache, and for its checks before anything runs one
-# that stops the command here, where its checks of the options end and its work begins.
 class ViewAngles(click.ParamType):
     """``AZIMUTH,ELEVATION`` in degrees: any finite azimuth, an elevation strictly between
     -90 and 90 (straight above or below, the camera's up is undefined)."""
