@@ -93,7 +93,7 @@ def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
     wall and CPU (all threads: on a busy machine the steadier of the two)."""
     import numpy as np
 
-    from skinrender.cli.render import DatasetOutputs, write_animation
+    import skinrender
     from skinrender.looks import View, draw_parts
     from skinrender.loading import load_model
     from skinrender.pipeline import walk_shot
@@ -122,11 +122,12 @@ def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         def run(with_dataset: bool) -> tuple[float, float]:
             target = Path(tempfile.mkdtemp(dir=tmp))
-            dataset = DatasetOutputs(depth=True, mask=True,
-                                     annotations=Path(tmp) / f"{target.name}.json")
             wall, cpu = time.perf_counter(), time.process_time()
-            write_animation(shot, target, FPS, quiet=True,
-                            dataset=dataset if with_dataset else None)
+            rendered = skinrender.render(model, frames=frames, size=SIZE, fps=FPS,
+                                         depth=with_dataset, mask=with_dataset,
+                                         annotations=with_dataset)
+            skinrender.write(rendered, target, annotations=Path(tmp) / f"{target.name}.json"
+                             if with_dataset else None)
             return ((time.perf_counter() - wall) * 1e3 / frames,
                     (time.process_time() - cpu) * 1e3 / frames)
 

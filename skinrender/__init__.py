@@ -1,8 +1,23 @@
 """skinrender: offline rendering of skeletal animation.
 
-Pipeline, one module per stage: :mod:`formats` (files) -> :mod:`model` (a validated model)
--> :mod:`rig` (forward kinematics) -> :mod:`animation` (the walk) -> :mod:`skinning`
--> :mod:`rendering` -> :mod:`output`, with :mod:`cli` on top.
+The Python API::
+
+    import skinrender
+
+    fox = skinrender.load("Fox.glb")                      # a bundled name, folder or file
+    frames = skinrender.render(fox, clip="Run", size=(400, 300), depth=True)
+    skinrender.write(frames, "run/")                     # PNG frames with their depth
+    skinrender.write(skinrender.render(fox, clip="Run"), "run.gif")
+    skinrender.export(fox, "fox.glb")
+
+:func:`load` gives a :class:`Model`; :func:`render` an iterator of :class:`Frame` s (with
+their :class:`Camera`); :func:`write` puts frames into a GIF, a video, PNG frames or one
+PNG; :func:`mesh` poses a model once as geometry and joints (:class:`PosedMesh`);
+:func:`export` writes glTF. The ``skinrender`` command is a thin layer over these.
+
+The pipeline under them, one module per stage: :mod:`.formats` and :mod:`.gltf` (files)
+-> :mod:`.model` -> :mod:`.animation` -> :mod:`.rig` (forward kinematics) ->
+:mod:`.posing` and :mod:`.skinning` -> :mod:`.rendering` -> :mod:`.output`.
 """
 
 import os
@@ -15,3 +30,28 @@ for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 del _name
 
 __version__ = "0.1.0"
+
+# The API's modules are light (numpy and OpenGL load when a function runs), so that
+# `skinrender --help` stays quick; the classes below come from numpy-using modules and
+# load on first use.
+from .api import (OptionError, PosedMesh, Render, RenderOptions, export, load,  # noqa: E402
+                  mesh, render, write)
+from .errors import FormatError, SkinrenderError  # noqa: E402
+
+_LAZY = {"Frame": "frames", "Camera": "frames", "RenderInfo": "frames", "Model": "model"}
+
+__all__ = ["load", "render", "write", "mesh", "export", "Model", "Frame", "Camera",
+           "RenderInfo", "Render", "RenderOptions", "PosedMesh", "SkinrenderError",
+           "FormatError", "OptionError", "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'skinrender' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

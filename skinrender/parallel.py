@@ -33,9 +33,10 @@ QUEUE_FRAMES = 2
 POLL_SECONDS = 0.5
 
 
-def render_parallel(shot, jobs: int = 2, extras=None):
-    """Yield the shot's Frames in order, as :func:`frames.render_frames` does, rendered by
-    ``jobs`` worker processes; closing the generator ends them."""
+def render_parallel(shot, jobs: int = 2, extras=None, info=None):
+    """Yield the shot's Frames in order, as :func:`frames.render_frames` does (``info``
+    handed to each), rendered by ``jobs`` worker processes; closing the generator ends
+    them."""
     from .frames import NO_EXTRAS
 
     extras = NO_EXTRAS if extras is None else extras
@@ -47,7 +48,7 @@ def render_parallel(shot, jobs: int = 2, extras=None):
     threads = None if "LP_NUM_THREADS" in os.environ else str(threads_per_worker(jobs))
     workers = [context.Process(target=_work, name=f"skinrender-render-{w}", daemon=True,
                                args=(os.getpid(), shot, range(w, frames, jobs), extras,
-                                     threads, queues[w]))
+                                     info, threads, queues[w]))
                for w in range(jobs)]
     started = []
     try:
@@ -92,7 +93,7 @@ def threads_per_worker(workers: int) -> int:
     return max(1, (os.cpu_count() or 1) // workers)
 
 
-def _work(parent: int, shot, frame_numbers, extras, threads, sink) -> None:
+def _work(parent: int, shot, frame_numbers, extras, info, threads, sink) -> None:
     """Worker body: render the given frames of the shot (every view, with ``extras``)
     into ``sink``, in order."""
     _die_with(parent)
@@ -108,7 +109,7 @@ def _work(parent: int, shot, frame_numbers, extras, threads, sink) -> None:
         from .frames import render_frames
 
         with numerical_failures():      # as in the parent's command (cli.main)
-            for frame in render_frames(shot, only=frame_numbers, extras=extras):
+            for frame in render_frames(shot, only=frame_numbers, extras=extras, info=info):
                 sink.put(("frame", frame))
     except SkinrenderError as e:
         sink.put(("error", str(e)))

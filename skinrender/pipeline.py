@@ -1,9 +1,6 @@
-"""The stages joined up: the shots that the commands render, and rendering them into a
-writer, in this process or in worker processes (:mod:`.parallel`).
-
-Every command is one pipeline: a clip (the walk, a glTF animation, or one held pose)
-sampled along a timeline, posed, rendered and written.
-"""
+"""The stages joined up: the shots that the commands render (a clip, the walk, a glTF
+animation, or one held pose, sampled along a timeline), and a shot's first frame as one
+posed mesh. :mod:`.frames` renders them, :mod:`.api` writes them."""
 
 from __future__ import annotations
 
@@ -11,40 +8,13 @@ import numpy as np
 
 from .animation import LocalPose, Still, Timeline, WalkClip, blend_pose, pose_rotations
 from .errors import SkinrenderError
-from .frames import NO_EXTRAS, Extras, Frame, Shot, render_frames, render_still
+from .frames import Extras, Frame, Shot, render_frames, render_still
 from .looks import View
 from .model import Model
 
-__all__ = ["Extras", "Frame", "Shot", "View", "render_frames", "render_still",
-           "render_animation", "walk_clip", "walk_shot", "play_shot", "key_pose_shot",
-           "walk_point_shot", "clip_instant_shot", "bind_pose_shot"]
-
-
-def render_animation(shot: Shot, writer, progress=None, jobs: int = 1,
-                     extras: Extras | None = None) -> None:
-    """Render every frame of ``shot`` into ``writer`` (its append method).
-
-    ``extras`` None: append takes each (H, W, 3) image (a GIF, video or PNG writer);
-    else it takes each :class:`Frame`, with what ``extras`` asks for (a dataset writer),
-    every view of a frame before the next frame. ``progress``, if given, is called with 1
-    after each frame (all its views); ``jobs`` > 1 renders in that many worker
-    processes, with the same frames.
-    """
-    asked = NO_EXTRAS if extras is None else extras
-    if jobs > 1:
-        from .parallel import render_parallel
-
-        frames = render_parallel(shot, jobs, asked)
-    else:
-        frames = render_frames(shot, extras=asked)
-    last_view = shot.view.count - 1
-    try:
-        for frame in frames:
-            writer.append(frame.image if extras is None else frame)
-            if progress is not None and frame.view == last_view:
-                progress(1)
-    finally:
-        frames.close()       # the renderer or the workers end now, not when collected
+__all__ = ["Extras", "Frame", "Shot", "View", "render_frames", "render_still", "walk_clip",
+           "walk_shot", "play_shot", "key_pose_shot", "walk_point_shot", "clip_instant_shot",
+           "bind_pose_shot", "posed_mesh"]
 
 
 def key_pose_walk(model: Model) -> WalkClip | None:

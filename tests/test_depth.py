@@ -122,7 +122,7 @@ def cv_record(frame, size):
     """A frame's camera as an annotations record has it."""
     fx, fy, cx, cy = intrinsics(size)
     return {"camera": {"fx": fx, "fy": fy, "cx": cx, "cy": cy,
-                       "world_to_camera": world_to_camera(frame.camera).tolist()}}
+                       "world_to_camera": world_to_camera(frame.camera.pose).tolist()}}
 
 
 def rest_parts(model):
@@ -146,7 +146,7 @@ def test_the_back_pass_is_the_nearest_back_facing_surface(tmp_path):
     model = load_model(write_folder(tmp_path / "two", vertices, faces))
     frame = first_frame(model)
     with Renderer(draw_parts(model, View(SIZE)), SIZE, "osmesa") as renderer:
-        renderer.set_camera(frame.camera)
+        renderer.set_camera(frame.camera.pose)
         renderer.render(rest_parts(model))
         back = renderer.depth(back=True)
     record = cv_record(frame, SIZE)
@@ -222,7 +222,7 @@ def test_other_nodes_of_the_scene_stay_out_of_depth_and_masks():
     model = load_model("capsule")
     frame = first_frame(model, extras=Extras(depth=True))
     with Renderer(draw_parts(model, View(SIZE)), SIZE, "osmesa") as renderer:
-        renderer.set_camera(frame.camera)
+        renderer.set_camera(frame.camera.pose)
         parts = rest_parts(model)
         renderer.render(parts)
         floor = pyrender.Mesh([pyrender.Primitive(

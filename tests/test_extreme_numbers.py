@@ -69,7 +69,7 @@ def test_the_most_cycles_still_give_exact_phases():
     from fractions import Fraction
 
     from skinrender.animation import walk_parameters
-    from skinrender.cli.walk import MAX_CYCLES
+    from skinrender.api.options import MAX_CYCLES
 
     frames = 7
     cycles = MAX_CYCLES - 0.25

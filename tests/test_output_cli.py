@@ -11,7 +11,7 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from skinrender import pipeline
+from skinrender import frames
 from skinrender.cli import main
 from skinrender.output.atomic import TEMPORARY, temporary_name
 
@@ -34,10 +34,10 @@ def one_error_line(result, code: int) -> str:
 @pytest.fixture
 def no_rendering(monkeypatch):
     """Fail the test if a walk gets as far as rendering."""
-    def render_animation(*args, **kwargs):
+    def render_frames(*args, **kwargs):
         raise AssertionError("rendered before the output target was checked")
 
-    monkeypatch.setattr(pipeline, "render_animation", render_animation)
+    monkeypatch.setattr(frames, "render_frames", render_frames)
 
 
 @pytest.mark.parametrize("name", ["x.gif", "x.mp4", "x.webm"])

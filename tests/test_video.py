@@ -19,7 +19,7 @@ import pytest
 from click.testing import CliRunner
 
 from skinrender.cli import main
-from skinrender.cli.outputs import FrameRate
+from skinrender.api.options import parse_fps
 from skinrender.errors import SkinrenderError
 from skinrender.loading import load_model
 from skinrender.output import VideoWriter
@@ -158,8 +158,7 @@ def test_any_rate_is_kept(tmp_path, capsule_frames, suffix, fps):
 
 
 def test_fps_option_reads_rates_exactly():
-    rate = FrameRate()
-    read = {text: rate.convert(text, None, None) for text in
+    read = {text: parse_fps(text) for text in
             ["30", "29.97", "23.976", "23.98", "59.94", "119.88", "12.5", "0.3", "29.9",
              "29.971", "30000/1001", "7/3"]}
     assert read == {"30": 30, "29.97": Fraction(30000, 1001), "23.976": Fraction(24000, 1001),

@@ -12,7 +12,6 @@ import click
 from .. import stopping
 from .main import main
 from .options import FiniteFloat
-from .outputs import check_output_folder
 
 LOCAL_RAY = "local"     # --ray without an address
 
@@ -44,7 +43,9 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
     if gpus_per_worker and ray_address is None:
         raise click.UsageError("--gpus-per-worker is for --ray")
     if report_path is not None:
-        check_output_folder(report_path, "'--report'")
+        from ..api.targets import check_output_folder
+
+        check_output_folder(report_path, "report")
     if ray_address is not None:
         from ..batch.ray_runner import ray_module
 

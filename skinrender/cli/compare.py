@@ -5,9 +5,8 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (check_ssaa, clip_option, load, material_option, model_option, pick_clip,
-                      render_options, ssaa_option)
-from .outputs import check_output_folder
+from .options import (clip_option, load, material_option, model_option, render_options,
+                      ssaa_factor, ssaa_option)
 
 
 @main.command()
@@ -23,7 +22,10 @@ def compare(model_name, clip_key, size, backend, material, ssaa, out):
     if size[0] < 64 or size[1] < 48:
         raise click.BadParameter(f"cells of {size[0]}x{size[1]} are too small for the labels "
                                  "(at least 64x48)", param_hint="'--size'")
-    factor = check_ssaa(size, ssaa)
+    from ..api.render import pick_clip
+    from ..api.targets import check_output_folder
+
+    factor = ssaa_factor(size, ssaa)
     path = check_output_folder(out)
     if path.suffix.lower() != ".png":
         raise click.BadParameter(f"{out!r}: the sheet is a .png", param_hint="OUT.png")

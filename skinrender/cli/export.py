@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
+from ..api.export import MAX_CYCLES, MAX_FPS, MAX_FRAMES
+from ..api.options import MIN_FPS
 from .main import main
 from .options import FiniteFloat, load, method_option, model_option
-from .outputs import MIN_FPS, check_output_folder
 
-MAX_FRAMES = 100_000
-MAX_FPS = 1000
-MAX_CYCLES = 1e6
 WALK_OPTIONS = ("frames", "fps", "cycles")
 
 
@@ -33,13 +29,13 @@ def export_command(model_name, frames, fps, cycles, method, out):
     'skinrender walk --frames N --cycles C' at k / fps seconds) and each key pose as a
     clip 'pose1', 'pose2', ...; a glTF file keeps its own clips.
     """
+    from ..api.export import export, export_target
+
     if method == "dqs":
         raise click.BadParameter("glTF has no dual quaternion skinning (engines skin with "
                                  "linear blending): export writes lbs only",
                                  param_hint="'--method'")
-    path = export_target(out)
-    from ..export import export_gltf
-
+    export_target(out)
     model = load(model_name)
     if model.kind != "folder":
         given = [f"--{name}" for name in WALK_OPTIONS if _given(name)]
@@ -47,23 +43,7 @@ def export_command(model_name, frames, fps, cycles, method, out):
             verb = "applies" if len(given) == 1 else "apply"
             click.echo(f"skinrender: note: {model.source}: {' and '.join(given)} {verb} to "
                        "model folders; a glTF file is exported with its own clips", err=True)
-    export_gltf(model, path, frames=frames, fps=fps, cycles=cycles)
-
-
-def export_target(out: str) -> Path:
-    """OUT checked before any work: a .glb or .gltf in an existing folder, and for a .gltf
-    no folder where its .bin goes."""
-    path = check_output_folder(out)
-    suffix = path.suffix.lower()
-    if suffix not in (".glb", ".gltf"):
-        raise click.BadParameter(f"{out!r}: unknown output type (use .glb, or .gltf for "
-                                 "JSON with a .bin beside it)", param_hint="OUT")
-    if suffix == ".gltf":
-        buffer = path.with_suffix(".bin")
-        if buffer.is_dir():
-            raise click.BadParameter(f"{str(buffer)!r}, where the buffer of {out!r} goes, is "
-                                     "a folder", param_hint="OUT")
-    return path
+    export(model, out, frames=frames, fps=fps, cycles=cycles)
 
 
 def _given(name: str) -> bool:

@@ -25,10 +25,10 @@ def describe(model, where: str) -> list[str]:
     """The lines ``info`` prints."""
     import numpy as np
 
-    from ..looks import View
-    from ..pipeline import bind_pose_shot, posed_mesh
+    from ..api.mesh import posed_mesh, still_options
 
-    vertices, faces, _, _ = posed_mesh(bind_pose_shot(model, View((1, 1))))
+    rest = posed_mesh(model, still_options())
+    vertices, faces = rest.vertices, rest.faces
     used = np.unique(faces)
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     kind = "glTF 2.0" if model.kind == "gltf" else "model folder"

@@ -7,8 +7,27 @@ import sys
 import click
 
 from .. import stopping
+from ..api.options import OptionError
 from ..errors import SkinrenderError, numerical_failures
 
+
+def usage_error(e: OptionError, ctx: click.Context | None = None) -> click.BadParameter:
+    """An API OptionError as the usage error click would give for the option: "Invalid
+    value for '--size': ..." (OUT for the output)."""
+    hint = " and ".join("OUT" if name == "out" else f"'--{name.replace('_', '-')}'"
+                        for name in e.names)
+    return click.BadParameter(e.problem, ctx=ctx, param_hint=hint)
+
+
+class Command(click.Command):
+    """A command whose API OptionErrors are usage errors (exit 2), also when the batch
+    invokes it directly."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except OptionError as e:
+            raise usage_error(e, ctx) from None
 
 
 class Main(click.Group):
@@ -18,6 +37,8 @@ class Main(click.Group):
     A command runs with the stop state armed (:mod:`..stopping`): a Ctrl-C or SIGTERM
     ends it with 130 wherever it lands, also when a library swallowed the interruption.
     """
+
+    command_class = Command
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
              **extra):

@@ -1,35 +1,47 @@
-"""Options and argument checks that several commands share."""
+"""Options and argument checks that several commands share.
+
+The values are parsed by the API's parsers (:mod:`..api.options`), so that a command line
+and a script mean the same by every value; click only reads the words.
+"""
 
 from __future__ import annotations
 
-import re
-
 import click
 
-from .outputs import looks_like_output
+from ..api.options import (MATERIALS, OptionError, check_ssaa, parse_fps, parse_size,
+                           parse_view)
+from ..api.targets import looks_like_output
 
-MAX_SIZE = 8192
-# The largest frame drawn (--size times --ssaa): Mesa's llvmpipe renders up to 16384.
-MAX_RENDER_SIZE = 16384
 SSAA_FACTORS = ("1", "2", "3")
 DEFAULT_MODEL = "ogre"
 
 
-class SizeType(click.ParamType):
-    """``WxH`` in pixels, e.g. 800x600."""
+class ApiType(click.ParamType):
+    """A click type that reads a value with one of the API's parsers."""
 
-    name = "WxH"
+    def __init__(self, name: str, parse):
+        self.name, self._parse = name, parse
 
     def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
-        match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(value))
-        if not match:
-            self.fail(f"{value!r} is not a size like 800x600", param, ctx)
-        width, height = int(match[1]), int(match[2])
-        if not (1 <= width <= MAX_SIZE and 1 <= height <= MAX_SIZE):
-            self.fail(f"{value!r}: width and height must be 1 to {MAX_SIZE} pixels", param, ctx)
-        return width, height
+        try:
+            return self._parse(value)
+        except OptionError as e:
+            self.fail(e.problem, param, ctx)
+
+
+def SizeType() -> ApiType:  # noqa: N802  (a type, as click's are)
+    """``WxH`` in pixels, e.g. 800x600."""
+    return ApiType("WxH", parse_size)
+
+
+def ViewAngles() -> ApiType:  # noqa: N802
+    """``AZIMUTH,ELEVATION`` in degrees."""
+    return ApiType("AZIMUTH,ELEVATION", parse_view)
+
+
+def FrameRate(high: float | None = None) -> ApiType:  # noqa: N802
+    """Frames per second as an exact fraction (see :func:`..api.options.parse_fps`)."""
+    return ApiType("FPS", parse_fps if high is None else lambda v: parse_fps(v, high=high))
 
 
 class FiniteFloat(click.FloatRange):
@@ -53,20 +65,6 @@ def clip_option(help_text: str = "A clip by name or by index as 'info' lists it 
                                  "(default: the first)."):
     return click.option("--clip", "clip_key", default=None, metavar="NAME|INDEX",
                         help=help_text)
-
-
-def pick_clip(model, key: str | None, param_hint: str = "'--clip'"):
-    """The clip ``key`` names (the first without one), else a usage error listing them."""
-    if not model.clips:
-        raise click.BadParameter(f"{model.name} has no animation clips", param_hint=param_hint)
-    if key is None:
-        return model.clips[0]
-    try:
-        return model.clip(key)
-    except KeyError:
-        listed = ", ".join(f"{i}: {c.name or '(unnamed)'}" for i, c in enumerate(model.clips))
-        raise click.BadParameter(f"{key!r} is not a clip of {model.name}; its clips are "
-                                 f"{listed}", param_hint=param_hint) from None
 
 
 def render_options(size: str = "800x600", size_help: str = "Image size in pixels."):
@@ -103,7 +101,7 @@ def view_options(f):
 
 
 def material_option(f):
-    return click.option("--material", type=click.Choice(["model", "grey"]), default="model",
+    return click.option("--material", type=click.Choice(list(MATERIALS)), default="model",
                         show_default=True,
                         help="model: the model's own colours (a folder's colors.dmat, a "
                              "glTF file's materials); grey: the homework's grey.")(f)
@@ -117,7 +115,7 @@ def ssaa_option(f):
 
 
 def look_options(f):
-    """--material, --floor and --ssaa: how the picture looks (see the README's costs)."""
+    """--material, --floor and --ssaa: how the picture looks (see the docs' costs)."""
     f = ssaa_option(f)
     f = click.option("--floor", is_flag=True,
                      help="A floor under the lowest point of the animation, with the key "
@@ -125,42 +123,9 @@ def look_options(f):
     return material_option(f)
 
 
-def check_ssaa(size: tuple[int, int], ssaa: str) -> int:
-    """The supersampling factor, refused where the supersampled frame is too large."""
-    factor = int(ssaa)
-    width, height = size
-    if max(width, height) * factor > MAX_RENDER_SIZE:
-        raise click.BadParameter(f"--size {width}x{height} at --ssaa {factor} would draw "
-                                 f"{width * factor}x{height * factor} pixels; at most "
-                                 f"{MAX_RENDER_SIZE} a side", param_hint="'--ssaa'")
-    return factor
-
-
-def joint_index(model, text: str) -> int:
-    """A joint by name or index, else a usage error that lists the choices."""
-    names = model.joint_names
-    if text in names:
-        return names.index(text)
-    if text.isdigit() and int(text) < model.joint_count:
-        return int(text)
-    raise click.BadParameter(f"{text!r} is not a joint of {model.name}; give a name or an "
-                             f"index 0..{model.joint_count - 1}: {', '.join(names)}",
-                             param_hint="'--weights'")
-
-
-def make_view(model, size, backend: str = "auto", method: str = "lbs", camera: str = "fixed",
-              skeleton: bool = False, weights_joint: str | None = None, directions=(),
-              material: str = "model", floor: bool = False, ssaa: str = "1"):
-    """The View that the common options describe, checked against the model;
-    ``directions``: those of :func:`view_directions`."""
-    from ..looks import ALL_JOINTS as ALL, View
-
-    weights = None
-    if weights_joint is not None:
-        weights = ALL if weights_joint == ALL_JOINTS else joint_index(model, weights_joint)
-    return View(size=size, backend=backend, method=method, orbit=camera == "orbit",
-                skeleton=skeleton, weights=weights, directions=tuple(directions),
-                material=material, floor=floor, ssaa=check_ssaa(size, ssaa))
+def weights_value(weights_joint: str | None):
+    """--weights as the API takes it: True for every joint, else the joint given."""
+    return True if weights_joint == ALL_JOINTS else weights_joint
 
 
 def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | None, str]:
@@ -171,6 +136,11 @@ def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | N
     if weights_joint not in (None, ALL_JOINTS) and looks_like_output(weights_joint):
         return ALL_JOINTS, weights_joint
     raise click.UsageError("Missing argument 'OUT'.")
+
+
+def ssaa_factor(size: tuple[int, int], ssaa: str) -> int:
+    """--ssaa as a number, refused where the supersampled frame is too large."""
+    return check_ssaa(size, int(ssaa))
 
 
 # ctx.meta key: a model loader that replaces load_model for this command. ``skinrender
@@ -184,7 +154,7 @@ def load(model_name: str):
     ctx = click.get_current_context(silent=True)
     load_model = ctx.meta.get(LOADER) if ctx is not None else None
     if load_model is None:
-        from ..loading import load_model
+        from ..api import load as load_model
 
     model = load_model(model_name)
     for notice in model.notices:

@@ -5,11 +5,11 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (check_ssaa, clip_option, frame_options, load, make_view, model_option,
-                      pick_clip, weights_and_out)
-from .outputs import (FrameRate, check_dataset, check_output_settings, crf_option,
-                      view_directions, walk_target)
-from .render import write_animation
+from .options import FrameRate, clip_option, frame_options, model_option
+from .outputs import crf_option
+from .render import animate
+
+FIRST_CLIP = 0      # play without --clip: the first clip (even where there is a walk)
 
 
 @main.command()
@@ -28,17 +28,8 @@ def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton
          floor, ssaa, jobs, quiet, out):
     """Render a clip to OUT: a looping .gif, an .mp4 or .webm video, a folder of PNGs, or
     clip_%03d.png."""
-    weights_joint, out = weights_and_out(weights_joint, out)
-    target = walk_target(out)
-    check_output_settings(target, fps, size, crf)
-    dataset = check_dataset(target, views, depth, mask, annotations)
-    check_ssaa(size, ssaa)
-    from ..pipeline import play_shot
-
-    model = load(model_name)
-    clip = pick_clip(model, clip_key)
-    view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
-                     view_directions(view_angles, views), material=material, floor=floor,
-                     ssaa=ssaa)
-    write_animation(play_shot(model, clip, view, float(fps), frames), target, fps, crf,
-                    jobs, quiet, dataset)
+    animate(model_name, out, crf=crf, annotations=annotations, quiet=quiet,
+            weights_joint=weights_joint, view_angles=view_angles, ssaa=ssaa,
+            clip=FIRST_CLIP if clip_key is None else clip_key, fps=fps, frames=frames,
+            size=size, backend=backend, method=method, skeleton=skeleton, camera=camera,
+            views=views, depth=depth, mask=mask, material=material, floor=floor, jobs=jobs)

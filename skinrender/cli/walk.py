@@ -4,15 +4,11 @@ from __future__ import annotations
 
 import click
 
+from ..api.options import MAX_CYCLES
 from .main import main
-from .options import (FiniteFloat, check_ssaa, frame_options, load, make_view, model_option,
-                      weights_and_out)
-from .outputs import (FrameRate, check_dataset, check_output_settings, crf_option,
-                      view_directions, walk_target)
-from .render import write_animation
-
-# Phases 2π·cycles·k/N stay exact to about 1e-9 radians up to here (and finite far beyond).
-MAX_CYCLES = 1e6
+from .options import FiniteFloat, FrameRate, frame_options, model_option
+from .outputs import crf_option
+from .render import animate
 
 
 @main.command()
@@ -31,16 +27,8 @@ def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
          floor, ssaa, jobs, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, an .mp4 or .webm video, a folder of
     PNGs, or walk_%03d.png."""
-    weights_joint, out = weights_and_out(weights_joint, out)
-    target = walk_target(out)
-    check_output_settings(target, fps, size, crf)
-    dataset = check_dataset(target, views, depth, mask, annotations)
-    check_ssaa(size, ssaa)
-    from ..pipeline import walk_shot
-
-    model = load(model_name)
-    view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
-                     view_directions(view_angles, views), material=material, floor=floor,
-                     ssaa=ssaa)
-    write_animation(walk_shot(model, frames, cycles, view, float(fps)), target, fps, crf,
-                    jobs, quiet, dataset)
+    animate(model_name, out, crf=crf, annotations=annotations, quiet=quiet,
+            weights_joint=weights_joint, view_angles=view_angles, ssaa=ssaa, walk=True,
+            frames=frames, fps=fps, cycles=cycles, size=size, backend=backend, method=method,
+            skeleton=skeleton, camera=camera, views=views, depth=depth, mask=mask,
+            material=material, floor=floor, jobs=jobs)

@@ -20,22 +20,22 @@ from .atomic import cannot_write, check_not_folder, discard, temporary_beside
 
 
 def record(frame, size: tuple[int, int], file: str) -> dict:
-    """The annotations of one Frame (with joints, visible and bounds) of an image of
-    ``size`` (width, height) saved as ``file``: plain lists and numbers."""
-    to_cam = world_to_camera(frame.camera)
+    """The annotations of one Frame (with its joints, their visibility and the bounds) of
+    an image of ``size`` (width, height) saved as ``file``: plain lists and numbers."""
+    to_cam = world_to_camera(frame.camera.pose)
     fx, fy, cx, cy = intrinsics(size)
-    camera_points = to_camera(frame.joints, to_cam)
+    camera_points = to_camera(frame.joints_world, to_cam)
     pixels = project(camera_points, size)
     return {"index": frame.index, "view": frame.view, "file": file, "time": frame.time,
             "t": frame.t,
             "camera": {"fx": fx, "fy": fy, "cx": cx, "cy": cy,
                        "world_to_camera": to_cam.tolist()},
-            "joints_world": np.asarray(frame.joints, dtype=np.float64).tolist(),
+            "joints_world": np.asarray(frame.joints_world, dtype=np.float64).tolist(),
             "joints_camera": camera_points.tolist(),
             # null for a joint behind the camera, which has no pixel
             "joints_pixel": [p.tolist() if np.isfinite(p).all() else None for p in pixels],
-            "joints_visible": [bool(v) for v in frame.visible],
-            "bbox_world": np.asarray(frame.bounds, dtype=np.float64).tolist()}
+            "joints_visible": [bool(v) for v in frame.joints_visible],
+            "bbox_world": np.asarray(frame.bbox_world, dtype=np.float64).tolist()}
 
 
 class AnnotationFile:

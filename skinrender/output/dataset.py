@@ -22,7 +22,7 @@ import numpy as np
 from .. import stopping
 from ..errors import SkinrenderError
 from .annotations import AnnotationFile
-from .atomic import cannot_write, temporary_folder_beside
+from .atomic import cannot_write, check_not_folder, temporary_folder_beside
 from .png import (SequenceMoves, check_replaceable, earlier_files, keep_staging,
                   sequence_pattern)
 
@@ -36,9 +36,9 @@ def companion(name_pattern: str, suffix: str) -> str:
     return name_pattern[:-len(".png")] + suffix
 
 
-def mask_of(depth: np.ndarray) -> np.ndarray:
-    """(H, W) depth -> (H, W) uint8 mask: 255 where a surface is (depth > 0), else 0."""
-    return np.where(depth > 0, 255, 0).astype(np.uint8)
+def mask_png(mask: np.ndarray) -> np.ndarray:
+    """(H, W) bool mask -> (H, W) uint8: 255 where the model is, else 0."""
+    return np.where(mask, 255, 0).astype(np.uint8)
 
 
 class ViewFiles:
@@ -100,12 +100,13 @@ class DatasetWriter:
 
     target: a folder (``frame_%04d.png`` in it) or a ``%d`` pattern ending ``.png``;
     by_view: put view i's files in ``view<i>/`` under the pattern's folder; depth, mask:
-    write them beside each frame; annotations: the JSON's path, or None; size: (width,
-    height); joint_names: the model's, in the joints' order.
+    write them beside each frame; annotations: the JSON's path, or None; joint_names: the
+    model's, in the joints' order (default: the frames' ``info``). The JSON's image size
+    is the first frame's.
     """
 
     def __init__(self, target: str | os.PathLike, *, by_view: bool, depth: bool, mask: bool,
-                 annotations: str | os.PathLike | None, size: tuple[int, int], joint_names):
+                 annotations: str | os.PathLike | None, joint_names=None):
         pattern = sequence_pattern(target)
         self.folder, self.name_pattern = pattern.parent, pattern.name
         self.new_folder = not self.folder.is_dir()     # staged whole, placed by one rename
@@ -115,14 +116,12 @@ class DatasetWriter:
         self.patterns += [companion(self.name_pattern, MASK_SUFFIX)] if mask else []
         self._views: list[ViewFiles] = []
         self._annotations = None
+        self._annotations_path = None if annotations is None else Path(annotations)
+        self._joint_names = joint_names
+        if self._annotations_path is not None:
+            check_not_folder(self._annotations_path)
         self._staging = (temporary_folder_beside(self.folder, private=False) if self.new_folder
                          else temporary_folder_beside(pattern))
-        try:
-            if annotations is not None:
-                self._annotations = AnnotationFile(annotations, size, joint_names)
-        except BaseException:
-            self.abort()
-            raise
 
     def _view(self, v: int) -> ViewFiles:
         while len(self._views) <= v:
@@ -146,16 +145,27 @@ class DatasetWriter:
                 with open(paths[1], "wb") as f:
                     np.save(f, np.ascontiguousarray(frame.depth, dtype=np.float32))
             if self.mask:
-                _write_png(paths[-1], mask_of(frame.depth))
+                _write_png(paths[-1], mask_png(frame.mask))
         except OSError as e:
             raise cannot_write(files.folder / names[0], e) from None
         files.added(names)
-        if self._annotations is not None:
+        if self._annotations_path is not None:
+            if self._annotations is None:
+                self._annotations = self._open_annotations(frame)
             file = names[0] if not self.by_view else f"view{frame.view}/{names[0]}"
             self._annotations.add(frame, file)
 
+    def _open_annotations(self, frame) -> AnnotationFile:
+        height, width = frame.image.shape[:2]
+        names = self._joint_names
+        if names is None:
+            names = () if frame.info is None else frame.info.joint_names
+        return AnnotationFile(self._annotations_path, (width, height), names)
+
     def close(self) -> None:
         """Publish everything in place of the earlier dataset (see the module docstring)."""
+        if self._annotations_path is not None and self._annotations is None:
+            raise SkinrenderError(f"{self._annotations_path}: no frames to annotate")
         if self._annotations is not None:
             self._annotations.finish()
         stale = [files.check() for files in self._views]

@@ -1,0 +1,59 @@
+"""``skinrender.export``: a model with its rig and animation as one glTF 2.0 asset."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .options import OptionError, parse_float, parse_fps, parse_int
+from .targets import check_output_folder
+
+MAX_FRAMES = 100_000
+MAX_FPS = 1000
+MAX_CYCLES = 1e6
+SUFFIXES = (".glb", ".gltf")
+
+
+def export_target(out) -> Path:
+    """OUT checked before any work: a .glb or .gltf in an existing folder, and for a .gltf
+    no folder where its .bin goes."""
+    text = os.fspath(out)
+    path = check_output_folder(text)
+    suffix = path.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise OptionError("out", f"{text!r}: unknown output type (use .glb, or .gltf for "
+                          "JSON with a .bin beside it)")
+    if suffix == ".gltf":
+        buffer = path.with_suffix(".bin")
+        if buffer.is_dir():
+            raise OptionError("out", f"{str(buffer)!r}, where the buffer of {text!r} goes, "
+                              "is a folder")
+    return path
+
+
+def export_settings(frames=60, fps=30, cycles=1.0) -> tuple[int, float, float]:
+    """The walk clip's frames, fps and cycles, checked."""
+    return (parse_int(frames, "frames", low=1, high=MAX_FRAMES),
+            float(parse_fps(fps, "fps", high=MAX_FPS)),
+            parse_float(cycles, "cycles", low=0, high=MAX_CYCLES, low_open=True))
+
+
+def export(model, out, *, frames: int = 60, fps=30, cycles: float = 1.0) -> list[Path]:
+    """Write ``model`` with its skeleton, skin and animation to ``out``: a ``.glb`` (one
+    file) or a ``.gltf`` with its buffer in a ``.bin`` beside it, atomically. A model
+    folder's walk becomes the clip ``walk`` (``frames`` frames of ``cycles`` cycles, frame
+    k keyed at k / ``fps`` seconds, as :func:`skinrender.render` shows it) and each key
+    pose a clip ``pose1``, ``pose2``, ...; a glTF file keeps its own clips (the walk
+    options do not apply to it). Returns the paths written.
+
+    Example::
+
+        skinrender.export(skinrender.load("ogre"), "ogre.glb")
+    """
+    from ..export import export_gltf
+    from .render import model_of
+
+    path = export_target(out)
+    frames, fps, cycles = export_settings(frames, fps, cycles)
+    written = export_gltf(model_of(model), path, frames=frames, fps=fps, cycles=cycles)
+    return [Path(p) for p in written]

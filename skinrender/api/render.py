@@ -1,0 +1,274 @@
+"""``skinrender.render``: a model's animation (or one still) as an iterator of frames.
+
+The options are checked first (:mod:`.options`, no model needed), then what they name in
+the model (a clip, a joint, a key pose); the frames are drawn only when iterated, by one
+renderer and OpenGL context that lives as long as the iterator (or by ``jobs`` worker
+processes), and released when it ends or is closed.
+"""
+
+from __future__ import annotations
+
+import os
+
+from ..errors import SkinrenderError
+from .options import REST, OptionError, RenderOptions
+
+WALK_FRAMES = 60        # the walk's frames when none are asked for
+
+
+class Render:
+    """The frames of one render, in order (each frame in every view before the next
+    frame): an iterator of :class:`skinrender.Frame`.
+
+    Attributes: ``model``; ``options`` (the checked :class:`.RenderOptions`); ``info``
+    (what every frame shares: fps, the frame and view counts, size, joint names); and
+    ``fps``, ``size``, ``frames``, ``views`` from it. ``len()`` is the number of frames
+    it yields (frames x views). The renderer starts at the first frame and is released at
+    the last one, on :meth:`close`, or when a ``with`` block ends.
+    """
+
+    def __init__(self, model, options: RenderOptions):
+        from ..frames import Extras, RenderInfo
+
+        self.model = model
+        self.options = options
+        self.shot = shot_for(model, options)
+        self.extras = Extras(depth=options.depth, mask=options.mask,
+                             annotations=options.annotations)
+        timeline, view = self.shot.timeline, self.shot.view
+        self.info = RenderInfo(
+            fps=options.fps, frames=timeline.frames, views=view.count,
+            by_view=options.views is not None, size=view.size, model=model.name,
+            joint_names=tuple(model.joint_names),
+            joint_parents=tuple(int(p) for p in model.joint_parents))
+        self._frames = None
+        self._closed = False
+
+    @property
+    def fps(self):
+        return self.info.fps
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.info.size
+
+    @property
+    def frames(self) -> int:
+        return self.info.frames
+
+    @property
+    def views(self) -> int:
+        return self.info.views
+
+    def __len__(self) -> int:
+        return self.info.frames * self.info.views
+
+    def __iter__(self) -> "Render":
+        return self
+
+    def __next__(self):
+        if self._closed:
+            raise StopIteration
+        if self._frames is None:
+            self._frames = self._start()
+        try:
+            return next(self._frames)
+        except StopIteration:
+            self.close()
+            raise
+
+    def _start(self):
+        if self.options.jobs > 1:
+            from ..parallel import render_parallel
+
+            return render_parallel(self.shot, self.options.jobs, self.extras, self.info)
+        from ..frames import render_frames
+
+        return render_frames(self.shot, extras=self.extras, info=self.info)
+
+    def close(self) -> None:
+        """Release the renderer (or end the workers) now; the iterator ends."""
+        self._closed = True
+        if self._frames is not None:
+            self._frames.close()
+            self._frames = None
+
+    def __enter__(self) -> "Render":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        if getattr(self, "_frames", None) is not None:
+            self.close()
+
+
+def model_of(model):
+    """A Model as given, or loaded from a bundled name or a path."""
+    if isinstance(model, (str, os.PathLike)):
+        from .load import load
+
+        return load(model)
+    return model
+
+
+def shot_for(model, options: RenderOptions):
+    """The Shot that ``options`` describe for ``model``: a still (a key pose, a point of
+    the walk, an instant of a clip, the rest pose), a clip from its start to its end, or,
+    with no clip, the walk of a model with key poses (else its first clip)."""
+    from .. import pipeline
+
+    view = view_for(model, options)
+    if options.pose == REST:
+        return pipeline.bind_pose_shot(model, view)
+    if options.pose is not None:
+        if options.pose > model.pose_count:
+            have = f"poses 1..{model.pose_count}" if model.pose_count else "no key poses"
+            raise OptionError("pose", f"{model.name} has {have}, not {options.pose}")
+        return pipeline.key_pose_shot(model, options.pose, view)
+    if options.t is not None:
+        return pipeline.walk_point_shot(model, options.t, view)
+    if options.clip is not None:
+        clip = pick_clip(model, options.clip)
+        if options.at is not None:
+            return pipeline.clip_instant_shot(model, clip, options.at, view, float(options.fps))
+        _no_cycles(options)
+        return pipeline.play_shot(model, clip, view, float(options.fps), options.frames)
+    if pipeline.key_pose_walk(model) is not None:
+        return pipeline.walk_shot(model, options.frames or WALK_FRAMES, options.cycles, view,
+                                  float(options.fps))
+    if not model.clips:
+        raise OptionError("clip", f"{model.name} has no key poses to walk between and no "
+                          "animation clips")
+    _no_cycles(options)
+    return pipeline.play_shot(model, model.clips[0], view, float(options.fps), options.frames)
+
+
+def _no_cycles(options: RenderOptions) -> None:
+    if options.cycles != RenderOptions.cycles:
+        raise OptionError("cycles", "applies to the walk between key poses; a clip plays "
+                          "from its start to its end (frames and fps set how many frames)")
+
+
+def view_for(model, options: RenderOptions):
+    """The :class:`..looks.View` of the options, checked against the model."""
+    from ..looks import ALL_JOINTS, View
+
+    weights = options.weights
+    if weights is True:
+        weights = ALL_JOINTS
+    elif weights is not None:
+        weights = joint_index(model, weights)
+    return View(size=options.size, backend=options.backend, method=options.method,
+                orbit=options.camera == "orbit", skeleton=options.skeleton, weights=weights,
+                directions=view_directions(options.view, options.views),
+                material=options.material, floor=options.floor, ssaa=options.ssaa)
+
+
+def view_directions(view, views: int | None) -> tuple:
+    """The unit directions of ``view`` and ``views``: () for the homework's one view."""
+    if view is None and views is None:
+        return ()
+    from ..rendering.camera import VIEW_DIRECTION, view_direction, views_around
+
+    base = VIEW_DIRECTION if view is None else view_direction(*view)
+    return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
+
+
+def pick_clip(model, key, name: str = "clip"):
+    """The clip ``key`` names (a name, or an index as ``info`` lists them)."""
+    if not model.clips:
+        raise OptionError(name, f"{model.name} has no animation clips")
+    try:
+        return model.clip(key)
+    except KeyError:
+        listed = ", ".join(f"{i}: {c.name or '(unnamed)'}" for i, c in enumerate(model.clips))
+        raise OptionError(name, f"{key!r} is not a clip of {model.name}; its clips are "
+                          f"{listed}") from None
+
+
+def joint_index(model, key, name: str = "weights") -> int:
+    """A joint by name or index, else an error that lists the choices."""
+    names = model.joint_names
+    if isinstance(key, str) and key in names:
+        return names.index(key)
+    text = str(key)
+    if text.isdigit() and int(text) < model.joint_count:
+        return int(text)
+    if not model.joint_count:
+        raise SkinrenderError(f"{model.name} has no joints")
+    raise OptionError(name, f"{text!r} is not a joint of {model.name}; give a name or an "
+                      f"index 0..{model.joint_count - 1}: {', '.join(names)}")
+
+
+def render(model, *, clip: str | int | None = None, fps=30, frames: int | None = None,
+           cycles: float = 1.0, size=(800, 600), method: str = "lbs",
+           skeleton: bool = False, weights: bool | str | int | None = None,
+           camera: str = "fixed", view=None, views: int | None = None, depth: bool = False,
+           mask: bool = False, annotations: bool = False, material: str = "model",
+           floor: bool = False, ssaa: int = 1, backend: str = "auto", jobs: int = 1,
+           pose: int | str | None = None, t: float | None = None,
+           at: float | None = None) -> Render:
+    """Render ``model`` (a :class:`skinrender.Model`, or a name or path to
+    :func:`skinrender.load`): an iterator of :class:`skinrender.Frame` s, drawn as it is
+    iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
+    with the same defaults and the same pixels.
+
+    What is shown (default: the walk between a model folder's key poses, as ``skinrender
+    walk`` renders it; a model without key poses plays its first clip):
+
+    - clip: a clip by name or by index as ``skinrender info`` lists it, played from its
+      start to its end (``skinrender play``);
+    - fps: frames per second, a number or a fraction such as ``"30000/1001"`` (0.01 to
+      240; frame k of a clip is at k / fps seconds; 29.97, 23.976 and 59.94 mean N/1.001);
+    - frames: how many frames (the walk: 60; a clip: round(duration x fps), or this many
+      evenly over it);
+    - cycles: walk cycles over all frames (the walk only; whole numbers loop);
+    - pose: one still of a key pose (counted from 1, 1 the rest pose) or ``"rest"``;
+      t: one still of the walk at parameter t in [-1, 1]; at: one still of ``clip`` at
+      this many seconds. A still is framed like the animation it belongs to.
+
+    How it looks:
+
+    - size: (width, height) in pixels, or ``"800x600"`` (1 to 8192 each);
+    - method: ``"lbs"`` (linear blend skinning) or ``"dqs"`` (dual quaternion skinning);
+    - skeleton: draw the joints and bones over the mesh;
+    - weights: colour the mesh by its skinning weights (True: every joint's colour), or by
+      one joint's (a name or an index) as a heat map;
+    - camera: ``"fixed"`` (the (2, 1, 2) view) or ``"orbit"`` (once round per cycle);
+    - view: the camera's direction, (azimuth, elevation) in degrees from the model's
+      front (+z) towards +x, and above the horizontal;
+    - views: K cameras evenly around the model, from ``view`` on (1 to 360); each frame
+      is drawn in every view before the next frame;
+    - material: ``"model"`` (its own colours, textures) or ``"grey"`` (the homework's);
+    - floor: a floor under the lowest point of the animation, with the key light's shadow;
+    - ssaa: 1, 2 or 3: draw at that many times the size and average down (smooth edges);
+    - backend: ``"auto"`` (EGL, else OSMesa), ``"egl"`` or ``"osmesa"``;
+    - jobs: render in this many worker processes (the same frames).
+
+    What each frame carries besides ``index``, ``view``, ``time``, ``t``, ``image`` (H, W, 3)
+    uint8 and ``camera``:
+
+    - depth: (H, W) float32 camera-plane distance of the surface at each pixel centre in
+      the model's units, 0 where there is none;
+    - mask: (H, W) bool, where the model covers the pixel's centre;
+    - annotations: ``joints_world`` (J, 3), ``joints_visible`` (J,) bool and
+      ``bbox_world`` (2, 3), with ``joints_camera`` and ``joints_pixel`` from the camera.
+
+    A bad option raises :class:`skinrender.OptionError` naming it, before anything is
+    loaded or drawn. One renderer (one OpenGL context) serves the whole iterator and is
+    released when it ends or is closed (``with skinrender.render(...) as frames:``).
+
+    Example::
+
+        fox = skinrender.load("Fox.glb")
+        for frame in skinrender.render(fox, clip="Run", size=(320, 240), mask=True):
+            print(frame.index, frame.time, frame.image.shape, frame.mask.sum())
+    """
+    options = RenderOptions.checked(
+        clip=clip, fps=fps, frames=frames, cycles=cycles, size=size, method=method,
+        skeleton=skeleton, weights=weights, camera=camera, view=view, views=views,
+        depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
+        ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at)
+    return Render(model_of(model), options)

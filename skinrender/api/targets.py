@@ -1,0 +1,178 @@
+"""Where a render goes, checked before anything is drawn: the output's kind from its name
+(a GIF, a video, PNG frames in a folder or a ``%d`` pattern, one PNG image), its folder
+and name, what the kind allows (a GIF's frame rate, a video's CRF and H.264's even
+sizes), and the dataset files that need PNG frames.
+
+Light on purpose (the CLI checks a command's output before numpy loads).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+
+from .options import MAX_VIDEO_FPS, OptionError, RenderOptions, fps_text
+
+MAX_GIF_FPS = 50          # GIF delays are whole centiseconds; browsers slow those under 2
+FILE_SUFFIXES = (".gif", ".mp4", ".webm")   # one file for the whole animation
+FRAME_NUMBER = re.compile(r"%(0\d+)?d")      # as output.png.FRAME_PATTERN
+GIF, VIDEO, FRAMES, IMAGE = "gif", "video", "frames", "image"
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """What a PNG-frame output writes besides the frames: by_view: each view in its own
+    folder; depth, mask: the files beside each frame; annotations: the JSON's path, or
+    None."""
+
+    by_view: bool = False
+    depth: bool = False
+    mask: bool = False
+    annotations: Path | None = None
+
+
+@dataclass(frozen=True)
+class Target:
+    """A checked output: kind (GIF, VIDEO, FRAMES or IMAGE), path, fps, crf (a video's;
+    None for the default) and dataset (None: the frames alone)."""
+
+    kind: str
+    path: Path
+    fps: Fraction = Fraction(30)
+    crf: int | None = None
+    dataset: Dataset | None = None
+
+
+def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | None = None,
+                  annotations: str | os.PathLike | None = None,
+                  still: bool | None = None) -> Target:
+    """The output ``out`` for a render with ``options``, checked (see the module
+    docstring); ``annotations``: where the annotations JSON goes (with
+    ``options.annotations``); ``still``: whether one frame comes (default: whether the
+    options ask for a still), which may go to a ``.png`` of its own."""
+    text = os.fspath(out)
+    path = Path(text)
+    still = options.is_still if still is None else still
+    if path.suffix.lower() == ".png" and not FRAME_NUMBER.search(path.name) \
+            and still and not is_folder(path):
+        kind = IMAGE
+        check_output_folder(text)
+    else:
+        path = animation_path(text)
+        suffix = path.suffix.lower()
+        kind = GIF if suffix == ".gif" else VIDEO if suffix in FILE_SUFFIXES else FRAMES
+    check_settings(path, kind, options, crf)
+    dataset = check_dataset(path, kind, options, annotations)
+    return Target(kind, path, options.fps, crf, dataset)
+
+
+def animation_path(out: str) -> Path:
+    """OUT for an animation: a ``.gif``, ``.mp4`` or ``.webm`` file, a folder (a new one
+    when OUT ends with a slash and its parent exists), or a ``%d`` pattern ending
+    ``.png``."""
+    path = Path(out)
+    if path.suffix.lower() in FILE_SUFFIXES:
+        return check_output_folder(out)         # a folder named x.gif is refused now
+    if is_folder(path):
+        return path
+    if out.endswith(("/", "\\")):
+        return new_folder(out)
+    check_output_folder(out)
+    if path.suffix.lower() == ".png":
+        name = path.name
+        if len(FRAME_NUMBER.findall(name)) == 1 and "%" not in FRAME_NUMBER.sub("", name):
+            return path
+        raise OptionError("out", f"{out!r}: PNG frames need a folder or a pattern with one "
+                          "frame number such as walk_%03d.png")
+    raise OptionError("out", f"{out!r}: unknown output type (use a .gif, .mp4 or .webm "
+                      "file, a folder, or a pattern such as walk_%03d.png)")
+
+
+def new_folder(out: str) -> Path:
+    """OUT, ending with a slash, as a folder to make: its parent exists, nothing is in its
+    place, and its name is no frame pattern (which the PNG writers would take it for)."""
+    path = Path(out)
+    check_output_folder(out.rstrip("/\\"))
+    if os.path.lexists(path):
+        raise OptionError("out", f"{out!r} is not a folder")
+    if FRAME_NUMBER.search(path.name):
+        raise OptionError("out", f"{out!r}: a new folder's name has no frame number (for a "
+                          "pattern, leave out the slash)")
+    return path
+
+
+def check_output_folder(out: str | os.PathLike, name: str = "out") -> Path:
+    """OUT as a file to write: its folder exists and it is not a folder itself."""
+    path = Path(out)
+    if not is_folder(path.parent, name):
+        raise OptionError(name, f"folder {str(path.parent)!r} does not exist")
+    if is_folder(path, name):
+        raise OptionError(name, f"{os.fspath(out)!r} is a folder, not a file")
+    return path
+
+
+def is_folder(path: Path, name: str = "out") -> bool:
+    """Path.is_dir, with a name the system refuses (over 255 bytes, say) an OptionError."""
+    try:
+        return path.is_dir()
+    except OSError as e:
+        raise OptionError(name, f"{str(path)!r}: {e.strerror or e}") from None
+
+
+def looks_like_output(text: str) -> bool:
+    """Whether ``text`` reads as an output name (a known suffix, a folder, a slash)."""
+    return Path(text).suffix.lower() in (".png", ".obj", ".json", *FILE_SUFFIXES) \
+        or is_folder(Path(text)) or text.endswith(("/", "\\"))
+
+
+def check_settings(path: Path, kind: str, options: RenderOptions, crf: int | None) -> None:
+    """What the output type allows: GIF's rates, a video's CRF scale and H.264's even
+    sizes; a CRF only for a video."""
+    if kind == GIF and options.fps > MAX_GIF_FPS:
+        raise OptionError("fps", f"{fps_text(options.fps)} is too fast for a GIF (at most "
+                          f"{MAX_GIF_FPS}: its delays are whole centiseconds; .mp4 and .webm "
+                          f"take up to {MAX_VIDEO_FPS})")
+    if kind != VIDEO:
+        if crf is not None:
+            raise OptionError("crf", "only a .mp4 or .webm OUT has a CRF")
+        return
+    from ..errors import SkinrenderError
+    from ..output.video import VIDEO_FORMATS, check_video_size
+
+    spec = VIDEO_FORMATS[path.suffix.lower()]
+    if crf is not None and not 0 <= crf <= spec.max_crf:
+        raise OptionError("crf", f"{crf} is past {spec.label}'s scale, 0 (best) to "
+                          f"{spec.max_crf}")
+    try:
+        check_video_size(path, *options.size)
+    except SkinrenderError as e:
+        raise OptionError("size", str(e)) from None
+
+
+def check_dataset(path: Path, kind: str, options: RenderOptions,
+                  annotations: str | os.PathLike | None) -> Dataset | None:
+    """The dataset outputs asked for, checked against the output (they need PNG frames),
+    or None when none is."""
+    if annotations is not None and not options.annotations:
+        raise OptionError("annotations", "a file for the annotations needs a render with "
+                          "annotations=True")
+    asked = [name for name, given in (("views", options.views is not None),
+                                      ("depth", options.depth), ("mask", options.mask),
+                                      ("annotations", options.annotations)) if given]
+    if not asked:
+        return None
+    if kind in (GIF, VIDEO, IMAGE):
+        what = {GIF: "a GIF", VIDEO: "a video", IMAGE: "one image"}[kind]
+        raise OptionError(tuple(asked), f"needs PNG frames (OUT a folder or a pattern such "
+                          f"as frame_%04d.png), and {str(path)!r} is {what}")
+    json_path = None
+    if annotations is not None:
+        if Path(annotations).suffix.lower() != ".json":
+            raise OptionError("annotations", f"{os.fspath(annotations)!r} is not a .json "
+                              "file name")
+        json_path = check_output_folder(annotations, "annotations")
+    return Dataset(by_view=options.views is not None, depth=options.depth, mask=options.mask,
+                   annotations=json_path)

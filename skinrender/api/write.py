@@ -1,0 +1,186 @@
+"""``skinrender.write``: frames (a render, a list of frames, images) or a posed mesh into a
+file, atomically: the output is complete or not there at all, and an earlier file under
+its name stays as it was when anything fails or a stop comes (see :mod:`..stopping`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from .. import stopping
+from ..errors import SkinrenderError
+from .options import RenderOptions, parse_fps
+from .targets import FRAMES, GIF, IMAGE, VIDEO, Target, frames_target
+
+
+def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
+          progress=None) -> Path:
+    """Write ``frames`` to ``out``; returns the output's path.
+
+    frames: what :func:`skinrender.render` returns (a :class:`Render`), or any iterable
+    of its :class:`Frame` s or of (H, W, 3) uint8 images, or one Frame or image; or a
+    :class:`PosedMesh` (:func:`skinrender.mesh`) for ``.obj`` or ``.json``.
+    out: chosen by its name, as on the command line: ``.gif`` (a looping GIF), ``.mp4``
+    or ``.webm`` (a video), a folder (PNG frames ``frame_0000.png`` ...; a new folder when
+    the name ends with a slash), a pattern such as ``walk_%03d.png``, or a ``.png`` for one
+    image. PNG frames get the dataset files the frames carry beside them: depth
+    (``_depth.npy``) and mask (``_mask.png``), each view in ``view<i>/`` for a render of
+    several ``views``.
+    fps: the frame rate of a GIF or video (default: the render's, else 30); crf: a
+    video's quality (lower is better; H.264 0-51, default 20; VP9 0-63, default 32);
+    annotations: a ``.json`` path for the cameras and joints of every frame (a render
+    with ``annotations=True``); progress: called with 1 after each frame (all its views).
+
+    Example::
+
+        fox = skinrender.load("Fox.glb")
+        skinrender.write(skinrender.render(fox, clip="Run", size=(400, 300)), "run.gif")
+    """
+    from .mesh import PosedMesh
+
+    if isinstance(frames, PosedMesh):
+        return frames.write(out)
+    items, options, still = _frames_and_options(frames, fps)
+    target = out if isinstance(out, Target) else frames_target(out, options, crf, annotations,
+                                                               still=still)
+    write_target(items, target, progress)
+    return target.path
+
+
+def _frames_and_options(frames, fps):
+    """(an iterator of frames or images, the RenderOptions that describe them, whether
+    they are one still)."""
+    import numpy as np
+
+    from ..frames import Frame
+    from .render import Render
+
+    if isinstance(frames, Render):
+        options = frames.options if fps is None else replace(frames.options, fps=parse_fps(fps))
+        return frames, options, options.is_still
+    if isinstance(frames, (Frame, np.ndarray)) and not (
+            isinstance(frames, np.ndarray) and frames.ndim == 4):
+        frames = [frames]
+    if isinstance(frames, (list, tuple)):
+        still = len(frames) == 1
+        first = frames[0] if frames else None
+        items = iter(frames)
+    else:
+        items = iter(frames)
+        first = next(items, None)
+        still = False
+        if first is not None:
+            items = _chain(first, items)
+    if first is None:
+        raise SkinrenderError("no frames to write")
+    return items, _options_like(first, fps), still
+
+
+def _chain(first, rest):
+    yield first
+    yield from rest
+
+
+def _options_like(frame, fps) -> RenderOptions:
+    """The options that frames like ``frame`` were rendered with, as far as writing goes."""
+    from ..frames import Frame
+
+    if not isinstance(frame, Frame):
+        height, width = frame.shape[:2]
+        return RenderOptions.checked(fps=fps, size=(width, height))
+    info = frame.info
+    rate = fps if fps is not None else (info.fps if info is not None else None)
+    views = info.views if info is not None and info.by_view else None
+    height, width = frame.image.shape[:2]
+    return RenderOptions.checked(fps=rate, size=(width, height), views=views,
+                                 depth=frame.depth is not None, mask=frame.mask is not None,
+                                 annotations=frame.joints_world is not None)
+
+
+def write_target(frames, target: Target, progress=None) -> None:
+    """Stream ``frames`` into the checked ``target`` (see :func:`write`)."""
+    if target.kind == IMAGE:
+        _write_image(frames, target)
+        return
+    writer = None
+    try:
+        writer, frames_wanted = _open_writer(target, frames)
+        # A stop signal ends the render after the frame in hand (a second one at once):
+        # raising inside OpenGL work could leave the context unusable for the cleanup.
+        with stopping.deferred():
+            for item in frames:
+                frame = _image_or_frame(item, frames_wanted)
+                writer.append(frame)
+                if progress is not None and _last_view(item):
+                    progress(1)
+                stopping.check()
+        # Finishing (the queued frames, the encoder's flush) is no publishing yet: a stop
+        # then is recorded, and the writer's publishing refuses to put the output in place.
+        with stopping.deferred():
+            writer.close()
+    except BaseException:
+        if writer is not None:
+            writer.abort()
+        raise
+    finally:
+        close = getattr(frames, "close", None)
+        if close is not None:
+            close()              # the renderer or the workers end now, not when collected
+
+
+def _open_writer(target: Target, frames):
+    """(the writer for the target, whether it takes Frames rather than images)."""
+    from ..output import GifWriter, PngWriter, VideoWriter
+
+    if target.kind == GIF:
+        return GifWriter(target.path, target.fps), False
+    if target.kind == VIDEO:
+        return VideoWriter(target.path, target.fps, target.crf), False
+    assert target.kind == FRAMES
+    if target.dataset is None:
+        return PngWriter.for_target(target.path), False
+    from ..output.dataset import DatasetWriter
+
+    info = getattr(frames, "info", None)
+    dataset = target.dataset
+    return DatasetWriter(target.path, by_view=dataset.by_view, depth=dataset.depth,
+                         mask=dataset.mask, annotations=dataset.annotations,
+                         joint_names=None if info is None else info.joint_names), True
+
+
+def _image_or_frame(item, frames_wanted: bool):
+    import numpy as np
+
+    if frames_wanted:
+        if isinstance(item, np.ndarray):
+            raise SkinrenderError("dataset files need Frames (from skinrender.render), not "
+                                  "bare images")
+        return item
+    return item if isinstance(item, np.ndarray) else item.image
+
+
+def _last_view(item) -> bool:
+    info = getattr(item, "info", None)
+    return info is None or item.view == info.views - 1
+
+
+def _write_image(frames, target: Target) -> None:
+    """One frame's image as one PNG."""
+    import numpy as np
+
+    from ..output import write_png
+
+    try:
+        images = [item if isinstance(item, np.ndarray) else item.image for item in frames]
+    finally:
+        close = getattr(frames, "close", None)
+        if close is not None:
+            close()
+    if len(images) != 1:
+        raise SkinrenderError(f"{target.path}: a .png without a frame number is one image, "
+                              f"and {len(images)} frames came (write them to a folder or a "
+                              "pattern such as frame_%04d.png)")
+    stopping.check()
+    write_png(target.path, images[0])
+
