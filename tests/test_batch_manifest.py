@@ -144,7 +144,7 @@ def test_the_model_cache_parses_a_model_once_and_again_when_it_changes(tmp_path)
 
 def test_the_model_cache_sees_a_gltf_files_buffer_change_and_keeps_a_few(tmp_path):
     from skinrender.loading import load_model
-    from skinrender.export import export_gltf
+    from skinrender.exporting import export_gltf
 
     export_gltf(load_model("capsule"), tmp_path / "cap.gltf", frames=4)
     cache = ModelCache(size=2)

@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from skinrender.export import export_gltf
+from skinrender.exporting import export_gltf
 from skinrender.gltf import load_document
 from skinrender.loading import load_model
 from skinrender.pipeline import walk_clip
@@ -243,7 +243,7 @@ def test_walk_keys_keep_one_hemisphere(tmp_path):
 @pytest.mark.parametrize("top, component", [(65534, 5123), (65535, 5125)])
 def test_indices_are_16_bit_while_they_fit(top, component):
     """65535 is glTF's primitive restart value for unsigned short: it needs 32 bits."""
-    from skinrender.export.meshes import index_accessor
+    from skinrender.exporting.meshes import index_accessor
     from skinrender.gltf import GltfBuilder
 
     builder = GltfBuilder()
@@ -252,7 +252,7 @@ def test_indices_are_16_bit_while_they_fit(top, component):
 
 
 def test_joint_indices_are_bytes_up_to_256_joints():
-    from skinrender.export.meshes import influence_sets
+    from skinrender.exporting.meshes import influence_sets
 
     joints, weights = np.array([[3, 255]]), np.array([[0.25, 0.75]])
     ((small, w),) = influence_sets(joints, weights, 256)

@@ -94,7 +94,7 @@ def test_a_full_disk_leaves_nothing_and_earlier_files_alone(tmp_path, monkeypatc
 @pytest.mark.parametrize("earlier", [True, False])
 def test_a_failed_rename_of_the_gltf_undoes_its_bin(tmp_path, monkeypatch, earlier):
     """The .bin goes into place first; should the .gltf then fail, the .bin is undone."""
-    from skinrender.export import files
+    from skinrender.exporting import files
 
     if earlier:
         (tmp_path / "c.gltf").write_bytes(OLD)
@@ -115,7 +115,7 @@ def test_a_failed_rename_of_the_gltf_undoes_its_bin(tmp_path, monkeypatch, earli
 
 
 def test_write_files_turns_an_interrupt_into_nothing_written(tmp_path, monkeypatch):
-    from skinrender.export import files
+    from skinrender.exporting import files
 
     replace = os.replace
     calls = []
@@ -185,7 +185,7 @@ def test_the_command_runs_as_a_process(tmp_path):
 
 
 def test_skinrender_error_is_what_export_raises(tmp_path):
-    from skinrender.export import export_gltf
+    from skinrender.exporting import export_gltf
     from skinrender.loading import load_model
 
     model = load_model(strip_folder(tmp_path / "still", poses=1))

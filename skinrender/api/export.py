@@ -50,7 +50,7 @@ def export(model, out, *, frames: int = 60, fps=30, cycles: float = 1.0) -> list
 
         skinrender.export(skinrender.load("ogre"), "ogre.glb")
     """
-    from ..export import export_gltf
+    from ..exporting import export_gltf
     from .render import model_of
 
     path = export_target(out)

@@ -9,6 +9,7 @@ processes), and released when it ends or is closed.
 from __future__ import annotations
 
 import os
+from fractions import Fraction
 
 from ..errors import SkinrenderError
 from .options import REST, OptionError, RenderOptions
@@ -202,10 +203,12 @@ def joint_index(model, key, name: str = "weights") -> int:
                       f"index 0..{model.joint_count - 1}: {', '.join(names)}")
 
 
-def render(model, *, clip: str | int | None = None, fps=30, frames: int | None = None,
-           cycles: float = 1.0, size=(800, 600), method: str = "lbs",
+def render(model, *, clip: str | int | None = None, fps: int | float | str | Fraction = 30,
+           frames: int | None = None, cycles: float = 1.0,
+           size: tuple[int, int] | str = (800, 600), method: str = "lbs",
            skeleton: bool = False, weights: bool | str | int | None = None,
-           camera: str = "fixed", view=None, views: int | None = None, depth: bool = False,
+           camera: str = "fixed", view: tuple[float, float] | str | None = None,
+           views: int | None = None, depth: bool = False,
            mask: bool = False, annotations: bool = False, material: str = "model",
            floor: bool = False, ssaa: int = 1, backend: str = "auto", jobs: int = 1,
            pose: int | str | None = None, t: float | None = None,

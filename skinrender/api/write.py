@@ -5,6 +5,7 @@ its name stays as it was when anything fails or a stop comes (see :mod:`..stoppi
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -22,9 +23,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
     of its :class:`Frame` s or of (H, W, 3) uint8 images, or one Frame or image; or a
     :class:`PosedMesh` (:func:`skinrender.mesh`) for ``.obj`` or ``.json``.
     out: chosen by its name, as on the command line: ``.gif`` (a looping GIF), ``.mp4``
-    or ``.webm`` (a video), a folder (PNG frames ``frame_0000.png`` ...; a new folder when
-    the name ends with a slash), a pattern such as ``walk_%03d.png``, or a ``.png`` for one
-    image. PNG frames get the dataset files the frames carry beside them: depth
+    or ``.webm`` (a video), a folder (PNG frames ``frame_0000.png`` ...; a name without a
+    suffix that does not exist yet is a new folder), a pattern such as ``walk_%03d.png``,
+    or a ``.png`` for one image. PNG frames get the dataset files the frames carry beside them: depth
     (``_depth.npy``) and mask (``_mask.png``), each view in ``view<i>/`` for a render of
     several ``views``.
     fps: the frame rate of a GIF or video (default: the render's, else 30); crf: a
@@ -42,10 +43,31 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
     if isinstance(frames, PosedMesh):
         return frames.write(out)
     items, options, still = _frames_and_options(frames, fps)
-    target = out if isinstance(out, Target) else frames_target(out, options, crf, annotations,
-                                                               still=still)
+    if not isinstance(out, Target):
+        from .render import Render
+        from .targets import FRAME_NUMBER
+
+        name = folder_name(out)
+        if still and not isinstance(frames, Render) and Path(name).suffix.lower() == ".png" \
+                and not FRAME_NUMBER.search(Path(name).name):
+            # One frame to one picture: its image alone (a render that asked for dataset
+            # files needs PNG frames for them, and is told so).
+            options = replace(options, depth=False, mask=False, annotations=False, views=None)
+        out = frames_target(name, options, crf, annotations, still=still)
+    target = out
     write_target(items, target, progress)
     return target.path
+
+
+def folder_name(out) -> str:
+    """``out`` as the command line would write it: a path with no suffix that is not
+    there yet is a new folder (where a command needs the trailing slash, which a Path
+    cannot hold)."""
+    text = os.fspath(out)
+    path = Path(text)
+    if not path.suffix and not text.endswith(("/", "\\")) and not os.path.lexists(path):
+        return text + os.sep
+    return text
 
 
 def _frames_and_options(frames, fps):
