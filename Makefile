@@ -1,13 +1,14 @@
-# make demo: render the walk GIF; make test: run the suite; make bench: time it all (prints
-# a table, writes out/bench.json); make fuzz: the property tests with many random examples
-# (FUZZ_EXAMPLES per test, default 10000). Each sets everything up first
-# (system libraries, .venv, the package with its test extra) and are quick the second time.
+# make demo: render the walk GIF; make test: run the suite; make docs: build the site into
+# site/ (mkdocs --strict, offline); make bench: time it all (prints a table, writes
+# out/bench.json); make fuzz: the property tests with many random examples (FUZZ_EXAMPLES
+# per test, default 10000). Each sets everything up first (system libraries, .venv, the
+# package with its extras) and are quick the second time.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.skinrender-installed
 
-.PHONY: demo test fuzz bench setup system node assets clean
+.PHONY: demo test docs fuzz bench setup system node assets clean
 
 # The coloured ogre on a floor with its shadow, edges smoothed by 2x2 supersampling (the
 # README's Speed section says what each costs a frame).
@@ -18,6 +19,12 @@ demo: setup
 
 test: setup
 	$(PY) -m pytest -q
+
+# Strict: a broken link, a missing page or an API object the reference cannot find fails
+# the build. NO_MKDOCS_2_WARNING: Material's notice about its successor, printed each build.
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict --quiet --site-dir site
+	@echo "wrote site/ (open site/index.html)"
 
 fuzz: setup
 	$(PY) -m pytest -q --hypothesis-profile=fuzz tests/test_properties.py tests/test_gltf_fuzz.py
@@ -33,7 +40,7 @@ node:
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --disable-pip-version-check -e '.[test,build]'
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[test,build,docs]'
 	@touch $@
 
 bench: setup
@@ -44,4 +51,4 @@ assets: setup
 	$(PY) -m skinrender build-assets assets
 
 clean:
-	rm -rf $(VENV) out .pytest_cache node_modules
+	rm -rf $(VENV) out site .pytest_cache node_modules

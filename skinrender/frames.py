@@ -131,13 +131,13 @@ class Frame:
 
     index: the frame number; view: which of the render's views (0 with one); time: the
     clip's time, in seconds; t: the walk parameter (a walk only, else None); image:
-    (H, W, 3) uint8 RGB; camera: the :class:`Camera` it was drawn with. When asked for,
+    (H, W, 3) uint8 RGB; camera: the ``Camera`` it was drawn with. When asked for,
     else None: depth: (H, W) float32 camera-plane distance of the model's surface at each
     pixel centre, in the model's units, 0 where there is none; mask: (H, W) bool, where
     the model covers the pixel's centre (exactly depth > 0); joints_world: (J, 3) the
     joints' world positions; joints_visible: (J,) bool, whether each joint is seen;
     bbox_world: (2, 3) min and max corner of the posed drawn vertices. info: what the
-    render's frames share (:class:`RenderInfo`).
+    render's frames share (``RenderInfo``).
     """
 
     index: int
@@ -168,7 +168,7 @@ class Frame:
 @dataclass(frozen=True)
 class Shot:
     """What to render: ``clip`` (anything with ``sample`` and ``framing``, see
-    :mod:`.animation`) of ``model`` at the frames of ``timeline``, seen as ``view``;
+    ``.animation``) of ``model`` at the frames of ``timeline``, seen as ``view``;
     ``camera``: a CameraPath to use instead of framing the clip."""
 
     model: Model
@@ -192,7 +192,7 @@ class Shot:
 
 def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
                   info: RenderInfo | None = None):
-    """Yield the shot's :class:`Frame` s in order, each frame in every view before the next
+    """Yield the shot's Frames in order, each frame in every view before the next
     frame; ``only``: just these frame numbers; ``extras``: what to compute besides the
     images; ``info``: handed to every frame. Each frame is posed once for all its views."""
     model, view, timeline = shot.model, shot.view, shot.timeline

@@ -160,7 +160,7 @@ class Model:
     """A skinned model ready to animate.
 
     skeleton: every node; skins; parts: the drawn primitives in draw order (for glTF:
-    node index, then primitive index); clips: named animations (see :mod:`.clips`);
+    node index, then primitive index); clips: named animations (``animation``'s clips);
     key_poses: (P, N, 4) local rotations of the homework's key poses (pose 1 is the rest
     pose), or None; joint_names: the names of ``joints``, the nodes that some skin uses,
     in node order; name: for messages; source: the folder or file it was loaded from;

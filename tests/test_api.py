@@ -119,7 +119,7 @@ def test_the_public_surface_is_documented():
             continue
         assert inspect.getdoc(value), f"skinrender.{name} has no docstring"
         if inspect.isfunction(value):
-            assert "Example::" in inspect.getdoc(value), f"skinrender.{name} has no example"
+            assert "Example:" in inspect.getdoc(value), f"skinrender.{name} has no example"
 
 
 def test_importing_skinrender_loads_neither_numpy_nor_opengl():

@@ -317,9 +317,10 @@ def test_play_command_renders_the_fish(tmp_path):
 
 def test_readme_gif_is_committed():
     gif = ROOT / "docs" / "images" / "fish_swim.gif"
-    readme = (ROOT / "README.md").read_text()
+    models = (ROOT / "docs" / "models.md").read_text()
     assert "skinrender play --model fish --clip swim --size 400x300 --ssaa 3 " \
-           "docs/images/fish_swim.gif" in readme
+           "docs/images/fish_swim.gif" in models
+    assert "](docs/images/fish_swim.gif)" in (ROOT / "README.md").read_text()
     with Image.open(gif) as image:
         assert image.size == (400, 300)
         assert image.n_frames == round(1.2 * 30)

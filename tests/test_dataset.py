@@ -272,8 +272,8 @@ def test_play_of_the_walk_clip_gives_t(tmp_path):
 
 
 def readme_snippet() -> str:
-    """The README's indented Python block that reads a frame and draws its joints."""
-    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    """The manual's indented Python block that reads a frame and draws its joints."""
+    text = (Path(__file__).resolve().parent.parent / "docs" / "datasets.md").read_text()
     start = text.index("\n    import json\n") + 1
     end = text.index("\n\n", text.index("world = M[:3, :3].T", start))
     return "\n".join(line[4:] for line in text[start:end].splitlines())
@@ -284,7 +284,7 @@ def test_the_readme_snippet_reads_a_dataset(tmp_path, monkeypatch):
     (tmp_path / "frames.json").rename(tmp_path / "ann.json")
     monkeypatch.chdir(tmp_path)
     names = {}
-    exec(compile(readme_snippet(), "README.md", "exec"), names)
+    exec(compile(readme_snippet(), "docs/datasets.md", "exec"), names)
     record = data["frames"][0]
     assert np.allclose([names["u"], names["v"]], record["joints_pixel"][0])
     # The pixel taken back to the world projects onto that pixel's centre, at its depth.

@@ -53,6 +53,7 @@ def test_the_readmes_walking_ogre_is_committed_as_its_command_says():
     assert ((g > r + 8) & (g > b + 30)).mean() > 0.05          # in colour
     grey = (np.abs(r - g) < 4) & (np.abs(g - b) < 4)
     assert (grey & (image.max(axis=2) < 170)).sum() > 30       # its shadow on the floor
+    compare = (ROOT / "docs" / "commands" / "compare.md").read_text()
     for sheet in ("compare_capsule", "compare_ogre"):
-        assert f"docs/images/{sheet}.png" in readme
-        assert f"skinrender compare --model {sheet[8:]}" in readme
+        assert f"](../images/{sheet}.png)" in compare
+        assert f"skinrender compare --model {sheet[8:]}" in compare

@@ -1,7 +1,8 @@
-"""Every `skinrender ...` command the README shows, as written, in a fresh folder: each
-passes every check its command makes before it loads the model (options, values, the
-output's type and folder), `info` runs whole, and the batch lines' manifests and options
-are read as the batch reads them. What the commands then render is tested elsewhere."""
+"""Every `skinrender ...` command the README and the manual's pages (docs/) show, as
+written, in a fresh folder: each passes every check its command makes before it loads the
+model (options, values, the output's type and folder), `info` runs whole, and the batch
+lines' manifests and options are read as the batch reads them. What the commands then
+render is tested elsewhere."""
 
 from __future__ import annotations
 
@@ -22,23 +23,37 @@ CHECKED = ("walk", "play", "pose", "export", "compare")
 CORPUS_FILES = ("Fox.glb", "CesiumMan.glb")      # the README's examples of glTF files
 
 
-def readme_commands() -> list[tuple[int, list[str]]]:
-    """(line number, argv after `skinrender`) of each indented command line."""
-    found = []
-    lines = (ROOT / "README.md").read_text().splitlines()
-    for number, line in enumerate(lines, 1):
-        match = re.match(r"    skinrender (.*)", line)
+def pages() -> list:
+    """The README and every page of the manual (not its drafts)."""
+    docs = ROOT / "docs"
+    return [ROOT / "README.md", *sorted(p for p in docs.rglob("*.md")
+                                        if "drafts" not in p.relative_to(docs).parts)]
+
+
+def page_commands(page) -> list[tuple[str, list[str]]]:
+    """("page:line", argv after `skinrender`) of each command line in an indented block
+    or a fenced one."""
+    found, fenced = [], False
+    name = page.relative_to(ROOT)
+    for number, line in enumerate(page.read_text().splitlines(), 1):
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+            continue
+        match = re.match(r"(?:    |\s*)skinrender (.*)", line) if fenced else \
+            re.match(r"    skinrender (.*)", line)
         if match:
-            found.append((number, shlex.split(match[1], comments=True)))
+            found.append((f"{name}:{number}", shlex.split(match[1], comments=True)))
     return found
 
 
-COMMANDS = readme_commands()
+COMMANDS = [command for page in pages() for command in page_commands(page)]
 
 
-def test_the_readme_shows_every_command():
+def test_the_manual_shows_every_command():
     shown = {argv[0] for _, argv in COMMANDS}
     assert shown >= {*CHECKED, "info", "batch", "build-assets"}
+    readme = {argv[0] for _, argv in page_commands(ROOT / "README.md")}
+    assert readme >= {*CHECKED, "info", "batch"}
 
 
 @pytest.fixture
@@ -65,17 +80,17 @@ def needs_corpus(argv: list[str]) -> None:
 
 
 @pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] in CHECKED],
-                         ids=lambda v: str(v) if isinstance(v, int) else " ".join(v))
+                         ids=lambda v: v if isinstance(v, str) else " ".join(v))
 def test_each_rendering_command_passes_its_checks(fresh_folder, number, argv):
     name, args = argv[0], argv[1:]
     before = sorted(p.name for p in fresh_folder.iterdir())
-    check_job(Job(line=number, command=name, args=tuple(args), out=str(fresh_folder / args[-1]),
+    check_job(Job(line=1, command=name, args=tuple(args), out=str(fresh_folder / args[-1]),
                   model="ogre"))
     assert sorted(p.name for p in fresh_folder.iterdir()) == before     # nothing written
 
 
 @pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] == "info"],
-                         ids=lambda v: str(v) if isinstance(v, int) else " ".join(v))
+                         ids=lambda v: v if isinstance(v, str) else " ".join(v))
 def test_info_runs(fresh_folder, number, argv):
     needs_corpus(argv)
     result = CliRunner().invoke(main, argv)
@@ -84,10 +99,20 @@ def test_info_runs(fresh_folder, number, argv):
 
 
 @pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] == "batch"],
-                         ids=lambda v: str(v) if isinstance(v, int) else " ".join(v))
+                         ids=lambda v: v if isinstance(v, str) else " ".join(v))
 def test_each_batch_line_reads_its_manifest_and_options(fresh_folder, number, argv):
     command = main.get_command(None, "batch")
     with command.make_context("skinrender batch", argv[1:]) as ctx:
         manifest = ctx.params["manifest"]
     jobs, errors = read_manifest(manifest)
     assert errors == [] and len(jobs) == 10
+
+
+def test_the_readme_is_a_front_page():
+    """At most 250 lines, and every page it links to is there."""
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 250
+    links = re.findall(r"\]\((docs/[^)#]+)\)", text)
+    assert len(links) > 15
+    for link in links:
+        assert (ROOT / link).is_file(), link

@@ -1,5 +1,5 @@
-"""The Python API: :func:`load`, :func:`render`, :func:`write`, :func:`mesh` and
-:func:`export`, the layer the command line is a thin shell over (one code path, so that
+"""The Python API: ``load``, ``render``, ``write``, ``mesh`` and
+``export``, the layer the command line is a thin shell over (one code path, so that
 they cannot drift). Its modules keep numpy and OpenGL out until a function runs."""
 
 from .export import export

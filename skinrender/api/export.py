@@ -42,11 +42,11 @@ def export(model, out, *, frames: int = 60, fps=30, cycles: float = 1.0) -> list
     """Write ``model`` with its skeleton, skin and animation to ``out``: a ``.glb`` (one
     file) or a ``.gltf`` with its buffer in a ``.bin`` beside it, atomically. A model
     folder's walk becomes the clip ``walk`` (``frames`` frames of ``cycles`` cycles, frame
-    k keyed at k / ``fps`` seconds, as :func:`skinrender.render` shows it) and each key
+    k keyed at k / ``fps`` seconds, as ``skinrender.render`` shows it) and each key
     pose a clip ``pose1``, ``pose2``, ...; a glTF file keeps its own clips (the walk
     options do not apply to it). Returns the paths written.
 
-    Example::
+    Example:
 
         skinrender.export(skinrender.load("ogre"), "ogre.glb")
     """

@@ -7,14 +7,14 @@ import os
 
 def load(name_or_path: str | os.PathLike):
     """Load a model: a bundled model's name (``"ogre"``, ``"capsule"``, ``"fish"``), a
-    model folder, or a ``.glb`` / ``.gltf`` file. Returns a :class:`skinrender.Model`.
+    model folder, or a ``.glb`` / ``.gltf`` file. Returns a ``skinrender.Model``.
 
     Everything is read and checked here; a file that breaks its format raises
-    :class:`skinrender.FormatError` naming the file and the place (a line, a field, a
+    ``skinrender.FormatError`` naming the file and the place (a line, a field, a
     JSON pointer). What the loader wants a user to hear once (weights renormalized, say)
     is in the model's ``notices``.
 
-    Example::
+    Example:
 
         fox = skinrender.load("Fox.glb")
         print(fox.name, fox.vertex_count, [clip.name for clip in fox.clips])

@@ -95,9 +95,9 @@ def mesh(model, *, pose: int | str | None = None, t: float | None = None,
     """The model posed once: ``pose`` (a key pose, counted from 1, or ``"rest"``), ``t``
     (a point of the walk, -1 to 1), or ``clip`` at ``at`` seconds (default 0); with none,
     the rest (bind) pose. ``method``: ``"lbs"`` or ``"dqs"``. Returns a
-    :class:`PosedMesh` (write it with :func:`skinrender.write` to ``.obj`` or ``.json``).
+    ``PosedMesh`` (write it with ``skinrender.write`` to ``.obj`` or ``.json``).
 
-    Example::
+    Example:
 
         posed = skinrender.mesh(skinrender.load("Fox.glb"), clip="Run", at=0.5)
         print(posed.vertices.shape, posed.joints_world[0])

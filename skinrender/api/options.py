@@ -4,7 +4,7 @@ Each option takes the value a script would pass (``size=(640, 480)``, ``fps=24``
 text a command line gives (``"640x480"``, ``"30000/1001"``); both go through the same
 parser here, and the CLI's option types call these parsers, so the two cannot disagree
 on what a value means or which values are allowed. A bad value is an
-:class:`OptionError` naming the option, which the CLI reports as a usage error (exit 2).
+``OptionError`` naming the option, which the CLI reports as a usage error (exit 2).
 
 Light on purpose: ``skinrender --help`` imports it (no numpy).
 """
@@ -217,8 +217,8 @@ def _range(low, high, low_open: bool = False) -> str:
 
 @dataclass(frozen=True)
 class RenderOptions:
-    """Every option of :func:`skinrender.render`, parsed and checked (see its docstring
-    for what each means). Make one with :meth:`checked`, which takes the values a script
+    """Every option of ``skinrender.render``, parsed and checked (see its docstring
+    for what each means). Make one with ``checked``, which takes the values a script
     or a command line gives."""
 
     clip: str | int | None = None

@@ -1,6 +1,6 @@
 """``skinrender.render``: a model's animation (or one still) as an iterator of frames.
 
-The options are checked first (:mod:`.options`, no model needed), then what they name in
+The options are checked first (``.options``, no model needed), then what they name in
 the model (a clip, a joint, a key pose); the frames are drawn only when iterated, by one
 renderer and OpenGL context that lives as long as the iterator (or by ``jobs`` worker
 processes), and released when it ends or is closed.
@@ -19,13 +19,13 @@ WALK_FRAMES = 60        # the walk's frames when none are asked for
 
 class Render:
     """The frames of one render, in order (each frame in every view before the next
-    frame): an iterator of :class:`skinrender.Frame`.
+    frame): an iterator of ``skinrender.Frame``.
 
-    Attributes: ``model``; ``options`` (the checked :class:`.RenderOptions`); ``info``
+    Attributes: ``model``; ``options`` (the checked ``.RenderOptions``); ``info``
     (what every frame shares: fps, the frame and view counts, size, joint names); and
     ``fps``, ``size``, ``frames``, ``views`` from it. ``len()`` is the number of frames
     it yields (frames x views). The renderer starts at the first frame and is released at
-    the last one, on :meth:`close`, or when a ``with`` block ends.
+    the last one, on ``close``, or when a ``with`` block ends.
     """
 
     def __init__(self, model, options: RenderOptions):
@@ -153,7 +153,7 @@ def _no_cycles(options: RenderOptions) -> None:
 
 
 def view_for(model, options: RenderOptions):
-    """The :class:`..looks.View` of the options, checked against the model."""
+    """The ``..looks.View`` of the options, checked against the model."""
     from ..looks import ALL_JOINTS, View
 
     weights = options.weights
@@ -213,8 +213,8 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            floor: bool = False, ssaa: int = 1, backend: str = "auto", jobs: int = 1,
            pose: int | str | None = None, t: float | None = None,
            at: float | None = None) -> Render:
-    """Render ``model`` (a :class:`skinrender.Model`, or a name or path to
-    :func:`skinrender.load`): an iterator of :class:`skinrender.Frame` s, drawn as it is
+    """Render ``model`` (a ``skinrender.Model``, or a name or path to
+    ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
     with the same defaults and the same pixels.
 
@@ -259,11 +259,11 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
     - annotations: ``joints_world`` (J, 3), ``joints_visible`` (J,) bool and
       ``bbox_world`` (2, 3), with ``joints_camera`` and ``joints_pixel`` from the camera.
 
-    A bad option raises :class:`skinrender.OptionError` naming it, before anything is
+    A bad option raises ``skinrender.OptionError`` naming it, before anything is
     loaded or drawn. One renderer (one OpenGL context) serves the whole iterator and is
     released when it ends or is closed (``with skinrender.render(...) as frames:``).
 
-    Example::
+    Example:
 
         fox = skinrender.load("Fox.glb")
         for frame in skinrender.render(fox, clip="Run", size=(320, 240), mask=True):

@@ -1,6 +1,6 @@
 """``skinrender.write``: frames (a render, a list of frames, images) or a posed mesh into a
 file, atomically: the output is complete or not there at all, and an earlier file under
-its name stays as it was when anything fails or a stop comes (see :mod:`..stopping`).
+its name stays as it was when anything fails or a stop comes (see ``..stopping``).
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
           progress=None) -> Path:
     """Write ``frames`` to ``out``; returns the output's path.
 
-    frames: what :func:`skinrender.render` returns (a :class:`Render`), or any iterable
-    of its :class:`Frame` s or of (H, W, 3) uint8 images, or one Frame or image; or a
-    :class:`PosedMesh` (:func:`skinrender.mesh`) for ``.obj`` or ``.json``.
+    frames: what ``skinrender.render`` returns (a ``Render``), or any iterable
+    of its Frames or of (H, W, 3) uint8 images, or one Frame or image; or a
+    ``PosedMesh`` (``skinrender.mesh``) for ``.obj`` or ``.json``.
     out: chosen by its name, as on the command line: ``.gif`` (a looping GIF), ``.mp4``
     or ``.webm`` (a video), a folder (PNG frames ``frame_0000.png`` ...; a name without a
     suffix that does not exist yet is a new folder), a pattern such as ``walk_%03d.png``,
@@ -33,7 +33,7 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
     annotations: a ``.json`` path for the cameras and joints of every frame (a render
     with ``annotations=True``); progress: called with 1 after each frame (all its views).
 
-    Example::
+    Example:
 
         fox = skinrender.load("Fox.glb")
         skinrender.write(skinrender.render(fox, clip="Run", size=(400, 300)), "run.gif")
@@ -121,7 +121,7 @@ def _options_like(frame, fps) -> RenderOptions:
 
 
 def write_target(frames, target: Target, progress=None) -> None:
-    """Stream ``frames`` into the checked ``target`` (see :func:`write`)."""
+    """Stream ``frames`` into the checked ``target`` (see ``write``)."""
     if target.kind == IMAGE:
         _write_image(frames, target)
         return
