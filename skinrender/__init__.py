@@ -21,6 +21,7 @@ The pipeline under them, one module per stage: :mod:`.formats` and :mod:`.gltf` 
 """
 
 import os
+from typing import TYPE_CHECKING
 
 # One BLAS thread: the software rasterizer (llvmpipe) needs every core, and OpenBLAS's
 # threads keep spinning after each product, which halves the rendering speed on 2 cores.
@@ -31,25 +32,33 @@ del _name
 
 __version__ = "0.1.0"
 
-# The API's modules are light (numpy and OpenGL load when a function runs), so that
-# `skinrender --help` stays quick; the classes below come from numpy-using modules and
-# load on first use.
-from .api import (OptionError, PosedMesh, Render, RenderOptions, export, load,  # noqa: E402
-                  mesh, render, write)
-from .errors import FormatError, SkinrenderError  # noqa: E402
-
-_LAZY = {"Frame": "frames", "Camera": "frames", "RenderInfo": "frames", "Model": "model"}
+# Everything public loads on first use (PEP 562), so that `import skinrender` does no work:
+# `python -m skinrender` imports this package before it can arm its handling of Ctrl-C
+# (see __main__), and `skinrender --help` stays quick.
+_LAZY = {"load": "api", "render": "api", "write": "api", "mesh": "api", "export": "api",
+         "Render": "api", "RenderOptions": "api", "PosedMesh": "api", "OptionError": "api",
+         "SkinrenderError": "errors", "FormatError": "errors", "Frame": "frames",
+         "Camera": "frames", "RenderInfo": "frames", "Model": "model"}
 
 __all__ = ["load", "render", "write", "mesh", "export", "Model", "Frame", "Camera",
            "RenderInfo", "Render", "RenderOptions", "PosedMesh", "SkinrenderError",
            "FormatError", "OptionError", "__version__"]
+
+if TYPE_CHECKING:    # for type checkers and editors, which do not run __getattr__
+    from .api import (OptionError, PosedMesh, Render, RenderOptions, export, load, mesh,
+                      render, write)
+    from .errors import FormatError, SkinrenderError
+    from .frames import Camera, Frame, RenderInfo
+    from .model import Model
 
 
 def __getattr__(name: str):
     if name in _LAZY:
         import importlib
 
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'skinrender' has no attribute {name!r}")
 
 

@@ -18,7 +18,7 @@ from .options import MAX_VIDEO_FPS, OptionError, RenderOptions, fps_text
 
 MAX_GIF_FPS = 50          # GIF delays are whole centiseconds; browsers slow those under 2
 FILE_SUFFIXES = (".gif", ".mp4", ".webm")   # one file for the whole animation
-FRAME_NUMBER = re.compile(r"%(0\d+)?d")      # as output.png.FRAME_PATTERN
+FRAME_NUMBER = re.compile(r"%(0\d+)?d")      # as output.sequence.FRAME_PATTERN
 GIF, VIDEO, FRAMES, IMAGE = "gif", "video", "frames", "image"
 
 

@@ -108,7 +108,7 @@ def output_exists(job: Job) -> bool:
     their annotations where the job writes them (published last)."""
     path = Path(job.out)
     if job.command in ("walk", "play"):
-        from ..output.png import sequence_pattern
+        from ..output.sequence import sequence_pattern
 
         if path.suffix.lower() not in (".gif", ".mp4", ".webm"):
             pattern = sequence_pattern(path)

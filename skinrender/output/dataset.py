@@ -1,39 +1,26 @@
 """Dataset output: PNG frames with, beside each, its depth (``frame_0000_depth.npy``) and
 silhouette mask (``frame_0000_mask.png``), in one folder or in ``view0/``, ``view1/``, ...
 for several views, and the annotations JSON (:mod:`.annotations`), all published as one
-output.
-
-Everything is staged first: the files in a hidden folder beside the frames, the JSON
-under a temporary name beside its own. At close every final name is checked; then each
-view's files move into place as a PNG sequence does (:class:`.png.PngWriter`: earlier
-files under this run's names moved aside, those of an earlier, longer run removed), a
-view folder that did not exist yet moves in whole, and the JSON goes last. If a rename
-fails, every move is undone: the earlier dataset, or the new one, never a mix.
+output: the frames and their files as a PNG sequence is (:mod:`.sequence`), the JSON
+last. If a rename fails, every move is undone: the earlier dataset, or the new one, never
+a mix.
 """
 
 from __future__ import annotations
 
 import os
-import shutil
 from pathlib import Path
 
 import numpy as np
 
-from .. import stopping
 from ..errors import SkinrenderError
 from .annotations import AnnotationFile
-from .atomic import cannot_write, check_not_folder, temporary_folder_beside
-from .png import (SequenceMoves, check_replaceable, earlier_files, keep_staging,
-                  sequence_pattern)
+from .atomic import cannot_write, check_not_folder
+from .png import save_png
+from .sequence import StagedSequence
 
 DEPTH_SUFFIX = "_depth.npy"
 MASK_SUFFIX = "_mask.png"
-
-
-def companion(name_pattern: str, suffix: str) -> str:
-    """The pattern of a frame's companion file: ``frame_%04d.png`` -> ``frame_%04d`` +
-    ``suffix``."""
-    return name_pattern[:-len(".png")] + suffix
 
 
 def mask_png(mask: np.ndarray) -> np.ndarray:
@@ -41,61 +28,12 @@ def mask_png(mask: np.ndarray) -> np.ndarray:
     return np.where(mask, 255, 0).astype(np.uint8)
 
 
-class ViewFiles:
-    """One view's numbered files: final folder, staging folder, name patterns, and the
-    names staged so far."""
-
-    def __init__(self, folder: Path, staging: Path, patterns: list[str]):
-        self.folder, self.staging, self.patterns = folder, staging, patterns
-        self.count = 0
-        self.names: list[str] = []
-        if os.path.lexists(folder) and not folder.is_dir():
-            raise cannot_write(folder, NotADirectoryError(20, os.strerror(20)))
-        staging.mkdir(exist_ok=True)
-
-    def next_names(self) -> list[str]:
-        """The next frame's names, one per pattern; a folder in the way fails now."""
-        names = [pattern % self.count for pattern in self.patterns]
-        if self.folder.is_dir():
-            for name in names:
-                check_replaceable(self.folder / name)
-        return names
-
-    def added(self, names: list[str]) -> None:
-        self.names += names
-        self.count += 1
-
-    def check(self) -> list[Path]:
-        """Before publishing: every final name replaceable and the folder writable (or,
-        for a new view folder, nothing in its way); returns the earlier files to remove."""
-        if not self.folder.is_dir():
-            if os.path.lexists(self.folder):
-                raise cannot_write(self.folder, NotADirectoryError(20, os.strerror(20)))
-            return []
-        for name in self.names:
-            check_replaceable(self.folder / name)
-        if not os.access(self.folder, os.W_OK | os.X_OK):
-            raise cannot_write(self.folder, PermissionError(13, os.strerror(13)))
-        return [path for pattern in self.patterns
-                for path in earlier_files(self.folder, pattern, self.count)]
+def save_npy(path: Path, array: np.ndarray) -> None:
+    with open(path, "wb") as f:
+        np.save(f, np.ascontiguousarray(array, dtype=np.float32))
 
 
-class PlacedFolder:
-    """A new view folder moved in whole, so that it can be moved back."""
-
-    def __init__(self, staging: Path, folder: Path):
-        self.staging, self.folder, self.current = staging, folder, folder.name
-        os.rename(staging, folder)
-
-    def undo(self) -> list[str]:
-        try:
-            os.rename(self.folder, self.staging)
-        except OSError:
-            return [self.folder.name]
-        return []
-
-
-class DatasetWriter:
+class DatasetWriter(StagedSequence):
     """Frames (:class:`..frames.Frame`) and what comes with them, for every view.
 
     target: a folder (``frame_%04d.png`` in it) or a ``%d`` pattern ending ``.png``;
@@ -107,48 +45,23 @@ class DatasetWriter:
 
     def __init__(self, target: str | os.PathLike, *, by_view: bool, depth: bool, mask: bool,
                  annotations: str | os.PathLike | None, joint_names=None):
-        pattern = sequence_pattern(target)
-        self.folder, self.name_pattern = pattern.parent, pattern.name
-        self.new_folder = not self.folder.is_dir()     # staged whole, placed by one rename
-        self.by_view, self.depth, self.mask = by_view, depth, mask
-        self.patterns = [self.name_pattern]
-        self.patterns += [companion(self.name_pattern, DEPTH_SUFFIX)] if depth else []
-        self.patterns += [companion(self.name_pattern, MASK_SUFFIX)] if mask else []
-        self._views: list[ViewFiles] = []
+        self.depth, self.mask = depth, mask
         self._annotations = None
         self._annotations_path = None if annotations is None else Path(annotations)
         self._joint_names = joint_names
         if self._annotations_path is not None:
             check_not_folder(self._annotations_path)
-        self._staging = (temporary_folder_beside(self.folder, private=False) if self.new_folder
-                         else temporary_folder_beside(pattern))
-
-    def _view(self, v: int) -> ViewFiles:
-        while len(self._views) <= v:
-            i = len(self._views)
-            if self.by_view:
-                files = ViewFiles(self.folder / f"view{i}", self._staging / f"view{i}",
-                                  self.patterns)
-            else:
-                files = ViewFiles(self.folder, self._staging, self.patterns)
-            self._views.append(files)
-        return self._views[v]
+        companions = [DEPTH_SUFFIX] * depth + [MASK_SUFFIX] * mask
+        super().__init__(target, companions, by_view)
 
     def append(self, frame) -> None:
         """Stage one Frame's image, depth and mask, and add its annotations."""
-        files = self._view(frame.view if self.by_view else 0)
-        names = files.next_names()
-        paths = [files.staging / name for name in names]
-        try:
-            _write_png(paths[0], frame.image)
-            if self.depth:
-                with open(paths[1], "wb") as f:
-                    np.save(f, np.ascontiguousarray(frame.depth, dtype=np.float32))
-            if self.mask:
-                _write_png(paths[-1], mask_png(frame.mask))
-        except OSError as e:
-            raise cannot_write(files.folder / names[0], e) from None
-        files.added(names)
+        writers = [lambda path: save_png(path, frame.image)]
+        if self.depth:
+            writers.append(lambda path: save_npy(path, frame.depth))
+        if self.mask:
+            writers.append(lambda path: save_png(path, mask_png(frame.mask)))
+        names = self.stage(frame.view, writers)
         if self._annotations_path is not None:
             if self._annotations is None:
                 self._annotations = self._open_annotations(frame)
@@ -164,67 +77,20 @@ class DatasetWriter:
 
     def close(self) -> None:
         """Publish everything in place of the earlier dataset (see the module docstring)."""
-        if self._annotations_path is not None and self._annotations is None:
-            raise SkinrenderError(f"{self._annotations_path}: no frames to annotate")
-        if self._annotations is not None:
+        if self._annotations_path is not None:
+            if self._annotations is None:
+                raise SkinrenderError(f"{self._annotations_path}: no frames to annotate")
             self._annotations.finish()
-        stale = [files.check() for files in self._views]
-        if self._annotations is not None and self._annotations.path.is_dir():
-            raise cannot_write(self._annotations.path, IsADirectoryError(21, os.strerror(21)))
-        done, current = [], None
-        with stopping.publishing():       # one output: all in place, or none of it
-            stopping.mark_written()
-            try:
-                # A new folder is the staging renamed; an earlier one gets each view's files,
-                # view 0's last (see SequenceMoves.move_in).
-                views = [] if self.new_folder else reversed(list(zip(self._views, stale)))
-                if self.new_folder:
-                    current = self.folder
-                    done.append(PlacedFolder(self._staging, self.folder))
-                for files, earlier in views:
-                    current = files.folder
-                    if not files.folder.is_dir():
-                        done.append(PlacedFolder(files.staging, files.folder))
-                        continue
-                    moves = SequenceMoves(files.folder, files.staging)
-                    done.append(moves)
-                    moves.move_in(files.names, earlier)
-                if self._annotations is not None:
-                    current = self._annotations.path
-                    self._annotations.publish()
-            except OSError as e:
-                self._undo(done, current, e)
-        shutil.rmtree(self._staging, ignore_errors=True)
+            if self._annotations.path.is_dir():
+                raise cannot_write(self._annotations.path, IsADirectoryError(21, os.strerror(21)))
+        super().close()
 
-    def abort(self) -> None:
+    def _last(self) -> Path | None:
+        return None if self._annotations is None else self._annotations.path
+
+    def _publish_last(self) -> None:
+        self._annotations.publish()
+
+    def _discard_last(self) -> None:
         if self._annotations is not None:
             self._annotations.discard()
-        if self._staging is not None:
-            shutil.rmtree(self._staging, ignore_errors=True)
-
-    def _undo(self, done: list, current: Path, error: OSError):
-        where = current
-        if done and isinstance(done[-1], SequenceMoves) and current == done[-1].folder:
-            where = current / done[-1].current
-        message = f"{where}: cannot write: {error.strerror or error}"
-        failed = [(step, step.undo()) for step in reversed(done)]
-        failed = [(step, names) for step, names in failed if names]
-        if self._annotations is not None:
-            self._annotations.discard()
-        if not failed:
-            shutil.rmtree(self._staging, ignore_errors=True)
-            raise SkinrenderError(f"{message} (the earlier files are back in place)") from None
-        staging = self._staging
-        kept, self._staging = keep_staging(staging), None      # abort() must not remove it
-        lost = ", ".join(str(step.folder / name) for step, names in failed for name in names)
-        places = sorted({str(kept / step.earlier.relative_to(staging)) for step, _ in failed
-                         if isinstance(step, SequenceMoves)} or {str(kept)})
-        raise SkinrenderError(f"{message}; could not restore {lost}: the earlier files are "
-                              f"in {', '.join(places)}") from None
-
-
-def _write_png(path: Path, image: np.ndarray) -> None:
-    from PIL import Image
-
-    Image.fromarray(image).save(path, format="PNG", compress_level=1)
-
