@@ -1,7 +1,9 @@
 #!/bin/sh
 # Make sure the system pieces skinrender needs are present: Python's venv and the Mesa
-# libraries for offscreen OpenGL. Installs them with apt when run as root, otherwise
-# prints the exact command. Quiet and quick when everything is there already.
+# libraries for offscreen OpenGL, and for the tests Debian's chromium (the batch's HTML
+# report is checked in headless Chromium). Installs them with apt when run as root,
+# otherwise prints the exact command (a missing chromium only skips those tests, so it
+# does not fail the setup). Quiet and quick when everything is there already.
 set -u
 PYTHON=${PYTHON:-python3}
 MESA="libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -26,15 +28,24 @@ for f in /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so /usr/lib64/dri/
     [ -e "$f" ] && have_dri=yes
 done
 [ -n "$have_dri" ] || missing="$missing libgl1-mesa-dri"
-[ -z "$missing" ] && exit 0
+optional=""
+command -v chromium >/dev/null 2>&1 || optional="chromium"
+[ -z "$missing$optional" ] && exit 0
 
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "skinrender setup: installing$missing" >&2
+    echo "skinrender setup: installing$missing $optional" >&2
     export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq && apt-get install -y -qq --no-install-recommends $missing >/dev/null && exit 0
-    echo "skinrender setup: apt-get failed; run: apt-get install$missing" >&2
+    apt-get update -qq && apt-get install -y -qq --no-install-recommends $missing $optional \
+        >/dev/null && exit 0
+    echo "skinrender setup: apt-get failed; run: apt-get install$missing $optional" >&2
+    [ -z "$missing" ] && exit 0      # only the tests' browser: they skip without it
     exit 1
 fi
+if [ -z "$missing" ]; then
+    echo "skinrender setup: the HTML report's tests need chromium (they skip without it):" >&2
+    echo "    sudo apt-get install chromium" >&2
+    exit 0
+fi
 echo "skinrender setup: missing system packages; install them with:" >&2
-echo "    sudo apt-get install$missing" >&2
+echo "    sudo apt-get install$missing $optional" >&2
 exit 1
