@@ -56,7 +56,7 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
                     {"command": "pose", "pose": 2, "t": 0.5, "out": "out/e.png"},
                     {"command": "walk", "skeleton": "yes", "out": "out/f.gif"},
                     {"command": "walk", "jobs": 2, "out": "out/g.gif"},
-                    {"command": "walk", "out": "missing/h.gif"},
+                    {"command": "walk", "out": "../missing/h.gif"},
                     {"command": "walk", "fps": 60, "out": "out/i.gif"},
                     {"command": "export", "method": "dqs", "out": "out/j.glb"},
                     {"command": "walk", "frames": 2, "out": "out/good.gif"},
@@ -64,7 +64,8 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
                     '{"command": "walk",',
                     {"command": "walk", "size": [3, 4], "out": "out/l.gif"},
                     {"command": "compare"},
-                    {"command": "walk", "help": True, "out": "out/m.gif"})
+                    {"command": "walk", "help": True, "out": "out/m.gif"},
+                    {"command": "walk", "frames": 2, "out": "new/deep/n.gif"})
     result = CliRunner().invoke(main, ["batch", str(path), "--workers", "1"])
     assert result.exit_code == 1
     lines = result.output.splitlines()
@@ -75,7 +76,7 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
         (5, "give at most one of --pose K, --t T and --clip C"),
         (6, "'skeleton' is a flag: true or false, not \"yes\""),
         (7, "'jobs' is not for a batch job"),
-        (8, "Invalid value for OUT: folder"),
+        (8, "Invalid value for OUT: folder"),       # out of the manifest's folder: not made
         (9, "Invalid value for '--fps': 60 is too fast for a GIF"),
         (10, "Invalid value for '--method': glTF has no dual quaternion skinning"),
         (11, "is also an output of line 1"),
@@ -90,7 +91,8 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
         assert line.startswith(f"skinrender: error: {path}:{number}: "), line
         assert text in line, line
     assert lines[-1] == f"skinrender: error: {path}: {len(expected)} invalid lines; nothing was run"
-    assert os.listdir(tmp_path / "out") == []            # not even the good line ran
+    assert os.listdir(tmp_path / "out") == []            # not even the good lines ran,
+    assert not (tmp_path / "new").exists()               # nor made their folders
 
 
 def test_two_lines_writing_one_annotations_file_are_refused(tmp_path):

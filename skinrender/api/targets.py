@@ -8,8 +8,10 @@ Light on purpose (the CLI checks a command's output before numpy loads).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
+from contextvars import ContextVar
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -104,10 +106,31 @@ def new_folder(out: str) -> Path:
     return path
 
 
+# The folders (absolute, normalized) that ``skinrender batch`` makes before a job runs
+# (skinrender/batch/folders.py). Its check of a manifest line runs the command's own
+# checks within folders_made(), so that an output there may lack its folder; the
+# commands and the API, run without it, refuse a missing folder.
+_FOLDERS_MADE: ContextVar[frozenset] = ContextVar("skinrender_folders_made",
+                                                  default=frozenset())
+
+
+@contextlib.contextmanager
+def folders_made(folders):
+    """Within this block, outputs in ``folders`` (absolute, normalized) pass the checks
+    below with those folders missing."""
+    token = _FOLDERS_MADE.set(frozenset(folders))
+    try:
+        yield
+    finally:
+        _FOLDERS_MADE.reset(token)
+
+
 def check_output_folder(out: str | os.PathLike, name: str = "out") -> Path:
-    """OUT as a file to write: its folder exists and it is not a folder itself."""
+    """OUT as a file to write: its folder exists (or a batch makes it) and it is not a
+    folder itself."""
     path = Path(out)
-    if not is_folder(path.parent, name):
+    if not is_folder(path.parent, name) and \
+            os.path.normpath(os.path.abspath(path.parent)) not in _FOLDERS_MADE.get():
         raise OptionError(name, f"folder {str(path.parent)!r} does not exist")
     if is_folder(path, name):
         raise OptionError(name, f"{os.fspath(out)!r} is a folder, not a file")

@@ -19,7 +19,8 @@ class Job:
     """line: the manifest line; command: one of COMMANDS; args: its command line (the
     options, then ``--`` and OUT); out: OUT, absolute; model: the --model argument
     (which worker already has it loaded); annotations: the --annotations file, absolute,
-    or None; by_view: whether --views puts the frames in view folders."""
+    or None; by_view: whether --views puts the frames in view folders; folders: the
+    output folders the job makes before it runs (:mod:`.folders`)."""
 
     line: int
     command: str
@@ -28,6 +29,7 @@ class Job:
     model: str
     annotations: str | None = None
     by_view: bool = False
+    folders: tuple[str, ...] = ()
 
 
 @dataclass
@@ -59,6 +61,7 @@ def run_job(job: Job, load_model=None) -> Result:
     from .. import stopping
     from ..errors import numerical_failures
     from ..cli.options import LOADER
+    from .folders import make_folders
 
     start = time.perf_counter()
     told = io.StringIO()
@@ -66,6 +69,7 @@ def run_job(job: Job, load_model=None) -> Result:
     try:
         with contextlib.redirect_stderr(told), numerical_failures():
             stopping.check()
+            make_folders(job.folders)
             cmd = command(job.command)
             with cmd.make_context(f"skinrender {job.command}", list(job.args)) as ctx:
                 if load_model is not None:

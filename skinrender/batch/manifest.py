@@ -7,7 +7,8 @@ command line and goes through the command's own click definition: its parsing, t
 and checks, and the checks its body makes of the options before it loads a model, so a
 line is refused for what the CLI would refuse, in the CLI's words. Relative paths (``out``,
 ``annotations`` and ``model``, but a bundled model's bare name) resolve against the
-manifest's folder; no two lines write the same file.
+manifest's folder; no two lines write the same file. An output's folder may be missing
+where the job makes it (:mod:`.folders`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import os
 from pathlib import Path
 
 from ..errors import FormatError
+from .folders import folders_to_make
 from .jobs import COMMANDS, Job
 
 # Options the CLI has that a batch job cannot take, and why.
@@ -98,6 +100,7 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
     if isinstance(options.get("model"), str):
         options["model"] = model_path(options["model"], folder)
     annotations = options.get("annotations")
+    written = [out] + ([annotations] if isinstance(annotations, str) else [])
     if isinstance(annotations, str):
         options["annotations"] = annotations = os.path.join(folder, annotations)
     out = os.path.join(folder, out)
@@ -105,7 +108,8 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
     return Job(line=number, command=name, args=tuple(args), out=out,
                model=str(options.get("model", NO_MODEL_DEFAULT)),
                annotations=annotations if isinstance(annotations, str) else None,
-               by_view=options.get("views") is not None)
+               by_view=options.get("views") is not None,
+               folders=folders_to_make(written, folder))
 
 
 def _no_constant(name: str):
@@ -161,6 +165,7 @@ def check_job(job: Job) -> None:
     """Everything the command checks before it loads the model, without running it."""
     import click
 
+    from ..api.targets import folders_made
     from ..cli.options import LOADER
     from .jobs import command, error_line
 
@@ -170,7 +175,8 @@ def check_job(job: Job) -> None:
         raise _Checked
 
     try:
-        with cmd.make_context(f"skinrender {job.command}", list(job.args)) as ctx:
+        with folders_made(job.folders), \
+                cmd.make_context(f"skinrender {job.command}", list(job.args)) as ctx:
             ctx.meta[LOADER] = checked
             cmd.invoke(ctx)
     except _Checked:
