@@ -20,7 +20,8 @@ class Job:
     options, then ``--`` and OUT); out: OUT, absolute; model: the --model argument
     (which worker already has it loaded); annotations: the --annotations file, absolute,
     or None; by_view: whether --views puts the frames in view folders; folders: the
-    output folders the job makes before it runs (:mod:`.folders`)."""
+    output folders the job makes before it runs (:mod:`.folders`); picture: render a
+    picture of the output after the job, for the HTML report (:mod:`.pictures`)."""
 
     line: int
     command: str
@@ -30,13 +31,16 @@ class Job:
     annotations: str | None = None
     by_view: bool = False
     folders: tuple[str, ...] = ()
+    picture: bool = False
 
 
 @dataclass
 class Result:
     """status: DONE, FAILED, SKIPPED, INTERRUPTED or NOT_RUN; error: the one-line error of a
     failed job; seconds: its time in the worker; attempts: workers it was given to;
-    notes: what it told on stderr (the CLI's ``skinrender: note: ...`` lines)."""
+    notes: what it told on stderr (the CLI's ``skinrender: note: ...`` lines); picture:
+    for a job that asked for one, the PNG bytes of its output's picture or why there is
+    none."""
 
     line: int
     out: str
@@ -45,6 +49,7 @@ class Result:
     seconds: float | None = None
     attempts: int = 0
     notes: list[str] = field(default_factory=list)
+    picture: bytes | str | None = None
 
 
 def command(name: str):
@@ -81,8 +86,15 @@ def run_job(job: Job, load_model=None) -> Result:
         if stopping.requested():
             raise KeyboardInterrupt from None
         error = error_line(e)
-    return Result(job.line, job.out, FAILED if error else DONE, error,
-                  time.perf_counter() - start, notes=told.getvalue().splitlines())
+    seconds = time.perf_counter() - start
+    picture = None
+    if job.picture and error is None:
+        from .pictures import worker_picture
+
+        with contextlib.redirect_stderr(io.StringIO()):     # its model's notes: told once
+            picture = worker_picture(job)
+    return Result(job.line, job.out, FAILED if error else DONE, error, seconds,
+                  notes=told.getvalue().splitlines(), picture=picture)
 
 
 def error_line(e: BaseException) -> str | None:

@@ -1,7 +1,8 @@
-"""What came of a batch: every job's result, counted, and written as the JSON report.
+"""What came of a batch: every job's result, counted, and written as the reports: JSON
+(``--report report.json``) or an HTML page (``--report report.html``, :mod:`.page`).
 
-The report (``--report report.json``) is written when the batch ends, also when it was
-interrupted or failed, atomically:
+Each report is written when the batch ends, also when it was interrupted or failed,
+atomically. The JSON one:
 
     {"manifest": "/abs/manifest.jsonl", "seconds": 12.5,
      "counts": {"done": 10, "failed": 1, "skipped": 2, "interrupted": 0, "not run": 0},
@@ -62,13 +63,42 @@ class Tally:
 
 
 def write_report(path: str | os.PathLike, document: dict) -> None:
-    """Write the report under a temporary name and rename it. Not an output of the
-    batch's stop state: it is written after a stop too, saying what was left undone."""
+    """Write the JSON report."""
+    write_text(path, json.dumps(document, indent=1) + "\n")
+
+
+def write_reports(paths, tally: Tally, manifest: Path, seconds: float, backend: str = "auto",
+                  stopped: bool = False) -> None:
+    """Write each report by its suffix (the JSON ones first: they cost nothing). The
+    pictures of the HTML pages are made once; after a stop the batch renders none of its
+    own (:mod:`.pictures`)."""
+    pages = [path for path in paths if Path(path).suffix.lower() == ".html"]
+    for path in paths:
+        if path not in pages:
+            write_report(path, tally.as_json(manifest, seconds))
+    if not pages:
+        return
+    from .page import page_html
+    from .pictures import batch_renderer, job_picture
+
+    render = None if stopped else batch_renderer(backend)
+    results = [tally.result(job) for job in tally.jobs]
+    pictures = [job_picture(job, result, render) for job, result in zip(tally.jobs, results)]
+    for path in pages:
+        write_text(path, page_html(tally.jobs, results, pictures, str(manifest), seconds,
+                                   tally.counts(), str(path)))
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write a report under a temporary name and rename it. Not an output of the batch's
+    stop state: it is written after a stop too, saying what was left undone."""
     from ..output.atomic import cannot_write, discard, temporary_beside
 
     tmp = temporary_beside(path)
     try:
-        tmp.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
+        # A name that is no UTF-8 (a folder's, from the system) shows as U+FFFD; links
+        # are percent-encoded from its bytes.
+        tmp.write_text(text, encoding="utf-8", errors="replace")
         os.replace(tmp, path)
     except OSError as e:
         discard(tmp)

@@ -27,11 +27,12 @@ LOCAL_RAY = "local"     # --ray without an address
                    "ADDRESS (host:port). Needs pip install 'skinrender[ray]'.")
 @click.option("--gpus-per-worker", type=FiniteFloat(min=0), default=0.0, metavar="F",
               help="With --ray: ask Ray for this share of a GPU for each worker.")
-@click.option("--report", "report_path", default=None, metavar="REPORT.json",
-              help="Write every job's status, error, seconds and output path here.")
+@click.option("--report", "report_paths", multiple=True, metavar="REPORT.json|REPORT.html",
+              help="Write every job's status, error, seconds and output here: as JSON, or "
+                   "as a page with a picture of each output (.html). May be given twice.")
 @click.option("--force", is_flag=True, help="Redo jobs whose output exists already.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
-def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, quiet):
+def batch(manifest, workers, ray_address, gpus_per_worker, report_paths, force, quiet):
     """Run the renders that MANIFEST lists, one JSON object a line, such as
 
     {"command": "play", "model": "fox.glb", "clip": "Run", "out": "fox/run.gif"}
@@ -42,10 +43,7 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
     manifest, ray_address = manifest_and_ray(manifest, ray_address)
     if gpus_per_worker and ray_address is None:
         raise click.UsageError("--gpus-per-worker is for --ray")
-    if report_path is not None:
-        from ..api.targets import check_output_folder
-
-        check_output_folder(report_path, "report")
+    check_reports(report_paths, manifest)
     if ray_address is not None:
         from ..batch.ray_runner import ray_module
 
@@ -60,10 +58,47 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
         click.echo(f"skinrender: error: {manifest}: {len(errors)} invalid line{plural}; "
                    "nothing was run", err=True)
         click.get_current_context().exit(1)
-    runner = make_runner(ray_address, workers, gpus_per_worker, batch_backend(jobs))
-    tally = run_jobs(Path(manifest), jobs, runner, force, report_path, quiet)
+    jobs = reported_jobs(jobs, report_paths)
+    backend = batch_backend(jobs)
+    runner = make_runner(ray_address, workers, gpus_per_worker, backend)
+    tally = run_jobs(Path(manifest), jobs, runner, force, report_paths, quiet, backend)
     if tally.counts()["failed"]:
         click.get_current_context().exit(1)
+
+
+REPORT_SUFFIXES = (".json", ".html")
+
+
+def check_reports(paths: tuple[str, ...], manifest: Path) -> None:
+    """Each --report a .json or .html file in an existing folder, not the manifest."""
+    from ..api.targets import check_output_folder
+
+    for path in paths:
+        if Path(path).suffix.lower() not in REPORT_SUFFIXES:
+            raise click.BadParameter(f"{path!r}: a report is a .json file or an .html page",
+                                     param_hint="'--report'")
+        check_output_folder(path, "report")
+        if os.path.exists(path) and os.path.samefile(path, manifest):
+            raise click.BadParameter(f"{path!r} is the manifest", param_hint="'--report'")
+
+
+def reported_jobs(jobs, report_paths: tuple[str, ...]):
+    """The jobs, those whose picture is a render of their output asking their worker for
+    it where an HTML report will show it; a report that is a job's output refused."""
+    import dataclasses
+
+    from ..batch.pictures import rendered
+
+    outputs = {os.path.normpath(path): job.line for job in jobs
+               for path in (job.out, job.annotations) if path is not None}
+    for path in report_paths:
+        line = outputs.get(os.path.normpath(os.path.abspath(path)))
+        if line is not None:
+            raise click.BadParameter(f"{path!r} is an output of the manifest's line {line}",
+                                     param_hint="'--report'")
+    if not any(Path(path).suffix.lower() == ".html" for path in report_paths):
+        return jobs
+    return [dataclasses.replace(job, picture=True) if rendered(job) else job for job in jobs]
 
 
 def manifest_and_ray(manifest: str | None, ray_address: str | None) -> tuple[Path, str | None]:
@@ -93,10 +128,11 @@ def make_runner(ray_address: str | None, workers: int | None, gpus: float, backe
                      gpus)
 
 
-def run_jobs(manifest: Path, jobs, runner, force: bool, report_path, quiet: bool):
-    """Skip what is done, run the rest with one progress bar, write the report."""
+def run_jobs(manifest: Path, jobs, runner, force: bool, report_paths, quiet: bool,
+             backend: str = "auto"):
+    """Skip what is done, run the rest with one progress bar, write the reports."""
     from ..batch.jobs import FAILED, SKIPPED, Result, output_exists
-    from ..batch.report import Tally, write_report
+    from ..batch.report import Tally, write_reports
 
     start = time.perf_counter()
     tally = Tally(jobs)
@@ -127,8 +163,9 @@ def run_jobs(manifest: Path, jobs, runner, force: bool, report_path, quiet: bool
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        if report_path is not None:
-            write_report(report_path, tally.as_json(manifest, time.perf_counter() - start))
+        if report_paths:
+            write_reports(report_paths, tally, manifest, time.perf_counter() - start, backend,
+                          stopped=interrupted)
     click.echo(f"skinrender: batch: {tally.summary()} ({time.perf_counter() - start:.1f} s)",
                err=True)
     if interrupted:
