@@ -123,7 +123,8 @@ class MeshPart:
     for a rigid part; joints, weights: (V, K) influences (joints index the skin's
     joints; weights rows sum to 1); node: the node whose world transform places a rigid
     part (None: the model's own space); morph_positions, morph_normals: (T, V, 3) target
-    deltas; morph_weights: (T,) defaults; source: where it came from, for messages.
+    deltas; morph_weights: (T,) defaults; morph_names: the T targets' names, or () where
+    they have none; source: where it came from, for messages.
     """
 
     vertices: np.ndarray
@@ -140,6 +141,7 @@ class MeshPart:
     morph_positions: np.ndarray | None = None
     morph_normals: np.ndarray | None = None
     morph_weights: np.ndarray | None = None
+    morph_names: tuple[str, ...] = ()
     name: str = ""
     source: str = ""
     attributes: tuple[str, ...] = ()

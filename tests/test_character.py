@@ -169,16 +169,59 @@ def test_a_png_base_colour_texture_of_at_most_512(body):
     assert uv.min() >= 0.0 and uv.max() <= 1.0
 
 
-def test_png_writer_round_trips_through_pillow():
+def test_the_exports_png_writer_round_trips_through_pillow():
+    """The PNG writer of every exported texture (the fish's too: its bytes must not
+    depend on Pillow's version): RGB where all is opaque, else RGBA."""
     import io
 
-    from skinrender.build.fish_texture import png_bytes
+    from skinrender.exporting.png import png_bytes
 
-    rgb = np.random.default_rng(3).integers(0, 256, (37, 53, 3), dtype=np.uint8)
-    rgb[:, :20] = [250, 120, 10]            # runs, as the atlas has, and noise
-    with Image.open(io.BytesIO(png_bytes(rgb))) as image:
-        assert image.format == "PNG" and image.mode == "RGB"
-        np.testing.assert_array_equal(np.asarray(image), rgb)
+    rgba = np.random.default_rng(3).integers(0, 256, (37, 53, 4), dtype=np.uint8)
+    rgba[:, :20] = [250, 120, 10, 255]        # runs, as the atlas has, and noise
+    opaque = rgba.copy()
+    opaque[..., 3] = 255
+    for pixels, mode in ((opaque, "RGB"), (rgba, "RGBA")):
+        data = png_bytes(pixels)
+        assert png_bytes(pixels.copy()) == data
+        with Image.open(io.BytesIO(data)) as image:
+            assert image.format == "PNG" and image.mode == mode
+            np.testing.assert_array_equal(np.asarray(image), pixels[..., :len(mode)])
+
+
+def test_the_builders_model_is_what_the_file_loads_as(fish):
+    """One glTF writer: the fish's builder describes a Model and export writes it; loading
+    the file gives that Model back (to float32; only the morph target's name, which the
+    loader does not read, is in the file's extras alone)."""
+    from skinrender.build.fish import fish_model
+
+    built = fish_model()
+    assert built.skeleton.names == fish.skeleton.names
+    for key in ("parents", "translations", "rotations", "scales"):     # JSON: exact
+        np.testing.assert_array_equal(getattr(fish.skeleton, key), getattr(built.skeleton, key))
+    np.testing.assert_array_equal(fish.skins[0].inverse_bind,
+                                  built.skins[0].inverse_bind.astype(np.float32))
+    (made,), (read,) = built.parts, fish.parts
+    for key in ("vertices", "morph_positions", "morph_normals", "morph_weights"):
+        np.testing.assert_array_equal(getattr(read, key),
+                                      getattr(made, key).astype(np.float32), err_msg=key)
+    np.testing.assert_allclose(read.normals, made.normals, atol=1e-7)  # unit again once read
+    np.testing.assert_array_equal(read.faces, made.faces)
+    np.testing.assert_array_equal(read.joints, made.joints)
+    np.testing.assert_allclose(read.weights, made.weights, atol=1e-7)
+    np.testing.assert_array_equal(read.texcoords[0], made.texcoords[0].astype(np.float32))
+    assert dataclasses.replace(read.material, texture=None) == \
+        dataclasses.replace(made.material, texture=None)
+    np.testing.assert_array_equal(read.material.texture.image, made.material.texture.image)
+    assert read.material.texture.min_filter == made.material.texture.min_filter == 9987
+    assert [c.name for c in fish.clips] == [c.name for c in built.clips]
+    for a, b in zip(fish.clips, built.clips):
+        for x, y in zip(a.channels, b.channels, strict=True):
+            assert (x.node, x.path, x.interpolation) == (y.node, y.path, y.interpolation)
+            np.testing.assert_array_equal(x.times, y.times.astype(np.float32))
+            if x.path == "rotation" and x.interpolation == "LINEAR":   # unit again once read
+                np.testing.assert_allclose(x.values, y.values, atol=1e-7)
+            else:                            # the spline's exact tangents, to float32
+                np.testing.assert_array_equal(x.values, y.values.astype(np.float32))
 
 
 def test_texture_coordinates_put_the_features_where_they_belong(body):

@@ -263,3 +263,34 @@ def test_a_file_with_nothing_binary_writes_no_bin(tmp_path):
     assert "buffers" not in doc
     assert doc["nodes"] == [{"name": "empty", "translation": [1.0, 0.0, 0.0], "children": [1]},
                             {"name": "leaf", "rotation": [0.0, 0.0, 1.0, 0.0]}]
+
+
+def test_morph_targets_are_sparse_where_few_vertices_move_and_keep_their_names(tmp_path):
+    """A target that moves at most half of the vertices is written as sparse accessors of
+    just those (the fish's mouth moves 829 of 4,776); one that moves more, whole. The
+    targets' names go in the mesh's extras.targetNames."""
+    import dataclasses
+
+    from skinrender.exporting import build_gltf
+
+    source = load_model(built_source(tmp_path))
+    quad = source.parts[0]
+    few = np.zeros((2, 4, 3))
+    few[0, 2] = (0.0, 0.5, 0.0)                      # target 0: one vertex of 4
+    few[1] = (0.0, 0.0, 0.25)                        # target 1: all of them
+    moved = dataclasses.replace(quad, morph_positions=few, morph_normals=None,
+                                morph_weights=np.zeros(2), morph_names=("lift", "push"))
+    model = dataclasses.replace(source, parts=(moved, *source.parts[1:]), clips=())
+    out = tmp_path / "sparse.glb"
+    out.write_bytes(build_gltf(model).to_glb())
+    assert_valid(out, notes=("2 UNUSED_OBJECT /meshes/0/primitives/0/attributes/TEXCOORD_1:",))
+    doc = gltf_json(out)
+    mesh = doc["meshes"][0]
+    assert mesh["extras"] == {"targetNames": ["lift", "push"]}
+    lift, push = (doc["accessors"][t["POSITION"]] for t in mesh["primitives"][0]["targets"])
+    assert "bufferView" not in lift and lift["sparse"]["count"] == 1
+    assert "sparse" not in push and "bufferView" in push
+    assert lift["min"] == [0.0, 0.0, 0.0] and lift["max"] == [0.0, 0.5, 0.0]
+    back = load_model(out).parts[0]
+    np.testing.assert_array_equal(back.morph_positions, few)
+    assert back.morph_normals is None

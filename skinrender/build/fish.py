@@ -1,4 +1,5 @@
-"""The bundled fish: a little clownfish built in code, written as one .glb.
+"""The bundled fish: a little clownfish built in code as a Model, written as one .glb by
+skinrender's glTF writer (:mod:`..exporting`), as ``skinrender export`` writes a glTF model.
 
 Its surfaces are in :mod:`.fish_shape`, its texture in :mod:`.fish_texture`. Here: the
 rig (a spine of six joints from the head to the tail fin, plus a joint per pectoral fin),
@@ -13,14 +14,19 @@ from pathlib import Path
 
 import numpy as np
 
+from ..animation import KeyframeClip
+from ..model import Material, MeshPart, Model, Skeleton, Skin, Texture
+from ..rig import compose, rest_world
 from ..skinning import vertex_normals
 from . import fish_shape as shape
-from .fish_texture import texture_png
-from .glb import Character, Clip, Joint, SkinnedMesh, character_glb
+from .fish_texture import bake
 from .surfaces import seamed_grid, signed_volume, sphere_grid
 from .waves import channel, wave
 
 DECIMALS = 6          # positions and texture coordinates are rounded: the same build everywhere
+GENERATOR = "skinrender.build (fish)"     # not skinrender's version: the file stays the same
+LINEAR_FILTER, TRILINEAR_FILTER, CLAMP_TO_EDGE = 9729, 9987, 33071
+ROUGHNESS = 0.6
 
 # name, parent, rest position (world). The spine runs from the head to the tail fin.
 JOINT_POSITIONS = [
@@ -40,15 +46,34 @@ MOUTH_HINGE = (-0.02, 0.66)      # (y, z): the jaw turns about the x axis throug
 MOUTH_ANGLE = 0.6                # radians, the lower jaw at weight 1 (the upper lip: a third)
 
 
-def joints() -> tuple[Joint, ...]:
+# The nodes: the joints in JOINT_POSITIONS' order, then the mesh's (the target of the
+# morph weights channels), at the root without a transform as glTF wants a skinned mesh.
+NODES = {**{name: i for i, (name, _, _) in enumerate(JOINT_POSITIONS)},
+         "mesh": len(JOINT_POSITIONS)}
+
+
+def skeleton() -> Skeleton:
+    """The joints at their rest offsets from their parents (no rest rotation), then the
+    mesh's node "fish"."""
     names = [name for name, _, _ in JOINT_POSITIONS]
     world = {name: np.asarray(p, dtype=np.float64) for name, _, p in JOINT_POSITIONS}
-    out = []
-    for name, parent, position in JOINT_POSITIONS:
-        offset = world[name] - (world[parent] if parent else 0.0)
-        out.append(Joint(name, names.index(parent) if parent else -1,
-                         tuple(float(x) for x in np.round(offset, DECIMALS))))
-    return tuple(out)
+    offsets = [np.round(world[name] - (world[parent] if parent else 0.0), DECIMALS)
+               for name, parent, _ in JOINT_POSITIONS]
+    parents = [names.index(parent) if parent else -1 for _, parent, _ in JOINT_POSITIONS]
+    count = len(names) + 1
+    translations = np.concatenate([np.array(offsets), np.zeros((1, 3))])
+    rotations = np.tile([1.0, 0.0, 0.0, 0.0], (count, 1))
+    scales = np.ones((count, 3))
+    return Skeleton(names=(*names, "fish"), parents=np.array(parents + [-1]),
+                    translations=translations, rotations=rotations, scales=scales,
+                    rest_local=compose(translations, rotations, scales))
+
+
+def skin(nodes: Skeleton) -> Skin:
+    """Every joint, with the inverse of its rest world transform."""
+    joints = np.arange(len(JOINT_POSITIONS))
+    return Skin(joints=joints, inverse_bind=np.linalg.inv(rest_world(nodes)[joints]),
+                name="fish")
 
 
 def spine_weights(z: np.ndarray) -> np.ndarray:
@@ -147,8 +172,18 @@ def fin_part(fin: shape.Fin) -> dict:
                 morph_normals=zeros, rigid=rigid)
 
 
-def fish_mesh() -> SkinnedMesh:
-    """Every part in one primitive (one material, one atlas): the body first."""
+def material() -> Material:
+    """The atlas (clamped: its regions must not wrap into each other), not metallic."""
+    rgb = bake()
+    rgba = np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=2)
+    texture = Texture(image=rgba, mag_filter=LINEAR_FILTER, min_filter=TRILINEAR_FILTER,
+                      wrap_s=CLAMP_TO_EDGE, wrap_t=CLAMP_TO_EDGE, name="fish_base_colour")
+    return Material(name="fish", texture=texture, metallic=0.0, roughness=ROUGHNESS)
+
+
+def fish_mesh() -> MeshPart:
+    """Every part in one primitive (one material, one atlas), the body first, skinned by
+    skin 0, on the mesh's node."""
     parts = [body_part()] + [fin_part(fin) for fin in shape.fins()]
     joints_, weights_ = [], []
     for part in parts:
@@ -157,13 +192,15 @@ def fish_mesh() -> SkinnedMesh:
         weights_.append(w)
     base = np.cumsum([0] + [len(p["positions"]) for p in parts[:-1]])
     cat = lambda key: np.concatenate([p[key] for p in parts])   # noqa: E731
-    return SkinnedMesh(
-        positions=np.round(cat("positions"), DECIMALS), normals=_unit_rows(cat("normals")),
-        texcoords=np.round(cat("texcoords"), DECIMALS),
-        joints=np.concatenate(joints_), weights=np.concatenate(weights_),
+    return MeshPart(
+        vertices=np.round(cat("positions"), DECIMALS),
         faces=np.concatenate([p["faces"] + b for p, b in zip(parts, base)]),
-        morph_positions=np.round(cat("morph_positions"), DECIMALS),
-        morph_normals=np.round(cat("morph_normals"), DECIMALS), morph_name="mouth_open")
+        material=material(), normals=_unit_rows(cat("normals")),
+        texcoords=(np.round(cat("texcoords"), DECIMALS),), skin=0,
+        joints=np.concatenate(joints_), weights=np.concatenate(weights_), node=NODES["mesh"],
+        morph_positions=np.round(cat("morph_positions"), DECIMALS)[None],
+        morph_normals=np.round(cat("morph_normals"), DECIMALS)[None],
+        morph_weights=np.zeros(1), morph_names=("mouth_open",), name="fish")
 
 
 def _unit_rows(v: np.ndarray) -> np.ndarray:
@@ -171,14 +208,12 @@ def _unit_rows(v: np.ndarray) -> np.ndarray:
 
 
 def strongest_four(dense: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(V, J) weights -> (V, 4) joints, strongest first, and float32 weights summing to 1
-    (unused slots: joint 0, weight 0)."""
+    """(V, J) weights -> (V, 4) joints, strongest first, and their weights summing to 1
+    (unused slots: joint 0, weight 0). The writer stores them as float32 that sum to 1."""
     order = np.argsort(-dense, axis=1, kind="stable")[:, :4]
     weights = np.take_along_axis(dense, order, axis=1)
-    weights = (weights / weights.sum(axis=1, keepdims=True)).astype(np.float32)
-    weights[:, 0] = np.float32(1.0) - weights[:, 1:].sum(axis=1, dtype=np.float32)
-    joints_ = np.where(weights > 0, order, 0).astype(np.uint8)
-    return joints_, weights
+    weights = weights / weights.sum(axis=1, keepdims=True)
+    return np.where(weights > 0, order, 0), weights
 
 
 # --- the clips ------------------------------------------------------------------------
@@ -198,11 +233,11 @@ def _translation(name: str, *waves_):
     return [wave(*w.terms, offset=w.offset + o) for w, o in zip(waves_, offset)]
 
 
-def swim() -> Clip:
+def swim() -> KeyframeClip:
     """A tail beat travelling down the spine, the pectoral fins paddling twice per beat,
     a bob, and the mouth gulping once per beat."""
-    lin = lambda target, path, spec: channel(target, path, "LINEAR", SWIM_PERIOD,  # noqa: E731
-                                             SWIM_KEYS, spec)
+    lin = lambda target, path, spec: channel(NODES[target], path, "LINEAR",  # noqa: E731
+                                             SWIM_PERIOD, SWIM_KEYS, spec)
     lag = 0.9
     spine = [lin("head", "rotation", [(Y, wave((0.07, 1, np.pi)))])]
     for k, (name, amplitude) in enumerate([("root", 0.08), ("tail1", 0.16), ("tail2", 0.22),
@@ -213,13 +248,13 @@ def swim() -> Clip:
     bob = lin("root", "translation", _translation("root", wave((0.02, 1, 0.5)),
                                                   wave((0.03, 2, 0.0)), wave()))
     mouth = lin("mesh", "weights", [wave((-0.4, 1, np.pi / 2), offset=0.4)])
-    return Clip("swim", tuple(spine + fins + [bob, mouth]))
+    return KeyframeClip("swim", tuple(spine + fins + [bob, mouth]))
 
 
-def idle() -> Clip:
+def idle() -> KeyframeClip:
     """Hovering: the fish looks around and tilts, its tail sways, its fins paddle fast,
     it rises and sinks, and opens its mouth wide once, in the middle."""
-    cub = lambda target, path, spec: channel(target, path, "CUBICSPLINE",  # noqa: E731
+    cub = lambda target, path, spec: channel(NODES[target], path, "CUBICSPLINE",  # noqa: E731
                                              IDLE_PERIOD, IDLE_KEYS, spec)
     look = cub("root", "rotation", [(Y, wave((0.3, 1, 0.0))), (X, wave((0.06, 2, 0.0))),
                                     (Z, wave((0.05, 1, 1.0)))])
@@ -234,16 +269,20 @@ def idle() -> Clip:
     # (1 - cos)^2 / 4, written as sines: open at T/2, shut (with a flat start) at 0.
     mouth = cub("mesh", "weights", [wave((-0.5, 1, np.pi / 2), (0.125, 2, np.pi / 2),
                                          offset=0.375)])
-    return Clip("idle", tuple([look, head] + tail + fins + [rise, mouth]))
+    return KeyframeClip("idle", tuple([look, head] + tail + fins + [rise, mouth]))
 
 
-def fish_character() -> Character:
-    return Character(name="fish", joints=joints(), mesh=fish_mesh(), texture_png=texture_png(),
-                     clips=(swim(), idle()))
+def fish_model() -> Model:
+    """The fish as skinrender models a glTF file: what assets/fish.glb loads as."""
+    nodes = skeleton()
+    return Model(skeleton=nodes, skins=(skin(nodes),), parts=(fish_mesh(),),
+                 clips=(swim(), idle()), name="fish", source=__name__, kind="gltf")
 
 
 def build_fish(path) -> None:
     """Write the fish to ``path`` (a .glb)."""
+    from ..exporting import build_gltf
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(character_glb(fish_character()))
+    path.write_bytes(build_gltf(fish_model(), generator=GENERATOR).to_glb())

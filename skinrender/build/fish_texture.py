@@ -1,4 +1,4 @@
-"""The fish's base-colour texture: an atlas baked from its surfaces, and its PNG bytes.
+"""The fish's base-colour texture: an atlas baked from its surfaces.
 
 Each texel's colour comes from the point of the fish it maps to (through the mapping in
 :mod:`.fish_shape`): white bands edged in black across an orange body, eyes with pupils
@@ -8,9 +8,6 @@ band and a white rim. One sample per texel: edges are smoothed over about a texe
 """
 
 from __future__ import annotations
-
-import struct
-import zlib
 
 import numpy as np
 
@@ -123,27 +120,3 @@ def bake() -> np.ndarray:
         plane = fin.from_texcoords(np.stack([u, v], axis=-1))
         image[split:, cols] = fin_colour(fin, plane)
     return np.round(np.clip(image, 0.0, 1.0) * 255.0).astype(np.uint8)
-
-
-def png_bytes(rgb: np.ndarray) -> bytes:
-    """(H, W, 3) uint8 -> an 8-bit RGB PNG. Written here, with every row "Sub"-filtered
-    and deflated by Python's zlib at level 9, rather than by Pillow, whose encoder (and
-    bundled zlib) changes between releases: the asset must rebuild byte for byte."""
-    height, width, _ = rgb.shape
-    pixels = rgb.astype(np.int16)
-    sub = pixels.copy()
-    sub[:, 1:] -= pixels[:, :-1]
-    rows = np.concatenate([np.ones((height, 1), np.uint8),
-                           (sub % 256).astype(np.uint8).reshape(height, -1)], axis=1)
-
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + kind + data + \
-            struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
-
-    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
-            + chunk(b"IDAT", zlib.compress(rows.tobytes(), 9)) + chunk(b"IEND", b""))
-
-
-def texture_png() -> bytes:
-    return png_bytes(bake())

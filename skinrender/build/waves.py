@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..animation import Channel
 from ..quaternions import quaternion_multiply
-from .glb import Channel
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ def key_times(period: float, keys: int) -> tuple[np.ndarray, np.ndarray]:
 def rotation_keys(factors, t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
     """Quaternions q(t) = q_1(t) q_2(t) ..., each factor (axis (3,), Wave of its angle).
 
-    Returns (K, 4) values and (K, 4) derivatives, both x, y, z, w (glTF's order).
+    Returns (K, 4) values and (K, 4) derivatives, both w, x, y, z (skinrender's order).
     """
     value = np.tile([1.0, 0.0, 0.0, 0.0], (len(t), 1))
     slope = np.zeros((len(t), 4))
@@ -62,7 +62,7 @@ def rotation_keys(factors, t: np.ndarray, period: float) -> tuple[np.ndarray, np
                                                    np.cos(half)[:, None] * axis], axis=1)
         value, slope = (quaternion_multiply(value, q),
                         quaternion_multiply(slope, q) + quaternion_multiply(value, dq))
-    return value[:, [1, 2, 3, 0]], slope[:, [1, 2, 3, 0]]
+    return value, slope
 
 
 def vector_keys(waves, t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
@@ -71,10 +71,10 @@ def vector_keys(waves, t: np.ndarray, period: float) -> tuple[np.ndarray, np.nda
     return (np.stack([p[0] for p in pairs], axis=1), np.stack([p[1] for p in pairs], axis=1))
 
 
-def channel(target: str, path: str, interpolation: str, period: float, keys: int,
+def channel(node: int, path: str, interpolation: str, period: float, keys: int,
             spec) -> Channel:
-    """A looping channel with ``keys`` segments: ``spec`` is a list of (axis, Wave) factors
-    for a rotation, else one Wave per component."""
+    """A looping channel of ``node`` with ``keys`` segments: ``spec`` is a list of (axis,
+    Wave) factors for a rotation, else one Wave per component."""
     times, at = key_times(period, keys)
     sample = rotation_keys if path == "rotation" else vector_keys
     values, slopes = sample(spec, at, period)
@@ -82,4 +82,5 @@ def channel(target: str, path: str, interpolation: str, period: float, keys: int
         values = np.stack([slopes, values, slopes], axis=1)
     elif interpolation != "LINEAR":
         raise ValueError(f"unsupported interpolation {interpolation}")
-    return Channel(target, path, interpolation, times, values)
+    return Channel(node=node, path=path, times=times, values=values,
+                   interpolation=interpolation)

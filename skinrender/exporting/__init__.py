@@ -1,9 +1,11 @@
 """glTF 2.0 out: a Model with its rig and animation as one .glb, or a .gltf with its .bin.
 
-One module per concept, each adding to one :class:`.gltf.GltfBuilder`:
-:mod:`.scene` (nodes and skins), :mod:`.meshes` (parts as primitives, influences),
-:mod:`.materials` (materials and textures), :mod:`.clips` (the walk and key poses of a
-folder model, or a glTF source's own clips), :mod:`.files` (writing atomically).
+skinrender's one glTF writer: ``skinrender export``, and the bundled fish, whose builder
+(:mod:`..build.fish`) describes it as a Model. One module per concept, each adding to
+one :class:`.gltf.GltfBuilder`: :mod:`.scene` (nodes and skins), :mod:`.meshes` (parts as
+primitives, influences, morph targets), :mod:`.materials` (materials and textures, their
+PNG bytes from :mod:`.png`), :mod:`.clips` (the walk and key poses of a folder model, or
+a glTF source's own clips), :mod:`.files` (writing atomically).
 
 A folder model becomes one node per joint (the rest TRS), a skin with A(j)^-1 as inverse
 bind matrices, the skinned mesh on its own untransformed root node, a clip ``walk`` whose
@@ -31,12 +33,14 @@ SUFFIXES = (".glb", ".gltf")
 
 
 def build_gltf(model: Model, frames: int = 60, fps: float = 30.0,
-               cycles: float = 1.0) -> GltfBuilder:
+               cycles: float = 1.0, generator: str = GENERATOR) -> GltfBuilder:
     """The model as a glTF document. For a folder model: the walk of ``frames`` frames
     with ``cycles`` cycles, keyed at k / ``fps`` seconds, and its key poses; raises
     SkinrenderError (naming pose.dmat) when it has only its rest pose. A glTF source
-    keeps its own clips and ignores the walk options."""
-    builder = GltfBuilder(generator=GENERATOR)
+    (or a model built in code as one, the bundled fish) keeps its own clips and ignores
+    the walk options. ``generator``: the asset's generator (a bundled model's names its
+    builder, not skinrender's version, so that it rebuilds byte for byte)."""
+    builder = GltfBuilder(generator=generator)
     if model.kind == "folder":
         # Fail on a model with no walk before any other work.
         from ..pipeline import walk_clip

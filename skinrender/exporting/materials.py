@@ -1,14 +1,12 @@
 """Materials and textures as skinrender draws them: glTF's metallic-roughness factors, the
-base colour texture (re-encoded as PNG, its sampler kept), alpha mode and double-sidedness.
-Each material, image and sampler is written once, however many primitives share it."""
+base colour texture (re-encoded as PNG, the same bytes on every machine: :mod:`.png`; its
+sampler kept), alpha mode and double-sidedness. Each material, image and sampler is
+written once, however many primitives share it."""
 
 from __future__ import annotations
 
-import io
-
-import numpy as np
-
 from ..model import Material, Texture
+from .png import png_bytes
 
 REPEAT = 10497
 
@@ -83,16 +81,3 @@ class MaterialWriter:
         if key not in self.samplers:
             self.samplers[key] = self.builder.add("samplers", spec)
         return self.samplers[key]
-
-
-def png_bytes(image: np.ndarray) -> bytes:
-    """(H, W, 4) uint8 RGBA as PNG bytes (RGB where every pixel is opaque). Pillow writes
-    no time or other varying chunk, so the bytes depend only on the pixels."""
-    from PIL import Image
-
-    pixels = np.ascontiguousarray(image, dtype=np.uint8)
-    if np.all(pixels[..., 3] == 255):
-        pixels = np.ascontiguousarray(pixels[..., :3])
-    out = io.BytesIO()
-    Image.fromarray(pixels).save(out, format="PNG", compress_level=6)
-    return out.getvalue()

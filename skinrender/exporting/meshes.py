@@ -6,8 +6,10 @@ untransformed root node (glTF ignores a skinned mesh's own node transform, and t
 validator warns about one that is not a root): its own node moved there where nothing
 else depends on it, else a new node. Each primitive carries positions, the normals that
 skinrender shades with (a folder's smooth rest normals, a glTF part's NORMAL, none for a
-flat-shaded part), UV sets, COLOR_0, the influences, morph targets, and the material as
-skinrender draws it.
+flat-shaded part), UV sets, COLOR_0, the influences, morph targets (a target that moves
+at most half of the vertices as sparse accessors of just those; the targets' names in
+the mesh's ``extras.targetNames``, as three.js and Blender read them), and the material
+as skinrender draws it.
 """
 
 from __future__ import annotations
@@ -57,6 +59,8 @@ def add_meshes(builder, model: Model) -> ExportedMeshes:
             mesh["name"] = first.name
         if first.morph_weights is not None:
             mesh["weights"] = first.morph_weights.tolist()
+        if first.morph_names and len(first.morph_names) == first.morph_target_count:
+            mesh["extras"] = {"targetNames": list(first.morph_names)}
         index = builder.add("meshes", mesh)
         if skin is None and node is not None:
             holder = node
@@ -176,10 +180,15 @@ def influence_sets(joints: np.ndarray, weights: np.ndarray, joint_count: int):
 
 
 def morph_target(builder, part: MeshPart, t: int) -> dict:
-    """Target t's position (and normal) deltas."""
-    target = {"POSITION": builder.add_accessor(part.morph_positions[t].astype(np.float32),
-                                               min_max=True, target=ARRAY_BUFFER)}
+    """Target t's position (and normal) deltas: sparse, over zeros and without a
+    bufferView, where it moves at most half of the vertices (those that a delta moves)."""
+    deltas = {"POSITION": part.morph_positions[t].astype(np.float32)}
     if part.morph_normals is not None:
-        target["NORMAL"] = builder.add_accessor(part.morph_normals[t].astype(np.float32),
-                                                target=ARRAY_BUFFER)
+        deltas["NORMAL"] = part.morph_normals[t].astype(np.float32)
+    moved = np.flatnonzero(np.any(np.concatenate(list(deltas.values()), axis=1) != 0, axis=1))
+    sparse = 0 < len(moved) <= len(deltas["POSITION"]) // 2
+    target = {}
+    for key, values in deltas.items():
+        options = {"sparse": moved, "buffer_view": False} if sparse else {"target": ARRAY_BUFFER}
+        target[key] = builder.add_accessor(values, min_max=key == "POSITION", **options)
     return target
