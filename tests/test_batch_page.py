@@ -50,6 +50,7 @@ LINES = [
     ("renders/bad.gif", {"command": "play", "model": "fish", "clip": "dance"}, None),
     ("models/capsule.gltf", {"command": "export", "model": "capsule", "frames": 2},
      THUMBNAIL_SIZE),                                 # done: its worker renders it
+    ("renders/joints.json", {"command": "pose", "model": "capsule", "t": 0.5}, ""),
 ]
 SKIPPED_LINE, FAILED_LINE = 11, 12
 
@@ -159,6 +160,9 @@ def test_the_page_has_a_card_per_job_with_its_picture(reported):
         if shown is None:
             assert card["images"] == [] and "no output: the job failed" in card["text"]
             assert "'dance' is not a clip of fish" in card["text"]
+        elif shown == "":
+            assert card["images"] == [] and "no picture: joints.json is not an image" \
+                in card["text"]
         elif isinstance(shown, str):
             (src,) = card["images"]
             assert not src.startswith("data:")
@@ -180,7 +184,7 @@ def test_the_generated_pictures_show_the_outputs(reported):
     with Image.open(manifest.parent / "sets" / "plain" / "frame_0000.png") as frame:
         same_frame = np.asarray(frame.convert("RGB")).astype(int)
     assert np.abs(first - same_frame).mean() < 4                 # H.264's loss, no more
-    for line in (9, SKIPPED_LINE, len(LINES)):                   # the renders: a model on white
+    for line in (9, SKIPPED_LINE, 13):                           # the renders: a model on white
         render = np.asarray(decoded_png(cards[line - 1]["images"][0]).convert("RGB"))
         drawn = np.any(render < 200, axis=2)
         assert 0.02 < drawn.mean() < 0.6 and np.all(render[0, 0] > 240), line
@@ -206,7 +210,7 @@ def test_headless_chromium_decodes_every_picture(reported, tmp_path):
     found = load_page(moved / "reports" / "page.html", tmp_path / "profile", shot,
                       size=(1366, 900))
     assert found["cards"] == [f"line-{n}" for n in range(1, len(LINES) + 1)]
-    assert len(found["images"]) == len(LINES) - 1
+    assert len(found["images"]) == len(LINES) - 2         # the failed job's, the JSON's
     assert [src for complete, width, height, src in found["images"]
             if not (complete and width > 0 and height > 0)] == []
     assert found["scripts"] == 1                              # only the check's

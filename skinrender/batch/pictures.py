@@ -1,7 +1,7 @@
 """What the HTML report shows of each job's output.
 
 A GIF or PNG (a pose, a compare sheet) is shown itself, and a PNG sequence by its first
-frame, each linked from the page where it lies. The report makes the others, small, as
+frame, each linked from the page where it lies (a pose's joints as JSON have none). The report makes the others, small, as
 PNG bytes that the page embeds: a video's first frame (it may also play the video
 itself); a sequence with --views by view 0's first frame; an export, or a pose's OBJ
 mesh, by a render of it at THUMBNAIL_SIZE in its rest pose.
@@ -64,8 +64,11 @@ def job_picture(job: Job, result: Result, render=None) -> Picture:
             return Picture(note=STOPPED) if png is None else Picture(png=png)
         if suffix in VIDEO_SUFFIXES:
             return Picture(png=video_first_frame(path), video=str(path))
-        if suffix == ".gif" or job.command not in ("walk", "play"):
+        if suffix in (".gif", ".png") and (suffix == ".gif" or job.command not in
+                                            ("walk", "play")):
             return _existing(path)         # a GIF, a pose's or a compare sheet's PNG
+        if job.command not in ("walk", "play"):
+            return Picture(note=f"no picture: {path.name} is not an image")  # a pose's JSON
         first = first_frame(job)
         return Picture(png=scaled_png(first)) if job.by_view else _existing(first)
     except Exception as e:          # a picture missing or unreadable: the card says so
