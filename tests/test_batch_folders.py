@@ -104,3 +104,22 @@ def test_the_commands_still_refuse_a_missing_folder(tmp_path, monkeypatch, args)
     assert result.exit_code == 2, result.output
     assert "folder 'missing' does not exist" in result.output
     assert os.listdir(tmp_path) == []
+
+
+def test_only_the_batchs_check_accepts_a_folder_it_will_make(tmp_path):
+    """One code path: the check the commands and the API run accepts a missing folder
+    within folders_made() (the batch's check of a line), and nowhere else."""
+    import skinrender
+    from skinrender.api.options import OptionError
+    from skinrender.api.targets import check_output_folder, folders_made
+
+    out = tmp_path / "new" / "a.glb"
+    with folders_made({str(tmp_path / "new")}):
+        assert check_output_folder(out) == out
+        with pytest.raises(OptionError, match="does not exist"):
+            check_output_folder(tmp_path / "other" / "a.glb")
+    with pytest.raises(OptionError, match="folder .*new' does not exist"):
+        check_output_folder(out)
+    with pytest.raises(OptionError, match="does not exist"):
+        skinrender.export(skinrender.load("capsule"), out)
+    assert not (tmp_path / "new").exists()
