@@ -63,7 +63,9 @@ def manifest_line(out, options):
 @pytest.fixture(scope="module")
 def reported(tmp_path_factory):
     """A batch of every kind of output, one of them there before (skipped), one failing,
-    its page in reports/ (beside the outputs' folders), with a JSON report too."""
+    its page in reports/ (beside the outputs' folders), with a JSON report too. (Slow:
+    about 5 s, two workers' start-up and 14 small jobs; made once for the tests marked
+    slow below.)"""
     root = tmp_path_factory.mktemp("page")
     jobs = root / "jobs"
     (jobs / "models").mkdir(parents=True)
@@ -140,6 +142,7 @@ def test_the_command_line_is_the_one_typed_in_the_manifests_folder(tmp_path):
                                        "'out/a b.gif'")
 
 
+@pytest.mark.slow
 def test_the_page_has_a_card_per_job_with_its_picture(reported):
     root, manifest, page, _ = reported
     parsed = Page(page.read_text(encoding="utf-8"))
@@ -174,6 +177,7 @@ def test_the_page_has_a_card_per_job_with_its_picture(reported):
     assert videos[2] == ["../jobs/renders/walk.mp4"] and videos[3] == ["../jobs/renders/walk.webm"]
 
 
+@pytest.mark.slow
 def test_the_generated_pictures_show_the_outputs(reported):
     root, manifest, page, _ = reported
     cards = Page(page.read_text(encoding="utf-8")).cards
@@ -190,6 +194,7 @@ def test_the_generated_pictures_show_the_outputs(reported):
         assert 0.02 < drawn.mean() < 0.6 and np.all(render[0, 0] > 240), line
 
 
+@pytest.mark.slow
 def test_the_json_report_beside_it_is_as_documented(reported):
     _, manifest, _, report = reported
     document = json.loads(report.read_text())
@@ -200,6 +205,7 @@ def test_the_json_report_beside_it_is_as_documented(reported):
                              "attempts", "notes"] for row in document["jobs"])
 
 
+@pytest.mark.slow
 def test_headless_chromium_decodes_every_picture(reported, tmp_path):
     """In a real browser, from disk, after the whole tree moved (the links are relative):
     every picture decoded, every job shown; the screenshot is the page laid out."""

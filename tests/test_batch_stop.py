@@ -64,7 +64,8 @@ def test_a_stopped_batch_keeps_only_finished_outputs_and_a_rerun_does_the_rest(
         tmp_path, signum, group):
     frames = 300
     names = [f"w{k}.gif" for k in range(6)]
-    proc = start(tmp_path, [walk_line(name, frames) for name in names], "--workers", "2")
+    proc = start(tmp_path, [walk_line(name, frames) for name in names], "--workers", "2",
+                 "--report", "report.html")
     out = tmp_path / "out"
     wait_for(lambda: any((out / n).exists() for n in names) and writers(out), proc)
     if group:
@@ -83,6 +84,11 @@ def test_a_stopped_batch_keeps_only_finished_outputs_and_a_rerun_does_the_rest(
     statuses = {Path(row["out"]).name: row["status"] for row in report["jobs"]}
     assert {n for n, s in statuses.items() if s == "done"} == set(finished)
     assert set(statuses.values()) - {"done"} <= {"interrupted", "not run"}
+    page = (tmp_path / "report.html").read_text()          # the page too, whole
+    cards = re.findall(r'<article class="card ([a-z-]+)" id="line-(\d+)">', page)
+    assert cards == [(statuses[name].replace(" ", "-"), str(k + 1))
+                     for k, name in enumerate(names)]
+    assert page.count('<img src="out/') == len(finished) and page.endswith("</html>\n")
 
     rerun = start(tmp_path, [walk_line(name, frames) for name in names], "--workers", "2")
     _, stderr = rerun.communicate(timeout=120)
