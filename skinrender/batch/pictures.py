@@ -1,10 +1,11 @@
 """What the HTML report shows of each job's output.
 
 A GIF or PNG (a pose, a compare sheet) is shown itself, and a PNG sequence by its first
-frame, each linked from the page where it lies (a pose's joints as JSON have none). The report makes the others, small, as
+frame, each linked from the page where it lies. The report makes the others, small, as
 PNG bytes that the page embeds: a video's first frame (it may also play the video
 itself); a sequence with --views by view 0's first frame; an export, or a pose's OBJ
-mesh, by a render of it at THUMBNAIL_SIZE in its rest pose.
+mesh, by a render of it at THUMBNAIL_SIZE in its rest pose. A pose's joints as JSON have
+no picture.
 
 Those renders are made by the worker that ran the job, right after it (:func:`.jobs.
 run_job`, when the job asks: only a batch with an HTML report does), in the OpenGL context
