@@ -196,7 +196,7 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
     frame; ``only``: just these frame numbers; ``extras``: what to compute besides the
     images; ``info``: handed to every frame. Each frame is posed once for all its views."""
     model, view, timeline = shot.model, shot.view, shot.timeline
-    poser = Poser(model, view.method)
+    poser = Poser(model, view.method, view.up)
     cameras = shot.framed_cameras(poser)
     numbers = range(timeline.frames) if only is None else only
     if not len(numbers):

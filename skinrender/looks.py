@@ -32,7 +32,8 @@ class View:
     camera, rendered one after the other for every frame; none: the homework's view;
     material: "model" (its own colours or glTF materials) or "grey" (the homework's);
     floor: a floor under the lowest point of the shot, with the key light's shadow;
-    ssaa: supersampling factor (1: off; 2, 3: drawn at that many times the size).
+    ssaa: supersampling factor (1: off; 2, 3: drawn at that many times the size); up:
+    the model's up axis, "y" or "z" (a z-up model is turned upright).
     """
 
     size: tuple[int, int]
@@ -45,6 +46,7 @@ class View:
     material: str = "model"
     floor: bool = False
     ssaa: int = 1
+    up: str = "y"
 
     @property
     def count(self) -> int:

@@ -90,7 +90,7 @@ def posed_mesh(shot: Shot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     """
     from .posing import Poser
 
-    poser = Poser(shot.model, shot.view.method)
+    poser = Poser(shot.model, shot.view.method, shot.view.up)
     pose = shot.clip.sample(shot.model.skeleton, shot.timeline.times([0]))
     world = poser.world(pose)
     poser.check_rigid(world)

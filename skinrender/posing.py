@@ -21,6 +21,11 @@ from .skinning import Influences, LinearBlend, normalize_rows, vertex_normals
 # Each is made once per mesh from rest (V, 3) vertices and normals, Influences and the
 # joint count, then called per frame with (J, 3, 4) transforms.
 SKINNING_METHODS = {"lbs": LinearBlend, "dqs": DualQuaternionBlend}
+# The world's up axis as the file has it -> the rotation that stands it upright (y up,
+# the renderer's): a z-up file (Blender's, most BVH exports of it) turns -90 degrees about
+# x, which takes +z to +y and its front, -y, to +z (where a y-up character faces).
+UP_AXES = {"y": np.eye(4),
+           "z": np.array([[1.0, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]])}
 RIGID_TOLERANCE = 1e-4       # DQS needs joint transforms whose 3x3 part is a rotation
 
 
@@ -82,8 +87,10 @@ class PartPoser:
             normals = vertex_normals(vertices, part.faces)
         return vertices, normals
 
-    def pose(self, world: np.ndarray, weights: np.ndarray | None) -> PosedPart:
-        """(N, 4, 4) world transforms of one frame -> this part, posed."""
+    def pose(self, world: np.ndarray, weights: np.ndarray | None,
+             root: np.ndarray | None = None) -> PosedPart:
+        """(N, 4, 4) world transforms of one frame -> this part, posed; ``root``: (4, 4)
+        where a rigid part without a node goes (the world's own turn, default none)."""
         part = self.part
         vertices, normals = self.morphed(weights)
         faces = part.faces
@@ -93,7 +100,8 @@ class PartPoser:
             rest_normals = None if part.morph_positions is None else np.ascontiguousarray(normals.T)
             posed, turned = self.blend(transforms, rest, rest_normals)
         else:
-            placement = np.eye(4) if part.node is None else world[part.node]
+            placement = (np.eye(4) if root is None else root) if part.node is None \
+                else world[part.node]
             posed = vertices @ placement[:3, :3].T + placement[:3, 3]
             # Normals go through the inverse transpose, right under non-uniform scale.
             turned = normalize_rows(normals @ np.linalg.inv(placement[:3, :3]))
@@ -107,26 +115,32 @@ class PartPoser:
 class Poser:
     """Poses one model: local poses in, posed parts and joint positions out.
 
-    method: "lbs" (linear blend skinning) or "dqs" (dual quaternion skinning).
+    method: "lbs" (linear blend skinning) or "dqs" (dual quaternion skinning); up: the
+    file's up axis, "y" or "z" (then the whole world is turned upright, see UP_AXES).
     """
 
-    def __init__(self, model: Model, method: str = "lbs"):
+    def __init__(self, model: Model, method: str = "lbs", up: str = "y"):
         if method not in SKINNING_METHODS:
             raise ValueError(f"unknown skinning method {method!r}")
         self.model = model
         self.method = method
+        self.up = UP_AXES[up]
+        self.upright = up != "y"
         self.parts = [PartPoser(part, model.skins, method) for part in model.parts]
 
     def world(self, pose) -> np.ndarray:
-        """A LocalPose of F frames -> (F, N, 4, 4) node-to-world transforms."""
-        return world_transforms(self.model.skeleton, local_transforms(self.model.skeleton, pose))
+        """A LocalPose of F frames -> (F, N, 4, 4) node-to-world transforms (turned upright
+        for a z-up model)."""
+        world = world_transforms(self.model.skeleton, local_transforms(self.model.skeleton, pose))
+        return self.up @ world if self.upright else world
 
     def pose_frame(self, world: np.ndarray, pose, frame: int) -> list[PosedPart]:
         """Every part in frame ``frame`` of a batch: world (F, N, 4, 4) from :meth:`world`."""
         posed = []
         for part in self.parts:
             weights = pose.morph_weights.get(part.part.node)
-            posed.append(part.pose(world[frame], None if weights is None else weights[frame]))
+            posed.append(part.pose(world[frame], None if weights is None else weights[frame],
+                                   self.up if self.upright else None))
         return posed
 
     def pose_frames(self, pose):

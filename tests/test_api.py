@@ -298,3 +298,19 @@ def test_the_pytorch_dataset_of_the_docs_runs():
     for image, mask in items:
         assert image[0] == "tensor" and image[1].shape == (3, 48, 64)
         assert mask[1].shape == (48, 64) and mask[1].any()
+
+
+def test_up_z_turns_the_world_upright():
+    """--up z: +z becomes up and -y the front, for skinned and rigid parts and joints."""
+    from skinrender.posing import UP_AXES
+
+    turn = UP_AXES["z"][:3, :3]
+    assert np.allclose(turn @ [0, 0, 1], [0, 1, 0]) and np.allclose(turn @ [0, -1, 0], [0, 0, 1])
+    for name in ("capsule", "fish"):
+        plain, upright = (skinrender.mesh(name, up=up) for up in ("y", "z"))
+        assert np.allclose(upright.vertices, plain.vertices @ turn.T, atol=1e-12)
+        assert np.allclose(upright.joints_world, plain.joints_world @ turn.T, atol=1e-12)
+        assert np.array_equal(upright.faces, plain.faces)
+    frame, = skinrender.render("capsule", pose=2, up="z", mask=True, **SMALL)
+    plain, = skinrender.render("capsule", pose=2, mask=True, **SMALL)
+    assert frame.mask.any() and not np.array_equal(frame.mask, plain.mask)

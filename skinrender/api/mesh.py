@@ -78,23 +78,25 @@ def check_mesh_target(out) -> Path:
     return path
 
 
-def still_options(pose=None, t=None, clip=None, at=None, method="lbs") -> RenderOptions:
+def still_options(pose=None, t=None, clip=None, at=None, method="lbs",
+                  up="y") -> RenderOptions:
     """The options of one still: a key pose, a point of the walk, a clip's instant (0
     without ``at``), or the rest pose when none is given."""
     if pose is None and t is None and clip is None:
         pose = REST
     if clip is not None and at is None:
         at = 0.0
-    return RenderOptions.checked(pose=pose, t=t, clip=clip, at=at, method=method,
+    return RenderOptions.checked(pose=pose, t=t, clip=clip, at=at, method=method, up=up,
                                  size=(1, 1))
 
 
 def mesh(model, *, pose: int | str | None = None, t: float | None = None,
          clip: str | int | None = None, at: float | None = None,
-         method: str = "lbs") -> PosedMesh:
+         method: str = "lbs", up: str = "y") -> PosedMesh:
     """The model posed once: ``pose`` (a key pose, counted from 1, or ``"rest"``), ``t``
     (a point of the walk, -1 to 1), or ``clip`` at ``at`` seconds (default 0); with none,
-    the rest (bind) pose. ``method``: ``"lbs"`` or ``"dqs"``. Returns a
+    the rest (bind) pose. ``method``: ``"lbs"`` or ``"dqs"``; ``up``: the model's up axis
+    (``"z"``: turned upright, as ``render`` turns it). Returns a
     ``PosedMesh`` (write it with ``skinrender.write`` to ``.obj`` or ``.json``).
 
     Example:
@@ -105,7 +107,7 @@ def mesh(model, *, pose: int | str | None = None, t: float | None = None,
     """
     from .render import model_of
 
-    options = still_options(pose, t, clip, at, method)
+    options = still_options(pose, t, clip, at, method, up)
     return posed_mesh(model_of(model), options)
 
 
@@ -120,7 +122,7 @@ def posed_mesh(model, options: RenderOptions) -> PosedMesh:
     if not model.parts:
         raise SkinrenderError(f"{model.source or model.name}: nothing to draw")
     vertices, faces, normals, normal_faces = pipeline.posed_mesh(shot)
-    poser = Poser(model, options.method)
+    poser = Poser(model, options.method, options.up)
     time = shot.timeline.times([0])
     joints = poser.world(shot.clip.sample(model.skeleton, time))[0, model.joints]
     return PosedMesh(

@@ -31,6 +31,7 @@ CAMERAS = ("fixed", "orbit")
 MATERIALS = ("model", "grey")
 BACKENDS = ("auto", "egl", "osmesa")
 SSAA_FACTORS = (1, 2, 3)
+UP_AXES = ("y", "z")       # a model's up axis: y (glTF's, the renderer's) or z
 REST = "rest"            # pose=REST: the rest (bind) pose
 # The NTSC family N/1.001, which 29.97, 23.976 (or 23.98), 59.94 ... mean.
 NTSC_RATES = [Fraction(n * 1000, 1001) for n in (24, 30, 48, 60, 120, 240)]
@@ -243,6 +244,7 @@ class RenderOptions:
     pose: int | str | None = None
     t: float | None = None
     at: float | None = None
+    up: str = "y"
 
     @classmethod
     def checked(cls, **values) -> "RenderOptions":
@@ -329,4 +331,5 @@ PARSERS = {
     "pose": _pose,
     "t": lambda v: parse_float(v, "t", low=-1, high=1),
     "at": lambda v: parse_float(v, "at"),
+    "up": lambda v: parse_choice(v, "up", UP_AXES),
 }

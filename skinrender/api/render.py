@@ -164,7 +164,8 @@ def view_for(model, options: RenderOptions):
     return View(size=options.size, backend=options.backend, method=options.method,
                 orbit=options.camera == "orbit", skeleton=options.skeleton, weights=weights,
                 directions=view_directions(options.view, options.views),
-                material=options.material, floor=options.floor, ssaa=options.ssaa)
+                material=options.material, floor=options.floor, ssaa=options.ssaa,
+                up=options.up)
 
 
 def view_directions(view, views: int | None) -> tuple:
@@ -212,7 +213,7 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            mask: bool = False, annotations: bool = False, material: str = "model",
            floor: bool = False, ssaa: int = 1, backend: str = "auto", jobs: int = 1,
            pose: int | str | None = None, t: float | None = None,
-           at: float | None = None) -> Render:
+           at: float | None = None, up: str = "y") -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
@@ -247,6 +248,8 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
     - material: ``"model"`` (its own colours, textures) or ``"grey"`` (the homework's);
     - floor: a floor under the lowest point of the animation, with the key light's shadow;
     - ssaa: 1, 2 or 3: draw at that many times the size and average down (smooth edges);
+    - up: the model's up axis, ``"y"`` (glTF's) or ``"z"`` (turned upright: +z up, its
+      -y front towards +z);
     - backend: ``"auto"`` (EGL, else OSMesa), ``"egl"`` or ``"osmesa"``;
     - jobs: render in this many worker processes (the same frames).
 
@@ -273,5 +276,5 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         clip=clip, fps=fps, frames=frames, cycles=cycles, size=size, method=method,
         skeleton=skeleton, weights=weights, camera=camera, view=view, views=views,
         depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
-        ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at)
+        ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up)
     return Render(model_of(model), options)

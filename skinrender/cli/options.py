@@ -114,6 +114,12 @@ def ssaa_option(f):
                              "(1: off).")(f)
 
 
+def up_option(f):
+    return click.option("--up", type=click.Choice(["y", "z"]), default="y", show_default=True,
+                        help="The model's up axis: y (glTF's), or z, turned upright (+z up, "
+                             "its -y front towards the camera's side of +z).")(f)
+
+
 def look_options(f):
     """--material, --floor and --ssaa: how the picture looks (see the docs' costs)."""
     f = ssaa_option(f)
@@ -173,6 +179,7 @@ def frame_options(f):
     f = click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
                      help="Render in this many worker processes (same frames).")(f)
     f = look_options(f)
+    f = up_option(f)
     f = dataset_options(f)
     f = view_options(f)
     f = method_option(f)

@@ -24,7 +24,7 @@ FIRST_CLIP = 0      # play without --clip: the first clip (even where there is a
                    "(default: round(duration x fps)).")
 @frame_options
 def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton,
-         weights_joint, camera, view_angles, views, depth, mask, annotations, material,
+         weights_joint, camera, view_angles, views, depth, mask, annotations, up, material,
          floor, ssaa, jobs, quiet, out):
     """Render a clip to OUT: a looping .gif, an .mp4 or .webm video, a folder of PNGs, or
     clip_%03d.png."""
@@ -32,4 +32,5 @@ def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton
             weights_joint=weights_joint, view_angles=view_angles, ssaa=ssaa,
             clip=FIRST_CLIP if clip_key is None else clip_key, fps=fps, frames=frames,
             size=size, backend=backend, method=method, skeleton=skeleton, camera=camera,
-            views=views, depth=depth, mask=mask, material=material, floor=floor, jobs=jobs)
+            views=views, depth=depth, mask=mask, material=material, floor=floor, jobs=jobs,
+            up=up)

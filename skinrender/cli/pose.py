@@ -7,8 +7,8 @@ import click
 
 from .main import main
 from .options import (FiniteFloat, clip_option, load, look_options, method_option,
-                      model_option, render_options, view_options, weights_and_out,
-                      weights_value)
+                      model_option, render_options, up_option, view_options,
+                      weights_and_out, weights_value)
 
 
 @main.command()
@@ -24,9 +24,10 @@ from .options import (FiniteFloat, clip_option, load, look_options, method_optio
 @method_option
 @view_options
 @look_options
+@up_option
 @click.argument("out", metavar="OUT", required=False)
 def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skeleton,
-         weights_joint, camera, material, floor, ssaa, out):
+         weights_joint, camera, material, floor, ssaa, up, out):
     """Render one pose to OUT.png, write the deformed mesh to OUT.obj, or the joints'
     world positions and rotations to OUT.json.
 
@@ -51,7 +52,7 @@ def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skelet
     if kind not in (".png", *MESH_SUFFIXES):
         raise click.BadParameter(f"{out!r}: unknown output type (use .png, .obj or .json)",
                                  param_hint="OUT")
-    still = still_options(pose_number, t, clip_key, at, method)
+    still = still_options(pose_number, t, clip_key, at, method, up)
     if kind != ".png":
         if (skeleton or weights_joint is not None or camera != "fixed" or material != "model"
                 or floor or ssaa != "1"):
@@ -62,6 +63,6 @@ def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skelet
     options = RenderOptions.checked(
         pose=still.pose, t=still.t, clip=still.clip, at=still.at, method=method, size=size,
         backend=backend, skeleton=skeleton, weights=weights_value(weights_joint),
-        camera=camera, material=material, floor=floor, ssaa=ssaa)
+        camera=camera, material=material, floor=floor, ssaa=ssaa, up=up)
     target = frames_target(out, options)
     write_target(Render(load(model_name), options), target)

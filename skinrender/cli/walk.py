@@ -23,7 +23,7 @@ from .render import animate
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @frame_options
 def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
-         weights_joint, camera, view_angles, views, depth, mask, annotations, material,
+         weights_joint, camera, view_angles, views, depth, mask, annotations, up, material,
          floor, ssaa, jobs, quiet, out):
     """Render the walk cycle to OUT: a looping .gif, an .mp4 or .webm video, a folder of
     PNGs, or walk_%03d.png."""
@@ -31,4 +31,4 @@ def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
             weights_joint=weights_joint, view_angles=view_angles, ssaa=ssaa, walk=True,
             frames=frames, fps=fps, cycles=cycles, size=size, backend=backend, method=method,
             skeleton=skeleton, camera=camera, views=views, depth=depth, mask=mask,
-            material=material, floor=floor, jobs=jobs)
+            material=material, floor=floor, jobs=jobs, up=up)
