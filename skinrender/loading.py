@@ -1,4 +1,5 @@
-"""Finding and loading models: a bundled model by name, a model folder, or a glTF file."""
+"""Finding and loading models: a bundled model by name, a model folder, a glTF file, or
+a BVH motion (its skeleton drawn as bones)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from .rig import compose, forward_kinematics
 from .srgb import linear_rgba
 
 GLTF_SUFFIXES = (".glb", ".gltf")
+BVH_SUFFIX = ".bvh"
 
 
 def bundled_models_dir() -> Path:
@@ -45,7 +47,7 @@ def bundled_model_names() -> list[str]:
 
 
 def resolve_model(name_or_path: str | os.PathLike) -> Path:
-    """A model folder or glTF file from a bundled model's name or a path.
+    """A model folder, glTF or BVH file from a bundled model's name or a path.
 
     A bare bundled name (``ogre``, ``fish``) means the bundled model even when the current
     folder holds a folder or file of that name; write ``./ogre`` for that one.
@@ -58,11 +60,11 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
     try:
         if path.is_dir():
             return path
-        if path.suffix.lower() in GLTF_SUFFIXES and path.exists():
+        if path.suffix.lower() in GLTF_SUFFIXES + (BVH_SUFFIX,) and path.exists():
             return path             # the reader says what is wrong with a non-file
         if path.exists():
-            raise SkinrenderError(f"{text}: not a model (expected a model folder, or a .glb "
-                                  "or .gltf file)")
+            raise SkinrenderError(f"{text}: not a model (expected a model folder, or a .glb, "
+                                  ".gltf or .bvh file)")
     except OSError as e:                    # a name over 255 bytes, say
         raise SkinrenderError(f"{text}: no such model: {e.strerror or e}") from None
     names = ", ".join(bundled_model_names()) or "none"
@@ -71,8 +73,12 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
 
 
 def load_model(name_or_path: str | os.PathLike) -> Model:
-    """Load and cross-check a model folder, a glTF file, or a bundled model by name."""
+    """Load and cross-check a model folder, a glTF or BVH file, or a bundled model by name."""
     path = resolve_model(name_or_path)
+    if path.suffix.lower() == BVH_SUFFIX and not path.is_dir():
+        from .bvh_model import load_bvh
+
+        return load_bvh(path)
     if not path.is_dir():
         from .gltf import load_gltf
 

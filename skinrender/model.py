@@ -164,8 +164,10 @@ class Model:
     key_poses: (P, N, 4) local rotations of the homework's key poses (pose 1 is the rest
     pose), or None; joint_names: the names of ``joints``, the nodes that some skin uses,
     in node order; name: for messages; source: the folder or file it was loaded from;
-    kind: "folder" or "gltf"; info: what the loader wants ``skinrender info`` to show
-    (title -> lines); notices: what the user should hear once (vertices renormalized...).
+    kind: "folder", "gltf" or "bvh"; info: what the loader wants ``skinrender info`` to
+    show (title -> lines); notices: what the user should hear once (vertices
+    renormalized...); end_sites: bone tips that are not nodes (a BVH file's End Sites),
+    as (node, (x, y, z) offset in the node's frame) pairs.
     """
 
     skeleton: Skeleton
@@ -178,6 +180,7 @@ class Model:
     kind: str = "folder"
     info: dict = field(default_factory=dict)
     notices: tuple[str, ...] = ()
+    end_sites: tuple = ()
 
     @property
     def joints(self) -> np.ndarray:
