@@ -33,6 +33,11 @@ def load_gltf(path: str | os.PathLike) -> Model:
     morph_targets = morph_target_counts(doc)
     clips = load_clips(doc, morph_targets)
     notices = parts.notices + outside_scene(skins, in_scene, skeleton)
+    if not drawn and len(skeleton):        # an animation-only file: draw its skeleton
+        from ..bones import skeleton_bones
+
+        skins, bones = skeleton_bones(skeleton, skins, source="bones")
+        drawn, notices = [bones], notices + ["no mesh to draw; its skeleton is drawn as bones"]
     return Model(skeleton=skeleton, skins=skins, parts=tuple(drawn), clips=clips,
                  key_poses=key_poses(skeleton, clips), name=Path(path).stem,
                  source=os.fspath(path), kind="gltf", info=materials.describe(),
