@@ -25,6 +25,9 @@ def describe(model, where: str) -> list[str]:
     """The lines ``info`` prints."""
     import numpy as np
 
+    if model.kind == "bvh":
+        return describe_bvh(model, where)
+
     from ..looks import View
     from ..pipeline import bind_pose_shot, posed_mesh
 
@@ -74,3 +77,55 @@ def part_line(model, part) -> str:
     return (f"{part.name or '(unnamed)'} {part.source}: {len(part.vertices)} vertices, "
             f"{len(part.faces)} triangles, {' '.join(part.attributes) or '-'}, material "
             f"{part.material.name or '(default)'!r}, {skin}{morph}")
+
+
+def describe_bvh(model, where: str) -> list[str]:
+    """What ``info`` prints for a BVH file: its joints with their channels, the motion's
+    frames, frame time and duration, the bones drawn, and the extent of the joints over
+    every frame."""
+    names, parents = model.skeleton.names, model.skeleton.parents
+    part = model.parts[0]
+    roots = int((parents < 0).sum())
+    sites = len(model.end_sites)
+    lines = [f"model     {model.name} ({where}, BVH motion capture)",
+             f"joints    {len(names)} ({roots} root{'s' * (roots != 1)}), {sites} End "
+             f"Site{'s' * (sites != 1)}"]
+    width = max((len(n) for n in names), default=0)
+    channels = model.info.get("channels", ())
+    for j, (name, parent) in enumerate(zip(names, parents)):
+        parent_name = "-" if parent < 0 else names[parent]
+        lines.append(f"  {j:3d} {name:<{width}}  parent {parent_name:<{width}}  "
+                     f"{channels[j] if j < len(channels) else ''}".rstrip())
+    lines.append(f"channels  {sum(len(c.split()) for c in channels if c[:1] != '(')} a frame")
+    lines += list(model.info.get("motion", ()))
+    lines.append(f"clips     {len(model.clips)}")
+    for i, clip in enumerate(model.clips):
+        lines.append(f"  {i:3d} {clip.name or '(unnamed)'}: {clip.duration:.6g} s, "
+                     f"{len(clip.channels)} channels, {', '.join(clip.interpolations) or '-'}")
+    lo, hi, frames = joint_extent(model)
+    lines.append("extent    min ({:.6g}, {:.6g}, {:.6g})  max ({:.6g}, {:.6g}, {:.6g})"
+                 .format(*lo, *hi) + f" (every joint over {frames} frame{'s' * (frames != 1)})")
+    lines.append(f"size      {hi[0] - lo[0]:.6g} x {hi[1] - lo[1]:.6g} x {hi[2] - lo[2]:.6g}")
+    lines.append(f"drawn     bones: {len(part.vertices)} vertices, {len(part.faces)} triangles")
+    return lines
+
+
+def joint_extent(model, chunk: int = 1024):
+    """The bounding box of every joint over every key of the first clip (the rest pose
+    without one): (3,) min, (3,) max, and the number of frames."""
+    import numpy as np
+
+    from ..animation import LocalPose
+    from ..rig import local_transforms, world_transforms
+
+    skeleton = model.skeleton
+    times = np.unique(np.concatenate([c.times for c in model.clips[0].channels])) \
+        if model.clips and model.clips[0].channels else None
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    batches = [None] if times is None else np.array_split(times, -(-len(times) // chunk))
+    for batch in batches:
+        pose = LocalPose.rest(skeleton) if batch is None else model.clips[0].sample(skeleton, batch)
+        points = world_transforms(skeleton, local_transforms(skeleton, pose))[..., :3, 3]
+        lo = np.minimum(lo, points.reshape(-1, 3).min(axis=0))
+        hi = np.maximum(hi, points.reshape(-1, 3).max(axis=0))
+    return lo, hi, 1 if times is None else len(times)
