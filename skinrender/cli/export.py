@@ -26,7 +26,7 @@ WALK_OPTIONS = ("frames", "fps", "cycles")
 @click.option("--cycles", type=FiniteFloat(min=0, min_open=True, max=MAX_CYCLES), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @method_option
-@click.argument("out", metavar="OUT.glb|OUT.gltf")
+@click.argument("out", metavar="OUT.glb|OUT.gltf|OUT.bvh")
 def export_command(model_name, frames, fps, cycles, method, out):
     """Write the model with its skeleton, skin and animation to OUT.glb (one file) or
     OUT.gltf (with OUT.bin beside it): the walk as the clip 'walk' (frame k of
@@ -38,6 +38,10 @@ def export_command(model_name, frames, fps, cycles, method, out):
                                  "linear blending): export writes lbs only",
                                  param_hint="'--method'")
     path = export_target(out)
+    if path.suffix.lower() == ".bvh":       # the first clip's motion (see bvh_export)
+        from ..bvh_export import export_bvh
+
+        return export_bvh(load(model_name), path, fps=fps if _given("fps") else None)
     from ..export import export_gltf
 
     model = load(model_name)
@@ -55,9 +59,10 @@ def export_target(out: str) -> Path:
     no folder where its .bin goes."""
     path = check_output_folder(out)
     suffix = path.suffix.lower()
-    if suffix not in (".glb", ".gltf"):
+    if suffix not in (".glb", ".gltf", ".bvh"):
         raise click.BadParameter(f"{out!r}: unknown output type (use .glb, or .gltf for "
-                                 "JSON with a .bin beside it)", param_hint="OUT")
+                                 "JSON with a .bin beside it, or .bvh for the motion)",
+                                 param_hint="OUT")
     if suffix == ".gltf":
         buffer = path.with_suffix(".bin")
         if buffer.is_dir():
