@@ -24,7 +24,8 @@ import numpy as np
 from .bones import nearest_joint_parents
 from .errors import SkinrenderError
 from .euler import matrix_to_euler_zyx, unwrap_degrees
-from .formats.bvh import Bvh, preorder, write_bvh
+from .formats.bvh import Bvh
+from .formats.bvh_write import preorder, write_bvh
 from .model import Model
 from .rig import local_transforms, rest_world, world_transforms
 
