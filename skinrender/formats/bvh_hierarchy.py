@@ -86,7 +86,7 @@ class Hierarchy:
             i = same_line
         if stack:
             kind, j, line = stack[-1]
-            what = "End Site" if kind == "end" else f"JOINT {self.joints[j].name!r}"
+            what = "End Site" if kind == "end" else repr(self.joints[j].name)
             missing = len(stack)
             raise self.error(f"{what} (line {line}) is not closed: {missing} '}}' "
                              f"missing before MOTION", len(lines))
