@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.skinrender-installed
 
-.PHONY: demo test fuzz bench setup system node assets clean
+.PHONY: demo test fuzz bench setup system node assets blender clean
 
 # The coloured ogre on a floor with its shadow, edges smoothed by 2x2 supersampling (the
 # README's Speed section says what each costs a frame).
@@ -40,8 +40,16 @@ bench: setup
 	@mkdir -p out
 	$(PY) scripts/bench.py --json out/bench.json
 
+# Blender as a Python module, the reference of tests/test_blender_reference.py (BVH import
+# and export). Optional and in a venv of its own: bpy needs Python 3.11 and numpy < 2 and
+# is 840 MB installed; without it those tests skip.
+BLENDER_PYTHON ?= python3.11
+blender:
+	@test -x .venv-blender/bin/python || $(BLENDER_PYTHON) -m venv .venv-blender
+	.venv-blender/bin/python -m pip install -q --disable-pip-version-check 'bpy>=5.0,<6'
+
 assets: setup
 	$(PY) -m skinrender build-assets assets
 
 clean:
-	rm -rf $(VENV) out .pytest_cache node_modules
+	rm -rf $(VENV) .venv-blender out .pytest_cache node_modules
