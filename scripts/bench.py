@@ -10,10 +10,11 @@ the wall time of `export` to a .glb, and what the dataset outputs (--depth, --ma
 colours (scripts/bench_gif.py, which also runs alone), for the ogre what each look
 costs a frame on EGL and OSMesa and how far the two backends differ
 (scripts/bench_looks.py), and `skinrender batch`: 8 ogre walks (30 frames at 400x300) as
-one batch with --workers 2, as 8 separate commands, and as a batch on a local Ray. Also
-the time of `skinrender --help`. Writes out/bench.json and prints markdown tables.
+one batch with --workers 2, as 8 separate commands, and as a batch on a local Ray; and
+loading BVH motion (scripts/bench_bvh.py: a 10,000-frame, 60-joint take). Also the time
+of `skinrender --help`. Writes out/bench.json and prints markdown tables.
 
-    python scripts/bench.py [--quick] [--only looks|batch] [--json out/bench.json]
+    python scripts/bench.py [--quick] [--only looks|batch|bvh] [--json out/bench.json]
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
-import bench_gltf  # noqa: E402  (beside this script)
+import bench_bvh  # noqa: E402  (beside this script)
+import bench_gltf  # noqa: E402
 from bench_batch import batch_runs, batch_table  # noqa: E402
 from bench_common import FPS, SIZE, machine, timed_process  # noqa: E402,F401
 from bench_frames import dataset_cost, frame_split  # noqa: E402
@@ -253,9 +255,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=str(ROOT / "out" / "bench.json"))
     parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
-    parser.add_argument("--only", choices=["looks", "batch"],
-                        help="only the looks' costs (scripts/bench_looks.py), or only the "
-                             "batch rows (skinrender batch against separate runs)")
+    parser.add_argument("--only", choices=["looks", "batch", "bvh"],
+                        help="only the looks' costs (scripts/bench_looks.py), only the "
+                             "batch rows (skinrender batch against separate runs), or only "
+                             "BVH loading (scripts/bench_bvh.py)")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -277,6 +280,10 @@ def main() -> None:
         print(f"Machine: {machine()}.")
         return
     repeat = 1 if args.quick else 2
+    if args.only == "bvh":
+        with tempfile.TemporaryDirectory() as tmp:
+            print(bench_bvh.table(bench_bvh.numbers(Path(tmp), 3 if args.quick else 5)))
+        return
     if args.only == "batch":
         with tempfile.TemporaryDirectory() as tmp:
             numbers = batch_runs(model_folders()["ogre"], Path(tmp), repeat)
@@ -299,6 +306,8 @@ def main() -> None:
             }
         print("benchmarking glTF models ...", file=sys.stderr)
         results["gltf"] = bench_gltf.numbers(Path(tmp), repeat, timed_process, args.quick)
+        print("benchmarking BVH loading ...", file=sys.stderr)
+        results["bvh"] = bench_bvh.numbers(Path(tmp), 3 if args.quick else 5)
         print("benchmarking many-colour GIFs ...", file=sys.stderr)
         results["colour_gif"] = colour_gif_numbers(Path(tmp), 2 * repeat + 1)
         if "ogre" in results["models"]:
@@ -315,6 +324,8 @@ def main() -> None:
     print(bench_gltf.table(results["gltf"]))
     print()
     print(colour_table(results["colour_gif"]))
+    print()
+    print(bench_bvh.table(results["bvh"]))
     if "looks" in results:
         print("\n" + look_table(results["looks"]))
     if "batch" in results:

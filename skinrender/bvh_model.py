@@ -24,7 +24,7 @@ import numpy as np
 from .animation import Channel, KeyframeClip
 from .bones import skeleton_bones
 from .euler import NO_AXIS, continuous_signs, euler_to_quaternion
-from .formats.bvh import Bvh, joint_translations, read_bvh
+from .formats.bvh import Bvh, joint_translations, read_bvh, translated_joints
 from .model import Model, Skeleton
 from .rig import compose
 
@@ -53,12 +53,11 @@ def motion_clip(bvh: Bvh, name: str) -> KeyframeClip:
     times = np.arange(bvh.frame_count, dtype=np.float64) * bvh.frame_time
     channels = []
     rotated, quaternions = joint_rotations(bvh)
-    translated = {j for j, c in enumerate(bvh.channels) if any(n.endswith("position") for n in c)}
-    translations = joint_translations(bvh) if translated else None
+    translated = translated_joints(bvh)
+    translations = joint_translations(bvh, translated).transpose(1, 0, 2).copy()
     for j in range(len(bvh.names)):
         if j in translated:
-            channels.append(Channel(j, "translation", times,
-                                    np.ascontiguousarray(translations[:, j])))
+            channels.append(Channel(j, "translation", times, translations[translated.index(j)]))
         if j in rotated:
             channels.append(Channel(j, "rotation", times, quaternions[rotated[j]]))
     return KeyframeClip(name=name, channels=tuple(channels))
@@ -66,22 +65,27 @@ def motion_clip(bvh: Bvh, name: str) -> KeyframeClip:
 
 def joint_rotations(bvh: Bvh) -> tuple[dict[int, int], np.ndarray]:
     """The joints with rotation channels (joint -> row) and (R, F, 4) their quaternions in
-    every frame, each in the hemisphere of the frame before."""
+    every frame, each in the hemisphere of the frame before. Joints are taken together
+    by rotation order, each order over all its joints and frames at once."""
     columns = bvh.columns
-    joints, axes, where = [], [], []
+    orders: dict[tuple, list] = {}
     for j, channels in enumerate(bvh.channels):
         found = [(columns[j] + k, "XYZ".index(c[0])) for k, c in enumerate(channels)
                  if c.endswith("rotation")]
         if found:
-            pad = [(0, NO_AXIS)] * (3 - len(found))
-            joints.append(j)
-            where.append([c for c, _ in found + pad])
-            axes.append([a for _, a in found + pad])
-    if not joints:
-        return {}, np.zeros((0, bvh.frame_count, 4))
-    angles = bvh.motion[:, np.array(where)]                   # (F, R, 3)
-    q = continuous_signs(euler_to_quaternion(angles, np.array(axes)), axis=0)
-    return {j: r for r, j in enumerate(joints)}, np.ascontiguousarray(q.transpose(1, 0, 2))
+            found += [(0, NO_AXIS)] * (3 - len(found))
+            orders.setdefault(tuple(a for _, a in found), []).append(
+                (j, [c for c, _ in found]))
+    joints = [j for group in orders.values() for j, _ in group]
+    result = np.empty((len(joints), bvh.frame_count, 4))
+    row = 0
+    for axes, group in orders.items():
+        where = np.array([c for _, c in group])                   # (G, 3)
+        angles = bvh.motion.T[where]                              # (G, 3, F)
+        result[row:row + len(group)] = euler_to_quaternion(np.moveaxis(angles, 1, 2), axes)
+        row += len(group)
+    return ({j: r for r, j in enumerate(joints)},
+            continuous_signs(result, axis=1) if len(joints) else result)
 
 
 def describe_channels(bvh: Bvh) -> dict:

@@ -10,37 +10,50 @@ from __future__ import annotations
 
 import numpy as np
 
-from .quaternions import quaternion_multiply
-
 NO_AXIS = -1
 
 
-def euler_to_quaternion(degrees: np.ndarray, axes: np.ndarray) -> np.ndarray:
-    """(..., J, 3) angles and (J, 3) axes (0 x, 1 y, 2 z, or NO_AXIS for a missing
-    channel, which turns nothing) -> (..., J, 4) the quaternions of R_a1 · R_a2 · R_a3."""
-    axes = np.asarray(axes, dtype=np.int64)
+def euler_to_quaternion(degrees: np.ndarray, axes) -> np.ndarray:
+    """(..., 3) angles about ``axes`` (3 ints: 0 x, 1 y, 2 z, or NO_AXIS for a missing
+    channel, which turns nothing), in that order -> (..., 4) the quaternions of
+    R_a1 · R_a2 · R_a3."""
     half = np.radians(np.asarray(degrees, dtype=np.float64)) * 0.5
-    half = np.where(axes >= 0, half, 0.0)
-    factors = np.zeros(half.shape + (4,))
-    factors[..., 0] = np.cos(half)
-    one_hot = np.zeros(axes.shape + (3,))
-    np.put_along_axis(one_hot, np.maximum(axes, 0)[..., None], 1.0, axis=-1)
-    factors[..., 1:] = np.sin(half)[..., None] * one_hot
-    q = quaternion_multiply(factors[..., 0, :], factors[..., 1, :])
-    return quaternion_multiply(q, factors[..., 2, :])
+    q = None
+    for slot, axis in enumerate(axes):
+        if axis == NO_AXIS:
+            continue
+        c, s = np.cos(half[..., slot]), np.sin(half[..., slot])
+        if q is None:           # the first turn alone: (c, s·e_axis)
+            zero = np.zeros_like(c)
+            q = (c,) + tuple(s if a == axis else zero for a in range(3))
+        else:
+            q = _times_axis(*q, c, s, int(axis))
+    if q is None:
+        q = (np.ones(half.shape[:-1]),) + (np.zeros(half.shape[:-1]),) * 3
+    return np.stack(q, axis=-1)
+
+
+def _times_axis(w, x, y, z, c, s, axis: int):
+    """(w, x, y, z) · (c, s·e_axis): the Hamilton product with a turn about one axis,
+    written out (v · e_axis and v × e_axis pick and swap components)."""
+    if axis == 0:
+        return w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s
+    if axis == 1:
+        return w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s
+    return w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s
 
 
 def continuous_signs(q: np.ndarray, axis: int = 0) -> np.ndarray:
     """(..., 4) quaternions with each one's sign chosen so that it lies in the hemisphere
     of the one before it along ``axis`` (q and -q are one rotation): interpolating the
     components, as engines such as Blender do, then takes the short way too."""
-    q = np.moveaxis(np.asarray(q, dtype=np.float64), axis, 0)
+    q = np.moveaxis(np.array(q, dtype=np.float64), axis, 0)     # a copy, turned in place
     if len(q) < 2:
-        return np.moveaxis(q.copy(), 0, axis)
-    dots = np.einsum("f...i,f...i->f...", q[1:], q[:-1])
-    flips = np.concatenate([np.ones((1,) + dots.shape[1:]), np.where(dots < 0, -1.0, 1.0)])
-    signs = np.cumprod(flips, axis=0)
-    return np.moveaxis(q * signs[..., None], 0, axis)
+        return np.moveaxis(q, 0, axis)
+    signs = np.ones(q.shape[:-1])
+    signs[1:] = np.where(np.einsum("f...i,f...i->f...", q[1:], q[:-1]) < 0, -1.0, 1.0)
+    q *= np.cumprod(signs, axis=0)[..., None]
+    return np.moveaxis(q, 0, axis)
 
 
 def matrix_to_euler_zyx(m: np.ndarray) -> np.ndarray:

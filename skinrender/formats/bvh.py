@@ -14,8 +14,9 @@ are decimal as C's strtod reads them (no ``1_0``, no nan or inf), at most 1e12 i
 magnitude. Everything else is a FormatError naming the line. Writing: :mod:`.bvh_write`.
 
 The HIERARCHY is tokenized with a line number kept for every token
-(:mod:`.bvh_hierarchy`); the MOTION rows are parsed in bulk by numpy, their row lengths counted from the token boundaries, and only
-when a value is wrong does a slower pass look for the first bad token.
+(:mod:`.bvh_hierarchy`); the MOTION rows are parsed in bulk by numpy's C reader, and
+only when it stops or a value is out of bounds does a slower pass look for the first bad
+line.
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ from .bvh_hierarchy import CHANNELS, Hierarchy  # noqa: F401  (CHANNELS: the nam
 
 # A frame lasting more than a day is no motion capture; it also keeps k x Frame Time finite.
 MAX_FRAME_TIME = 86400.0
-TOKEN = re.compile(rb"[^ \t\n\v\f\r]+")
 MOTION_LINE = re.compile(rb"(?im)^[ \t\v\f]*motion(?=[ \t\v\f]|$)")
 FRAMES_LINE = re.compile(r"(?i)frames\s*:\s*(\S*)\s*")
 FRAME_TIME_LINE = re.compile(r"(?i)frame\s+time\s*:\s*(\S*)\s*")
@@ -117,9 +117,7 @@ def _read_motion(path, hierarchy: Hierarchy, data: bytes, start: int, line: int)
     frame_time = _frame_time(path, frame_time_text, line - 1)
     joints = hierarchy.joints
     width = sum(len(j.channels) for j in joints)
-    motion, first_lines = parse_rows(path, data[start:], width, line)
-    position_columns = _position_columns(joints)
-    _check_magnitudes(path, motion, first_lines, position_columns)
+    motion = parse_rows(path, data[start:], width, line)
     notices = []
     if frames_declared != len(motion):
         notices.append(f"the Frames line says {declared[:40]} but {len(motion)} rows follow; using "
@@ -172,118 +170,111 @@ def _frame_time(path, text: str, line: int) -> float:
     return value
 
 
-def parse_rows(path, body: bytes, width: int, line: int) -> tuple[np.ndarray, np.ndarray]:
-    """The motion rows: (F, width) values and (F,) the line of each row; ``body`` starts at
-    line ``line``. Blank lines are skipped. Fast: numpy reads every number at once, and
-    the row lengths come from the token boundaries; a bad value is looked for only when
-    numpy stops."""
-    u = np.frombuffer(body, dtype=np.uint8)
-    space = (u == 32) | ((u >= 9) & (u <= 13))
-    after_space = np.ones_like(space)
-    after_space[1:] = space[:-1]
-    starts = np.flatnonzero(~space & after_space)
-    newlines = np.flatnonzero(u == 10)
-    line_starts = np.concatenate([[0], newlines + 1])
-    line_ends = np.concatenate([newlines, [len(u)]])
-    first = np.searchsorted(starts, line_starts)
-    counts = np.searchsorted(starts, line_ends) - first
-    rows = np.flatnonzero(counts > 0)
-    row_lines = line + rows
-    wrong = np.flatnonzero(counts[rows] != width)
-    if wrong.size:
-        r = int(wrong[0])
-        raise FormatError(path, f"row {r + 1} of MOTION has {int(counts[rows[r]])} values; the "
-                          f"HIERARCHY's channels need {width}", line=int(row_lines[r]))
-    values = _numbers(body, len(starts))
-    if values is None:
-        _first_bad_token(path, body, line)
-        raise FormatError(path, "the MOTION rows could not be read as numbers", line=line)
-    values = values.reshape(len(rows), width)
-    bad = np.flatnonzero(~np.isfinite(values.reshape(-1)))
-    if bad.size:
-        r, c = divmod(int(bad[0]), width)
-        token = _token_at(body, starts[first[rows[r]] + c])
-        raise FormatError(path, f"{shown(token)} is not a finite number (row {r + 1} of MOTION, "
-                          f"value {c + 1})", line=int(row_lines[r]))
-    return values, row_lines
+def parse_rows(path, body: bytes, width: int, line: int) -> np.ndarray:
+    """The motion rows, (F, width) values; ``body`` starts at line ``line``; blank lines are
+    skipped. Fast: numpy's C reader takes every row at once (and checks that the rows are
+    of one length); only when it stops, or a value is out of bounds, does a slower pass
+    go through the lines to name the first bad one."""
+    lines = body.split(b"\n")
+    values = _numbers(body, lines)
+    if values is None or values.shape[1] != width:
+        values = _rows_one_by_one(path, lines, width, line)
+    bad = ~np.isfinite(values) | (np.abs(values) > MAX_COORDINATE)
+    if bad.any():
+        r, c = (int(x[0]) for x in np.nonzero(bad))
+        number, tokens = _row_line(lines, r, line)
+        token = tokens[c].decode("ascii")
+        problem = "is not a finite number" if not np.isfinite(values[r, c]) else \
+            f"is beyond the limit of {MAX_COORDINATE:g} in magnitude"
+        raise FormatError(path, f"{shown(token)} {problem} (row {r + 1} of MOTION, value "
+                          f"{c + 1})", line=number)
+    return values
 
 
-def _numbers(body: bytes, expected: int) -> np.ndarray | None:
-    """All the numbers of ``body`` as strtod reads them, or None where numpy stops early
-    or splits a token in two (``1-2``), or a token is not plain decimal (``1_0``)."""
-    if b"_" in body:
+def _numbers(body: bytes, lines: list[bytes]) -> np.ndarray | None:
+    """(F, C) the rows' numbers as strtod reads them, or None where numpy's reader stops,
+    where the rows differ in length, or where a byte is beyond ASCII or an underscore
+    (numpy would split at a non-ASCII space and read ``1_0``: the slow pass refuses them)."""
+    if not body.isascii() or b"_" in body:
         return None
-    if not expected:
-        return np.zeros(0)
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("error")
-            values = np.fromstring(body, dtype=np.float64, sep=" ")
-    except (ValueError, DeprecationWarning):
+            warnings.simplefilter("ignore", UserWarning)      # "input contained no data"
+            values = np.loadtxt(lines, dtype=np.float64, comments=None, ndmin=2)
+    except ValueError:
         return None
-    return values if len(values) == expected else None
+    return values if len(values) else np.zeros((0, 0))
 
 
-def _first_bad_token(path, body: bytes, line: int) -> None:
-    """Raise the error of the first token that is not a number (strtod's decimal syntax)."""
-    for number, raw in enumerate(body.split(b"\n"), start=line):
-        for token in raw.split():
+def _rows_one_by_one(path, lines: list[bytes], width: int, line: int) -> np.ndarray:
+    """The rows read token by token (the slow pass): the first row of the wrong length or
+    token that is not a number (strtod's decimal syntax) is an error at its line."""
+    rows = []
+    for number, raw in enumerate(lines, start=line):
+        tokens = raw.split()
+        if not tokens:
+            continue
+        if len(tokens) != width:
+            raise FormatError(path, f"row {len(rows) + 1} of MOTION has {len(tokens)} values; "
+                              f"the HIERARCHY's channels need {width}", line=number)
+        row = []
+        for token in tokens:
             text = token.decode("utf-8", "replace")
             try:
                 if not is_decimal(text):
                     raise ValueError
-                float(text)
+                row.append(float(text))
             except ValueError:
                 raise FormatError(path, f"{shown(text)} is not a number", line=number) from None
+        rows.append(row)
+    return np.array(rows, dtype=np.float64).reshape(len(rows), width)
 
 
-def _token_at(body: bytes, start: int) -> str:
-    match = TOKEN.match(body, int(start))
-    return match.group().decode("utf-8", "replace")
+def _row_line(lines: list[bytes], row: int, line: int) -> tuple[int, list[bytes]]:
+    """The line number and the tokens of row ``row`` (0-based, blank lines skipped)."""
+    seen = -1
+    for number, raw in enumerate(lines, start=line):
+        tokens = raw.split()
+        if tokens:
+            seen += 1
+            if seen == row:
+                return number, tokens
+    raise IndexError(row)
 
 
-def _position_columns(joints) -> np.ndarray:
-    columns, base = [], 0
-    for joint in joints:
-        columns += [base + k for k, c in enumerate(joint.channels) if c.endswith("position")]
-        base += len(joint.channels)
-    return np.array(columns, dtype=np.int64)
+def translated_joints(bvh: Bvh) -> list[int]:
+    """The joints with position channels."""
+    return [j for j, c in enumerate(bvh.channels) if any(n.endswith("position") for n in c)]
 
 
-def _check_magnitudes(path, motion: np.ndarray, lines: np.ndarray, positions) -> None:
-    """Every value at most 1e12 in magnitude (positions and angles alike)."""
-    if not motion.size:
-        return
-    beyond = np.abs(motion) > MAX_COORDINATE
-    if beyond.any():
-        r, c = (int(x[0]) for x in np.nonzero(beyond))
-        raise FormatError(path, f"{motion[r, c]:g} is beyond the limit of {MAX_COORDINATE:g} "
-                          f"in magnitude (row {r + 1} of MOTION, value {c + 1})",
-                          line=int(lines[r]))
-
-
-def joint_translations(bvh: Bvh) -> np.ndarray:
-    """(F, J, 3) each joint's translation from its parent in every frame, as Blender reads
-    it: a joint with position channels takes them in place of its OFFSET (a component
-    without a channel is 0), the others their OFFSET."""
-    frames, count = bvh.frame_count, len(bvh.names)
-    result = np.broadcast_to(bvh.offsets, (frames, count, 3)).copy()
+def joint_translations(bvh: Bvh, joints=None) -> np.ndarray:
+    """(F, K, 3) the translation from its parent of each of ``joints`` (all by default) in
+    every frame, as Blender reads it: a joint with position channels takes them in place
+    of its OFFSET (a component without a channel is 0), the others their OFFSET."""
+    joints = range(len(bvh.names)) if joints is None else joints
+    result = np.empty((bvh.frame_count, len(joints), 3))
     columns = bvh.columns
-    for j, channels in enumerate(bvh.channels):
-        axes = [(k, "XYZ".index(c[0])) for k, c in enumerate(channels) if c.endswith("position")]
-        if axes:
-            result[:, j] = 0.0
-            for k, axis in axes:
-                result[:, j, axis] = bvh.motion[:, columns[j] + k]
+    for k, j in enumerate(joints):
+        channels = bvh.channels[j]
+        axes = [(i, "XYZ".index(c[0])) for i, c in enumerate(channels) if c.endswith("position")]
+        if not axes:
+            result[:, k] = bvh.offsets[j]
+            continue
+        result[:, k] = 0.0
+        for i, axis in axes:
+            result[:, k, axis] = bvh.motion[:, columns[j] + i]
     return result
 
 
 def check_reach(path, bvh: Bvh) -> None:
     """Refuse joints that can stand beyond MAX_COORDINATE: the longest translation of each
     joint over the motion, added down its chain, must stay within it."""
-    translations = joint_translations(bvh) if bvh.frame_count else bvh.offsets[None]
-    longest = np.sqrt(np.einsum("fji,fji->fj", translations, translations)).max(axis=0)
-    longest = np.maximum(longest, np.linalg.norm(bvh.offsets, axis=1))
+    longest = np.linalg.norm(bvh.offsets, axis=1)
+    moved = translated_joints(bvh)
+    if moved and bvh.frame_count:
+        translations = joint_translations(bvh, moved)
+        lengths = np.sqrt(np.einsum("fji,fji->fj", translations, translations)).max(axis=0)
+        longest[moved] = np.maximum(longest[moved], lengths)
     reach = longest.copy()
     for j, parent in enumerate(bvh.parents):       # parents come first: one pass
         if parent >= 0:
