@@ -95,7 +95,7 @@ def describe_channels(bvh: Bvh) -> dict:
     declared = "" if bvh.frames_declared == frames else \
         f" (the Frames line says {bvh.frames_declared})"
     rate = 1.0 / bvh.frame_time
-    return {"channels": tuple(" ".join(c) or "(no channels)" for c in bvh.channels),
+    return {"channels": tuple(" ".join(c) for c in bvh.channels),
             "motion": (f"frames    {frames} rows{declared}",
                        f"frame time {bvh.frame_time:.10g} s ({rate:.6g} frames per second)",
                        f"duration  {max(frames - 1, 0) * bvh.frame_time:.6g} s ((frames - 1) x "

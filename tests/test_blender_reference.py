@@ -30,7 +30,7 @@ from skinrender.bvh_export import export_bvh, file_order, joint_world
 from skinrender.formats.bvh import read_bvh
 from skinrender.loading import load_model
 
-from .bvh_helpers import SIMPLE, replace, skinrender_positions
+from .bvh_helpers import replace, skinrender_positions
 from .conftest import CORPUS, ROOT
 
 TOLERANCE = 1e-5          # of the skeleton's size

@@ -94,9 +94,10 @@ def describe_bvh(model, where: str) -> list[str]:
     channels = model.info.get("channels", ())
     for j, (name, parent) in enumerate(zip(names, parents)):
         parent_name = "-" if parent < 0 else names[parent]
+        listed = channels[j] if j < len(channels) else ""
         lines.append(f"  {j:3d} {name:<{width}}  parent {parent_name:<{width}}  "
-                     f"{channels[j] if j < len(channels) else ''}".rstrip())
-    lines.append(f"channels  {sum(len(c.split()) for c in channels if c[:1] != '(')} a frame")
+                     f"{listed or '(no channels)'}")
+    lines.append(f"channels  {sum(len(c.split()) for c in channels)} a frame")
     lines += list(model.info.get("motion", ()))
     lines.append(f"clips     {len(model.clips)}")
     for i, clip in enumerate(model.clips):

@@ -24,13 +24,16 @@ from __future__ import annotations
 import os
 import re
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import FormatError
 from ._text import MAX_COORDINATE, decode_text, is_decimal, read_bytes, shown
-from .bvh_hierarchy import CHANNELS, Hierarchy  # noqa: F401  (CHANNELS: the names, for callers)
+from .bvh_hierarchy import CHANNELS, Hierarchy
+
+__all__ = ["CHANNELS", "Bvh", "read_bvh", "parse_bvh", "parse_rows", "translated_joints",
+           "joint_translations", "check_reach"]
 
 # A frame lasting more than a day is no motion capture; it also keeps k x Frame Time finite.
 MAX_FRAME_TIME = 86400.0
@@ -61,7 +64,7 @@ class Bvh:
     motion: np.ndarray
     frames_declared: int | None = None
     lines: tuple[int, ...] = ()
-    notices: tuple[str, ...] = field(default=())
+    notices: tuple[str, ...] = ()
 
     @property
     def frame_count(self) -> int:

@@ -57,7 +57,8 @@ class Hierarchy:
             raise self.error("not a BVH file: it starts with "
                              f"{shown(first[0]) if first[0] else 'nothing'}, not HIERARCHY",
                              first[1])
-        stack: list[tuple[str, int, int]] = []      # (kind, joint index or -1, line)
+        # Open blocks: ("joint", joint index, line) or ("end", End Site index, line).
+        stack: list[tuple[str, int, int]] = []
         i = 1
         while i < len(tokens):
             word, line, end, text_line = tokens[i]
