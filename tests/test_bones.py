@@ -168,3 +168,24 @@ def test_the_animation_only_gltf_renders(tmp_path):
            "--size", "96x72", str(out))
     pixels = image(out)
     assert (pixels.min(axis=2) < 200).sum() > 50
+
+
+def test_a_bvh_dataset_annotates_its_joints_where_the_file_puts_them(tmp_path):
+    import json
+
+    from .bvh_helpers import reference_positions
+
+    source = tmp_path / "take.bvh"
+    source.write_text(SIMPLE)
+    out = tmp_path / "frames"
+    out.mkdir()
+    render(tmp_path, "play", "--model", str(source), "--fps", "2", "--size", "64x48", "--depth",
+           "--mask", "--annotations", str(tmp_path / "ann.json"), str(out) + "/")
+    data = json.loads((tmp_path / "ann.json").read_text())
+    assert data["joint_names"] == ["Hips", "Spine", "LeftLeg"]
+    bvh = parse_bvh("take.bvh", SIMPLE.encode())
+    assert [f["time"] for f in data["frames"]] == [0.0, 0.5]
+    for frame, row in zip(data["frames"], (0, 1)):
+        np.testing.assert_allclose(frame["joints_world"], reference_positions(bvh, row),
+                                   atol=1e-12)
+    assert (image(out / "frame_0000_mask.png") > 0).any()
