@@ -52,7 +52,8 @@ class Bvh:
     end_sites: per End Site, (joint index, (x, y, z) offset); frame_time: seconds;
     motion: (F, C) float64, one row per frame, C the number of all channels, joint by
     joint in file order; frames_declared: the count on the ``Frames:`` line (None when
-    written, not read); lines: each joint's line in the file, for messages.
+    written, not read); lines: each joint's line in the file, for messages; notices: what
+    the reader tolerated that the user should hear (a Frames count that disagrees).
     """
 
     names: tuple[str, ...]
