@@ -33,7 +33,7 @@ def load_gltf(path: str | os.PathLike) -> Model:
     morph_targets = morph_target_counts(doc)
     clips = load_clips(doc, morph_targets)
     notices = parts.notices + outside_scene(skins, in_scene, skeleton)
-    if not drawn and len(skeleton):        # an animation-only file: draw its skeleton
+    if not drawn and (skins or clips):     # an animation-only file: draw its skeleton
         from ..bones import skeleton_bones
 
         skins, bones = skeleton_bones(skeleton, skins, source="bones")
