@@ -11,7 +11,7 @@ from .targets import check_output_folder
 MAX_FRAMES = 100_000
 MAX_FPS = 1000
 MAX_CYCLES = 1e6
-SUFFIXES = (".glb", ".gltf")
+SUFFIXES = (".glb", ".gltf", ".bvh")
 
 
 def export_target(out) -> Path:
@@ -22,7 +22,7 @@ def export_target(out) -> Path:
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:
         raise OptionError("out", f"{text!r}: unknown output type (use .glb, or .gltf for "
-                          "JSON with a .bin beside it)")
+                          "JSON with a .bin beside it, or .bvh for the motion)")
     if suffix == ".gltf":
         buffer = path.with_suffix(".bin")
         if buffer.is_dir():
@@ -31,29 +31,46 @@ def export_target(out) -> Path:
     return path
 
 
-def export_settings(frames=60, fps=30, cycles=1.0) -> tuple[int, float, float]:
-    """The walk clip's frames, fps and cycles, checked."""
+def export_settings(frames=60, fps=None, cycles=1.0) -> tuple[int, float | None, float]:
+    """The walk clip's frames, fps (None: not given) and cycles, checked."""
     return (parse_int(frames, "frames", low=1, high=MAX_FRAMES),
-            float(parse_fps(fps, "fps", high=MAX_FPS)),
+            None if fps is None else float(parse_fps(fps, "fps", high=MAX_FPS)),
             parse_float(cycles, "cycles", low=0, high=MAX_CYCLES, low_open=True))
 
 
-def export(model, out, *, frames: int = 60, fps=30, cycles: float = 1.0) -> list[Path]:
-    """Write ``model`` with its skeleton, skin and animation to ``out``: a ``.glb`` (one
-    file) or a ``.gltf`` with its buffer in a ``.bin`` beside it, atomically. A model
-    folder's walk becomes the clip ``walk`` (``frames`` frames of ``cycles`` cycles, frame
-    k keyed at k / ``fps`` seconds, as ``skinrender.render`` shows it) and each key
-    pose a clip ``pose1``, ``pose2``, ...; a glTF file keeps its own clips (the walk
-    options do not apply to it). Returns the paths written.
+def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
+           clip: str | int | None = None) -> list[Path]:
+    """Write ``model`` with its skeleton, skin and animation to ``out``, atomically: a
+    ``.glb`` (one file) or a ``.gltf`` with its buffer in a ``.bin`` beside it, or a
+    ``.bvh`` of one clip's motion.
+
+    glTF: a model folder's walk becomes the clip ``walk`` (``frames`` frames of
+    ``cycles`` cycles, frame k keyed at k / ``fps`` seconds, 30 by default, as
+    ``skinrender.render`` shows it) and each key pose a clip ``pose1``, ``pose2``, ...; a
+    glTF file keeps its own clips (the walk options do not apply to it). BVH: ``clip``
+    (the first by default; the rest pose for a model without clips) as BVH joints, at
+    its own keys where they are evenly spaced (a BVH's rows), or at ``fps``. Returns the
+    paths written.
 
     Example:
 
         skinrender.export(skinrender.load("ogre"), "ogre.glb")
+        skinrender.export(skinrender.load("Fox.glb"), "run.bvh", clip="Run", fps=30)
     """
-    from ..exporting import export_gltf
-    from .render import model_of
+    from .render import model_of, pick_clip
 
     path = export_target(out)
     frames, fps, cycles = export_settings(frames, fps, cycles)
-    written = export_gltf(model_of(model), path, frames=frames, fps=fps, cycles=cycles)
+    model = model_of(model)
+    if path.suffix.lower() == ".bvh":
+        from ..bvh_export import export_bvh
+
+        export_bvh(model, path, None if clip is None else pick_clip(model, clip), fps)
+        return [path]
+    if clip is not None:
+        raise OptionError("clip", "chooses the clip of a .bvh export; glTF keeps every clip")
+    from ..exporting import export_gltf
+
+    written = export_gltf(model, path, frames=frames, fps=30.0 if fps is None else fps,
+                          cycles=cycles)
     return [Path(p) for p in written]

@@ -7,7 +7,7 @@ import click
 from ..api.export import MAX_CYCLES, MAX_FPS, MAX_FRAMES
 from ..api.options import MIN_FPS
 from .main import main
-from .options import FiniteFloat, load, method_option, model_option
+from .options import FiniteFloat, clip_option, load, method_option, model_option
 
 WALK_OPTIONS = ("frames", "fps", "cycles")
 
@@ -21,13 +21,15 @@ WALK_OPTIONS = ("frames", "fps", "cycles")
               show_default=True, help="Frames per second: frame k is keyed at k / fps seconds.")
 @click.option("--cycles", type=FiniteFloat(min=0, min_open=True, max=MAX_CYCLES), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
+@clip_option("For OUT.bvh: the clip to write (default: the first).")
 @method_option
-@click.argument("out", metavar="OUT.glb|OUT.gltf")
-def export_command(model_name, frames, fps, cycles, method, out):
+@click.argument("out", metavar="OUT.glb|OUT.gltf|OUT.bvh")
+def export_command(model_name, frames, fps, cycles, clip_key, method, out):
     """Write the model with its skeleton, skin and animation to OUT.glb (one file) or
     OUT.gltf (with OUT.bin beside it): the walk as the clip 'walk' (frame k of
     'skinrender walk --frames N --cycles C' at k / fps seconds) and each key pose as a
-    clip 'pose1', 'pose2', ...; a glTF file keeps its own clips.
+    clip 'pose1', 'pose2', ...; a glTF file keeps its own clips. OUT.bvh: a clip's
+    motion as BVH (its own keys, or frames at --fps).
     """
     from ..api.export import export, export_target
 
@@ -37,13 +39,14 @@ def export_command(model_name, frames, fps, cycles, method, out):
                                  param_hint="'--method'")
     export_target(out)
     model = load(model_name)
-    if model.kind != "folder":
+    if model.kind != "folder" and not out.lower().endswith(".bvh"):
         given = [f"--{name}" for name in WALK_OPTIONS if _given(name)]
         if given:
             verb = "applies" if len(given) == 1 else "apply"
             click.echo(f"skinrender: note: {model.source}: {' and '.join(given)} {verb} to "
                        "model folders; a glTF file is exported with its own clips", err=True)
-    export(model, out, frames=frames, fps=fps, cycles=cycles)
+    export(model, out, frames=frames, fps=fps if _given("fps") else None, cycles=cycles,
+           clip=clip_key)
 
 
 def _given(name: str) -> bool:
