@@ -21,7 +21,6 @@ The pipeline under them, one module per stage: :mod:`.formats` and :mod:`.gltf` 
 """
 
 import os
-from typing import TYPE_CHECKING
 
 # One BLAS thread: the software rasterizer (llvmpipe) needs every core, and OpenBLAS's
 # threads keep spinning after each product, which halves the rendering speed on 2 cores.
@@ -44,7 +43,10 @@ __all__ = ["load", "render", "write", "mesh", "export", "Model", "Frame", "Camer
            "RenderInfo", "Render", "RenderOptions", "PosedMesh", "SkinrenderError",
            "FormatError", "OptionError", "__version__"]
 
-if TYPE_CHECKING:    # for type checkers and editors, which do not run __getattr__
+# For type checkers and editors, which do not run __getattr__ (and take any name
+# TYPE_CHECKING as true); not typing's, whose import costs 20 ms.
+TYPE_CHECKING = False
+if TYPE_CHECKING:
     from .api import (OptionError, PosedMesh, Render, RenderOptions, export, load, mesh,
                       render, write)
     from .errors import FormatError, SkinrenderError
