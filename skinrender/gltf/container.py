@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import struct
 
 from ..errors import FormatError
@@ -17,14 +18,17 @@ GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
 HEADER = "GLB header"
+_WHITE_SPACE = re.compile(rb"[ \t\r\n]*")
 
 
 def parse_container(path: str | os.PathLike, data: bytes) -> tuple[dict, memoryview | None]:
     """(the parsed JSON object, the BIN chunk's bytes or None) of a .glb or .gltf file."""
     if data[:4] == GLB_MAGIC:
         return _parse_glb(path, memoryview(data))
-    start = data[:64].lstrip(b"\xef\xbb\xbf \t\r\n")
-    if not start.startswith(b"{"):
+    # JSON allows any amount of white space before the object: look past all of it.
+    body = data[3:] if data.startswith(b"\xef\xbb\xbf") else data
+    first = _WHITE_SPACE.match(body).end()      # no copy of a large file
+    if body[first:first + 1] != b"{":
         raise FormatError(path, "not a glTF file: it starts with neither the GLB magic "
                           "'glTF' nor a JSON object")
     return parse_json(path, data), None
