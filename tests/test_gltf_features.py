@@ -227,9 +227,9 @@ def test_a_required_extension_skinrender_lacks_is_named(tmp_path):
     b = GltfBuilder()
     add_mesh(b, QUAD, QUAD_FACES)
     b.json["nodes"] = [{"mesh": 0}]
-    b.json["extensionsUsed"] = ["KHR_draco_mesh_compression", "KHR_materials_variants"]
-    b.json["extensionsRequired"] = ["KHR_draco_mesh_compression"]
-    with pytest.raises(SkinrenderError, match="extensionsRequired/0: KHR_draco_mesh_compression "
+    b.json["extensionsUsed"] = ["KHR_texture_basisu", "KHR_materials_variants"]
+    b.json["extensionsRequired"] = ["KHR_texture_basisu"]
+    with pytest.raises(SkinrenderError, match="extensionsRequired/0: KHR_texture_basisu "
                                               "is required but not supported"):
         load_model(write(b, tmp_path))
     b.json["extensionsRequired"] = []

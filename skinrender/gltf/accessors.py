@@ -42,7 +42,7 @@ def decode_accessor(doc, i: int) -> np.ndarray:
     if "sparse" in acc:
         _apply_sparse(doc, i, acc, values, ctype, type_, normalized)
     if ctype == FLOAT:
-        _check_finite(doc, i, values)
+        check_finite(doc, i, values)
     values.flags.writeable = False
     return values
 
@@ -95,7 +95,7 @@ def _apply_sparse(doc, i, acc, values, ctype, type_, normalized) -> None:
     values[indices] = convert(raw, ctype, normalized)
 
 
-def _check_finite(doc, i, values) -> None:
+def check_finite(doc, i, values) -> None:
     bad = ~np.isfinite(values)
     if bad.any():
         k = int(np.argmax(bad.reshape(len(values), -1).any(axis=1)))

@@ -8,6 +8,7 @@ check that each buffer really holds byteLength bytes.
 
 from __future__ import annotations
 
+from .extensions import check_extension_objects
 from .layout import (ARRAY_BUFFER, COMPONENT_NAMES, COMPONENT_SIZES, ELEMENT_ARRAY_BUFFER,
                      FLOAT, TYPE_SHAPES, UNSIGNED_BYTE, UNSIGNED_INT, UNSIGNED_SHORT,
                      components, element_size)
@@ -24,6 +25,7 @@ def check_buffers(fields) -> None:
     for _, buf, ptr in fields.objects(fields.root, "", "buffers"):
         fields.string(buf, ptr, "uri")
         fields.integer(buf, ptr, "byteLength", required=True, minimum=1)
+        check_extension_objects(fields, buf, ptr, "buffer")
 
 
 def check_buffer_views(fields) -> None:
@@ -40,6 +42,7 @@ def check_buffer_views(fields) -> None:
         if offset + length > size:
             raise fields.error(ptr, f"bytes {offset}..{offset + length} lie outside buffer {b} "
                                f"(byteLength {size})")
+        check_extension_objects(fields, view, ptr, "bufferView")
 
 
 def check_accessors(fields) -> None:

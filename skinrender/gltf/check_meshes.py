@@ -14,7 +14,7 @@ Rules beyond types and ranges (each a MUST of the spec):
 
 from __future__ import annotations
 
-from .extensions import MESH_QUANTIZATION
+from .extensions import MESH_QUANTIZATION, check_extension_objects
 from .layout import FLOAT, element_size
 from .usage import INDEX_FORMATS, attribute_rule, require
 
@@ -54,6 +54,7 @@ def _check_primitive(fields, prim, ptr, quantized) -> int:
     targets = fields.objects(prim, ptr, "targets")
     for _, target, where in targets:
         _check_attributes(fields, target, where, count, True, quantized)
+    check_extension_objects(fields, prim, ptr, "primitive")
     return len(targets)
 
 

@@ -15,8 +15,9 @@ import numpy as np
 
 from ..errors import FormatError
 from ..files import read_bytes
-from .accessors import decode_accessor
+from .accessors import check_finite, decode_accessor
 from .container import parse_container
+from .extensions import ACCESSOR_SOURCES, VIEW_DECODERS
 from .fields import printable
 from .images import decode_image, image_size
 from .uris import read_uri
@@ -46,7 +47,9 @@ class Document:
         self.json = root
         self.bin = binary
         self._buffers: dict[int, memoryview] = {}
+        self._views: dict[int, memoryview] = {}
         self._accessors: dict[int, np.ndarray] = {}
+        self._sources: dict | None = None
         self._images: dict[int, np.ndarray] = {}
 
     @property
@@ -84,8 +87,16 @@ class Document:
         return self.bin[:size]
 
     def buffer_view(self, i: int) -> memoryview:
-        """The bytes of bufferView ``i`` (a view into its buffer, not a copy)."""
+        """The bytes of bufferView ``i``: a view into its buffer, not a copy, or (for a
+        view an implemented extension compresses) its bytes decoded once."""
         view = self.json["bufferViews"][_check(self, "bufferViews", i)]
+        if i in self._views:
+            return self._views[i]
+        for name, obj in view.get("extensions", {}).items():
+            if name in VIEW_DECODERS:
+                data = memoryview(VIEW_DECODERS[name](self, i, obj))
+                self._views[i] = data
+                return data
         start = view.get("byteOffset", 0)
         return self.buffer(view["buffer"])[start:start + view["byteLength"]]
 
@@ -94,7 +105,19 @@ class Document:
         (count,), VECn (count, n), MATn (count, n, n) with m[k] @ column_vector; float64
         for FLOAT and normalized integers, int64 for other integers."""
         if i not in self._accessors:
-            self._accessors[i] = decode_accessor(self, _check(self, "accessors", i))
+            i = _check(self, "accessors", i)
+            if self._sources is None:
+                self._sources = {}
+                for sources in ACCESSOR_SOURCES.values():
+                    self._sources.update(sources(self))
+            if i in self._sources:
+                values = self._sources[i]()
+                if values.dtype.kind == "f":
+                    check_finite(self, i, values)
+                values.flags.writeable = False
+            else:
+                values = decode_accessor(self, i)
+            self._accessors[i] = values
         return self._accessors[i]
 
     def image(self, i: int) -> np.ndarray:

@@ -3,6 +3,12 @@
 A file may only be loaded when every name in its ``extensionsRequired`` is implemented
 (glTF 2.0, 3.12); extensions it merely uses are ignored. The layer above declares what it
 implements with :func:`register_extension`; this layer implements none by itself.
+
+A plug-in may hook three places: ``checks`` (the validation pass: its JSON objects, by
+the kind of object they extend), ``buffer_view`` (the bytes of a bufferView that carries
+its object: decompression) and ``accessors`` (accessors whose values it supplies itself,
+such as the attributes of a Draco-compressed primitive). The document layer calls the
+data hooks; the hooks never see more than the Document.
 """
 
 from __future__ import annotations
@@ -15,17 +21,30 @@ ANIMATION_POINTER = "KHR_animation_pointer"
 
 
 # What the implemented extensions check of their objects, by the kind of glTF object
-# they extend ("textureInfo"): {kind: {name: check(fields, object, pointer)}}.
+# they extend ("textureInfo", "buffer", "bufferView", "primitive"):
+# {kind: {name: check(fields, object, pointer, owner)}}, owner: the object extended.
 EXTENSION_CHECKS: dict[str, dict] = {}
+# name -> decode(doc, view index, its extension object) -> the view's bytes.
+VIEW_DECODERS: dict[str, object] = {}
+# name -> sources(doc) -> {accessor index: read() -> the accessor's values}.
+ACCESSOR_SOURCES: dict[str, object] = {}
 
 
-def register_extension(name: str, checks: dict | None = None) -> None:
+def register_extension(name: str, checks: dict | None = None, buffer_view=None,
+                       accessors=None) -> None:
     """Declare extension ``name`` implemented, so that files requiring it load; ``checks``:
-    {kind of object it extends: check(fields, its object, its pointer)}, run by the
-    validation pass wherever it sits."""
+    {kind of object it extends: check(fields, its object, its pointer, owner)}, run by the
+    validation pass wherever it sits (owner: the object it extends); ``buffer_view``: decode(doc, i, object), the bytes
+    of bufferView ``i`` when it carries the extension's ``object``; ``accessors``:
+    sources(doc) -> {accessor index: read()}, the accessors whose values the extension
+    gives (read() returns them as the accessor layer would: float64 or int64)."""
     SUPPORTED_EXTENSIONS.add(name)
     for kind, check in (checks or {}).items():
         EXTENSION_CHECKS.setdefault(kind, {})[name] = check
+    if buffer_view is not None:
+        VIEW_DECODERS[name] = buffer_view
+    if accessors is not None:
+        ACCESSOR_SOURCES[name] = accessors
 
 
 def check_extension_objects(fields, owner, ptr, kind: str) -> None:
@@ -36,7 +55,7 @@ def check_extension_objects(fields, owner, ptr, kind: str) -> None:
     for name, check in (checks or {}).items() if extensions is not None else ():
         obj = fields.object(extensions, f"{ptr}/extensions", name)
         if obj is not None:
-            check(fields, obj, f"{ptr}/extensions/{name}")
+            check(fields, obj, f"{ptr}/extensions/{name}", owner)
 
 
 def check_extensions(fields) -> None:

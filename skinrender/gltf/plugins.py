@@ -5,19 +5,23 @@ document layer (so that files which require them load) and called where it appli
   component type, so nothing more is needed.
 - KHR_texture_transform: offset, rotation and scale of a texture's UVs (and a texCoord
   override), applied to the base-colour texture's UV set when the mesh is loaded.
+- KHR_draco_mesh_compression (:mod:`.draco`): a primitive's indices and attributes
+  decoded from a Draco stream, in place of their accessors' bufferViews.
+- EXT_meshopt_compression (:mod:`.meshopt`): bufferViews decoded from meshoptimizer's
+  streams, in place of their bytes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import draco, meshopt
 from .extensions import register_extension
 
 TEXTURE_TRANSFORM = "KHR_texture_transform"
 
 
-
-def check_texture_transform(fields, transform: dict, ptr: str) -> None:
+def check_texture_transform(fields, transform: dict, ptr: str, info: dict) -> None:
     """A KHR_texture_transform object's fields, as the extension's schema has them."""
     fields.numbers(transform, ptr, "offset", length=2)
     fields.number(transform, ptr, "rotation")
@@ -27,6 +31,11 @@ def check_texture_transform(fields, transform: dict, ptr: str) -> None:
 
 register_extension("KHR_mesh_quantization")
 register_extension(TEXTURE_TRANSFORM, checks={"textureInfo": check_texture_transform})
+register_extension(draco.NAME, checks={"primitive": draco.check_primitive},
+                   accessors=draco.accessor_sources)
+register_extension(meshopt.NAME, checks={"buffer": meshopt.check_buffer,
+                                         "bufferView": meshopt.check_view},
+                   buffer_view=meshopt.decode_view)
 
 
 def texture_set(info: dict) -> int:
