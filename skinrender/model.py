@@ -209,6 +209,16 @@ class Model:
             result[i] = -1 if up < 0 else position[int(up)]
         return result
 
+    def nothing_to_draw(self) -> str | None:
+        """Why a model without parts cannot be drawn (one line, naming its source), or None
+        when it has parts. A glTF file may have none: an empty scene, points or lines
+        only, or an animation-only file (a skeleton and clips)."""
+        if self.parts:
+            return None
+        what = (f"{self.joint_count} joints and {len(self.clips)} clips but no mesh"
+                if self.skins else "no triangles in the default scene and no skin")
+        return f"{self.source or self.name}: nothing to draw: {what}"
+
     @property
     def pose_count(self) -> int:
         return 0 if self.key_poses is None else len(self.key_poses)

@@ -122,7 +122,10 @@ class Poser:
         return world_transforms(self.model.skeleton, local_transforms(self.model.skeleton, pose))
 
     def pose_frame(self, world: np.ndarray, pose, frame: int) -> list[PosedPart]:
-        """Every part in frame ``frame`` of a batch: world (F, N, 4, 4) from :meth:`world`."""
+        """Every part in frame ``frame`` of a batch: world (F, N, 4, 4) from :meth:`world`.
+        A model without parts (an animation-only glTF) has nothing to draw: one line."""
+        if not self.parts:
+            raise SkinrenderError(self.model.nothing_to_draw())
         posed = []
         for part in self.parts:
             weights = pose.morph_weights.get(part.part.node)

@@ -25,12 +25,17 @@ def describe(model, where: str) -> list[str]:
     """The lines ``info`` prints."""
     import numpy as np
 
+    from ..errors import SkinrenderError
     from ..looks import View
     from ..pipeline import bind_pose_shot, posed_mesh
 
-    vertices, faces, _, _ = posed_mesh(bind_pose_shot(model, View((1, 1))))
+    if model.parts:
+        vertices, faces, _, _ = posed_mesh(bind_pose_shot(model, View((1, 1))))
+    elif not model.skins:
+        raise SkinrenderError(model.nothing_to_draw())
+    else:       # an animation-only glTF: a skeleton and clips
+        vertices, faces = np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
     used = np.unique(faces)
-    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     kind = "glTF 2.0" if model.kind == "gltf" else "model folder"
     lines = [f"model     {model.name} ({where}, {kind})",
              f"vertices  {len(vertices)} ({len(used)} used by faces)",
@@ -57,9 +62,14 @@ def describe(model, where: str) -> list[str]:
     for key, values in model.info.items():
         lines.append(f"{key:<9} {len(values)}")
         lines += [f"  {i:3d} {text}" for i, text in enumerate(values)]
-    lines.append("bounds    min ({:.4g}, {:.4g}, {:.4g})  max ({:.4g}, {:.4g}, {:.4g})"
-                 .format(*lo, *hi))
-    lines.append(f"size      {hi[0] - lo[0]:.4g} x {hi[1] - lo[1]:.4g} x {hi[2] - lo[2]:.4g}")
+    if len(vertices):
+        lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+        lines.append("bounds    min ({:.4g}, {:.4g}, {:.4g})  max ({:.4g}, {:.4g}, {:.4g})"
+                     .format(*lo, *hi))
+        lines.append(f"size      {hi[0] - lo[0]:.4g} x {hi[1] - lo[1]:.4g} x "
+                     f"{hi[2] - lo[2]:.4g}")
+    else:
+        lines.append("bounds    - (no mesh: nothing to draw)")
     lines.append("skeleton")
     names, parents = model.joint_names, model.joint_parents
     for j, (name, parent) in enumerate(zip(names, parents)):

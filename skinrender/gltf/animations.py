@@ -1,5 +1,12 @@
 """glTF animations to KeyframeClips: every channel's keys and values, checked and in
-skinrender's conventions (quaternions w, x, y, z; CUBICSPLINE values as (K, 3, C))."""
+skinrender's conventions (quaternions w, x, y, z; CUBICSPLINE values as (K, 3, C)).
+
+Keyframe times out of order are sorted with their output rows (a CUBICSPLINE key's
+in-tangent, value and out-tangent move together), as Blender reads them, with a notice
+naming the sampler. Several keys at one time keep the last of them in file order: a
+zero-length interval has nothing to interpolate, and a key set again at the same frame
+replaces the earlier one in Blender too.
+"""
 
 from __future__ import annotations
 
@@ -7,21 +14,26 @@ import numpy as np
 
 from ..animation import Channel, KeyframeClip
 from ..quaternions import normalize_quaternions
+from .limits import check_magnitude
 from .nodes import xyzw_to_wxyz
 
 WIDTHS = {"translation": 3, "rotation": 4, "scale": 3}
 
 
-def load_clips(doc, morph_targets: dict[int, int]) -> tuple[KeyframeClip, ...]:
+def load_clips(doc, morph_targets: dict[int, int],
+               notices: list[str] | None = None) -> tuple[KeyframeClip, ...]:
     """Every animation of the document. morph_targets: node -> the number of morph
-    targets of the mesh it instances (the width of its weights channels)."""
-    return tuple(load_clip(doc, a, morph_targets)
+    targets of the mesh it instances (the width of its weights channels); notices gets
+    a line per sampler whose keys were sorted."""
+    notices = [] if notices is None else notices
+    return tuple(load_clip(doc, a, morph_targets, notices)
                  for a in range(len(doc.json.get("animations", []))))
 
 
-def load_clip(doc, a: int, morph_targets: dict[int, int]) -> KeyframeClip:
+def load_clip(doc, a: int, morph_targets: dict[int, int],
+              notices: list[str] | None = None) -> KeyframeClip:
     animation = doc.json["animations"][a]
-    channels = []
+    channels, told = [], set()
     for c, channel in enumerate(animation["channels"]):
         target = channel["target"]
         if "node" not in target:      # targets only an extension defines
@@ -30,7 +42,10 @@ def load_clip(doc, a: int, morph_targets: dict[int, int]) -> KeyframeClip:
         where = f"/animations/{a}/samplers/{channel['sampler']}"
         sampler = animation["samplers"][channel["sampler"]]
         interpolation = sampler.get("interpolation", "LINEAR")
-        times = keyframe_times(doc, sampler["input"], f"{where}/input")
+        times, order, problem = keyframe_times(doc, sampler["input"], f"{where}/input")
+        if problem and where not in told and notices is not None:
+            notices.append(f"{where}: {problem}")
+            told.add(where)
         if path == "weights":
             width = morph_targets.get(node)
             if not width:
@@ -38,8 +53,11 @@ def load_clip(doc, a: int, morph_targets: dict[int, int]) -> KeyframeClip:
                                 f"weights of node {node}, which has no morph targets")
         else:
             width = WIDTHS[path]
-        values = keyframe_values(doc, sampler["output"], f"{where}/output", len(times), width,
-                                 interpolation)
+        keys = doc.json["accessors"][sampler["input"]]["count"]
+        values = keyframe_values(doc, sampler["output"], f"{where}/output", keys, width,
+                                 interpolation)[order]
+        if path in ("translation", "scale"):
+            check_magnitude(doc, values, f"{where}/output", "key")
         if path == "rotation":
             values = xyzw_to_wxyz(values)
             if interpolation != "CUBICSPLINE":
@@ -49,16 +67,28 @@ def load_clip(doc, a: int, morph_targets: dict[int, int]) -> KeyframeClip:
     return KeyframeClip(name=animation.get("name", ""), channels=tuple(channels))
 
 
-def keyframe_times(doc, accessor: int, where: str) -> np.ndarray:
+def keyframe_times(doc, accessor: int, where: str) -> tuple[np.ndarray, np.ndarray, str]:
+    """(the increasing key times, (K,) the file's keys they come from, a notice or '').
+
+    Out of order: sorted, stably; at equal times only the last key in file order stays
+    (see the module docstring)."""
     times = np.asarray(doc.accessor(accessor), dtype=np.float64).reshape(-1)
     if not len(times):
         raise doc.error(where, "has no keyframes")
-    steps = np.flatnonzero(np.diff(times) <= 0)
-    if steps.size:
-        k = int(steps[0])
-        raise doc.error(where, f"keyframe times must increase: key {k + 1} at {times[k + 1]:g} "
-                        f"s follows {times[k]:g} s")
-    return times
+    order = np.arange(len(times))
+    if np.all(np.diff(times) > 0):
+        return times, order, ""
+    problem = []
+    if np.any(np.diff(times) < 0):
+        order = np.argsort(times, kind="stable")
+        problem.append("keyframe times out of order; sorted (as Blender reads them)")
+    ordered = times[order]
+    last = np.append(ordered[1:] != ordered[:-1], True)    # the last key at each time
+    if not last.all():
+        dropped = int((~last).sum())
+        problem.append(f"{dropped} key{'s' * (dropped > 1)} at a time that a later key has "
+                       "too; the last one kept")
+    return times[order[last]], order[last], "; ".join(problem)
 
 
 def keyframe_values(doc, accessor: int, where: str, keys: int, width: int,

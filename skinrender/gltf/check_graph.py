@@ -3,8 +3,9 @@
 The hierarchy must be a set of disjoint trees (glTF 2.0, 3.5.1): no node is its own
 ancestor, none has two parents, and a scene lists only root nodes. Also checked here: a
 node with a skin has a mesh whose primitives all carry JOINTS_0 and WEIGHTS_0; a node's
-morph weights match its mesh's targets; matrix excludes translation/rotation/scale; a
-skin's skeleton is an ancestor (or itself) of every joint.
+morph weights match its mesh's targets; matrix excludes translation/rotation/scale. A
+skin's ``skeleton`` that is not a common root of its joints is no error: it is only a
+hint, which three.js and Blender ignore (the loader tells it in a notice, skins.py).
 """
 
 from __future__ import annotations
@@ -84,21 +85,6 @@ def _check_acyclic(fields, parents) -> None:
             n = parents[n]
         for k in path:
             settled[k] = True
-
-
-def check_skeletons(fields, parents) -> None:
-    """A skin's skeleton node is an ancestor of, or is, each of its joints."""
-    for s, skin in enumerate(fields.root.get("skins", [])):
-        root = skin.get("skeleton")
-        if root is None:
-            continue
-        for j, joint in enumerate(skin["joints"]):
-            n = joint
-            while n is not None and n != root:
-                n = parents[n]
-            if n is None:
-                raise fields.error(f"/skins/{s}/joints/{j}", f"joint node {joint} is not "
-                                   f"under the skin's skeleton node {root}")
 
 
 def check_scenes(fields, parents) -> None:

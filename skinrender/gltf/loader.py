@@ -18,11 +18,15 @@ from .document import load_document
 from .materials import Materials
 from .meshes import Parts
 from .nodes import load_skeleton, scene_nodes
-from .skins import load_skins
+from .skins import load_skins, skeleton_hints
 
 
 def load_gltf(path: str | os.PathLike) -> Model:
-    """Load a .glb or .gltf file: every node, skin and clip; the default scene's primitives."""
+    """Load a .glb or .gltf file: every node, skin and clip; the default scene's primitives.
+
+    A file with nothing to draw (no triangles in the default scene: an empty scene, points
+    or lines only, an animation-only file) is a Model without parts, its nodes, skins and
+    clips intact; what cannot use it says so (:meth:`Model.nothing_to_draw`)."""
     doc = load_document(path)
     skeleton = load_skeleton(doc)
     skins = load_skins(doc)
@@ -31,8 +35,9 @@ def load_gltf(path: str | os.PathLike) -> Model:
     in_scene = scene_nodes(doc)
     drawn = parts.for_nodes(in_scene)
     morph_targets = morph_target_counts(doc)
-    clips = load_clips(doc, morph_targets)
-    notices = parts.notices + outside_scene(skins, in_scene, skeleton)
+    notices = skeleton_hints(doc, skeleton.parents)
+    clips = load_clips(doc, morph_targets, notices)
+    notices = parts.notices + notices + outside_scene(skins, in_scene, skeleton)
     return Model(skeleton=skeleton, skins=skins, parts=tuple(drawn), clips=clips,
                  key_poses=key_poses(skeleton, clips), name=Path(path).stem,
                  source=os.fspath(path), kind="gltf", info=materials.describe(),

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..model import MeshPart
 from ..skinning import normalize_rows
+from .limits import check_magnitude
 from .plugins import texture_uv
 
 TRIANGLES, STRIP, FAN = 4, 5, 6
@@ -78,7 +79,9 @@ class Parts:
 
     def part(self, n, node, mesh, primitive, where, defaults) -> MeshPart:
         doc, attributes = self.doc, primitive["attributes"]
-        vertices = np.asarray(doc.accessor(attributes["POSITION"]), dtype=np.float64)
+        vertices = check_magnitude(doc, np.asarray(doc.accessor(attributes["POSITION"]),
+                                                   dtype=np.float64),
+                                   f"{where}/attributes/POSITION", "vertex")
         count = len(vertices)
         faces = self.faces(primitive, where, count)
         normals = None
@@ -191,6 +194,9 @@ class Parts:
                     if len(values) != count:
                         raise self.doc.error(f"{where}/targets/{t}/{name}", f"{len(values)} "
                                              f"values for {count} vertices")
+                    if name == "POSITION":
+                        check_magnitude(self.doc, values, f"{where}/targets/{t}/POSITION",
+                                        "vertex")
                     array[t] = values
         weights = np.zeros(len(targets)) if defaults is None else np.asarray(defaults, float)
         if len(weights) != len(targets):

@@ -12,6 +12,7 @@ import numpy as np
 from ..model import Skeleton
 from ..quaternions import matrix_to_quaternion, normalize_quaternions
 from ..rig import compose
+from .limits import check_magnitude
 
 
 def xyzw_to_wxyz(q: np.ndarray) -> np.ndarray:
@@ -47,6 +48,10 @@ def load_skeleton(doc) -> Skeleton:
     for i, node in enumerate(nodes):
         for child in node.get("children", []):
             parents[child] = i
+        for key in ("matrix", "translation", "scale"):
+            if key in node:
+                check_magnitude(doc, np.asarray(node[key], dtype=np.float64), f"/nodes/{i}/{key}",
+                                "component")
         names.append(node.get("name") or f"node{i}")
         if "matrix" in node:
             rest_local[i] = column_major(node["matrix"])

@@ -15,10 +15,13 @@ covers (the first problem found is raised as a FormatError at its JSON pointer):
   input/output, scene nodes and the top-level ``scene``;
 - accessor data lies inside its bufferView and buffer, aligned (check_data.py);
 - accessors have the types their uses need (usage.py, check_meshes.py,
-  check_animations.py); the node hierarchy is a forest (check_graph.py).
+  check_animations.py); the node hierarchy is a forest (check_graph.py);
+- the implemented extensions' objects (their plug-ins' checks: extensions.py).
 Not checked here, because they need the data: sparse indices' order and range, NaN or
 infinite floats (both in accessors.py), buffers' real lengths, keyframe times' order
-and index values against vertex counts (the loader's).
+and index values against vertex counts (the loader's); compressed streams (decoded
+when first read). What engines tolerate is no error here either: a skin's skeleton that
+is not its joints' common root, keyframe times out of order (the loader's notices).
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from .check_animations import check_animations
 from .check_assets import (check_cameras, check_images, check_materials, check_samplers,
                            check_textures)
 from .check_data import check_accessors, check_buffer_views, check_buffers
-from .check_graph import check_nodes, check_scenes, check_skeletons
+from .check_graph import check_nodes, check_scenes
 from .check_meshes import check_meshes, check_skins
 from .extensions import check_extensions
 from .fields import SINGULAR, Fields
@@ -57,7 +60,6 @@ def validate(path: str | os.PathLike, root: dict) -> None:
     check_meshes(fields)
     check_skins(fields)
     parents = check_nodes(fields)
-    check_skeletons(fields, parents)
     check_scenes(fields, parents)
     check_animations(fields)
 
