@@ -71,20 +71,51 @@ class Skin:
     name: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Texture:
     """An image and how to sample it.
 
-    image: (H, W, 4) uint8 sRGB(A); filters and wraps are OpenGL enums as in glTF
-    (None: the renderer's default).
+    source: the (H, W, 4) uint8 sRGB(A) pixels, or an image decoded on first use (an
+    object with ``size`` (W, H), ``pixels(longest)`` and ``label``: a glTF image, see
+    :class:`.gltf.images.LazyImage`), shared by every texture that uses it; filters and
+    wraps are OpenGL enums as in glTF (None: the renderer's default).
     """
 
-    image: np.ndarray
+    source: object
     mag_filter: int | None = None
     min_filter: int | None = None
     wrap_s: int = 10497          # REPEAT, glTF's default
     wrap_t: int = 10497
     name: str = ""
+
+    @property
+    def image(self) -> np.ndarray:
+        """(H, W, 4) uint8: every pixel (decoded now if it was not)."""
+        return self.pixels()
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height), without decoding."""
+        if isinstance(self.source, np.ndarray):
+            return self.source.shape[1], self.source.shape[0]
+        return self.source.size
+
+    @property
+    def label(self) -> str:
+        """What messages call the image."""
+        return getattr(self.source, "label", None) or f"texture {self.name or '(unnamed)'}"
+
+    def pixels(self, longest: int | None = None) -> np.ndarray:
+        """(H, W, 4) uint8, reduced (block means) so that no side exceeds ``longest``."""
+        if not isinstance(self.source, np.ndarray):
+            return self.source.pixels(longest)
+        image = self.source
+        factor = 1 if longest is None else max(1, -(-max(image.shape[:2]) // longest))
+        if factor == 1:
+            return image
+        from PIL import Image
+
+        return np.asarray(Image.fromarray(image, "RGBA").reduce(factor), dtype=np.uint8)
 
 
 @dataclass(frozen=True)

@@ -134,8 +134,9 @@ def test_back_faces_are_culled_unless_double_sided(tmp_path):
 
 
 def test_images_that_nothing_draws_are_not_decoded(tmp_path, monkeypatch):
-    """A load decodes the images its parts draw, no other: an unused image that does not
-    decode fails nothing, and `info` lists every texture from the images' headers."""
+    """A load decodes no image (the parts' are decoded when a renderer first needs them,
+    once): an unused image that does not decode fails nothing, and `info` lists every
+    texture from the images' headers, decoding none."""
     from click.testing import CliRunner
 
     from skinrender.cli import main
@@ -156,11 +157,16 @@ def test_images_that_nothing_draws_are_not_decoded(tmp_path, monkeypatch):
     decoded = []
     decode = images.decode_image
     monkeypatch.setattr("skinrender.gltf.document.decode_image",
-                        lambda data: decoded.append(data) or decode(data))
+                        lambda data, factor=1: decoded.append(data) or decode(data, factor))
     model = load_model(str(path))
-    assert len(decoded) == 1 and decode(decoded[0]).shape == (2, 2, 4)
+    assert decoded == []
     result = CliRunner().invoke(main, ["info", "--model", str(path)])
     assert result.exit_code == 0, result.output
     assert f"image {big} 7x6 (image/png)" in result.output
     assert f"image {bad} that does not decode (image/png)" in result.output
+    assert decoded == []
     assert len(model.parts) == 1
+    texture = model.parts[0].material.texture
+    assert texture.size == (2, 2) and decoded == []
+    assert texture.image.shape == (2, 2, 4) and texture.image is texture.image
+    assert len(decoded) == 1

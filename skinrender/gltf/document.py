@@ -120,8 +120,11 @@ class Document:
             self._accessors[i] = values
         return self._accessors[i]
 
-    def image(self, i: int) -> np.ndarray:
-        """Image ``i`` decoded to (H, W, 4) uint8 RGBA (read-only)."""
+    def image(self, i: int, factor: int = 1) -> np.ndarray:
+        """Image ``i`` decoded to (H, W, 4) uint8 RGBA (read-only); with ``factor``, each
+        side divided by it (block means) and not kept here (images.LazyImage keeps it)."""
+        if factor != 1:
+            return self._read_image(_check(self, "images", i), factor)
         if i not in self._images:
             self._images[i] = self._read_image(_check(self, "images", i))
         return self._images[i]
@@ -136,9 +139,9 @@ class Document:
         except ValueError as e:
             raise self.error(f"/images/{i}", f"does not decode as an image: {e}") from None
 
-    def _read_image(self, i: int) -> np.ndarray:
+    def _read_image(self, i: int, factor: int = 1) -> np.ndarray:
         try:
-            pixels = decode_image(self._image_bytes(i))
+            pixels = decode_image(self._image_bytes(i), factor)
         except ValueError as e:
             raise self.error(f"/images/{i}", f"does not decode as an image: {e}") from None
         pixels.flags.writeable = False

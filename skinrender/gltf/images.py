@@ -4,6 +4,12 @@ The bytes are decoded for what they are (PNG, JPEG, or any format Pillow reads),
 the declared mimeType. Pixels are used as stored: no EXIF rotation, no colour management
 (glTF 2.0, 3.8.3). 16-bit greys keep their high byte, as Pillow does for 16-bit colour.
 Images over Pillow's decompression-bomb limit (about 89 million pixels) are refused.
+
+A :class:`LazyImage` is one image of a document as the model's textures hold it: its size
+from the header alone, its pixels decoded the first time a renderer asks, once for every
+texture and part that uses it, and reduced once (Pillow's ``reduce``: the mean of each
+block of factor x factor pixels, on the stored sRGB values, as OpenGL's mipmaps of an
+sRGB texture stored as RGBA8 are made) where the renderer can use fewer pixels.
 """
 
 from __future__ import annotations
@@ -14,8 +20,9 @@ import warnings
 import numpy as np
 
 
-def decode_image(data: bytes) -> np.ndarray:
-    """(H, W, 4) uint8 RGBA pixels of an encoded image; ValueError(reason) when it does not
+def decode_image(data: bytes, factor: int = 1) -> np.ndarray:
+    """(H, W, 4) uint8 RGBA pixels of an encoded image, each side divided by ``factor``
+    (rounded up: Pillow's reduce, block means); ValueError(reason) when it does not
     decode."""
     from PIL import Image
 
@@ -24,9 +31,50 @@ def decode_image(data: bytes) -> np.ndarray:
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             with Image.open(io.BytesIO(data)) as image:
                 image.load()
-                return _rgba(image)
+                if factor == 1:
+                    return _rgba(image)
+                if image.mode.startswith("I"):
+                    rgba = Image.fromarray(_rgba(image), "RGBA")
+                else:
+                    rgba = image.convert("RGBA")
+                return np.asarray(rgba.reduce(factor), dtype=np.uint8).copy()
     except Exception as e:  # Pillow's decoders raise many types for bad data
         raise ValueError(_reason(e)) from None
+
+
+class LazyImage:
+    """Image ``index`` of Document ``doc``: ``size`` from its header, ``pixels(longest)``
+    decoded on first use and kept (read-only), at most ``longest`` pixels a side."""
+
+    def __init__(self, doc, index: int):
+        self.doc = doc
+        self.index = index
+        self.label = f"{doc.path}: /images/{index}"
+        name = doc.json["images"][index].get("name")
+        if name:
+            self.label += f" ({name!r})"
+        self._pixels: dict[int, np.ndarray] = {}
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height), from the header."""
+        return self.doc.image_size(self.index)
+
+    def factor(self, longest: int | None) -> int:
+        """The smallest whole factor that brings the longer side to ``longest`` or less."""
+        if longest is None:
+            return 1
+        return max(1, -(-max(self.size) // longest))
+
+    def pixels(self, longest: int | None = None) -> np.ndarray:
+        """(H, W, 4) uint8 RGBA, reduced by :meth:`factor` (decoded once per factor)."""
+        factor = self.factor(longest)
+        if factor not in self._pixels:
+            if factor == 1:
+                self._pixels[1] = self.doc.image(self.index)
+            else:
+                self._pixels[factor] = self.doc.image(self.index, factor)
+        return self._pixels[factor]
 
 
 def image_size(data: bytes) -> tuple[int, int]:

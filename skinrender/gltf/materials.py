@@ -1,6 +1,7 @@
 """glTF materials and textures, as far as skinrender draws them: the base colour (factor,
 texture with its sampler and UV set), alpha mode and cutoff, double-sidedness, metallic
-and roughness factors. Loaded once per index and shared by the parts that use them."""
+and roughness factors. Loaded once per index and shared by the parts that use them; an
+image is one LazyImage per index, decoded only when a renderer first needs its pixels."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from functools import lru_cache
 
 from ..errors import FormatError
 from ..model import Material, Texture
+from .images import LazyImage
 from .plugins import texture_set
 
 # glTF's default material (3.9.6): white, fully metallic and rough.
@@ -22,6 +24,7 @@ class Materials:
         self.doc = doc
         self.material = lru_cache(maxsize=None)(self._material)
         self.texture = lru_cache(maxsize=None)(self._texture)
+        self.image = lru_cache(maxsize=None)(lambda i: LazyImage(doc, i))
 
     def _material(self, index: int | None) -> Material:
         if index is None:
@@ -41,7 +44,7 @@ class Materials:
         sampler = {}
         if "sampler" in spec:
             sampler = self.doc.json["samplers"][spec["sampler"]]
-        return Texture(image=self.doc.image(spec["source"]),
+        return Texture(source=self.image(spec["source"]),
                        mag_filter=sampler.get("magFilter"), min_filter=sampler.get("minFilter"),
                        wrap_s=sampler.get("wrapS", 10497), wrap_t=sampler.get("wrapT", 10497),
                        name=spec.get("name", ""))

@@ -4,10 +4,18 @@ vertex buffer that each frame overwrites with new positions and normals.
 pyrender interleaves a primitive's vertex buffer as positions (3), normals (3), texture
 coordinates (2), colours (4); the columns that never change are filled once, and each
 frame only the first six are replaced before one glBufferSubData.
+
+Textures (:class:`Textures`): one pyrender texture, so one GL texture, per image (and
+sampler, and MASK cut) for the whole renderer, however many parts use it; its pixels are
+decoded on first use and, when the image is larger than the render can show (over
+:data:`MAX_TEXTURE` on a side, or over :data:`TEXTURE_RENDER_RATIO` times the longer side
+of the render, supersampling included), reduced once by a whole factor (block means in
+sRGB, as the GL's own mipmaps are made), with a notice naming the image and both sizes.
 """
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,36 +74,87 @@ def encloses_volume(vertices: np.ndarray, faces: np.ndarray) -> bool:
                            np.cross(corners[:, 1], corners[:, 2])).sum()) > 0
 
 
-def masked_texture(material: Material) -> np.ndarray | None:
-    """For alphaMode MASK: the texture with alpha cut to 0 or 255 at the cutoff (pyrender
-    has no alpha test, so masked parts are drawn blended with a binary alpha)."""
+# A texture is kept to at most this many pixels a side, and to this many times the longer
+# side of the render: more pixels than that only cost memory (a 6000 x 6000 RGBA image
+# is 144 MB, and llvmpipe keeps it again with its mipmaps) and change nothing drawn.
+MAX_TEXTURE = 4096
+TEXTURE_RENDER_RATIO = 4
+_TOLD: set = set()      # the downsampling notices this process has given
+
+
+def texture_limit(render_size: tuple[int, int]) -> int:
+    """The longest side a texture keeps for a render of (width, height) pixels."""
+    return min(MAX_TEXTURE, TEXTURE_RENDER_RATIO * max(render_size))
+
+
+def masked_texture(material: Material, image: np.ndarray | None = None) -> np.ndarray | None:
+    """For alphaMode MASK: the texture (or ``image``, its pixels) with alpha cut to 0 or
+    255 at the cutoff (pyrender has no alpha test, so masked parts are drawn blended with
+    a binary alpha)."""
     if material.texture is None:
         return None
-    image = material.texture.image.copy()
+    image = (material.texture.image if image is None else image).copy()
     alpha = image[..., 3].astype(np.float64) / 255.0 * material.base_color[3]
     image[..., 3] = np.where(alpha >= material.alpha_cutoff, 255, 0)
     return image
 
 
-def pyrender_material(pyrender, material: Material, cull: bool):
-    """A pyrender MetallicRoughnessMaterial for a model Material."""
-    base = list(material.base_color)
-    mode, image = material.alpha_mode, None
-    if material.texture is not None:
-        image = material.texture.image
-    if mode == "MASK":
-        image = masked_texture(material)
-        base[3] = 1.0
-        mode = "BLEND" if image is not None else "OPAQUE"
-    texture = None
-    if image is not None:
+class Textures:
+    """The pyrender textures of one renderer: one per image, sampler and MASK cut, its
+    pixels at most ``longest`` a side (see the module docstring)."""
+
+    def __init__(self, pyrender, longest: int | None = None, render_size=None):
+        self.pyrender = pyrender
+        self.longest = longest
+        self.render_size = render_size
+        self._made: dict = {}
+
+    def get(self, material: Material):
+        """The base-colour texture of ``material`` as a pyrender Texture, or None."""
         t = material.texture
-        sampler = pyrender.Sampler(magFilter=t.mag_filter, minFilter=t.min_filter,
-                                   wrapS=t.wrap_s, wrapT=t.wrap_t)
-        # pyrender flips images upside down for OpenGL; glTF's UVs start at the image's top
-        # row, so flipping first makes v address rows as glTF means.
-        texture = pyrender.Texture(source=np.ascontiguousarray(image[::-1]),
-                                   source_channels="RGBA", sampler=sampler)
+        if t is None:
+            return None
+        mask = (material.alpha_cutoff, material.base_color[3]) \
+            if material.alpha_mode == "MASK" else None
+        key = (id(t.source), t.mag_filter, t.min_filter, t.wrap_s, t.wrap_t, mask)
+        if key not in self._made:
+            image = self._pixels(t)
+            if mask is not None:
+                image = masked_texture(material, image)
+            sampler = self.pyrender.Sampler(magFilter=t.mag_filter, minFilter=t.min_filter,
+                                            wrapS=t.wrap_s, wrapT=t.wrap_t)
+            # pyrender flips images upside down for OpenGL; glTF's UVs start at the image's
+            # top row, so flipping first makes v address rows as glTF means.
+            texture = self.pyrender.Texture(source=np.ascontiguousarray(image[::-1]),
+                                            source_channels="RGBA", sampler=sampler)
+            self._made[key] = (t.source, texture)     # the source kept: its id stays unique
+        return self._made[key][1]
+
+    def _pixels(self, texture) -> np.ndarray:
+        image = texture.pixels(self.longest)
+        width, height = texture.size
+        if (image.shape[1], image.shape[0]) != (width, height):
+            notice = (f"{texture.label}: the {width}x{height} image is downsampled to "
+                      f"{image.shape[1]}x{image.shape[0]} for a render of "
+                      f"{self.render_size[0]}x{self.render_size[1]} (textures keep at most "
+                      f"{self.longest} pixels a side: {MAX_TEXTURE}, and "
+                      f"{TEXTURE_RENDER_RATIO} times the render's size)")
+            if notice not in _TOLD:
+                _TOLD.add(notice)
+                print(f"skinrender: note: {notice}", file=sys.stderr)
+        return image
+
+
+def pyrender_material(pyrender, material: Material, cull: bool,
+                      textures: Textures | None = None):
+    """A pyrender MetallicRoughnessMaterial for a model Material (its texture from
+    ``textures``, shared, or made for it alone)."""
+    base = list(material.base_color)
+    mode = material.alpha_mode
+    texture = (textures or Textures(pyrender)).get(material)
+    if mode == "MASK":
+        base[3] = 1.0
+        mode = "BLEND" if texture is not None else "OPAQUE"
     return pyrender.MetallicRoughnessMaterial(
         baseColorFactor=base, baseColorTexture=texture, metallicFactor=material.metallic,
         roughnessFactor=material.roughness, alphaMode=mode, doubleSided=not cull)
@@ -104,7 +163,8 @@ def pyrender_material(pyrender, material: Material, cull: bool):
 class PartBuffer:
     """One part's primitive and its per-frame vertex data (see the module docstring)."""
 
-    def __init__(self, pyrender, part: DrawPart, vertex_count: int):
+    def __init__(self, pyrender, part: DrawPart, vertex_count: int,
+                 textures: Textures | None = None):
         self.part = part
         faces = np.asarray(part.faces, dtype=np.int64)
         corners = faces.reshape(-1) if part.flat else None
@@ -119,7 +179,7 @@ class PartBuffer:
             columns.append(colors)
         self.data = np.ascontiguousarray(np.hstack(columns), dtype=np.float32)
         indices = np.arange(count).reshape(-1, 3) if part.flat else faces
-        material = pyrender_material(pyrender, part.material, part.cull)
+        material = pyrender_material(pyrender, part.material, part.cull, textures)
         self.primitive = pyrender.Primitive(positions=self.data[:, :3], normals=self.data[:, 3:6],
                                             texcoord_0=uv, color_0=colors, indices=indices,
                                             material=material)

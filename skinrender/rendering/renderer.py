@@ -16,7 +16,7 @@ from .backends import ALL_PACKAGES, PACKAGES, choose_backend, import_pyrender
 from .camera import YFOV, DrawFrame
 from .floor import FLOOR, Floor, floor_mesh
 from .lights import HEADLIGHT, Lighting, direction_to, light_pose, pyrender_light
-from .parts import DrawPart, PartBuffer, pyrender_material
+from .parts import DrawPart, PartBuffer, Textures, pyrender_material, texture_limit
 from .shadows import SHADOW_DEFINES, KeyShadow, shadow_program
 from .supersample import Downsampler, single_sampled
 
@@ -196,7 +196,10 @@ class Renderer:
 
     def _upload(self, posed: list) -> None:
         if self._buffers is None:
-            self._buffers = [PartBuffer(self._pyrender, part, len(p.vertices))
+            # One texture per image for all parts, no larger than this render can show.
+            textures = Textures(self._pyrender, texture_limit(self.render_size),
+                                self.render_size)
+            self._buffers = [PartBuffer(self._pyrender, part, len(p.vertices), textures)
                              for part, p in zip(self.parts, posed)]
             for buffer in self._buffers:
                 self.scene.add(self._pyrender.Mesh([buffer.primitive]))
