@@ -83,3 +83,12 @@ def corpus_ogre():
     if not (folder / "mesh.obj").exists():
         pytest.skip("../shared/corpus/fast-ogre is not here")
     return folder
+
+
+@pytest.fixture(scope="session")
+def compressed(tmp_path_factory):
+    """Draco, meshopt and quantized versions of glTF files, made once per session
+    (tests/compressed.py)."""
+    from .compressed import Compressed
+
+    return Compressed(tmp_path_factory.mktemp("compressed"))
