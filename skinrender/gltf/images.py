@@ -7,9 +7,11 @@ Images over Pillow's decompression-bomb limit (about 89 million pixels) are refu
 
 A :class:`LazyImage` is one image of a document as the model's textures hold it: its size
 from the header alone, its pixels decoded the first time a renderer asks, once for every
-texture and part that uses it, and reduced once (Pillow's ``reduce``: the mean of each
-block of factor x factor pixels, on the stored sRGB values, as OpenGL's mipmaps of an
-sRGB texture stored as RGBA8 are made) where the renderer can use fewer pixels.
+texture and part that uses it, and reduced once where the renderer can use fewer pixels:
+Pillow's ``reduce`` by a whole factor, the mean of each block of factor x factor pixels
+on the stored sRGB values (as OpenGL makes the mipmaps of a texture stored as RGBA8),
+colours weighted by alpha (Pillow premultiplies RGBA: a transparent pixel lends its
+block no colour).
 """
 
 from __future__ import annotations
