@@ -34,11 +34,70 @@
 // geometry and animation are compared, so the file is rewritten in memory first: its
 // images, textures, samplers and materials are dropped, and all of its buffers (the GLB's
 // BIN chunk, data: URIs, files beside it; never a file outside its folder) are joined into
-// the one BIN chunk of a GLB that three.js parses from memory.
+// the one BIN chunk of a GLB that three.js parses from memory. A buffer without data (a
+// meshopt fallback) becomes zeros of its byteLength; EXT_meshopt_compression's own buffer
+// references move with the buffers.
+//
+// Compressed files are decoded by three.js's own decoders: EXT_meshopt_compression by
+// examples/jsm/libs/meshopt_decoder.module.js, KHR_draco_mesh_compression by DRACOLoader
+// with examples/jsm/libs/draco/draco_decoder.wasm (Google's decoder, WebAssembly).
+// DRACOLoader runs the decoder in a Web Worker made from a Blob URL; node has neither
+// Worker nor file fetches, so its library files are read from node_modules and its worker
+// runs in this process, in a vm context of its own (InProcessWorker below): the same
+// worker code, the same decoder, on this thread.
+import { resolveObjectURL } from "node:buffer";
 import fs from "node:fs";
 import path from "node:path";
+import { fileURLToPath } from "node:url";
+import vm from "node:vm";
 import * as THREE from "three";
+import { DRACOLoader } from "three/addons/loaders/DRACOLoader.js";
 import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
+import { MeshoptDecoder } from "three/addons/libs/meshopt_decoder.module.js";
+
+const DRACO_FOLDER = path.join(path.dirname(fileURLToPath(import.meta.resolve("three"))),
+                               "..", "examples", "jsm", "libs", "draco");
+
+// A Web Worker's interface over a vm context in this process: the worker's script is the
+// Blob behind its URL; messages go through queued microtasks, as a worker's are queued.
+class InProcessWorker {
+  constructor(url) {
+    const context = { console, WebAssembly, setTimeout, clearTimeout, TextDecoder };
+    context.self = context;
+    context.postMessage = (data) => queueMicrotask(() => this.onmessage?.({ data: mainRealm(data) }));
+    vm.createContext(context);
+    this.context = context;
+    this.ready = resolveObjectURL(url).text().then((source) => vm.runInContext(source, context));
+  }
+  postMessage(data) {
+    this.ready.then(() => this.context.onmessage({ data }));
+  }
+  terminate() {}
+}
+
+// The worker's typed arrays belong to its context's realm; three.js tests some with
+// instanceof, so they come back as this realm's arrays (a worker's would be cloned too).
+function mainRealm(message) {
+  const copy = (array) => new globalThis[array.constructor.name](array);
+  const geometry = message.geometry;
+  if (geometry) {
+    if (geometry.index) geometry.index.array = copy(geometry.index.array);
+    for (const attribute of geometry.attributes) attribute.array = copy(attribute.array);
+  }
+  return message;
+}
+
+class NodeDRACOLoader extends DRACOLoader {
+  _loadLibrary(url, responseType) {
+    const bytes = fs.readFileSync(path.join(DRACO_FOLDER, path.basename(url)));
+    return Promise.resolve(responseType === "text" ? bytes.toString("utf8")
+      : bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength));
+  }
+}
+
+globalThis.Worker = InProcessWorker;
+const dracoLoader = new NodeDRACOLoader();
+dracoLoader.setWorkerLimit(1);
 
 const GLB_MAGIC = 0x46546c67, JSON_CHUNK = 0x4e4f534a, BIN_CHUNK = 0x004e4942;
 
@@ -68,8 +127,8 @@ function readContainer(file) {
 function bufferBytes(file, json, bin, index) {
   const buffer = json.buffers[index];
   if (buffer.uri === undefined) {
-    if (index !== 0 || bin === null) fail(`${file}: buffer ${index} has no uri and no BIN chunk`);
-    return bin;
+    if (index === 0 && bin !== null) return bin;
+    return Buffer.alloc(buffer.byteLength);     // a placeholder (a meshopt fallback)
   }
   const match = /^data:[^,]*?(;base64)?,(.*)$/s.exec(buffer.uri);
   if (match) {
@@ -138,6 +197,11 @@ function geometryGlb(file, jointRoots) {
   for (const view of json.bufferViews || []) {
     view.byteOffset = (view.byteOffset || 0) + starts[view.buffer];
     view.buffer = 0;
+    const meshopt = view.extensions?.EXT_meshopt_compression;
+    if (meshopt) {
+      meshopt.byteOffset = (meshopt.byteOffset || 0) + starts[meshopt.buffer];
+      meshopt.buffer = 0;
+    }
   }
   json.buffers = length ? [{ byteLength: data.length }] : [];
   for (const key of ["images", "textures", "samplers", "materials"]) delete json[key];
@@ -260,7 +324,8 @@ async function main() {
   // A fresh load per clip: no clip sees another's leftovers.
   let rotationError = 0;
   const load = async () => {
-    const loaded = await new GLTFLoader().parseAsync(glb.slice(0), "");
+    const loader = new GLTFLoader().setDRACOLoader(dracoLoader).setMeshoptDecoder(MeshoptDecoder);
+    const loaded = await loader.parseAsync(glb.slice(0), "");
     if (options.has("--unit-rotations")) {
       rotationError = Math.max(rotationError, unitRotations(loaded));
     }

@@ -2,7 +2,10 @@
 implementation that real users trust (scripts/threejs-pose.mjs, three pinned in
 package.json, installed by ``make setup``; the tests skip without node or the package).
 
-For every file of ../shared/corpus/gltf/ (when present) and the scenes built in code
+For every file of ../shared/corpus/gltf/ (when present), its Draco and meshopt versions
+(glTF-Transform's, tests/compressed.py: decoded by three.js's own DRACOLoader and meshopt
+decoder, see scripts/threejs-pose.mjs, so that skinrender's decoding is compared vertex
+by vertex, in the decoder's order), and the scenes built in code
 (tests/gltf_scenes.py's rig: a skinned node with its own transform, joints under a
 transformed non-joint root, a joint outside the scene, STEP and CUBICSPLINE channels;
 tests/test_gltf_features.py's morph targets: mesh and node default weights and an
@@ -163,7 +166,10 @@ def corpus_params():
     if not files:
         return [pytest.param(None, id="corpus", marks=pytest.mark.skip(
             reason="../shared/corpus/gltf is not here"))]
-    return [pytest.param(("corpus", f), id=f.name) for f in files]
+    return [pytest.param(("corpus", f), id=f.name) for f in files] + [
+        pytest.param(("compressed", (f, variant)), id=f"{f.name}-{variant}",
+                     marks=pytest.mark.slow)         # each its own three.js run: 1 s
+        for f in files for variant in ("draco", "meshopt")]
 
 
 @dataclass
@@ -185,6 +191,10 @@ def case(request, tmp_path_factory) -> Case:
         writer, roots = BUILT[what]
         path = writer(tmp_path_factory.mktemp(what))
         name = f"the {what} scene"
+    elif kind == "compressed":
+        source, variant = what
+        path = request.getfixturevalue("compressed").get(source, variant)
+        name = f"{source.name} ({variant})"
     else:
         path, name = what, what.name
     model = load_model(path)
