@@ -270,3 +270,73 @@ def test_meshopt_streams_refuse_malformed_bytes():
     with pytest.raises(CodecError, match="numbers"):
         decode_indices(b"\xd1\x80\x80\x01\x02" + bytes(4), 3)
     assert decode_indices(b"\xd1\x04\x04" + bytes(4), 2).tolist() == [1, 2]
+
+
+# --- the extensions' JSON, checked by the validation pass ---------------------------------
+
+def with_json(path, edit, out):
+    """The GLB at ``path`` with its JSON chunk edited by ``edit(root)``, written to ``out``."""
+    data = path.read_bytes()
+    length = struct.unpack_from("<I", data, 12)[0]
+    root = json.loads(data[20:20 + length])
+    edit(root)
+    text = json.dumps(root).encode()
+    text += b" " * (-len(text) % 4)
+    rest = data[20 + length:]
+    out.write_bytes(struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(text) + len(rest))
+                    + struct.pack("<II", len(text), 0x4E4F534A) + text + rest)
+    return out
+
+
+def meshopt_view(root, mode="ATTRIBUTES"):
+    return next(v for v in root["bufferViews"]
+                if v.get("extensions", {}).get("EXT_meshopt_compression", {}).get("mode") == mode)
+
+
+def draco_primitive(root):
+    return root["meshes"][0]["primitives"][0]
+
+
+BAD_JSON = [
+    ("meshopt", "a mode that is not one", lambda r: meshopt_view(r)["extensions"][
+        "EXT_meshopt_compression"].update(mode="LINES"), "/extensions/EXT_meshopt_compression/mode",
+     "'LINES' is not one of 'ATTRIBUTES', 'TRIANGLES', 'INDICES'"),
+    ("meshopt", "a filter on indices", lambda r: meshopt_view(r, "TRIANGLES")["extensions"][
+        "EXT_meshopt_compression"].update(filter="OCTAHEDRAL"), "/extensions/EXT_meshopt_compression",
+     "filter OCTAHEDRAL is only for ATTRIBUTES, not TRIANGLES"),
+    ("meshopt", "a view of another length", lambda r: meshopt_view(r).update(
+        byteLength=meshopt_view(r)["byteLength"] + 4), "/extensions/EXT_meshopt_compression",
+     "but the bufferView's byteLength is"),
+    ("meshopt", "data from the fallback", lambda r: meshopt_view(r)["extensions"][
+        "EXT_meshopt_compression"].update(buffer=1), "/extensions/EXT_meshopt_compression/buffer",
+     "buffer 1 is a fallback buffer"),
+    ("draco", "an attribute the primitive lacks", lambda r: draco_primitive(r)["extensions"][
+        "KHR_draco_mesh_compression"]["attributes"].update(COLOR_0=9),
+     "/meshes/0/primitives/0/extensions/KHR_draco_mesh_compression/attributes/COLOR_0",
+     "COLOR_0 is not an attribute of the primitive"),
+    ("draco", "an id twice", lambda r: draco_primitive(r)["extensions"][
+        "KHR_draco_mesh_compression"]["attributes"].update(TEXCOORD_0=0),
+     "/meshes/0/primitives/0/extensions/KHR_draco_mesh_compression/attributes/TEXCOORD_0",
+     "Draco attribute id 0 is also"),
+    ("draco", "an id the stream lacks", lambda r: draco_primitive(r)["extensions"][
+        "KHR_draco_mesh_compression"]["attributes"].update(TEXCOORD_0=7),
+     "/meshes/0/primitives/0/extensions/KHR_draco_mesh_compression/attributes/TEXCOORD_0",
+     "the Draco stream has no attribute with id 7"),
+    ("draco", "a count the stream does not have", lambda r: r["accessors"][
+        draco_primitive(r)["indices"]].update(count=6),
+     "/meshes/0/primitives/0/extensions/KHR_draco_mesh_compression",
+     "indices), but accessor"),
+]
+
+
+@pytest.mark.parametrize("variant, what, edit, pointer, phrase", BAD_JSON,
+                         ids=[b[1] for b in BAD_JSON])
+def test_the_extensions_json_is_checked_at_its_pointer(compressed, tmp_path, variant, what,
+                                                         edit, pointer, phrase):
+    source = next((s for s in SOURCES if s.name == "CesiumMan.glb"), SOURCES[0])
+    path = with_json(compressed.get(source, variant), edit, tmp_path / "bad.glb")
+    with pytest.raises(FormatError) as info:
+        load_everything(path)
+    message = str(info.value)
+    assert "\n" not in message and message.startswith(f"{path}: ")
+    assert pointer in message.split(": ")[1] and phrase in message, message
