@@ -12,7 +12,9 @@ the low-level layer: containers, validation, binary data, images.
 Modules: container (GLB and JSON parsing), validate and check_* (the validation pass on
 the JSON alone), fields (located typed reads), usage (accessor rules per role), layout
 (component and element sizes), uris (data URIs and safe relative files), accessors,
-images, document, builder.
+images (decoded on first use), document, builder, limits (the 1e12 limit on places);
+the extensions' plug-ins (plugins): draco (KHR_draco_mesh_compression, with DracoPy),
+meshopt and meshopt_codec (EXT_meshopt_compression, decoded in numpy).
 """
 
 from .builder import GltfBuilder
