@@ -94,8 +94,9 @@ def test_info_and_load_decode_no_image(tmp_path):
 @pytest.mark.slow       # two child processes that render: about 6 s
 def test_an_image_on_many_parts_is_decoded_once_and_reduced(tmp_path):
     """A 6000 x 6000 image on 12 parts, posed at 64 x 48: decoded once (144 MB as RGBA),
-    reduced once to 250 x 250 (by 24: at most 4 x 64 a side), one GL texture. It took 4.5 GB: a copy, a pyrender
-    texture and llvmpipe's texture and mipmaps for every part."""
+    reduced once to 250 x 250 (by 24: at most 4 x 64 a side), one GL texture: 261 MB
+    more than with a 2 x 2 texture (measured). On main it took 4,455 MB more: a copy, a
+    pyrender texture and llvmpipe's texture and mipmaps for every part."""
     large = textured(tmp_path, "large", png(6000, 6000), parts=12)
     small = textured(tmp_path, "small", png(2, 2), parts=12)
     args = ["pose", "--size", "64x48", "--backend", "osmesa"]

@@ -37,6 +37,8 @@ def decode_image(data: bytes, factor: int = 1) -> np.ndarray:
                     return _rgba(image)
                 if image.mode.startswith("I"):
                     rgba = Image.fromarray(_rgba(image), "RGBA")
+                elif image.mode == "RGBA":
+                    rgba = image            # no copy of what may be hundreds of MB
                 else:
                     rgba = image.convert("RGBA")
                 return np.asarray(rgba.reduce(factor), dtype=np.uint8).copy()
