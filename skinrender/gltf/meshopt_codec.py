@@ -269,35 +269,8 @@ def decode_triangles(data: bytes, count: int) -> np.ndarray:
                 else:
                     if pos > safe_end:
                         raise IndexError
-                    aux = data[pos]
-                    pos += 1
-                    feb, fec = aux >> 4, aux & 15
-                    if aux == 0:
-                        next_ = 0
-                    a = 0
-                    if code == 0xFE:
-                        a = next_
-                        next_ += 1
-                    b, c = _fifo_pair(vertices, vertex, feb, fec)
-                    if not feb:
-                        b = next_
-                        next_ += 1
-                    if not fec:
-                        c = next_
-                        next_ += 1
-                    for which in (0, 1, 2):
-                        if (code == 0xFF) if which == 0 else ((feb, fec)[which - 1] == 15):
-                            v = data[pos]
-                            pos += 1
-                            if v > 127:
-                                v, pos = _varint(data, v, pos)
-                            last = (last + ((v >> 1) ^ -(v & 1))) & 0xFFFFFFFF
-                            if which == 0:
-                                a = last
-                            elif which == 1:
-                                b = last
-                            else:
-                                c = last
+                    a, b, c, feb, fec, next_, last, pos = _explicit(
+                        data, pos, code, vertices, vertex, next_, last)
                 vertices[vertex] = a
                 vertex = (vertex + 1) & 15
                 vertices[vertex] = b
@@ -319,6 +292,38 @@ def decode_triangles(data: bytes, count: int) -> np.ndarray:
         raise CodecError(f"the triangle data ends at byte {pos}, not where the 16-byte table "
                          f"starts ({safe_end})")
     return np.array(out, dtype=np.uint32)
+
+
+def _explicit(data: bytes, pos: int, code: int, vertices, vertex: int, next_: int, last: int):
+    """Codes 0xfe and 0xff: a byte of data says where b and c come from (next, the
+    vertex FIFO, or an explicit index), and a is next (0xfe) or explicit (0xff); a zero
+    byte restarts next. Returns (a, b, c, feb, fec, next, last, pos)."""
+    aux = data[pos]
+    pos += 1
+    feb, fec = aux >> 4, aux & 15
+    if aux == 0:
+        next_ = 0
+    a = 0
+    if code == 0xFE:
+        a = next_
+        next_ += 1
+    b, c = _fifo_pair(vertices, vertex, feb, fec)
+    if not feb:
+        b = next_
+        next_ += 1
+    if not fec:
+        c = next_
+        next_ += 1
+    explicit = [code == 0xFF, feb == 15, fec == 15]
+    found = [a, b, c]
+    for k in range(3):          # in order a, b, c: each explicit one moves ``last``
+        if explicit[k]:
+            v = data[pos]
+            pos += 1
+            if v > 127:
+                v, pos = _varint(data, v, pos)
+            last = found[k] = (last + ((v >> 1) ^ -(v & 1))) & 0xFFFFFFFF
+    return (*found, feb, fec, next_, last, pos)
 
 
 def _fifo_pair(vertices, vertex, feb, fec):
