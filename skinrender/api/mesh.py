@@ -120,7 +120,7 @@ def posed_mesh(model, options: RenderOptions) -> PosedMesh:
 
     shot = shot_for(model, options)
     if not model.parts:
-        raise SkinrenderError(f"{model.source or model.name}: nothing to draw")
+        raise SkinrenderError(model.nothing_to_draw())
     vertices, faces, normals, normal_faces = pipeline.posed_mesh(shot)
     poser = Poser(model, options.method, options.up)
     time = shot.timeline.times([0])

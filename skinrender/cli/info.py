@@ -29,11 +29,16 @@ def describe(model, where: str) -> list[str]:
         return describe_bvh(model, where)
 
     from ..api.mesh import posed_mesh, still_options
+    from ..errors import SkinrenderError
 
-    rest = posed_mesh(model, still_options())
-    vertices, faces = rest.vertices, rest.faces
+    if model.parts:
+        rest = posed_mesh(model, still_options())
+        vertices, faces = rest.vertices, rest.faces
+    elif not model.skins:
+        raise SkinrenderError(model.nothing_to_draw())
+    else:       # a skeleton and clips, nothing to draw
+        vertices, faces = np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
     used = np.unique(faces)
-    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     kind = "glTF 2.0" if model.kind == "gltf" else "model folder"
     lines = [f"model     {model.name} ({where}, {kind})",
              f"vertices  {len(vertices)} ({len(used)} used by faces)",
@@ -60,9 +65,14 @@ def describe(model, where: str) -> list[str]:
     for key, values in model.info.items():
         lines.append(f"{key:<9} {len(values)}")
         lines += [f"  {i:3d} {text}" for i, text in enumerate(values)]
-    lines.append("bounds    min ({:.4g}, {:.4g}, {:.4g})  max ({:.4g}, {:.4g}, {:.4g})"
-                 .format(*lo, *hi))
-    lines.append(f"size      {hi[0] - lo[0]:.4g} x {hi[1] - lo[1]:.4g} x {hi[2] - lo[2]:.4g}")
+    if len(vertices):
+        lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+        lines.append("bounds    min ({:.4g}, {:.4g}, {:.4g})  max ({:.4g}, {:.4g}, {:.4g})"
+                     .format(*lo, *hi))
+        lines.append(f"size      {hi[0] - lo[0]:.4g} x {hi[1] - lo[1]:.4g} x "
+                     f"{hi[2] - lo[2]:.4g}")
+    else:
+        lines.append("bounds    - (no mesh: nothing to draw)")
     lines.append("skeleton")
     names, parents = model.joint_names, model.joint_parents
     for j, (name, parent) in enumerate(zip(names, parents)):
