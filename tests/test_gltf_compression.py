@@ -93,19 +93,26 @@ def pair(request, compressed):
     return variant, load_model(source), load_model(compressed.get(source, variant))
 
 
+def file_parts(model) -> list:
+    """The parts the file draws (an animation-only file has none: its skeleton is drawn as
+    bones built from its nodes, which glTF-Transform may prune)."""
+    return [part for part in model.parts if part.source != "bones"]
+
+
 def test_compressed_files_draw_the_same_parts_and_clips(pair):
     variant, original, model = pair
-    assert [len(p.faces) for p in model.parts] == [len(p.faces) for p in original.parts]
+    assert [len(p.faces) for p in file_parts(model)] == \
+        [len(p.faces) for p in file_parts(original)]
     assert [(c.name, c.duration) for c in model.clips] == \
         [(c.name, c.duration) for c in original.clips]
-    if original.parts:      # glTF-Transform prunes a skin that no mesh uses
+    if file_parts(original):      # glTF-Transform prunes a skin that no mesh uses
         assert model.joint_names == original.joint_names
 
 
 @pytest.mark.slow       # 28 files (7 of the corpus, 4 variants), every clip: about 10 s
 def test_compressed_files_pose_as_their_originals(pair):
     variant, original, model = pair
-    if not original.parts:      # an animation-only file: its nodes move the same
+    if not file_parts(original):      # an animation-only file: its nodes move the same
         poser, ours = Poser(original), Poser(model)
         names = model.skeleton.names
         same = [names.index(n) for n in original.skeleton.names]

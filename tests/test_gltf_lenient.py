@@ -159,19 +159,20 @@ def test_nothing_to_draw_is_one_line(tmp_path, what, command):
     assert not (tmp_path / "p.png").exists() and not (tmp_path / "p.gif").exists(), line
 
 
-def test_an_animation_only_file_is_described_and_not_drawn(tmp_path):
+def test_an_animation_only_file_is_described_and_drawn_as_bones(tmp_path):
     path = CORPUS / "gltf-motion" / "Med_MovementBasic.glb"
     if not path.exists():
         pytest.skip(f"{path} is not here")
     model = load_model(path)
-    assert model.parts == () and len(model.clips) == 11 and model.joint_count == 23
+    assert [part.source for part in model.parts] == ["bones"] and len(model.clips) == 11
+    assert "no mesh to draw; its skeleton is drawn as bones" in model.notices
     result = invoke(*COMMANDS["info"](path, tmp_path))
     assert result.exit_code == 0, result.output
-    assert "parts     0 (drawn primitives, in draw order)" in result.output
+    assert "parts     1 (drawn primitives, in draw order)" in result.output
     assert "clips     11" in result.output and "Traceback" not in result.output
     for command in ("pose", "play"):
-        one_line_failure(invoke(*COMMANDS[command](path, tmp_path)),
-                         "nothing to draw: 23 joints and 11 clips but no mesh")
+        result = invoke(*COMMANDS[command](path, tmp_path))
+        assert result.exit_code == 0, result.output
 
 
 # --- the 1e12 limit ---------------------------------------------------------------------------

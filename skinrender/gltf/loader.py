@@ -38,7 +38,9 @@ def load_gltf(path: str | os.PathLike) -> Model:
     notices = skeleton_hints(doc, skeleton.parents)
     clips = load_clips(doc, morph_targets, notices)
     notices = parts.notices + notices + outside_scene(skins, in_scene, skeleton)
-    if not drawn and (skins or clips):     # an animation-only file: draw its skeleton
+    if not drawn and (skins or clips) and (skeleton.parents >= 0).any():
+        # An animation-only file: its skeleton (a hierarchy, at least one bone) as bones.
+        # A lone node, or points and lines alone, is nothing to draw.
         from ..bones import skeleton_bones
 
         skins, bones = skeleton_bones(skeleton, skins, source="bones")
