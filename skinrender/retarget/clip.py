@@ -1,0 +1,157 @@
+"""Retargeting as a clip: the source clip sampled and posed on its own skeleton, and the
+model's local pose derived from it (see :mod:`.plan` for the rules), for a batch of
+frames at once.
+
+Per batch of F frames: forward kinematics of the source; D_s(t) = R_s(t) R_s0^T for the
+driving joints; R_m(t) = D(t) A_j for every driven model joint (the torso's D slerped
+between two source joints); the torso turned as one about its first joint so that the
+model's hips-to-head line points along the source's; the hips placed at the scaled
+travel; then the model's hierarchy walked level by level, each driven joint's local
+rotation R_parent(t)^T R_m(t) (its rest translation and scale kept, the hips' translation
+set so that they land on their travel), every other node at its rest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..animation import LocalPose
+from ..quaternions import matrix_to_quaternion, quaternion_to_matrix, slerp
+from ..rig import compose, local_transforms, world_transforms
+from .body import rotation_part, smallest_rotation, unit
+from .plan import Plan, ground_times
+
+CHUNK = 256         # frames posed at once while looking for the lowest point
+
+
+@dataclass(frozen=True)
+class RetargetClip:
+    """A source clip played on another rig: ``name`` and ``duration`` are the source
+    clip's; sample it like any clip (for the model's skeleton, ``plan`` was made for)."""
+
+    plan: Plan
+    target_size: int
+
+    @property
+    def name(self) -> str:
+        return self.plan.clip.name
+
+    @property
+    def duration(self) -> float:
+        return float(self.plan.clip.duration)
+
+    @property
+    def interpolations(self) -> tuple[str, ...]:
+        return ("retargeted",)
+
+    @property
+    def channels(self) -> tuple:
+        return ()
+
+    @property
+    def source_clip(self):
+        return self.plan.clip
+
+    def sample(self, skeleton, times: np.ndarray) -> LocalPose:
+        """The model's local pose at (F,) seconds of the source clip."""
+        if len(skeleton) != self.target_size:
+            raise ValueError("a retargeted clip samples the skeleton it was made for")
+        times = np.atleast_1d(np.asarray(times, dtype=np.float64))
+        return retarget_pose(self.plan, skeleton, times)
+
+    def framing(self, skeleton, timeline):
+        """Yield the poses the camera must keep in view: every frame shown, in batches."""
+        for numbers in timeline.chunks():
+            yield self.sample(skeleton, timeline.times(numbers))
+
+
+def source_world(plan: Plan, times: np.ndarray) -> np.ndarray:
+    """(F, S, 4, 4) the source's world transforms at (F,) times."""
+    pose = plan.clip.sample(plan.source, times)
+    return world_transforms(plan.source, local_transforms(plan.source, pose))
+
+
+def driven_rotations(plan: Plan, world: np.ndarray) -> np.ndarray:
+    """(F, S, 4, 4) source world -> (F, M1 + M2, 3, 3) world rotations of the model's
+    driven joints (direct first, then the torso chain)."""
+    delta = rotation_part(world[:, plan.drivers, :3, :3]) @ plan.rest_inverse    # D_s(t)
+    direct = delta[:, plan.direct_driver] @ plan.direct_aligned
+    if not len(plan.chain):
+        return direct
+    between = slerp(matrix_to_quaternion(delta[:, plan.chain_a]),
+                    matrix_to_quaternion(delta[:, plan.chain_b]), plan.chain_w)
+    chain = quaternion_to_matrix(between) @ plan.chain_aligned
+    chain = straighten_torso(plan, world, direct[:, plan.hips_column], chain)
+    return np.concatenate([direct, chain], axis=1)
+
+
+def straighten_torso(plan: Plan, world: np.ndarray, hips: np.ndarray,
+                     chain: np.ndarray) -> np.ndarray:
+    """The chain's (F, M2, 3, 3) rotations turned, all by one rotation per frame about
+    the chain's first joint, so that the model's hips-to-head line is parallel to the
+    source's. hips: (F, 3, 3) the hips' world rotations.
+
+    With a the hips' segment and r the rest of the chain, the head must lie along the
+    source's unit direction c: a + x = λ c with |x| = |r|, so
+    λ = c·a + sqrt((c·a)² - |a|² + |r|²), and the turn is the smallest from r to x.
+    """
+    a = hips @ plan.hips_vector                                      # (F, 3)
+    r = np.einsum("fmij,mj->fi", chain, plan.chain_vectors)          # (F, 3)
+    c = unit(world[:, plan.head, :3, 3] - world[:, plan.hips, :3, 3])
+    along = np.sum(c * a, axis=-1)
+    reach = along ** 2 - np.sum(a * a, axis=-1) + np.sum(r * r, axis=-1)
+    x = (along + np.sqrt(np.maximum(reach, 0.0)))[:, None] * c - a
+    return smallest_rotation(r, x)[:, None] @ chain
+
+
+def retarget_pose(plan: Plan, skeleton, times: np.ndarray) -> LocalPose:
+    """The model's LocalPose at (F,) times (see the module docstring)."""
+    world_s = source_world(plan, times)
+    rotations_w = driven_rotations(plan, world_s)                     # (F, M, 3, 3)
+    hips_at = plan.origin + plan.scale * world_s[:, plan.hips, :3, 3]
+    frames, n = len(times), len(skeleton)
+    translations = np.broadcast_to(skeleton.translations, (frames, n, 3)).copy()
+    rotations = np.broadcast_to(skeleton.rotations, (frames, n, 4)).copy()
+    scales = np.broadcast_to(skeleton.scales, (frames, n, 3))
+    world = np.empty((frames, n, 4, 4))
+    for level in plan.levels:
+        parent = np.broadcast_to(np.eye(4), (frames, len(level.nodes), 4, 4)).copy()
+        inner = level.parents >= 0
+        parent[:, inner] = world[:, level.parents[inner]]
+        local = np.broadcast_to(skeleton.rest_local[level.nodes],
+                                (frames, len(level.nodes), 4, 4)).copy()
+        if len(level.driven):
+            nodes = level.nodes[level.driven]
+            turn = np.swapaxes(rotation_part(parent[:, level.driven, :3, :3]), -1, -2)
+            rotations[:, nodes] = matrix_to_quaternion(turn @ rotations_w[:, level.columns])
+            if level.hips >= 0:
+                back = np.linalg.inv(parent[:, level.hips])
+                translations[:, level.nodes[level.hips]] = \
+                    (back[:, :3, :3] @ hips_at[..., None])[..., 0] + back[:, :3, 3]
+            local[:, level.driven] = compose(translations[:, nodes], rotations[:, nodes],
+                                             scales[:, nodes])
+        world[:, level.nodes] = parent @ local
+    animated = np.zeros(n, dtype=bool)
+    animated[plan.direct] = True
+    animated[plan.chain] = True
+    return LocalPose(translations, rotations, np.ascontiguousarray(scales), animated)
+
+
+def on_the_ground(plan: Plan, skeleton, joints: np.ndarray) -> Plan:
+    """The plan with its hips' height set so that the lowest that the model's ``joints``
+    reach over the clip is their lowest at rest: where the source touches its ground, the
+    model touches its own (the source's ground need not be y = 0, nor its rest upright)."""
+    import dataclasses
+
+    from ..rig import rest_world
+
+    lowest = np.inf
+    times = ground_times(plan.clip)
+    for begin in range(0, len(times), CHUNK):
+        pose = retarget_pose(plan, skeleton, times[begin:begin + CHUNK])
+        world = world_transforms(skeleton, local_transforms(skeleton, pose))
+        lowest = min(lowest, float(world[:, joints, 1, 3].min()))
+    rest = float(rest_world(skeleton)[joints, 1, 3].min())
+    return dataclasses.replace(plan, origin=plan.origin + np.array([0.0, rest - lowest, 0.0]))

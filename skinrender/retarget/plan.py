@@ -1,0 +1,304 @@
+"""What retargeting works out once, at rest, before any frame: which source joints drive
+each model joint, the model's rest turned onto the source's (the aligned rest), and the
+hips' travel.
+
+Notation: R_s(t), R_m(t) are the world rotations of source and model joints, R_s0, R_m0
+at rest. The model joint j driven by source joint s takes the world rotation
+R_m(t) = D_s(t) · A_j, where D_s(t) = R_s(t) · R_s0^T is the source's change of world
+orientation from its rest, and A_j = Q_j · G · R_m0 the model's aligned rest:
+
+- G turns the model's body frame at rest (left: right thigh to left thigh; up: hips to
+  head; forward: left x up) onto the source's: facing and up follow the source.
+- Q_j turns the bone j points along (to the joint it drives' matched child, or for an
+  unmatched hand or foot to its children's mean) onto the source's bone: a T-pose source
+  drives an A-pose character correctly. The twist about the bone comes from a second
+  axis: for the joints of an arm or a leg, the axis its elbow or knee bends about
+  (:mod:`.hinges`), which Q_j turns onto the source's; for the others the source's body
+  axis farthest from both bones (forward, or left for a bone pointing forwards). A joint
+  without a bone direction (no matched child, or no length: a head, toes) keeps its rest
+  orientation relative to the body: Q_j is the identity.
+- Joints strictly between the hips and the head follow the source's torso as a chain:
+  each model segment takes the source's orientation change at the same fraction of the
+  hips-to-head arc length (midpoints of segments, slerped between the two source
+  segments around it), aligned to the source's rest direction there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SkinrenderError
+from ..model import Skeleton
+from ..rig import rest_world
+from .body import body_frame, frame_map, hinge_map, rotation_part, unit
+from .hinges import model_axes, source_axes
+from .matching import JointMatch, is_descendant
+
+GROUND_KEYS = 600        # the model's lowest point is looked for at this many instants
+TIP_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot")
+
+
+@dataclass(frozen=True)
+class Level:
+    """One depth of the model's hierarchy as retargeting poses it.
+
+    nodes: (n,) the level's nodes; parents: (n,) their parents (-1 for roots); driven:
+    (d,) positions in ``nodes`` of the driven ones; columns: (d,) their columns in the
+    driven rotations; hips: position in ``nodes`` of the hips, or -1.
+    """
+
+    nodes: np.ndarray
+    parents: np.ndarray
+    driven: np.ndarray
+    columns: np.ndarray
+    hips: int
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Everything a frame of retargeting needs, as arrays.
+
+    source: the source skeleton; clip: the source clip; drivers: (K,) source nodes whose
+    change of orientation is used, rest_inverse: (K, 3, 3) their R_s0^T. Model joints
+    driven one to one: direct: (M1,) model nodes, direct_driver: (M1,) indices into
+    drivers, direct_aligned: (M1, 3, 3) their A_j. Torso chain: chain: (M2,) model nodes
+    from the hips up, chain_a, chain_b: (M2,) indices into drivers, chain_w: (M2,) slerp
+    weights, chain_aligned: (M2, 3, 3), chain_vectors: (M2, 3) each chain segment in its
+    joint's rest frame (R_m0^T times the world segment); hips_vector: (3,) the hips'
+    segment so. hips, head: the source's hips and head nodes (their world positions give
+    the travel and the hips-to-head line); target_hips: the model's hips node, hips_column
+    its column in direct. scale: the legs' length ratio, model over source; origin: (3,)
+    the model's hips are at origin + scale · the source's hips (world). levels: the model's hierarchy (see :class:`Level`).
+    """
+
+    source: Skeleton
+    clip: object
+    drivers: np.ndarray
+    rest_inverse: np.ndarray
+    direct: np.ndarray
+    direct_driver: np.ndarray
+    direct_aligned: np.ndarray
+    chain: np.ndarray
+    chain_a: np.ndarray
+    chain_b: np.ndarray
+    chain_w: np.ndarray
+    chain_aligned: np.ndarray
+    chain_vectors: np.ndarray
+    hips_vector: np.ndarray
+    hips: int
+    head: int
+    target_hips: int
+    hips_column: int
+    scale: float
+    origin: np.ndarray
+    levels: tuple[Level, ...]
+
+
+def build_plan(target: Skeleton, source: Skeleton, clip, match: JointMatch) -> Plan:
+    """The plan for retargeting ``clip`` (of the ``source`` skeleton) onto ``target``."""
+    t_world, s_world = rest_world(target), rest_world(source)
+    t_rot, s_rot = rotation_part(t_world[:, :3, :3]), rotation_part(s_world[:, :3, :3])
+    t_pos, s_pos = t_world[:, :3, 3], s_world[:, :3, 3]
+    pair = {role: match.role_pair(role) for role in
+            ("hips", "head", "left_thigh", "right_thigh", "left_shin", "right_shin",
+             "left_foot", "right_foot")}
+    hips, head = pair["hips"], pair["head"]
+    t_frame = body_frame(t_pos[head.target] - t_pos[hips.target],
+                         t_pos[pair["left_thigh"].target] - t_pos[pair["right_thigh"].target],
+                         match.target_label)
+    s_frame = body_frame(s_pos[head.source] - s_pos[hips.source],
+                         s_pos[pair["left_thigh"].source] - s_pos[pair["right_thigh"].source],
+                         match.source_label)
+    turn = s_frame @ t_frame.T                                     # G
+
+    chain_t = [hips.target, *match.torso[0], head.target]
+    chain_s = [hips.source, *match.torso[1], head.source]
+    twists: dict[int, np.ndarray] = {hips.target: np.eye(3)}     # Q_j, G left out
+    chain = chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, twists)
+    sources = {p.target: p.source for p in match.pairs if p.target not in chain_t[1:-1]}
+    hinges = (model_axes(t_pos, match, t_frame),
+              source_axes(source, clip, ground_times(clip), match, s_pos, s_rot, s_frame))
+    size_t = extent(t_pos)
+    for node in level_order(target, sources):
+        if node not in twists:
+            twists[node] = limb_twist(node, sources, match, target, source, t_pos, s_pos,
+                                      turn, s_frame, hinges, size_t, extent(s_pos))
+
+    direct = np.array(sorted(sources), dtype=np.int64)
+    drivers = sorted({sources[n] for n in direct} | set(chain["a"]) | set(chain["b"]))
+    column = {s: k for k, s in enumerate(drivers)}
+    drivers = np.array(drivers, dtype=np.int64)
+    aligned = lambda nodes: np.stack([twists[n] @ turn @ t_rot[n] for n in nodes]) \
+        if len(nodes) else np.zeros((0, 3, 3))                      # noqa: E731
+    chain_nodes = np.array(chain_t[1:-1], dtype=np.int64)
+    scale, origin = travel(match, pair, t_pos, s_pos)
+    return Plan(
+        source=source, clip=clip, drivers=drivers,
+        rest_inverse=np.swapaxes(s_rot[drivers], -1, -2),
+        direct=direct, direct_driver=np.array([column[sources[n]] for n in direct], dtype=np.int64),
+        direct_aligned=aligned(direct),
+        chain=chain_nodes, chain_a=np.array([column[s] for s in chain["a"]], dtype=np.int64),
+        chain_b=np.array([column[s] for s in chain["b"]], dtype=np.int64),
+        chain_w=np.array(chain["w"], dtype=np.float64), chain_aligned=aligned(chain_nodes),
+        chain_vectors=np.array([t_rot[n].T @ v for n, v in zip(chain_nodes, chain["vectors"])])
+        .reshape(-1, 3),
+        hips_vector=t_rot[hips.target].T @ (t_pos[chain_t[1]] - t_pos[hips.target]),
+        hips=hips.source, head=head.source, target_hips=hips.target,
+        hips_column=int(np.searchsorted(direct, hips.target)),
+        scale=scale, origin=origin,
+        levels=levels(target, direct, chain_nodes, hips.target))
+
+
+def extent(positions: np.ndarray) -> float:
+    """The largest side of the box around (N, 3) points (1 for a single point)."""
+    size = float(np.ptp(positions, axis=0).max()) if len(positions) > 1 else 0.0
+    return size if size > 0 else 1.0
+
+
+def level_order(skeleton: Skeleton, nodes) -> list[int]:
+    """``nodes`` ordered parents first."""
+    return [int(n) for level in skeleton.levels for n in level if int(n) in nodes]
+
+
+def chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, twists) -> dict:
+    """The torso's drivers: for each model node strictly between hips and head, the two
+    source joints around its segment's midpoint fraction of the arc and the slerp weight
+    between them; its twist Q (into ``twists``) and its world segment at rest."""
+    s_segments = s_pos[chain_s[1:]] - s_pos[chain_s[:-1]]
+    s_lengths = np.linalg.norm(s_segments, axis=-1)
+    total = s_lengths.sum()
+    keep = s_lengths > 1e-6 * total          # zero-length joints turn nothing they carry
+    middles = ((np.cumsum(s_lengths) - s_lengths / 2) / total)[keep]
+    owners = np.asarray(chain_s[:-1])[keep]
+    directions = s_segments[keep] / s_lengths[keep, None]
+    t_segments = t_pos[chain_t[1:]] - t_pos[chain_t[:-1]]
+    t_lengths = np.linalg.norm(t_segments, axis=-1)
+    fractions = (np.cumsum(t_lengths) - t_lengths / 2) / t_lengths.sum()
+    out = {"a": [], "b": [], "w": [], "vectors": []}
+    for i in range(1, len(chain_t) - 1):
+        k = int(np.clip(np.searchsorted(middles, fractions[i], side="right") - 1, 0,
+                        len(middles) - 1))
+        if fractions[i] <= middles[0] or k == len(middles) - 1:
+            a = b = k
+            w = 0.0
+        else:
+            a, b = k, k + 1
+            w = float((fractions[i] - middles[a]) / (middles[b] - middles[a]))
+        direction = unit((1 - w) * directions[a] + w * directions[b])
+        node = chain_t[i]
+        if t_lengths[i] > 1e-6 * t_lengths.sum():
+            twists[node] = frame_map(turn @ (t_segments[i] / t_lengths[i]), direction, s_frame)
+        else:
+            twists[node] = twists[chain_t[i - 1]]
+        out["a"].append(int(owners[a]))
+        out["b"].append(int(owners[b]))
+        out["w"].append(w)
+        out["vectors"].append(t_segments[i])
+    return out
+
+
+def limb_twist(node, sources, match, target, source, t_pos, s_pos, turn, s_frame, hinges,
+               size_t, size_s) -> np.ndarray:
+    """Q for a model joint driven one to one (see the module docstring); hinges: the
+    model's and the source's bending axes at rest ({node: (3,)}, :mod:`.hinges`)."""
+    s = sources[node]
+    child = matched_child(node, sources, target, source)
+    d_t = d_s = None
+    if child is not None:
+        d_t, d_s = t_pos[child] - t_pos[node], s_pos[sources[child]] - s_pos[s]
+    else:
+        role = next((p.role for p in match.pairs if p.target == node), None)
+        if role in TIP_ROLES:
+            d_t, d_s = tip(target, t_pos, node, size_t), tip(source, s_pos, s, size_s)
+    if (d_t is None or d_s is None or np.linalg.norm(d_t) <= 1e-6 * size_t
+            or np.linalg.norm(d_s) <= 1e-6 * size_s):
+        return np.eye(3)
+    if node in hinges[0] and s in hinges[1]:
+        bent = hinge_map(unit(turn @ d_t), turn @ hinges[0][node], unit(d_s), hinges[1][s])
+        if bent is not None:
+            return bent
+    return frame_map(unit(turn @ d_t), unit(d_s), s_frame)
+
+
+def matched_child(node: int, sources: dict, target: Skeleton, source: Skeleton) -> int | None:
+    """The nearest model descendant of ``node`` driven one to one by a descendant of
+    ``node``'s source joint (the lowest node index among the nearest), or None."""
+    children = [np.flatnonzero(target.parents == node)]
+    while len(children[-1]):
+        hits = [int(c) for c in children[-1] if int(c) in sources
+                and is_descendant(source.parents, sources[int(c)], sources[node])]
+        if hits:
+            return min(hits)
+        children.append(np.flatnonzero(np.isin(target.parents, children[-1])))
+    return None
+
+
+def tip(skeleton: Skeleton, positions: np.ndarray, node: int, size: float):
+    """(3,) from ``node`` to the mean of its children (through children of no length),
+    or None for a leaf."""
+    ends, frontier = [], [node]
+    while frontier:
+        children = np.flatnonzero(np.isin(skeleton.parents, frontier))
+        near = np.linalg.norm(positions[children] - positions[node], axis=-1) <= 1e-6 * size
+        ends.extend(positions[children[~near]])
+        frontier = children[near].tolist()
+    return None if not ends else np.mean(ends, axis=0) - positions[node]
+
+
+def leg_length(positions: np.ndarray, match: JointMatch, side: str, which: str) -> float:
+    """Thigh plus shin of one leg at rest (``which``: "target" or "source")."""
+    nodes = [getattr(match.role_pair(f"{side}_{bone}"), which) for bone in ("thigh", "shin", "foot")]
+    p = positions[nodes]
+    return float(np.linalg.norm(p[1] - p[0]) + np.linalg.norm(p[2] - p[1]))
+
+
+def travel(match: JointMatch, pair: dict, t_pos: np.ndarray, s_pos: np.ndarray):
+    """The hips' travel: (scale, origin). The model's hips go to origin + scale · (the
+    source's hips), scale being the ratio of the legs' lengths (thigh plus shin, model over
+    source, both sides averaged); origin puts them at their rest place when the source's
+    hips are at theirs. Its height is provisional: :func:`.clip.on_the_ground` sets it."""
+    lengths = [(leg_length(t_pos, match, side, "target"), leg_length(s_pos, match, side, "source"))
+               for side in ("left", "right")]
+    model_legs, source_legs = (sum(x) / 2 for x in zip(*lengths))
+    for legs, label in ((source_legs, match.source_label), (model_legs, match.target_label)):
+        if legs <= 0:
+            raise SkinrenderError(f"{label}: its legs have no length at rest")
+    scale = model_legs / source_legs
+    return scale, t_pos[pair["hips"].target] - scale * s_pos[pair["hips"].source]
+
+
+def ground_times(clip) -> np.ndarray:
+    """The instants at which the model's lowest point over the clip is looked for: the
+    clip's keys, at most GROUND_KEYS of them, evenly chosen."""
+    times = key_times(clip)
+    if len(times) > GROUND_KEYS:
+        times = times[np.linspace(0, len(times) - 1, GROUND_KEYS).round().astype(np.int64)]
+    return times
+
+
+def key_times(clip) -> np.ndarray:
+    """(K,) the clip's key times, ascending (every channel's, merged): a BVH's k · Frame
+    Time. A clip without channels gives 30 instants a second over its duration, and its
+    end."""
+    channels = getattr(clip, "channels", ())
+    if channels:
+        return np.unique(np.concatenate([np.asarray(c.times, dtype=np.float64) for c in channels]))
+    duration = float(clip.duration)
+    count = max(1, int(np.ceil(duration * 30)))
+    return np.linspace(0.0, duration, count + 1) if duration > 0 else np.zeros(1)
+
+
+def levels(target: Skeleton, direct: np.ndarray, chain: np.ndarray, hips: int) -> tuple[Level, ...]:
+    """The model's levels with their driven nodes' columns (direct first, then chain)."""
+    column = {int(n): k for k, n in enumerate(direct)}
+    column.update({int(n): len(direct) + k for k, n in enumerate(chain)})
+    out = []
+    for nodes in target.levels:
+        driven = np.array([i for i, n in enumerate(nodes) if int(n) in column], dtype=np.int64)
+        out.append(Level(nodes=nodes, parents=target.parents[nodes], driven=driven,
+                         columns=np.array([column[int(nodes[i])] for i in driven], dtype=np.int64),
+                         hips=next((i for i, n in enumerate(nodes) if int(n) == hips), -1)))
+    return tuple(out)
+
