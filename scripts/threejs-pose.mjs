@@ -9,9 +9,13 @@
 // Positions are world space: mesh.getVertexPosition (morph targets, then skinning, in the
 // mesh's space), then the mesh's matrixWorld.
 //
-// Usage: node scripts/threejs-pose.mjs [--add-joint-roots] [--unit-rotations] FILE \
-//            [CLIP:T1,T2,...]...
+// Usage: node scripts/threejs-pose.mjs [--add-joint-roots] [--unit-rotations]
+//            [--clips-from=OTHER] FILE [CLIP:T1,T2,...]...
 //   e.g. node scripts/threejs-pose.mjs Fox.glb 0:0,0.5,1 2:-1,3.2
+//
+// --clips-from=OTHER: the clips are OTHER's (a glTF file of the same rig, with or without
+// a mesh), played on FILE's scene: AnimationMixer binds each track to FILE's node of
+// that name and ignores the tracks of nodes FILE lacks. "clips" lists OTHER's clips.
 //
 // --add-joint-roots: where a drawn skin has joints outside the default scene (invalid
 // glTF: "When a skin is referenced by a node within a scene, the common root MUST belong
@@ -236,9 +240,9 @@ function worldVertices(gltf, meshes) {
 
 // The clip played once from 0 and held at its ends: times before 0 show time 0, times
 // past the duration show the last frame, as skinrender clamps.
-function posesOf(gltf, meshes, clipIndex, times) {
+function posesOf(gltf, meshes, clip, clipIndex, times) {
   const mixer = new THREE.AnimationMixer(gltf.scene);
-  const action = mixer.clipAction(gltf.animations[clipIndex]);
+  const action = mixer.clipAction(clip);
   action.setLoop(THREE.LoopOnce, 1);
   action.clampWhenFinished = true;
   return times.map((time) => {
@@ -249,13 +253,19 @@ function posesOf(gltf, meshes, clipIndex, times) {
 }
 
 const OPTIONS = ["--add-joint-roots", "--unit-rotations"];
+const CLIPS_FROM = "--clips-from=";
 
 async function main() {
   const options = new Set(), args = process.argv.slice(2);
-  while (args.length && args[0].startsWith("--")) options.add(args.shift());
+  let clipsFrom = null;
+  while (args.length && args[0].startsWith("--")) {
+    const option = args.shift();
+    if (option.startsWith(CLIPS_FROM)) clipsFrom = option.slice(CLIPS_FROM.length);
+    else options.add(option);
+  }
   for (const option of options) if (!OPTIONS.includes(option)) fail(`unknown option ${option}`);
   const [file, ...requests] = args;
-  if (!file) fail(`usage: threejs-pose.mjs [${OPTIONS.join("] [")}] FILE [CLIP:T1,T2,...]...`);
+  if (!file) fail(`usage: threejs-pose.mjs [${OPTIONS.join("] [")}] [${CLIPS_FROM}OTHER] FILE [CLIP:T1,T2,...]...`);
   const { glb, held, added } = geometryGlb(file, options.has("--add-joint-roots"));
   // A fresh load per clip: no clip sees another's leftovers.
   let rotationError = 0;
@@ -268,11 +278,17 @@ async function main() {
   };
   const gltf = await load();
   const meshes = drawnMeshes(gltf, held);
+  let animations = gltf.animations;
+  if (clipsFrom !== null) {
+    const other = await new GLTFLoader().parseAsync(geometryGlb(clipsFrom, false).glb, "");
+    if (options.has("--unit-rotations")) rotationError = Math.max(rotationError, unitRotations(other));
+    animations = other.animations;
+  }
   const result = {
     three: THREE.REVISION,
     added_roots: added,
     rotation_error: 0,
-    clips: gltf.animations.map((clip) => ({ name: clip.name, duration: clip.duration })),
+    clips: animations.map((clip) => ({ name: clip.name, duration: clip.duration })),
     parts: meshes.map(({ object, node, mesh, primitive }) => ({
       node, mesh, primitive, skinned: object.isSkinnedMesh === true,
       count: object.geometry.getAttribute("position").count })),
@@ -284,10 +300,11 @@ async function main() {
     if (!match) fail(`not CLIP:T1,T2,...: ${request}`);
     const clip = Number(match[1]);
     const times = match[2].split(",").map(Number);
-    if (clip >= gltf.animations.length) fail(`${file} has no clip ${clip}`);
+    if (clip >= animations.length) fail(`${clipsFrom ?? file} has no clip ${clip}`);
     if (times.some(Number.isNaN)) fail(`not a list of times: ${match[2]}`);
     const fresh = await load();
-    result.poses.push(...posesOf(fresh, drawnMeshes(fresh, held), clip, times));
+    const played = clipsFrom === null ? fresh.animations[clip] : animations[clip];
+    result.poses.push(...posesOf(fresh, drawnMeshes(fresh, held), played, clip, times));
   }
   result.rotation_error = rotationError;
   process.stdout.write(JSON.stringify(result) + "\n");
