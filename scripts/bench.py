@@ -6,7 +6,8 @@ posing, skinning, upload, render + readback and GIF encoding (with MP4 and WebM 
 of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and 2)
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
 the wall time of `export` to a .glb, and what the dataset outputs (--depth, --mask,
---annotations) add to a frame; the glTF models (scripts/bench_gltf.py), GIFs of many
+--annotations) add to a frame; the glTF models (scripts/bench_gltf.py), what playing
+another file's motion (retargeting) costs a frame (scripts/bench_retarget.py), GIFs of many
 colours (scripts/bench_gif.py, which also runs alone), for the ogre what each look
 costs a frame on EGL and OSMesa and how far the two backends differ
 (scripts/bench_looks.py), and `skinrender batch`: 8 ogre walks (30 frames at 400x300) as
@@ -30,6 +31,7 @@ sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
 import bench_gltf  # noqa: E402  (beside this script)
+import bench_retarget  # noqa: E402
 from bench_batch import batch_runs, batch_table  # noqa: E402
 from bench_common import FPS, SIZE, machine, timed_process  # noqa: E402,F401
 from bench_frames import dataset_cost, frame_split  # noqa: E402
@@ -299,6 +301,8 @@ def main() -> None:
             }
         print("benchmarking glTF models ...", file=sys.stderr)
         results["gltf"] = bench_gltf.numbers(Path(tmp), repeat, timed_process, args.quick)
+        print("benchmarking retargeting ...", file=sys.stderr)
+        results["retarget"] = bench_retarget.numbers(args.quick)
         print("benchmarking many-colour GIFs ...", file=sys.stderr)
         results["colour_gif"] = colour_gif_numbers(Path(tmp), 2 * repeat + 1)
         if "ogre" in results["models"]:
@@ -313,6 +317,8 @@ def main() -> None:
     print(table(results))
     print()
     print(bench_gltf.table(results["gltf"]))
+    print()
+    print(bench_retarget.table(results["retarget"]))
     print()
     print(colour_table(results["colour_gif"]))
     if "looks" in results:

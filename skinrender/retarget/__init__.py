@@ -63,6 +63,6 @@ def motion_clip(model, source, clip=None, mapping: dict | None = None):
     match = match_joints(source, model, mapping)
     if match.exact:
         return bind_by_name(source, chosen, model), match
-    plan = build_plan(model.skeleton, source.skeleton, chosen, match)
+    plan = build_plan(model, source, chosen, match)
     plan = on_the_ground(plan, model.skeleton, hips_and_below(model, plan.target_hips))
     return RetargetClip(plan, len(model.skeleton)), match

@@ -27,14 +27,15 @@ def unit(v: np.ndarray) -> np.ndarray:
 def body_frame(up: np.ndarray, hip_line: np.ndarray, where: str) -> np.ndarray:
     """(3, 3) columns left, up, forward of a rig at rest.
 
-    up: (3,) hips to head; hip_line: (3,) right thigh to left thigh. Forward is left x up,
+    up: (3,) hips to head; hip_line: (3,) right thigh to left thigh (or any right joint to
+    its left twin). Forward is left x up,
     so that a character standing up +y with its left at +x faces +z (glTF's convention).
     """
     u = unit(up)
     left = hip_line - np.dot(hip_line, u) * u
     if np.linalg.norm(left) <= 1e-6 * max(np.linalg.norm(hip_line), np.linalg.norm(up)):
-        raise SkinrenderError(f"{where}: the thighs lie on the hips-to-head line at rest: "
-                              "left and right cannot be told apart")
+        raise SkinrenderError(f"{where}: its left and right joints lie on the hips-to-head "
+                              "line at rest: left and right cannot be told apart")
     left = unit(left)
     return np.stack([left, u, np.cross(left, u)], axis=-1)
 

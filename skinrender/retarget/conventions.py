@@ -15,10 +15,13 @@ the VRM 1.0 humanoid specification (VRMC_vrm humanoid.humanBones), SMPL's 24 joi
 
 # Central roles from the hips up, then the roles of each side, from the body outwards.
 CENTRAL_ROLES = ("hips", "spine", "chest", "upper_chest", "neck", "upper_neck", "head")
-SIDED_ROLES = ("shoulder", "upper_arm", "forearm", "hand", "thigh", "shin", "foot", "toe")
+SIDED_ROLES = ("shoulder", "upper_arm", "forearm", "hand", "fingers", "thigh", "shin", "foot",
+               "toe")
 
+# The fingers role is the joint that curls the fingers as one (a middle finger's first
+# joint where each finger has its own).
 FINGERS_MIXAMO = [f"{{Left}}Hand{finger}{n}" for finger in ("Thumb", "Index", "Middle", "Ring", "Pinky")
-                  for n in range(1, 5)]
+                  for n in range(1, 5) if (finger, n) != ("Middle", 1)]
 
 CONVENTIONS = {
     "mixamo": {
@@ -26,7 +29,7 @@ CONVENTIONS = {
         "hips": ["Hips"], "spine": ["Spine"], "chest": ["Spine1"], "upper_chest": ["Spine2"],
         "neck": ["Neck"], "head": ["Head"],
         "shoulder": ["{Left}Shoulder"], "upper_arm": ["{Left}Arm"],
-        "forearm": ["{Left}ForeArm"], "hand": ["{Left}Hand"],
+        "forearm": ["{Left}ForeArm"], "hand": ["{Left}Hand"], "fingers": ["{Left}HandMiddle1"],
         "thigh": ["{Left}UpLeg"], "shin": ["{Left}Leg"], "foot": ["{Left}Foot"],
         "toe": ["{Left}ToeBase"],
         "other": ["HeadTop_End", "{Left}Toe_End", "{Left}Eye", *FINGERS_MIXAMO],
@@ -38,8 +41,8 @@ CONVENTIONS = {
         "shoulder": ["{Left}Shoulder"], "upper_arm": ["{Left}Arm"],
         "forearm": ["{Left}ForeArm"], "hand": ["{Left}Hand"],
         "thigh": ["{Left}UpLeg"], "shin": ["{Left}Leg"], "foot": ["{Left}Foot"],
-        "toe": ["{Left}ToeBase"],
-        "other": ["{L}HipJoint", "{Left}FingerBase", "{L}Fingers", "{L}Thumb"],
+        "toe": ["{Left}ToeBase"], "fingers": ["{Left}FingerBase"],
+        "other": ["{L}HipJoint", "{L}Fingers", "{L}Thumb"],
     },
     "cmu_daz": {
         "title": "CMU, Daz names",
@@ -49,11 +52,11 @@ CONVENTIONS = {
         "shoulder": ["{l}Collar"], "upper_arm": ["{l}Shldr", "{l}ShldrBend"],
         "forearm": ["{l}ForeArm", "{l}ForearmBend"], "hand": ["{l}Hand"],
         "thigh": ["{l}Thigh", "{l}ThighBend"], "shin": ["{l}Shin"], "foot": ["{l}Foot"],
-        "toe": ["{l}Toe"],
+        "toe": ["{l}Toe"], "fingers": ["{l}Mid1"],
         "other": ["pelvis", "abdomenUpper", "{left}Eye", "{l}Buttock", "{l}ShldrTwist",
                   "{l}ForearmTwist", "{l}ThighTwist", "{l}Metatarsals",
                   "{l}Thumb1", "{l}Thumb2", "{l}Thumb3", "{l}Index1", "{l}Index2", "{l}Index3",
-                  "{l}Mid1", "{l}Mid2", "{l}Mid3", "{l}Ring1", "{l}Ring2", "{l}Ring3",
+                  "{l}Mid2", "{l}Mid3", "{l}Ring1", "{l}Ring2", "{l}Ring3",
                   "{l}Pinky1", "{l}Pinky2", "{l}Pinky3"],
     },
     "cmu_3dsmax": {
@@ -65,8 +68,8 @@ CONVENTIONS = {
         "shoulder": ["{Left}Collar"], "upper_arm": ["{Left}Shoulder"],
         "forearm": ["{Left}Elbow"], "hand": ["{Left}Wrist"],
         "thigh": ["{Left}Hip"], "shin": ["{Left}Knee"], "foot": ["{Left}Ankle"],
-        "toe": ["{Left}Toe"],
-        "other": ["{L}HipJoint", "{l}hand", "{L}Fingers", "{L}Thumb"],
+        "toe": ["{Left}Toe"], "fingers": ["{l}hand"],
+        "other": ["{L}HipJoint", "{L}Fingers", "{L}Thumb"],
     },
     "bandai": {
         "title": "Bandai Namco",
@@ -89,10 +92,11 @@ CONVENTIONS = {
         "forearm": ["{left}_elbow", "{L}_Elbow"], "hand": ["{left}_wrist", "{L}_Wrist"],
         "thigh": ["{left}_hip", "{L}_Hip"], "shin": ["{left}_knee", "{L}_Knee"],
         "foot": ["{left}_ankle", "{L}_Ankle"], "toe": ["{left}_foot", "{L}_Foot"],
-        "other": ["{left}_hand", "{L}_Hand", "jaw", "{left}_eye", "{left}_eye_smplhf",
+        "fingers": ["{left}_hand", "{L}_Hand"],
+        "other": ["jaw", "{left}_eye", "{left}_eye_smplhf",
                   "{left}_thumb1", "{left}_thumb2", "{left}_thumb3",
                   "{left}_index1", "{left}_index2", "{left}_index3",
-                  "{left}_middle1", "{left}_middle2", "{left}_middle3",
+                  "{left}_middle2", "{left}_middle3",
                   "{left}_ring1", "{left}_ring2", "{left}_ring3",
                   "{left}_pinky1", "{left}_pinky2", "{left}_pinky3"],
     },
@@ -104,11 +108,11 @@ CONVENTIONS = {
         "shoulder": ["{left}Shoulder"], "upper_arm": ["{left}UpperArm"],
         "forearm": ["{left}LowerArm"], "hand": ["{left}Hand"],
         "thigh": ["{left}UpperLeg"], "shin": ["{left}LowerLeg"], "foot": ["{left}Foot"],
-        "toe": ["{left}Toes"],
+        "toe": ["{left}Toes"], "fingers": ["{left}MiddleProximal"],
         "other": ["jaw", "{left}Eye", "{left}ThumbMetacarpal", "{left}ThumbProximal",
                   "{left}ThumbIntermediate", "{left}ThumbDistal",
                   "{left}IndexProximal", "{left}IndexIntermediate", "{left}IndexDistal",
-                  "{left}MiddleProximal", "{left}MiddleIntermediate", "{left}MiddleDistal",
+                  "{left}MiddleIntermediate", "{left}MiddleDistal",
                   "{left}RingProximal", "{left}RingIntermediate", "{left}RingDistal",
                   "{left}LittleProximal", "{left}LittleIntermediate", "{left}LittleDistal"],
     },
@@ -121,18 +125,19 @@ CONVENTIONS = {
         "forearm": ["J_Bip_{L}_LowerArm"], "hand": ["J_Bip_{L}_Hand"],
         "thigh": ["J_Bip_{L}_UpperLeg"], "shin": ["J_Bip_{L}_LowerLeg"],
         "foot": ["J_Bip_{L}_Foot"], "toe": ["J_Bip_{L}_ToeBase"],
+        "fingers": ["J_Bip_{L}_Middle1"],
         "other": [],
     },
     "kaykit": {
-        # KayKit's wrist joint turns the hand; its hand joint is the fingers'.
+        # KayKit's wrist joint turns the hand; its hand joint curls the fingers.
         "title": "KayKit",
         "hips": ["hips"], "spine": ["spine"], "chest": ["chest"], "neck": ["neck"],
         "head": ["head"],
         "shoulder": ["shoulder.{l}"], "upper_arm": ["upperarm.{l}"],
         "forearm": ["lowerarm.{l}"], "hand": ["wrist.{l}"],
         "thigh": ["upperleg.{l}"], "shin": ["lowerleg.{l}"], "foot": ["foot.{l}"],
-        "toe": ["toes.{l}"],
-        "other": ["root", "hand.{l}", "handslot.{l}"],
+        "toe": ["toes.{l}"], "fingers": ["hand.{l}"],
+        "other": ["root", "handslot.{l}"],
     },
     "rigify": {
         # Rigify's spine chain starts at the hips: spine is the pelvis, spine.006 the head.
@@ -155,10 +160,11 @@ CONVENTIONS = {
         "shoulder": ["clavicle_{l}"], "upper_arm": ["upperarm_{l}"],
         "forearm": ["lowerarm_{l}"], "hand": ["hand_{l}"],
         "thigh": ["thigh_{l}"], "shin": ["calf_{l}"], "foot": ["foot_{l}"], "toe": ["ball_{l}"],
+        "fingers": ["middle_01_{l}"],
         "other": ["root", "spine_04", "spine_05", "upperarm_twist_01_{l}",
                   "lowerarm_twist_01_{l}", "thigh_twist_01_{l}", "calf_twist_01_{l}",
                   "ik_foot_root", "ik_hand_root", "thumb_01_{l}", "index_01_{l}",
-                  "middle_01_{l}", "ring_01_{l}", "pinky_01_{l}"],
+                  "ring_01_{l}", "pinky_01_{l}"],
     },
     "biped": {
         "title": "3ds Max Biped",
@@ -167,8 +173,8 @@ CONVENTIONS = {
         "shoulder": ["Bip01 {L} Clavicle"], "upper_arm": ["Bip01 {L} UpperArm"],
         "forearm": ["Bip01 {L} Forearm"], "hand": ["Bip01 {L} Hand"],
         "thigh": ["Bip01 {L} Thigh"], "shin": ["Bip01 {L} Calf"], "foot": ["Bip01 {L} Foot"],
-        "toe": ["Bip01 {L} Toe0"],
+        "toe": ["Bip01 {L} Toe0"], "fingers": ["Bip01 {L} Finger2"],
         "other": ["Bip01", "Bip01 HeadNub", "Bip01 {L} Finger0", "Bip01 {L} Finger1",
-                  "Bip01 {L} Finger2", "Bip01 {L} Toe0Nub"],
+                  "Bip01 {L} Toe0Nub"],
     },
 }

@@ -9,8 +9,9 @@ orientation from its rest, and A_j = Q_j · G · R_m0 the model's aligned rest:
 
 - G turns the model's body frame at rest (left: right thigh to left thigh; up: hips to
   head; forward: left x up) onto the source's: facing and up follow the source.
-- Q_j turns the bone j points along (to the joint it drives' matched child, or for an
-  unmatched hand or foot to its children's mean) onto the source's bone: a T-pose source
+- Q_j turns the bone j points along (to the joint it drives' matched child, or, where
+  there is none or it has no length, for a hand, fingers or foot to the mean of its
+  children and End Sites) onto the source's bone: a T-pose source
   drives an A-pose character correctly. The twist about the bone comes from a second
   axis: for the joints of an arm or a leg, the axis its elbow or knee bends about
   (:mod:`.hinges`), which Q_j turns onto the source's; for the others the source's body
@@ -37,7 +38,8 @@ from .hinges import model_axes, source_axes
 from .matching import JointMatch, is_descendant
 
 GROUND_KEYS = 600        # the model's lowest point is looked for at this many instants
-TIP_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot")
+TIP_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot", "left_fingers",
+             "right_fingers")
 
 
 @dataclass(frozen=True)
@@ -96,21 +98,15 @@ class Plan:
     levels: tuple[Level, ...]
 
 
-def build_plan(target: Skeleton, source: Skeleton, clip, match: JointMatch) -> Plan:
-    """The plan for retargeting ``clip`` (of the ``source`` skeleton) onto ``target``."""
+def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
+    """The plan for retargeting ``clip`` (of Model ``source_model``) onto Model
+    ``target_model``."""
+    target, source = target_model.skeleton, source_model.skeleton
     t_world, s_world = rest_world(target), rest_world(source)
     t_rot, s_rot = rotation_part(t_world[:, :3, :3]), rotation_part(s_world[:, :3, :3])
     t_pos, s_pos = t_world[:, :3, 3], s_world[:, :3, 3]
-    pair = {role: match.role_pair(role) for role in
-            ("hips", "head", "left_thigh", "right_thigh", "left_shin", "right_shin",
-             "left_foot", "right_foot")}
-    hips, head = pair["hips"], pair["head"]
-    t_frame = body_frame(t_pos[head.target] - t_pos[hips.target],
-                         t_pos[pair["left_thigh"].target] - t_pos[pair["right_thigh"].target],
-                         match.target_label)
-    s_frame = body_frame(s_pos[head.source] - s_pos[hips.source],
-                         s_pos[pair["left_thigh"].source] - s_pos[pair["right_thigh"].source],
-                         match.source_label)
+    hips, head = match.role_pair("hips"), match.role_pair("head")
+    t_frame, s_frame = body_frames(match, t_pos, s_pos)
     turn = s_frame @ t_frame.T                                     # G
 
     chain_t = [hips.target, *match.torso[0], head.target]
@@ -120,11 +116,12 @@ def build_plan(target: Skeleton, source: Skeleton, clip, match: JointMatch) -> P
     sources = {p.target: p.source for p in match.pairs if p.target not in chain_t[1:-1]}
     hinges = (model_axes(t_pos, match, t_frame),
               source_axes(source, clip, ground_times(clip), match, s_pos, s_rot, s_frame))
+    ends = (end_points(target_model, t_world), end_points(source_model, s_world))
     size_t = extent(t_pos)
     for node in level_order(target, sources):
         if node not in twists:
             twists[node] = limb_twist(node, sources, match, target, source, t_pos, s_pos,
-                                      turn, s_frame, hinges, size_t, extent(s_pos))
+                                      turn, s_frame, hinges, ends, size_t, extent(s_pos))
 
     direct = np.array(sorted(sources), dtype=np.int64)
     drivers = sorted({sources[n] for n in direct} | set(chain["a"]) | set(chain["b"]))
@@ -133,7 +130,7 @@ def build_plan(target: Skeleton, source: Skeleton, clip, match: JointMatch) -> P
     aligned = lambda nodes: np.stack([twists[n] @ turn @ t_rot[n] for n in nodes]) \
         if len(nodes) else np.zeros((0, 3, 3))                      # noqa: E731
     chain_nodes = np.array(chain_t[1:-1], dtype=np.int64)
-    scale, origin = travel(match, pair, t_pos, s_pos)
+    scale, origin = travel(match, t_pos, s_pos)
     return Plan(
         source=source, clip=clip, drivers=drivers,
         rest_inverse=np.swapaxes(s_rot[drivers], -1, -2),
@@ -149,6 +146,28 @@ def build_plan(target: Skeleton, source: Skeleton, clip, match: JointMatch) -> P
         hips_column=int(np.searchsorted(direct, hips.target)),
         scale=scale, origin=origin,
         levels=levels(target, direct, chain_nodes, hips.target))
+
+
+LEFT_RIGHT = ("thigh", "upper_arm", "shin", "foot")    # what tells left from right
+
+
+def body_frames(match: JointMatch, t_pos: np.ndarray, s_pos: np.ndarray):
+    """The model's and the source's body frames at rest ((3, 3) each, see
+    :func:`.body.body_frame`): up from the hips to the head, left from the right thigh to
+    the left (the upper arms', shins' or feet' where the thighs do not tell)."""
+    hips, head = match.role_pair("hips"), match.role_pair("head")
+    for bone in LEFT_RIGHT:
+        left, right = match.role_pair(f"left_{bone}"), match.role_pair(f"right_{bone}")
+        if left is None or right is None:
+            continue
+        try:
+            return (body_frame(t_pos[head.target] - t_pos[hips.target],
+                               t_pos[left.target] - t_pos[right.target], match.target_label),
+                    body_frame(s_pos[head.source] - s_pos[hips.source],
+                               s_pos[left.source] - s_pos[right.source], match.source_label))
+        except SkinrenderError as error:
+            last = error
+    raise last
 
 
 def extent(positions: np.ndarray) -> float:
@@ -200,21 +219,24 @@ def chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, twists) -> dict
 
 
 def limb_twist(node, sources, match, target, source, t_pos, s_pos, turn, s_frame, hinges,
-               size_t, size_s) -> np.ndarray:
+               ends, size_t, size_s) -> np.ndarray:
     """Q for a model joint driven one to one (see the module docstring); hinges: the
-    model's and the source's bending axes at rest ({node: (3,)}, :mod:`.hinges`)."""
+    model's and the source's bending axes at rest ({node: (3,)}, :mod:`.hinges`); ends:
+    their bone tips that are not nodes ({node: [(3,) rest positions]})."""
     s = sources[node]
     child = matched_child(node, sources, target, source)
-    d_t = d_s = None
+    role = next((p.role for p in match.pairs if p.target == node), None)
+    found = []
     if child is not None:
-        d_t, d_s = t_pos[child] - t_pos[node], s_pos[sources[child]] - s_pos[s]
-    else:
-        role = next((p.role for p in match.pairs if p.target == node), None)
-        if role in TIP_ROLES:
-            d_t, d_s = tip(target, t_pos, node, size_t), tip(source, s_pos, s, size_s)
-    if (d_t is None or d_s is None or np.linalg.norm(d_t) <= 1e-6 * size_t
-            or np.linalg.norm(d_s) <= 1e-6 * size_s):
+        found.append((t_pos[child] - t_pos[node], s_pos[sources[child]] - s_pos[s]))
+    if role in TIP_ROLES:
+        found.append((tip(target, t_pos, node, size_t, ends[0]),
+                      tip(source, s_pos, s, size_s, ends[1])))
+    usable = [(d_t, d_s) for d_t, d_s in found if d_t is not None and d_s is not None
+              and np.linalg.norm(d_t) > 1e-6 * size_t and np.linalg.norm(d_s) > 1e-6 * size_s]
+    if not usable:
         return np.eye(3)
+    d_t, d_s = usable[0]
     if node in hinges[0] and s in hinges[1]:
         bent = hinge_map(unit(turn @ d_t), turn @ hinges[0][node], unit(d_s), hinges[1][s])
         if bent is not None:
@@ -235,16 +257,28 @@ def matched_child(node: int, sources: dict, target: Skeleton, source: Skeleton) 
     return None
 
 
-def tip(skeleton: Skeleton, positions: np.ndarray, node: int, size: float):
-    """(3,) from ``node`` to the mean of its children (through children of no length),
-    or None for a leaf."""
+def tip(skeleton: Skeleton, positions: np.ndarray, node: int, size: float, end_sites: dict):
+    """(3,) from ``node`` to the mean of its children and bone tips (through children of
+    no length), or None for a leaf."""
     ends, frontier = [], [node]
     while frontier:
         children = np.flatnonzero(np.isin(skeleton.parents, frontier))
+        points = [*positions[children], *[p for n in frontier for p in end_sites.get(n, ())]]
+        far = [p for p in points if np.linalg.norm(p - positions[node]) > 1e-6 * size]
+        ends.extend(far)
         near = np.linalg.norm(positions[children] - positions[node], axis=-1) <= 1e-6 * size
-        ends.extend(positions[children[~near]])
         frontier = children[near].tolist()
     return None if not ends else np.mean(ends, axis=0) - positions[node]
+
+
+def end_points(model, world: np.ndarray) -> dict[int, list[np.ndarray]]:
+    """{node: the rest world positions of its bone tips that are not nodes} (a BVH's End
+    Sites, ``Model.end_sites``: offsets in the node's frame)."""
+    out: dict[int, list[np.ndarray]] = {}
+    for node, offset in getattr(model, "end_sites", ()):
+        out.setdefault(int(node), []).append(world[node, :3, :3] @ np.asarray(offset, float)
+                                             + world[node, :3, 3])
+    return out
 
 
 def leg_length(positions: np.ndarray, match: JointMatch, side: str, which: str) -> float:
@@ -254,7 +288,7 @@ def leg_length(positions: np.ndarray, match: JointMatch, side: str, which: str) 
     return float(np.linalg.norm(p[1] - p[0]) + np.linalg.norm(p[2] - p[1]))
 
 
-def travel(match: JointMatch, pair: dict, t_pos: np.ndarray, s_pos: np.ndarray):
+def travel(match: JointMatch, t_pos: np.ndarray, s_pos: np.ndarray):
     """The hips' travel: (scale, origin). The model's hips go to origin + scale · (the
     source's hips), scale being the ratio of the legs' lengths (thigh plus shin, model over
     source, both sides averaged); origin puts them at their rest place when the source's
@@ -266,7 +300,8 @@ def travel(match: JointMatch, pair: dict, t_pos: np.ndarray, s_pos: np.ndarray):
         if legs <= 0:
             raise SkinrenderError(f"{label}: its legs have no length at rest")
     scale = model_legs / source_legs
-    return scale, t_pos[pair["hips"].target] - scale * s_pos[pair["hips"].source]
+    hips = match.role_pair("hips")
+    return scale, t_pos[hips.target] - scale * s_pos[hips.source]
 
 
 def ground_times(clip) -> np.ndarray:
