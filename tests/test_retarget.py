@@ -192,3 +192,15 @@ def test_the_clip_frames_like_any_other(source, target, retargeted):
     assert sum(len(p) for p in poses) == timeline.frames
     with pytest.raises(ValueError):
         clip.sample(humanoid(MIXAMO).model.skeleton, np.zeros(1))
+
+
+def test_the_clip_travels_to_worker_processes(source, target, retargeted):
+    """`--jobs N` sends the shot, clip included, to spawned workers: it pickles, and the
+    copy samples the same bits."""
+    import pickle
+
+    clip, _ = retargeted
+    copy = pickle.loads(pickle.dumps(clip))
+    times = instants(source[2])[:10]
+    a, b = clip.sample(target.model.skeleton, times), copy.sample(target.model.skeleton, times)
+    assert np.array_equal(a.rotations, b.rotations) and np.array_equal(a.translations, b.translations)

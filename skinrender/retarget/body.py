@@ -31,6 +31,8 @@ def body_frame(up: np.ndarray, hip_line: np.ndarray, where: str) -> np.ndarray:
     its left twin). Forward is left x up,
     so that a character standing up +y with its left at +x faces +z (glTF's convention).
     """
+    if np.linalg.norm(up) <= 1e-9 * np.linalg.norm(hip_line):
+        raise SkinrenderError(f"{where}: its head is at its hips at rest")
     u = unit(up)
     left = hip_line - np.dot(hip_line, u) * u
     if np.linalg.norm(left) <= 1e-6 * max(np.linalg.norm(hip_line), np.linalg.norm(up)):

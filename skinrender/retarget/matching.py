@@ -12,6 +12,7 @@ CMU's LeftHand to KayKit's wrist.l.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass
 
@@ -100,49 +101,15 @@ def match_joints(source, target, mapping: dict | None = None) -> JointMatch:
     """
     from .mapfile import check_map
 
+    if mapping:
+        check_map(mapping, source, target)
     s_nodes, t_nodes = candidate_joints(source), candidate_joints(target)
     s_names = [source.skeleton.names[n] for n in s_nodes]
     t_names = [target.skeleton.names[n] for n in t_nodes]
     s_convention, t_convention = detect(s_names), detect(t_names)
     s_role = dict(zip(s_nodes.tolist(), file_roles(s_names, s_convention)))
     t_role = dict(zip(t_nodes.tolist(), file_roles(t_names, t_convention)))
-    s_present, t_present = set(s_role.values()) - {None}, set(t_role.values()) - {None}
-
-    def compatible(t: int, s: int) -> bool:
-        rt, rs = t_role[t], s_role[s]
-        if rt and rs:
-            return rt == rs
-        return (rt or rs) is None or (rt not in s_present if rt else rs not in t_present)
-
-    found: dict[int, tuple[int, str]] = {}
-    used: set[int] = set()
-
-    def take(t: int, s: int, how: str) -> None:
-        found[t] = (s, how)
-        used.add(s)
-
-    if mapping:
-        check_map(mapping, source, target)
-        s_by_name = first_by(s_nodes, s_names, lambda n: n)
-        t_by_name = first_by(t_nodes, t_names, lambda n: n)
-        for s_name, t_name in mapping.items():
-            take(t_by_name[t_name][0], s_by_name[s_name][0], "map")
-    for how, form in (("exact", lambda n: n), ("normalized", normalized)):
-        candidates = first_by(s_nodes, s_names, form)
-        for t, name in zip(t_nodes.tolist(), t_names):
-            if t in found:
-                continue
-            s = next((s for s in candidates.get(form(name), ()) if s not in used
-                      and compatible(t, s)), None)
-            if s is not None:
-                take(t, s, how)
-    by_role = first_by(s_nodes, [s_role[s] for s in s_nodes.tolist()], lambda r: r)
-    for t in t_nodes.tolist():
-        if t not in found and t_role[t]:
-            s = next((s for s in by_role.get(t_role[t], ()) if s not in used), None)
-            if s is not None:
-                take(t, s, "convention")
-
+    found = find_pairs(s_nodes, s_names, s_role, t_nodes, t_names, t_role, mapping or {})
     pairs = tuple(Pair(t, s, how, t_role[t] or s_role[s])
                   for t, (s, how) in sorted(found.items()))
     match = JointMatch(
@@ -163,6 +130,48 @@ def match_joints(source, target, mapping: dict | None = None) -> JointMatch:
             f"matched for {', '.join(missing)}; name the pairs in a MAP.json "
             '({"source joint": "model joint"}) and pass --map MAP.json')
     return finish(match, False, s_nodes, t_nodes, source.skeleton, target.skeleton)
+
+
+def find_pairs(s_nodes, s_names, s_role, t_nodes, t_names, t_role,
+               mapping: dict) -> dict[int, tuple[int, str]]:
+    """{model node: (source node, how)}: the map's pairs, then exact names, normalized
+    names and roles, each joint taken once (the module docstring says which pairs are
+    compatible). Nodes: (J,) arrays; names: their names; roles: node -> role or None."""
+    s_present, t_present = set(s_role.values()) - {None}, set(t_role.values()) - {None}
+
+    def compatible(t: int, s: int) -> bool:
+        rt, rs = t_role[t], s_role[s]
+        if rt and rs:
+            return rt == rs
+        return (rt or rs) is None or (rt not in s_present if rt else rs not in t_present)
+
+    found: dict[int, tuple[int, str]] = {}
+    used: set[int] = set()
+
+    def take(t: int, s: int, how: str) -> None:
+        found[t] = (s, how)
+        used.add(s)
+
+    s_by_name = first_by(s_nodes, s_names, lambda n: n)
+    t_by_name = first_by(t_nodes, t_names, lambda n: n)
+    for s_name, t_name in mapping.items():
+        take(t_by_name[t_name][0], s_by_name[s_name][0], "map")
+    for how, form in (("exact", lambda n: n), ("normalized", normalized)):
+        candidates = first_by(s_nodes, s_names, form)
+        for t, name in zip(t_nodes.tolist(), t_names):
+            if t in found:
+                continue
+            s = next((s for s in candidates.get(form(name), ()) if s not in used
+                      and compatible(t, s)), None)
+            if s is not None:
+                take(t, s, how)
+    by_role = first_by(s_nodes, [s_role[s] for s in s_nodes.tolist()], lambda r: r)
+    for t in t_nodes.tolist():
+        if t not in found and t_role[t]:
+            s = next((s for s in by_role.get(t_role[t], ()) if s not in used), None)
+            if s is not None:
+                take(t, s, "convention")
+    return found
 
 
 def first_by(nodes: np.ndarray, labels, form) -> dict:
@@ -217,8 +226,6 @@ def finish(match: JointMatch, exact: bool, s_nodes, t_nodes, source=None,
            target=None) -> JointMatch:
     """The match with its torso chains, the pairs retargeting ignores, and the joints left
     at rest and unused."""
-    import dataclasses
-
     torso, ignored = ((), ()), ()
     pairs = match.pairs
     if not exact:

@@ -11,8 +11,8 @@ orientation from its rest, and A_j = Q_j · G · R_m0 the model's aligned rest:
   head; forward: left x up) onto the source's: facing and up follow the source.
 - Q_j turns the bone j points along (to the joint it drives' matched child, or, where
   there is none or it has no length, for a hand, fingers or foot to the mean of its
-  children and End Sites) onto the source's bone: a T-pose source
-  drives an A-pose character correctly. The twist about the bone comes from a second
+  children and End Sites) onto the source's bone: a T-pose source drives an A-pose
+  character correctly. The twist about the bone comes from a second
   axis: for the joints of an arm or a leg, the axis its elbow or knee bends about
   (:mod:`.hinges`), which Q_j turns onto the source's; for the others the source's body
   axis farthest from both bones (forward, or left for a bone pointing forwards). A joint
@@ -72,7 +72,8 @@ class Plan:
     segment so. hips, head: the source's hips and head nodes (their world positions give
     the travel and the hips-to-head line); target_hips: the model's hips node, hips_column
     its column in direct. scale: the legs' length ratio, model over source; origin: (3,)
-    the model's hips are at origin + scale · the source's hips (world). levels: the model's hierarchy (see :class:`Level`).
+    the model's hips are at origin + scale · the source's hips (world). levels: the
+    model's hierarchy (see :class:`Level`).
     """
 
     source: Skeleton
@@ -111,34 +112,35 @@ def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
 
     chain_t = [hips.target, *match.torso[0], head.target]
     chain_s = [hips.source, *match.torso[1], head.source]
-    twists: dict[int, np.ndarray] = {hips.target: np.eye(3)}     # Q_j, G left out
-    chain = chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, twists)
+    alignments: dict[int, np.ndarray] = {hips.target: np.eye(3)}  # Q_j (G apart)
+    chain = chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, alignments)
     sources = {p.target: p.source for p in match.pairs if p.target not in chain_t[1:-1]}
     hinges = (model_axes(t_pos, match, t_frame),
               source_axes(source, clip, ground_times(clip), match, s_pos, s_rot, s_frame))
     ends = (end_points(target_model, t_world), end_points(source_model, s_world))
     size_t = extent(t_pos)
     for node in level_order(target, sources):
-        if node not in twists:
-            twists[node] = limb_twist(node, sources, match, target, source, t_pos, s_pos,
-                                      turn, s_frame, hinges, ends, size_t, extent(s_pos))
+        if node not in alignments:
+            alignments[node] = bone_alignment(node, sources, match, target, source, t_pos,
+                                              s_pos, turn, s_frame, hinges, ends, size_t,
+                                              extent(s_pos))
 
     direct = np.array(sorted(sources), dtype=np.int64)
     drivers = sorted({sources[n] for n in direct} | set(chain["a"]) | set(chain["b"]))
     column = {s: k for k, s in enumerate(drivers)}
     drivers = np.array(drivers, dtype=np.int64)
-    aligned = lambda nodes: np.stack([twists[n] @ turn @ t_rot[n] for n in nodes]) \
-        if len(nodes) else np.zeros((0, 3, 3))                      # noqa: E731
     chain_nodes = np.array(chain_t[1:-1], dtype=np.int64)
     scale, origin = travel(match, t_pos, s_pos)
     return Plan(
         source=source, clip=clip, drivers=drivers,
         rest_inverse=np.swapaxes(s_rot[drivers], -1, -2),
-        direct=direct, direct_driver=np.array([column[sources[n]] for n in direct], dtype=np.int64),
-        direct_aligned=aligned(direct),
+        direct=direct,
+        direct_driver=np.array([column[sources[n]] for n in direct], dtype=np.int64),
+        direct_aligned=aligned_rest(direct, alignments, turn, t_rot),
         chain=chain_nodes, chain_a=np.array([column[s] for s in chain["a"]], dtype=np.int64),
         chain_b=np.array([column[s] for s in chain["b"]], dtype=np.int64),
-        chain_w=np.array(chain["w"], dtype=np.float64), chain_aligned=aligned(chain_nodes),
+        chain_w=np.array(chain["w"], dtype=np.float64),
+        chain_aligned=aligned_rest(chain_nodes, alignments, turn, t_rot),
         chain_vectors=np.array([t_rot[n].T @ v for n, v in zip(chain_nodes, chain["vectors"])])
         .reshape(-1, 3),
         hips_vector=t_rot[hips.target].T @ (t_pos[chain_t[1]] - t_pos[hips.target]),
@@ -149,6 +151,13 @@ def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
 
 
 LEFT_RIGHT = ("thigh", "upper_arm", "shin", "foot")    # what tells left from right
+
+
+def aligned_rest(nodes, alignments: dict, turn: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """(M, 3, 3) A_j = Q_j · G · R_m0 of ``nodes``; rest: (N, 3, 3) R_m0 of every node."""
+    if not len(nodes):
+        return np.zeros((0, 3, 3))
+    return np.stack([alignments[int(n)] @ turn @ rest[n] for n in nodes])
 
 
 def body_frames(match: JointMatch, t_pos: np.ndarray, s_pos: np.ndarray):
@@ -181,10 +190,14 @@ def level_order(skeleton: Skeleton, nodes) -> list[int]:
     return [int(n) for level in skeleton.levels for n in level if int(n) in nodes]
 
 
-def chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, twists) -> dict:
+def chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, alignments) -> dict:
     """The torso's drivers: for each model node strictly between hips and head, the two
     source joints around its segment's midpoint fraction of the arc and the slerp weight
-    between them; its twist Q (into ``twists``) and its world segment at rest."""
+    between them; its Q (into ``alignments``) and its world segment at rest.
+
+    chain_t, chain_s: the nodes from the hips to the head; t_pos, s_pos: (N, 3) rest
+    positions; turn: G; s_frame: the source's body frame. Returns {"a", "b", "w",
+    "vectors"}: lists, one entry per model node strictly between hips and head."""
     s_segments = s_pos[chain_s[1:]] - s_pos[chain_s[:-1]]
     s_lengths = np.linalg.norm(s_segments, axis=-1)
     total = s_lengths.sum()
@@ -208,9 +221,9 @@ def chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, twists) -> dict
         direction = unit((1 - w) * directions[a] + w * directions[b])
         node = chain_t[i]
         if t_lengths[i] > 1e-6 * t_lengths.sum():
-            twists[node] = frame_map(turn @ (t_segments[i] / t_lengths[i]), direction, s_frame)
+            alignments[node] = frame_map(turn @ (t_segments[i] / t_lengths[i]), direction, s_frame)
         else:
-            twists[node] = twists[chain_t[i - 1]]
+            alignments[node] = alignments[chain_t[i - 1]]
         out["a"].append(int(owners[a]))
         out["b"].append(int(owners[b]))
         out["w"].append(w)
@@ -218,9 +231,9 @@ def chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, twists) -> dict
     return out
 
 
-def limb_twist(node, sources, match, target, source, t_pos, s_pos, turn, s_frame, hinges,
+def bone_alignment(node, sources, match, target, source, t_pos, s_pos, turn, s_frame, hinges,
                ends, size_t, size_s) -> np.ndarray:
-    """Q for a model joint driven one to one (see the module docstring); hinges: the
+    """Q_j for a model joint driven one to one (see the module docstring); hinges: the
     model's and the source's bending axes at rest ({node: (3,)}, :mod:`.hinges`); ends:
     their bone tips that are not nodes ({node: [(3,) rest positions]})."""
     s = sources[node]
@@ -283,7 +296,8 @@ def end_points(model, world: np.ndarray) -> dict[int, list[np.ndarray]]:
 
 def leg_length(positions: np.ndarray, match: JointMatch, side: str, which: str) -> float:
     """Thigh plus shin of one leg at rest (``which``: "target" or "source")."""
-    nodes = [getattr(match.role_pair(f"{side}_{bone}"), which) for bone in ("thigh", "shin", "foot")]
+    nodes = [getattr(match.role_pair(f"{side}_{bone}"), which)
+             for bone in ("thigh", "shin", "foot")]
     p = positions[nodes]
     return float(np.linalg.norm(p[1] - p[0]) + np.linalg.norm(p[2] - p[1]))
 
@@ -293,8 +307,8 @@ def travel(match: JointMatch, t_pos: np.ndarray, s_pos: np.ndarray):
     source's hips), scale being the ratio of the legs' lengths (thigh plus shin, model over
     source, both sides averaged); origin puts them at their rest place when the source's
     hips are at theirs. Its height is provisional: :func:`.clip.on_the_ground` sets it."""
-    lengths = [(leg_length(t_pos, match, side, "target"), leg_length(s_pos, match, side, "source"))
-               for side in ("left", "right")]
+    lengths = [(leg_length(t_pos, match, side, "target"),
+                leg_length(s_pos, match, side, "source")) for side in ("left", "right")]
     model_legs, source_legs = (sum(x) / 2 for x in zip(*lengths))
     for legs, label in ((source_legs, match.source_label), (model_legs, match.target_label)):
         if legs <= 0:
@@ -319,21 +333,24 @@ def key_times(clip) -> np.ndarray:
     end."""
     channels = getattr(clip, "channels", ())
     if channels:
-        return np.unique(np.concatenate([np.asarray(c.times, dtype=np.float64) for c in channels]))
+        return np.unique(np.concatenate([np.asarray(c.times, dtype=np.float64)
+                                         for c in channels]))
     duration = float(clip.duration)
     count = max(1, int(np.ceil(duration * 30)))
     return np.linspace(0.0, duration, count + 1) if duration > 0 else np.zeros(1)
 
 
-def levels(target: Skeleton, direct: np.ndarray, chain: np.ndarray, hips: int) -> tuple[Level, ...]:
+def levels(target: Skeleton, direct: np.ndarray, chain: np.ndarray,
+           hips: int) -> tuple[Level, ...]:
     """The model's levels with their driven nodes' columns (direct first, then chain)."""
     column = {int(n): k for k, n in enumerate(direct)}
     column.update({int(n): len(direct) + k for k, n in enumerate(chain)})
     out = []
     for nodes in target.levels:
         driven = np.array([i for i, n in enumerate(nodes) if int(n) in column], dtype=np.int64)
+        columns = np.array([column[int(nodes[i])] for i in driven], dtype=np.int64)
         out.append(Level(nodes=nodes, parents=target.parents[nodes], driven=driven,
-                         columns=np.array([column[int(nodes[i])] for i in driven], dtype=np.int64),
+                         columns=columns,
                          hips=next((i for i, n in enumerate(nodes) if int(n) == hips), -1)))
     return tuple(out)
 
