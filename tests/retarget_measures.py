@@ -70,10 +70,10 @@ def tip_angles(model, source, clip, source_clip, match, times) -> dict:
     from skinrender.retarget.plan import end_points, extent, tip
 
     roles = role_nodes(match)
-    wm = world_transforms(model.skeleton, local_transforms(model.skeleton,
-                                                           clip.sample(model.skeleton, times)))
-    ws = world_transforms(source.skeleton, local_transforms(source.skeleton,
-                                                            source_clip.sample(source.skeleton, times)))
+    wm = world_transforms(model.skeleton, local_transforms(
+        model.skeleton, clip.sample(model.skeleton, times)))
+    ws = world_transforms(source.skeleton, local_transforms(
+        source.skeleton, source_clip.sample(source.skeleton, times)))
     out = {}
     for side in ("left", "right"):
         for bone, after in (("hand", "fingers"), ("foot", "toe")):

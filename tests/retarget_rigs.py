@@ -14,7 +14,8 @@ import numpy as np
 
 from skinrender.animation import Channel, KeyframeClip
 from skinrender.model import Model, Skeleton, Skin
-from skinrender.quaternions import axis_angle_to_quaternion, matrix_to_quaternion, quaternion_multiply
+from skinrender.quaternions import (axis_angle_to_quaternion, matrix_to_quaternion,
+                                    quaternion_multiply)
 from skinrender.rig import compose, rest_world
 
 MIXAMO = {"hips": "mixamorig:Hips", "spine": "mixamorig:Spine{i}", "neck": "mixamorig:Neck",
@@ -215,7 +216,8 @@ def dance(rig: Rig, seconds: float = 2.0, fps: float = 30.0, walk: float = 0.6) 
     rest = rig.model.skeleton.translations
     hips = roles["hips"]
     legs = np.linalg.norm(rest[roles["left_shin"]]) + np.linalg.norm(rest[roles["left_foot"]])
-    path = rest[hips] + np.stack([0.1 * legs * np.sin(phase), 0.05 * legs * np.sin(2 * phase) * ramp,
+    path = rest[hips] + np.stack([0.1 * legs * np.sin(phase),
+                                  0.05 * legs * np.sin(2 * phase) * ramp,
                                   walk * legs * times], axis=-1)
     channels.append(Channel(hips, "translation", times, path))
     turn("hips", ([0, 1, 0], 25 * np.sin(phase)), ([1, 0, 0], 8 * np.sin(2 * phase)))
@@ -252,8 +254,9 @@ def turned_rest(rig: Rig, clip: KeyframeClip, torso_turn: np.ndarray, seed: int 
     """The same motion on a rig whose zero rotations are no pose at all (as Bandai Namco's
     BVH): each joint's rest frame turned by a constant C_j: one C for the joints without a
     bending axis (hips, spine, neck, head, clavicles, and the leaves: fingers, toes), a
-    random one for each joint of the arms and legs. Offsets become C_p^T times the world offset; each key's world rotation W_j
-    becomes W_j C_j. Returns (Model with the clip, the clip)."""
+    random one for each joint of the arms and legs. Offsets become C_p^T times the world
+    offset; each key's world rotation W_j becomes W_j C_j. Returns (Model with the clip,
+    the clip)."""
     from skinrender.rig import local_transforms, world_transforms
 
     rng = np.random.default_rng(seed)

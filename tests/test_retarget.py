@@ -134,7 +134,8 @@ def test_facing_and_up_follow_the_source(source, target, retargeted):
     forward_m = body_forward(pm, t["hips"], t["head"], t["left_thigh"], t["right_thigh"])
     forward_s = body_forward(ps, s["hips"], s["head"], s["left_thigh"], s["right_thigh"])
     assert angle(forward_m, forward_s).max() < 1.0
-    assert angle(pm[:, t["head"]] - pm[:, t["hips"]], ps[:, s["head"]] - ps[:, s["hips"]]).max() < 1e-4
+    assert angle(pm[:, t["head"]] - pm[:, t["hips"]],
+                 ps[:, s["head"]] - ps[:, s["hips"]]).max() < 1e-4
 
 
 def test_unmatched_joints_keep_their_rest(target, retargeted):
@@ -156,7 +157,8 @@ def test_a_source_whose_rest_is_no_pose_drives_the_same(source, target, retarget
     again, _ = motion_clip(target.model, turned)
     times = instants(clip)
     skeleton = target.model.skeleton
-    a = world_transforms(skeleton, local_transforms(skeleton, retargeted[0].sample(skeleton, times)))
+    a = world_transforms(skeleton, local_transforms(skeleton,
+                                                    retargeted[0].sample(skeleton, times)))
     b = world_transforms(skeleton, local_transforms(skeleton, again.sample(skeleton, times)))
     assert np.abs(a[..., :3, :3] - b[..., :3, :3]).max() < 1e-9
     assert np.abs(a[..., :3, 3] - b[..., :3, 3]).max() < 1e-9 * 100
@@ -203,4 +205,5 @@ def test_the_clip_travels_to_worker_processes(source, target, retargeted):
     copy = pickle.loads(pickle.dumps(clip))
     times = instants(source[2])[:10]
     a, b = clip.sample(target.model.skeleton, times), copy.sample(target.model.skeleton, times)
-    assert np.array_equal(a.rotations, b.rotations) and np.array_equal(a.translations, b.translations)
+    assert np.array_equal(a.rotations, b.rotations)
+    assert np.array_equal(a.translations, b.translations)

@@ -62,7 +62,8 @@ def test_one_rig_in_two_files_binds_by_name(character, animations):
     assert bound == source - {"handslot.l", "handslot.r"}
     # The character's joints move exactly as the animation file's own.
     times = np.linspace(-0.1, clip.duration + 0.1, 23)
-    ours, theirs = world(character, clip, times), world(animations, animations.clips[RUNNING], times)
+    ours = world(character, clip, times)
+    theirs = world(animations, animations.clips[RUNNING], times)
     for p in match.pairs:
         assert np.abs(ours[:, p.target] - theirs[:, p.source]).max() < 1e-6, names[p.target]
     assert describe(match)[0].endswith("bound by name, as the two files share the rig")

@@ -66,10 +66,10 @@ def test_between_keys_the_baked_clip_stays_close(synthetic):
     times = key_times(source.clips[0])
     baked = bake(clip, model, times)
     between = times[:-1] + 0.5 * np.diff(times)
-    ours = world_transforms(model.skeleton, local_transforms(model.skeleton,
-                                                             clip.sample(model.skeleton, between)))
-    theirs = world_transforms(model.skeleton, local_transforms(model.skeleton,
-                                                               baked.sample(model.skeleton, between)))
+    skeleton = model.skeleton
+    ours = world_transforms(skeleton, local_transforms(skeleton, clip.sample(skeleton, between)))
+    theirs = world_transforms(skeleton, local_transforms(skeleton,
+                                                         baked.sample(skeleton, between)))
     # 30 keys a second of a smooth dance: within 1 % of the character's height (170 cm).
     assert np.abs(ours[..., :3, 3] - theirs[..., :3, 3]).max() < 1.7
 

@@ -137,8 +137,8 @@ def test_leftshoulder_is_read_per_file():
 
 
 CORPUS_FILES = {
-    "bvh/cmu_01_01_mb.bvh": ("cmu_motionbuilder", {"LeftUpLeg": "left_thigh",
-                                                   "LowerBack": "spine", "LeftArm": "left_upper_arm"}),
+    "bvh/cmu_01_01_mb.bvh": ("cmu_motionbuilder", {"LeftUpLeg": "left_thigh", "LowerBack": "spine",
+                                                   "LeftArm": "left_upper_arm"}),
     "bvh/cmu_05_20_daz.bvh": ("cmu_daz", {"hip": "hips", "lThigh": "left_thigh",
                                           "rShldr": "right_upper_arm", "lCollar": "left_shoulder"}),
     "bvh/threejs_pirouette.bvh": ("cmu_daz", {"rShin": "right_shin", "lFoot": "left_foot"}),
@@ -148,7 +148,8 @@ CORPUS_FILES = {
                                               "LeftWrist": "left_hand"}),
     "bvh/bandai1_run_normal_001.bvh": ("bandai", {"UpperLeg_L": "left_thigh",
                                                   "LowerArm_R": "right_forearm",
-                                                  "Shoulder_L": "left_shoulder", "joint_Root": None}),
+                                                  "Shoulder_L": "left_shoulder",
+                                                  "joint_Root": None}),
     "gltf-motion/manny_med_mod.gltf": ("kaykit", {"wrist.l": "left_hand", "hand.l": "left_fingers",
                                                   "upperleg.r": "right_thigh", "root": None}),
     "gltf-motion/Med_MovementBasic.glb": ("kaykit", {"lowerarm.r": "right_forearm"}),

@@ -20,7 +20,8 @@ SIDED_ROLES = ("shoulder", "upper_arm", "forearm", "hand", "fingers", "thigh", "
 
 # The fingers role is the joint that curls the fingers as one (a middle finger's first
 # joint where each finger has its own).
-FINGERS_MIXAMO = [f"{{Left}}Hand{finger}{n}" for finger in ("Thumb", "Index", "Middle", "Ring", "Pinky")
+FINGERS_MIXAMO = [f"{{Left}}Hand{finger}{n}"
+                  for finger in ("Thumb", "Index", "Middle", "Ring", "Pinky")
                   for n in range(1, 5) if (finger, n) != ("Middle", 1)]
 
 CONVENTIONS = {

@@ -50,7 +50,8 @@ def rest_axis(positions: np.ndarray, nodes, forward: np.ndarray, sign: float) ->
     return anatomical
 
 
-def model_axes(positions: np.ndarray, match: JointMatch, frame: np.ndarray) -> dict[int, np.ndarray]:
+def model_axes(positions: np.ndarray, match: JointMatch,
+               frame: np.ndarray) -> dict[int, np.ndarray]:
     """{model node: (3,) its limb's bending axis at rest} for the joints of matched limbs;
     frame: (3, 3) the model's body frame (left, up, forward columns)."""
     axes = {}
