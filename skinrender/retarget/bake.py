@@ -7,6 +7,7 @@ import numpy as np
 
 from ..animation import Channel, KeyframeClip
 from ..errors import SkinrenderError
+from ..euler import continuous_signs
 from .binding import BoundClip
 
 CHUNK = 1024        # frames sampled at once
@@ -42,12 +43,3 @@ def bake(clip, model, times, name: str | None = None) -> KeyframeClip:
             channels.append(Channel(node, "translation", times, translations[:, m]))
     return KeyframeClip(name or clip.name, tuple(channels))
 
-
-def continuous_signs(rotations: np.ndarray) -> np.ndarray:
-    """(K, M, 4) quaternions, each key's sign flipped where needed to lie in the
-    hemisphere of the key before it (the same rotations)."""
-    dots = np.einsum("kmc,kmc->km", rotations[1:], rotations[:-1])
-    signs = np.cumprod(np.where(dots < 0, -1.0, 1.0), axis=0)
-    out = rotations.copy()
-    out[1:] *= signs[..., None]
-    return out
