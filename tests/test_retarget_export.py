@@ -15,7 +15,7 @@ import pytest
 
 from skinrender.animation import KeyframeClip
 from skinrender.errors import SkinrenderError
-from skinrender.export import export_gltf
+from skinrender.exporting import export_gltf
 from skinrender.loading import load_model
 from skinrender.quaternions import quaternion_to_matrix
 from skinrender.rig import local_transforms, world_transforms
