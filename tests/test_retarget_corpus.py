@@ -134,7 +134,7 @@ def test_the_3ds_max_names_are_read_as_3ds_max_means_them(character):
     for pair in ("upperarm.l <- LeftShoulder (convention, left upper arm)",
                  "upperleg.r <- RightHip (convention, right thigh)",
                  "wrist.l <- LeftWrist (normalized, left hand)"):
-        assert pair in lines[1]
+        assert pair in [" ".join(line.split()) for line in lines[2:]]
     assert lines[-1].startswith("source joints unused (")
     assert "LeftCollar" in lines[-1]              # KayKit has no clavicles
 

@@ -123,7 +123,7 @@ def test_describe_lists_pairs_rest_and_unused():
     source = humanoid(MIXAMO, name="walk.bvh")
     target = humanoid(UNREAL, spine=5, name="hero.glb")
     lines = describe(match_joints(source.model, target.model))
-    text = "\n".join(lines)
+    text = "\n".join(" ".join(line.split()) for line in lines)     # columns aligned
     assert lines[0].startswith("motion: walk.bvh (Mixamo) onto hero.glb (Unreal Engine "
                                "mannequin): retargeted")
     assert "upperarm_l <- mixamorig:LeftArm (convention, left upper arm)" in text

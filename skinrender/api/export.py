@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from .motion import check_motion_options, resolve_motion
 from .options import OptionError, parse_float, parse_fps, parse_int
 from .targets import check_output_folder
 
@@ -39,7 +40,8 @@ def export_settings(frames=60, fps=None, cycles=1.0) -> tuple[int, float | None,
 
 
 def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
-           clip: str | int | None = None) -> list[Path]:
+           clip: str | int | None = None, motion=None, motion_clip: str | int | None = None,
+           map: str | dict | None = None, loader=None) -> list[Path]:
     """Write ``model`` with its skeleton, skin and animation to ``out``, atomically: a
     ``.glb`` (one file) or a ``.gltf`` with its buffer in a ``.bin`` beside it, or a
     ``.bvh`` of one clip's motion.
@@ -49,8 +51,13 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
     ``skinrender.render`` shows it) and each key pose a clip ``pose1``, ``pose2``, ...; a
     glTF file keeps its own clips (the walk options do not apply to it). BVH: ``clip``
     (the first by default; the rest pose for a model without clips) as BVH joints, at
-    its own keys where they are evenly spaced (a BVH's rows), or at ``fps``. Returns the
-    paths written.
+    its own keys where they are evenly spaced (a BVH's rows), or at ``fps``.
+
+    ``motion`` (with ``motion_clip`` and ``map``, as for ``render``): another file's
+    motion baked onto the model, keyed at the source's key times (a BVH's rows), as a
+    clip named after the motion's file (before the model's own clips in a glTF file; the
+    BVH's motion in a .bvh). ``loader`` loads the motion file (default: ``load``).
+    Returns the paths written.
 
     Example:
 
@@ -61,13 +68,20 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
 
     path = export_target(out)
     frames, fps, cycles = export_settings(frames, fps, cycles)
+    check_motion_options(motion, motion_clip, map, clip)
     model = model_of(model)
+    if motion is not None:
+        from dataclasses import replace
+
+        baked = resolve_motion(model, motion, motion_clip, map, loader).baked(model)
+        model = replace(model, clips=(baked, *model.clips))
+        clip = 0
     if path.suffix.lower() == ".bvh":
         from ..bvh_export import export_bvh
 
         export_bvh(model, path, None if clip is None else pick_clip(model, clip), fps)
         return [path]
-    if clip is not None:
+    if clip is not None and motion is None:
         raise OptionError("clip", "chooses the clip of a .bvh export; glTF keeps every clip")
     from ..exporting import export_gltf
 

@@ -78,25 +78,28 @@ def check_mesh_target(out) -> Path:
     return path
 
 
-def still_options(pose=None, t=None, clip=None, at=None, method="lbs",
-                  up="y") -> RenderOptions:
+def still_options(pose=None, t=None, clip=None, at=None, method="lbs", up="y",
+                  motion=None, motion_clip=None, map=None) -> RenderOptions:
     """The options of one still: a key pose, a point of the walk, a clip's instant (0
     without ``at``), or the rest pose when none is given."""
-    if pose is None and t is None and clip is None:
+    if pose is None and t is None and clip is None and at is None and motion is None:
         pose = REST
-    if clip is not None and at is None:
+    if (clip is not None or motion is not None) and at is None:
         at = 0.0
     return RenderOptions.checked(pose=pose, t=t, clip=clip, at=at, method=method, up=up,
+                                 motion=motion, motion_clip=motion_clip, map=map,
                                  size=(1, 1))
 
 
 def mesh(model, *, pose: int | str | None = None, t: float | None = None,
          clip: str | int | None = None, at: float | None = None,
-         method: str = "lbs", up: str = "y") -> PosedMesh:
+         method: str = "lbs", up: str = "y", motion=None,
+         motion_clip: str | int | None = None, map: str | dict | None = None) -> PosedMesh:
     """The model posed once: ``pose`` (a key pose, counted from 1, or ``"rest"``), ``t``
     (a point of the walk, -1 to 1), or ``clip`` at ``at`` seconds (default 0); with none,
-    the rest (bind) pose. ``method``: ``"lbs"`` or ``"dqs"``; ``up``: the model's up axis
-    (``"z"``: turned upright, as ``render`` turns it). Returns a
+    the rest (bind) pose; ``motion`` (with ``motion_clip`` and ``map``): another file's
+    motion, at ``at`` seconds (see ``render``). ``method``: ``"lbs"`` or ``"dqs"``; ``up``:
+    the model's up axis (``"z"``: turned upright, as ``render`` turns it). Returns a
     ``PosedMesh`` (write it with ``skinrender.write`` to ``.obj`` or ``.json``).
 
     Example:
@@ -107,18 +110,21 @@ def mesh(model, *, pose: int | str | None = None, t: float | None = None,
     """
     from .render import model_of
 
-    options = still_options(pose, t, clip, at, method, up)
+    options = still_options(pose, t, clip, at, method, up, motion, motion_clip, map)
     return posed_mesh(model_of(model), options)
 
 
-def posed_mesh(model, options: RenderOptions) -> PosedMesh:
-    """The PosedMesh of a still's checked ``options``."""
+def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
+    """The PosedMesh of a still's checked ``options`` (``loader`` loads a motion file)."""
     from .. import pipeline
     from ..posing import Poser
     from ..quaternions import matrix_to_quaternion
+    from .motion import resolve_motion
     from .render import shot_for
 
-    shot = shot_for(model, options)
+    motion = None if options.motion is None else resolve_motion(
+        model, options.motion, options.motion_clip, options.map, loader)
+    shot = shot_for(model, options, motion)
     if not model.parts:
         raise SkinrenderError(model.nothing_to_draw())
     vertices, faces, normals, normal_faces = pipeline.posed_mesh(shot)
@@ -129,7 +135,7 @@ def posed_mesh(model, options: RenderOptions) -> PosedMesh:
         vertices=vertices, faces=faces, normals=normals, normal_faces=normal_faces,
         joint_names=tuple(model.joint_names), joints_world=joints[:, :3, 3].copy(),
         joints_rotation=matrix_to_quaternion(rotation_part(joints[:, :3, :3])),
-        time=float(time[0]), what=describe_still(model, options), model=model.name,
+        time=float(time[0]), what=describe_still(model, options, motion), model=model.name,
         method=options.method)
 
 
@@ -146,7 +152,7 @@ def rotation_part(linear: np.ndarray) -> np.ndarray:
     return np.where(flip[..., None, None], u @ vt, rotation)
 
 
-def describe_still(model, options: RenderOptions) -> str:
+def describe_still(model, options: RenderOptions, motion=None) -> str:
     """Which pose a still shows, in words (for the OBJ's header)."""
     if options.pose == REST:
         return "the rest pose"
@@ -154,7 +160,9 @@ def describe_still(model, options: RenderOptions) -> str:
         return f"pose {options.pose}"
     if options.t is not None:
         return f"t = {options.t:g}"
+    if motion is not None:
+        return f"the motion {motion.name!r} at {options.at:g} s"
     from .render import pick_clip
 
-    clip = pick_clip(model, options.clip)
+    clip = pick_clip(model, 0 if options.clip is None else options.clip)
     return f"clip {clip.name or model.clips.index(clip)!r} at {options.at:g} s"

@@ -245,6 +245,9 @@ class RenderOptions:
     t: float | None = None
     at: float | None = None
     up: str = "y"
+    motion: object = None
+    motion_clip: str | int | None = None
+    map: object = None
 
     @classmethod
     def checked(cls, **values) -> "RenderOptions":
@@ -267,8 +270,6 @@ class RenderOptions:
                                    else []))
             raise OptionError(names, "give at most one of pose, t and clip (with at) for a "
                               "still")
-        if self.at is not None and self.clip is None:
-            raise OptionError("at", "is an instant of a clip: it needs clip")
         if self.is_still:
             animated = [name for name in ("frames", "views", "jobs")
                         if getattr(self, name) != getattr(RenderOptions, name)]
@@ -276,6 +277,13 @@ class RenderOptions:
                 raise OptionError(tuple(animated), "apply to animations, not to a still "
                                   f"({still[0] if still else 'clip'} = ...)")
         check_ssaa(self.size, self.ssaa)
+        from .motion import check_motion_options
+
+        check_motion_options(self.motion, self.motion_clip, self.map, self.clip)
+        if self.motion is not None and (self.pose is not None or self.t is not None):
+            raise OptionError(("pose" if self.pose is not None else "t", "motion"),
+                              "a key pose or a point of the walk is the model's own; a "
+                              "still of the motion is at = seconds")
 
     @property
     def is_still(self) -> bool:
@@ -302,9 +310,9 @@ def _pose(value):
     return parse_int(value, "pose", low=1)
 
 
-def _clip(value):
+def _clip(value, name: str = "clip"):
     if isinstance(value, bool) or not (isinstance(value, str) or _is_int(value)):
-        raise OptionError("clip", f"{value!r} is not a clip's name or index")
+        raise OptionError(name, f"{value!r} is not a clip's name or index")
     return value if isinstance(value, str) else int(value)
 
 
@@ -332,4 +340,7 @@ PARSERS = {
     "t": lambda v: parse_float(v, "t", low=-1, high=1),
     "at": lambda v: parse_float(v, "at"),
     "up": lambda v: parse_choice(v, "up", UP_AXES),
+    "motion": lambda v: v,                # checked with the options it goes with
+    "motion_clip": lambda v: _clip(v, "motion_clip"),
+    "map": lambda v: v,
 }

@@ -12,6 +12,7 @@ import os
 from fractions import Fraction
 
 from ..errors import SkinrenderError
+from .motion import resolve_motion
 from .options import REST, OptionError, RenderOptions
 
 WALK_FRAMES = 60        # the walk's frames when none are asked for
@@ -28,12 +29,14 @@ class Render:
     the last one, on ``close``, or when a ``with`` block ends.
     """
 
-    def __init__(self, model, options: RenderOptions):
+    def __init__(self, model, options: RenderOptions, loader=None):
         from ..frames import Extras, RenderInfo
 
         self.model = model
         self.options = options
-        self.shot = shot_for(model, options)
+        self.motion = None if options.motion is None else resolve_motion(
+            model, options.motion, options.motion_clip, options.map, loader)
+        self.shot = shot_for(model, options, self.motion)
         self.extras = Extras(depth=options.depth, mask=options.mask,
                              annotations=options.annotations)
         timeline, view = self.shot.timeline, self.shot.view
@@ -114,12 +117,16 @@ def model_of(model):
     return model
 
 
-def shot_for(model, options: RenderOptions):
+def shot_for(model, options: RenderOptions, motion=None):
     """The Shot that ``options`` describe for ``model``: a still (a key pose, a point of
-    the walk, an instant of a clip, the rest pose), a clip from its start to its end, or,
-    with no clip, the walk of a model with key poses (else its first clip)."""
+    the walk, an instant of a clip or of the motion, the rest pose), a clip or the motion
+    from its start to its end, or, with neither, the walk of a model with key poses (else
+    its first clip). ``motion``: the options' motion resolved for the model (a
+    :class:`.motion.Motion`)."""
     from .. import pipeline
 
+    if options.motion is not None and motion is None:
+        motion = resolve_motion(model, options.motion, options.motion_clip, options.map)
     view = view_for(model, options)
     if options.pose == REST:
         return pipeline.bind_pose_shot(model, view)
@@ -130,10 +137,12 @@ def shot_for(model, options: RenderOptions):
         return pipeline.key_pose_shot(model, options.pose, view)
     if options.t is not None:
         return pipeline.walk_point_shot(model, options.t, view)
-    if options.clip is not None:
-        clip = pick_clip(model, options.clip)
-        if options.at is not None:
-            return pipeline.clip_instant_shot(model, clip, options.at, view, float(options.fps))
+    clip = motion.clip if motion is not None else \
+        None if options.clip is None else pick_clip(model, options.clip)
+    if options.at is not None:       # a still of the clip, the motion, or the first clip
+        clip = clip or pick_clip(model, 0)
+        return pipeline.clip_instant_shot(model, clip, options.at, view, float(options.fps))
+    if clip is not None:
         _no_cycles(options)
         return pipeline.play_shot(model, clip, view, float(options.fps), options.frames)
     if pipeline.key_pose_walk(model) is not None:
@@ -213,7 +222,8 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            mask: bool = False, annotations: bool = False, material: str = "model",
            floor: bool = False, ssaa: int = 1, backend: str = "auto", jobs: int = 1,
            pose: int | str | None = None, t: float | None = None,
-           at: float | None = None, up: str = "y") -> Render:
+           at: float | None = None, up: str = "y", motion=None,
+           motion_clip: str | int | None = None, map: str | dict | None = None) -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
@@ -229,9 +239,16 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
     - frames: how many frames (the walk: 60; a clip: round(duration x fps), or this many
       evenly over it);
     - cycles: walk cycles over all frames (the walk only; whole numbers loop);
+    - motion: another file's motion played on the model (a BVH take, or a clip of a glTF
+      file, also one with no mesh; a path or a Model): its joints matched by name and by
+      the humanoid conventions skinrender knows, bound by name where the two files share
+      the rig, else retargeted; motion_clip: which of its clips (a name or an index; the
+      first by default); map: a MAP.json's path, or a dict {source joint: model joint},
+      that overrides or completes the matching;
     - pose: one still of a key pose (counted from 1, 1 the rest pose) or ``"rest"``;
-      t: one still of the walk at parameter t in [-1, 1]; at: one still of ``clip`` at
-      this many seconds. A still is framed like the animation it belongs to.
+      t: one still of the walk at parameter t in [-1, 1]; at: one still at this many
+      seconds of ``clip``, of the motion, or of the first clip. A still is framed like the
+      animation it belongs to.
 
     How it looks:
 
@@ -276,5 +293,6 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         clip=clip, fps=fps, frames=frames, cycles=cycles, size=size, method=method,
         skeleton=skeleton, weights=weights, camera=camera, view=view, views=views,
         depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
-        ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up)
+        ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
+        motion_clip=motion_clip, map=map)
     return Render(model_of(model), options)

@@ -7,7 +7,8 @@ import click
 from ..api.export import MAX_CYCLES, MAX_FPS, MAX_FRAMES
 from ..api.options import MIN_FPS
 from .main import main
-from .options import FiniteFloat, clip_option, load, method_option, model_option
+from .options import (FiniteFloat, clip_option, load, load_motion, method_option, model_option,
+                      motion_options)
 
 WALK_OPTIONS = ("frames", "fps", "cycles")
 
@@ -22,9 +23,11 @@ WALK_OPTIONS = ("frames", "fps", "cycles")
 @click.option("--cycles", type=FiniteFloat(min=0, min_open=True, max=MAX_CYCLES), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @clip_option("For OUT.bvh: the clip to write (default: the first).")
+@motion_options
 @method_option
 @click.argument("out", metavar="OUT.glb|OUT.gltf|OUT.bvh")
-def export_command(model_name, frames, fps, cycles, clip_key, method, out):
+def export_command(model_name, frames, fps, cycles, clip_key, motion, motion_clip, map_path,
+                   method, out):
     """Write the model with its skeleton, skin and animation to OUT.glb (one file) or
     OUT.gltf (with OUT.bin beside it): the walk as the clip 'walk' (frame k of
     'skinrender walk --frames N --cycles C' at k / fps seconds) and each key pose as a
@@ -38,6 +41,9 @@ def export_command(model_name, frames, fps, cycles, clip_key, method, out):
                                  "linear blending): export writes lbs only",
                                  param_hint="'--method'")
     export_target(out)
+    from ..api.motion import check_motion_options
+
+    check_motion_options(motion, motion_clip, map_path, clip_key)
     model = load(model_name)
     if model.kind != "folder" and not out.lower().endswith(".bvh"):
         given = [f"--{name}" for name in WALK_OPTIONS if _given(name)]
@@ -46,7 +52,7 @@ def export_command(model_name, frames, fps, cycles, clip_key, method, out):
             click.echo(f"skinrender: note: {model.source}: {' and '.join(given)} {verb} to "
                        "model folders; a glTF file is exported with its own clips", err=True)
     export(model, out, frames=frames, fps=fps if _given("fps") else None, cycles=cycles,
-           clip=clip_key)
+           clip=clip_key, motion=motion, motion_clip=motion_clip, map=map_path, loader=load_motion)
 
 
 def _given(name: str) -> bool:

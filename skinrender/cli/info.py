@@ -6,18 +6,28 @@ import click
 
 from .. import stopping
 from .main import main
-from .options import load, model_option
+from .options import load, load_motion, model_option, motion_options
 
 
 @main.command()
 @model_option
-def info(model_name):
-    """Describe a model: its mesh parts, skins, joints, poses, clips, materials, bounds."""
+@motion_options
+def info(model_name, motion, motion_clip, map_path):
+    """Describe a model: its mesh parts, skins, joints, poses, clips, materials, bounds;
+    with --motion, how that file's joints pair with the model's."""
+    from ..api.motion import check_motion_options, resolve_motion
     from ..loading import resolve_model
 
+    check_motion_options(motion, motion_clip, map_path, None)
     model = load(model_name)
+    lines = describe(model, str(resolve_model(model_name)))
+    if motion is not None:
+        from ..retarget import describe as describe_match
+
+        lines += describe_match(resolve_motion(model, motion, motion_clip, map_path,
+                                               load_motion).match)
     stopping.check()        # nothing printed after a stop (the loading may have held it)
-    for line in describe(model, str(resolve_model(model_name))):
+    for line in lines:
         click.echo(line)
 
 

@@ -57,8 +57,8 @@ class FiniteFloat(click.FloatRange):
 def model_option(f):
     return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
                         metavar="NAME|DIR|FILE",
-                        help="A bundled model (ogre, capsule, fish), a model folder, or a .glb "
-                             "or .gltf file.")(f)
+                        help="A bundled model (ogre, capsule, fish), a model folder, a .glb "
+                             "or .gltf file, or a .bvh take (drawn as bones).")(f)
 
 
 def clip_option(help_text: str = "A clip by name or by index as 'info' lists it "
@@ -114,6 +114,19 @@ def ssaa_option(f):
                              "(1: off).")(f)
 
 
+def motion_options(f):
+    """--motion, --motion-clip and --map: another file's motion on the model."""
+    f = click.option("--map", "map_path", default=None, metavar="MAP.json",
+                     help="Joint pairs {\"source joint\": \"model joint\"} that override or "
+                          "complete the matching of --motion's joints.")(f)
+    f = click.option("--motion-clip", "motion_clip", default=None, metavar="NAME|INDEX",
+                     help="The clip of --motion's file (default: the first).")(f)
+    return click.option("--motion", default=None, metavar="FILE",
+                        help="Another file's motion (a .bvh, or a clip of a .glb/.gltf, "
+                             "also one with no mesh) played on the model, retargeted where "
+                             "the rigs differ.")(f)
+
+
 def up_option(f):
     return click.option("--up", type=click.Choice(["y", "z"]), default="y", show_default=True,
                         help="The model's up axis: y (glTF's), or z, turned upright (+z up, "
@@ -155,17 +168,26 @@ def ssaa_factor(size: tuple[int, int], ssaa: str) -> int:
 LOADER = "skinrender.loader"
 
 
-def load(model_name: str):
-    """The model, its loader's notices told once on stderr (``skinrender: note: ...``)."""
+def load(model_name: str, motion: bool = False):
+    """The model, its loader's notices told once on stderr (``skinrender: note: ...``);
+    ``motion``: a file whose motion only is used (what it would draw goes untold)."""
     ctx = click.get_current_context(silent=True)
     load_model = ctx.meta.get(LOADER) if ctx is not None else None
     if load_model is None:
         from ..api import load as load_model
 
     model = load_model(model_name)
+    from ..gltf.loader import BONES_NOTICE
+
     for notice in model.notices:
-        click.echo(f"skinrender: note: {model.source}: {notice}", err=True)
+        if not (motion and notice == BONES_NOTICE):
+            click.echo(f"skinrender: note: {model.source}: {notice}", err=True)
     return model
+
+
+def load_motion(name: str):
+    """A --motion file, as :func:`load` loads a model."""
+    return load(name, motion=True)
 
 
 def frame_options(f):

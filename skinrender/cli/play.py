@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import FrameRate, clip_option, frame_options, model_option
+from .options import FrameRate, clip_option, frame_options, model_option, motion_options
 from .outputs import crf_option
 from .render import animate
 
@@ -15,6 +15,7 @@ FIRST_CLIP = 0      # play without --clip: the first clip (even where there is a
 @main.command()
 @model_option
 @clip_option()
+@motion_options
 @click.option("--fps", type=FrameRate(), default="30", show_default=True,
               help="Frames per second (frame k shows the clip at k/fps), as for walk: up to "
                    "50 for a GIF, 240 for a video.")
@@ -23,14 +24,15 @@ FIRST_CLIP = 0      # play without --clip: the first clip (even where there is a
               help="Sample this many frames evenly over the clip instead "
                    "(default: round(duration x fps)).")
 @frame_options
-def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton,
+def play(model_name, clip_key, motion, motion_clip, map_path, fps, crf, frames, size, backend, method, skeleton,
          weights_joint, camera, view_angles, views, depth, mask, annotations, up, material,
          floor, ssaa, jobs, quiet, out):
     """Render a clip to OUT: a looping .gif, an .mp4 or .webm video, a folder of PNGs, or
     clip_%03d.png."""
     animate(model_name, out, crf=crf, annotations=annotations, quiet=quiet,
             weights_joint=weights_joint, view_angles=view_angles, ssaa=ssaa,
-            clip=FIRST_CLIP if clip_key is None else clip_key, fps=fps, frames=frames,
+            clip=FIRST_CLIP if clip_key is None and motion is None else clip_key,
+            motion=motion, motion_clip=motion_clip, map=map_path, fps=fps, frames=frames,
             size=size, backend=backend, method=method, skeleton=skeleton, camera=camera,
             views=views, depth=depth, mask=mask, material=material, floor=floor, jobs=jobs,
             up=up)

@@ -6,8 +6,8 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FiniteFloat, clip_option, load, look_options, method_option,
-                      model_option, render_options, up_option, view_options,
+from .options import (FiniteFloat, clip_option, load, load_motion, look_options, method_option,
+                      model_option, motion_options, render_options, up_option, view_options,
                       weights_and_out, weights_value)
 
 
@@ -18,15 +18,17 @@ from .options import (FiniteFloat, clip_option, load, look_options, method_optio
 @click.option("--t", "t", type=FiniteFloat(-1, 1), default=None,
               help="A point of the walk, -1 to 1 (as the walk's sin(phase)).")
 @clip_option("A clip (name or index as 'info' lists it), at --at seconds.")
+@motion_options
 @click.option("--at", "at", type=FiniteFloat(), default=None, metavar="SECONDS",
-              help="The instant of --clip, on the file's own timeline (default 0).")
+              help="The instant of --clip or --motion (or, with neither, of the first clip), "
+                   "on the file's own timeline (default 0).")
 @render_options()
 @method_option
 @view_options
 @look_options
 @up_option
 @click.argument("out", metavar="OUT", required=False)
-def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skeleton,
+def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, at, size, backend, method, skeleton,
          weights_joint, camera, material, floor, ssaa, up, out):
     """Render one pose to OUT.png, write the deformed mesh to OUT.obj, or the joints'
     world positions and rotations to OUT.json.
@@ -45,24 +47,24 @@ def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skelet
     if len(given) > 1:
         raise click.UsageError(f"give at most one of --pose K, --t T and --clip C (got "
                                f"{' and '.join(given)})")
-    if at is not None and clip_key is None:
-        raise click.UsageError("--at needs --clip")
     path = check_output_folder(out)
     kind = path.suffix.lower()
     if kind not in (".png", *MESH_SUFFIXES):
         raise click.BadParameter(f"{out!r}: unknown output type (use .png, .obj or .json)",
                                  param_hint="OUT")
-    still = still_options(pose_number, t, clip_key, at, method, up)
+    still = still_options(pose_number, t, clip_key, at, method, up, motion, motion_clip,
+                          map_path)
     if kind != ".png":
         if (skeleton or weights_joint is not None or camera != "fixed" or material != "model"
                 or floor or ssaa != "1"):
             raise click.UsageError("--skeleton, --weights, --camera, --material, --floor and "
                                    "--ssaa apply to .png output only")
-        posed_mesh(load(model_name), still).write(path)
+        posed_mesh(load(model_name), still, loader=load_motion).write(path)
         return
     options = RenderOptions.checked(
-        pose=still.pose, t=still.t, clip=still.clip, at=still.at, method=method, size=size,
+        pose=still.pose, t=still.t, clip=still.clip, at=still.at, motion=motion,
+        motion_clip=motion_clip, map=map_path, method=method, size=size,
         backend=backend, skeleton=skeleton, weights=weights_value(weights_joint),
         camera=camera, material=material, floor=floor, ssaa=ssaa, up=up)
     target = frames_target(out, options)
-    write_target(Render(load(model_name), options), target)
+    write_target(Render(load(model_name), options, loader=load_motion), target)

@@ -7,7 +7,7 @@ import sys
 
 import click
 
-from .options import load, weights_and_out, weights_value
+from .options import load, load_motion, weights_and_out, weights_value
 
 
 def animate(model_name: str, out: str | None, *, crf: int | None, annotations: str | None,
@@ -31,7 +31,7 @@ def animate(model_name: str, out: str | None, *, crf: int | None, annotations: s
         from ..pipeline import walk_clip
 
         walk_clip(model)
-    frames = Render(model, options)
+    frames = Render(model, options, loader=load_motion)
     show = not quiet and sys.stderr.isatty()
     with click.progressbar(length=frames.frames, label="rendering", file=sys.stderr,
                            hidden=not show) as bar:

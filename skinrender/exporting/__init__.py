@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 
 from .. import __version__
+from ..animation import KeyframeClip
 from ..gltf import GltfBuilder
 from ..model import Model
 from .clips import Animations, add_key_pose_clips, add_source_clips, add_walk_clip
@@ -53,6 +54,9 @@ def build_gltf(model: Model, frames: int = 60, fps: float = 30.0,
     if model.kind == "folder":
         add_walk_clip(animations, model, frames, fps, cycles)
         add_key_pose_clips(animations, model)
+        # Keyframe clips beside the walk: a motion baked onto the folder's joints.
+        add_source_clips(animations, model, meshes.morph_nodes,
+                         [c for c in model.clips if isinstance(c, KeyframeClip)])
     else:
         add_source_clips(animations, model, meshes.morph_nodes)
     add_scene(builder)

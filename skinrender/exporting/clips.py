@@ -132,9 +132,9 @@ def add_key_pose_clips(animations: Animations, model: Model) -> None:
 
 
 def add_source_clips(animations: Animations, model: Model,
-                     morph_nodes: dict[int, list[int]]) -> None:
-    """Every keyframe clip of a glTF source, key for key."""
-    for source in model.clips:
+                     morph_nodes: dict[int, list[int]], clips=None) -> None:
+    """Every keyframe clip of a glTF source (or ``clips``), key for key."""
+    for source in model.clips if clips is None else clips:
         clip = animations.new()
         for channel in getattr(source, "channels", ()):
             values = np.asarray(channel.values, dtype=np.float64)

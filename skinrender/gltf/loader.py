@@ -44,7 +44,7 @@ def load_gltf(path: str | os.PathLike) -> Model:
         from ..bones import skeleton_bones
 
         skins, bones = skeleton_bones(skeleton, skins, source="bones")
-        drawn, notices = [bones], notices + ["no mesh to draw; its skeleton is drawn as bones"]
+        drawn, notices = [bones], notices + [BONES_NOTICE]
     return Model(skeleton=skeleton, skins=skins, parts=tuple(drawn), clips=clips,
                  key_poses=key_poses(skeleton, clips), name=Path(path).stem,
                  source=os.fspath(path), kind="gltf", info=materials.describe(),
@@ -61,6 +61,7 @@ def morph_target_counts(doc) -> dict[int, int]:
     return counts
 
 
+BONES_NOTICE = "no mesh to draw; its skeleton is drawn as bones"
 POSE_CLIP = re.compile(r"pose([1-9][0-9]*)")
 
 

@@ -256,9 +256,9 @@ def finish(match: JointMatch, exact: bool, s_nodes, t_nodes, source=None,
 
 
 def describe(match: JointMatch) -> list[str]:
-    """What ``skinrender info --model M --motion F`` prints about the mapping: one line a
-    section (how it plays, the pairs, the torso chains, the model's joints left at rest,
-    the source's joints unused)."""
+    """What ``skinrender info --model M --motion F`` prints about the mapping: how it
+    plays, the pairs (one a line), the torso chains, the model's joints left at rest, the
+    source's joints unused."""
     s, t = match.source_names, match.target_names
     conventions = [f"{what} ({name or 'no known naming convention'})"
                    for what, name in zip((match.source_label, match.target_label),
@@ -266,10 +266,10 @@ def describe(match: JointMatch) -> list[str]:
     how = ("bound by name, as the two files share the rig" if match.exact
            else "retargeted")
     lines = [f"motion: {conventions[0]} onto {conventions[1]}: {how}"]
-    pairs = "; ".join(f"{t[p.target]} <- {s[p.source]} ({p.how}"
-                      + (f", {describe_role(p.role)})" if p.role else ")")
-                      for p in match.pairs)
-    lines.append(f"matched ({len(match.pairs)}): {pairs}")
+    width = max((len(t[p.target]) for p in match.pairs), default=0)
+    lines.append(f"matched   {len(match.pairs)} (model joint <- source joint: how, role)")
+    lines += [f"  {t[p.target]:<{width}} <- {s[p.source]} ({p.how}"
+              + (f", {describe_role(p.role)})" if p.role else ")") for p in match.pairs]
     if any(match.torso):
         lines.append("torso, hips to head, by arc length: model "
                      f"{', '.join(t[n] for n in match.torso[0]) or '(none)'} <- source "

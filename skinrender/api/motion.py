@@ -1,0 +1,86 @@
+"""Another file's motion on a model: the ``motion``, ``motion_clip`` and ``map`` options of
+:func:`skinrender.render`, :func:`skinrender.mesh`, :func:`skinrender.export` and the
+commands, resolved into one clip of the model (:mod:`..retarget`: bound by name where
+the two files share the rig, else retargeted)."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from .options import OptionError
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A motion resolved for one model: ``clip`` (a clip of the model), ``match`` (how the
+    joints paired, a :class:`..retarget.JointMatch`), ``source`` (the Model it came from)
+    and ``source_clip`` (its clip)."""
+
+    clip: object
+    match: object
+    source: object
+    source_clip: object
+
+    @property
+    def name(self) -> str:
+        """The motion's name: the stem of the file it came from (the clip's name for a
+        model built in code)."""
+        if self.source.source:
+            return Path(self.source.source).stem
+        return self.source_clip.name or self.source.name
+
+    def key_times(self):
+        """(K,) the source clip's key times (a BVH's k x Frame Time)."""
+        from ..retarget import key_times
+
+        return key_times(self.source_clip)
+
+    def baked(self, model):
+        """The motion as keyframes on the model's nodes, at the source's key times, named
+        after the file (what export writes)."""
+        from ..retarget import bake
+
+        return bake(self.clip, model, self.key_times(), name=self.name)
+
+
+def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None) -> Motion:
+    """``motion`` (a Model, or a name or path to load, with ``loader`` where given) as a
+    clip of ``model``: its clip ``motion_clip`` (a name or an index; the first by default),
+    joints matched by name and through ``mapping`` (a MAP.json's path, or a dict
+    {source joint: model joint})."""
+    from ..retarget import motion_clip as retargeted, read_map
+    from ..retarget.mapfile import check_map
+    from .render import pick_clip
+
+    if isinstance(motion, (str, os.PathLike)):
+        if loader is None:
+            from .load import load as loader
+        source = loader(motion)
+    else:
+        source = motion
+    chosen = pick_clip(source, 0 if motion_clip is None else motion_clip, "motion_clip")
+    if isinstance(mapping, (str, os.PathLike)):
+        mapping = read_map(mapping, source, model)
+    elif mapping is not None:
+        check_map(mapping, source, model)
+    clip, match = retargeted(model, source, source.clips.index(chosen), mapping)
+    return Motion(clip, match, source, chosen)
+
+
+def check_motion_options(motion, motion_clip, mapping, clip) -> None:
+    """What the motion options need of each other (before anything loads)."""
+    if motion is None:
+        given = [name for name, value in (("motion_clip", motion_clip), ("map", mapping))
+                 if value is not None]
+        if given:
+            raise OptionError(tuple(given), "needs motion (another file's motion to play)")
+        return
+    if clip is not None:
+        raise OptionError(("clip", "motion"), "clip is one of the model's own clips; with "
+                          "motion, motion_clip chooses the motion file's clip")
+    if not (isinstance(motion, (str, os.PathLike)) or hasattr(motion, "skeleton")):
+        raise OptionError("motion", f"{motion!r} is not a model or a path")
+    if mapping is not None and not isinstance(mapping, (str, os.PathLike, dict)):
+        raise OptionError("map", f"{mapping!r} is not a MAP.json's path or a dict")
