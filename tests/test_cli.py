@@ -137,7 +137,7 @@ def test_info_lists_the_model():
     (["walk", "--backend", "vulkan", "x.gif"], "--backend"),
     (["pose", "--pose", "1", "--t", "0", "x.png"], "at most one of"),
     (["pose", "--t", "0", "--clip", "walk", "x.png"], "at most one of"),
-    (["pose", "--at", "0.5", "x.png"], "--at needs --clip"),
+    (["pose", "--at", "0.5", "--pose", "2", "x.png"], "at most one of"),
     (["pose", "--t", "2", "x.png"], "--t"),
     (["pose", "--pose", "1", "x.jpg"], "unknown output type"),
 ])

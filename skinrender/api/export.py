@@ -9,6 +9,10 @@ from .motion import check_motion_options, resolve_motion
 from .options import OptionError, parse_float, parse_fps, parse_int
 from .targets import check_output_folder
 
+TYPE_CHECKING = False
+if TYPE_CHECKING:     # the annotations' names, for type checkers
+    from ..model import Model
+
 MAX_FRAMES = 100_000
 MAX_FPS = 1000
 MAX_CYCLES = 1e6
@@ -40,7 +44,8 @@ def export_settings(frames=60, fps=None, cycles=1.0) -> tuple[int, float | None,
 
 
 def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
-           clip: str | int | None = None, motion=None, motion_clip: str | int | None = None,
+           clip: str | int | None = None, motion: str | os.PathLike | Model = None,
+           motion_clip: str | int | None = None,
            map: str | dict | None = None, loader=None) -> list[Path]:
     """Write ``model`` with its skeleton, skin and animation to ``out``, atomically: a
     ``.glb`` (one file) or a ``.gltf`` with its buffer in a ``.bin`` beside it, or a

@@ -11,6 +11,10 @@ from pathlib import Path
 from ..errors import SkinrenderError
 from .options import REST, OptionError, RenderOptions
 
+TYPE_CHECKING = False
+if TYPE_CHECKING:     # the annotations' names, for type checkers
+    from ..model import Model
+
 
 @dataclass(frozen=True)
 class PosedMesh:
@@ -93,7 +97,7 @@ def still_options(pose=None, t=None, clip=None, at=None, method="lbs", up="y",
 
 def mesh(model, *, pose: int | str | None = None, t: float | None = None,
          clip: str | int | None = None, at: float | None = None,
-         method: str = "lbs", up: str = "y", motion=None,
+         method: str = "lbs", up: str = "y", motion: str | os.PathLike | Model = None,
          motion_clip: str | int | None = None, map: str | dict | None = None) -> PosedMesh:
     """The model posed once: ``pose`` (a key pose, counted from 1, or ``"rest"``), ``t``
     (a point of the walk, -1 to 1), or ``clip`` at ``at`` seconds (default 0); with none,

@@ -15,6 +15,10 @@ from ..errors import SkinrenderError
 from .motion import resolve_motion
 from .options import REST, OptionError, RenderOptions
 
+TYPE_CHECKING = False
+if TYPE_CHECKING:     # the annotations' names, for type checkers
+    from ..model import Model
+
 WALK_FRAMES = 60        # the walk's frames when none are asked for
 
 
@@ -222,7 +226,7 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            mask: bool = False, annotations: bool = False, material: str = "model",
            floor: bool = False, ssaa: int = 1, backend: str = "auto", jobs: int = 1,
            pose: int | str | None = None, t: float | None = None,
-           at: float | None = None, up: str = "y", motion=None,
+           at: float | None = None, up: str = "y", motion: str | os.PathLike | Model = None,
            motion_clip: str | int | None = None, map: str | dict | None = None) -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
