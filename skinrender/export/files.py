@@ -2,10 +2,14 @@
 nothing.
 
 Every file is first written in full under a hidden temporary name in its folder; then
-the .bin is renamed into place, then the .gltf that names it. Should a rename still fail
-(or the run be interrupted between the two), the files already renamed are undone: an
-existing one is restored from a hard link kept aside, a new one removed, so that a failed
-export leaves neither file and any earlier export as it was.
+the .bin is renamed into place, then the .gltf that names it. Should a rename still fail,
+the files already renamed are undone: an existing one is restored from a hard link kept
+aside, a new one removed, so that a failed export leaves neither file and any earlier
+export as it was.
+
+The renames are one output to the stop state (:mod:`..stopping`): a stop that was asked
+for before them (also one only recorded, having landed in a library's code) refuses them
+all, and once the first rename is done a signal is only recorded, so both files go in.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import os
 from pathlib import Path
 from urllib.parse import quote
 
+from .. import stopping
 from ..output.atomic import cannot_write, discard, temporary_beside
 
 
@@ -46,7 +51,8 @@ def write_files(files: list[tuple[Path, bytes]]) -> None:
                 tmp.write_bytes(data)
             except OSError as e:
                 raise cannot_write(path, e) from None
-        _publish_all(temporaries)
+        with stopping.publishing():     # KeyboardInterrupt here if a stop came
+            _publish_all(temporaries)
     finally:
         for tmp, _ in temporaries:
             discard(tmp)
@@ -65,6 +71,7 @@ def _publish_all(temporaries: list[tuple[Path, Path]]) -> None:
                     raise cannot_write(path, e) from None
                 raise
             undo.append((path, kept))
+        stopping.mark_written()
     except BaseException:
         for path, kept in reversed(undo):
             _restore(path, kept)
