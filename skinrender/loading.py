@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 
@@ -9,6 +10,7 @@ import numpy as np
 
 from .animation import WalkClip
 from .errors import SkinrenderError
+from .files import recording
 from .formats.folder import FolderModel, read_folder
 from .model import MeshPart, Model, Skeleton, Skin
 from .rig import compose, forward_kinematics
@@ -71,13 +73,69 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
 
 
 def load_model(name_or_path: str | os.PathLike) -> Model:
-    """Load and cross-check a model folder, a glTF file, or a bundled model by name."""
+    """Load and cross-check a model folder, a glTF file, or a bundled model by name; its
+    ``inputs`` are the files the load read."""
     path = resolve_model(name_or_path)
-    if not path.is_dir():
-        from .gltf import load_gltf
+    with recording() as reads:
+        if path.is_dir():
+            model = model_from_folder(read_folder(path), str(path))
+        else:
+            from .gltf import load_gltf
 
-        return load_gltf(path)
-    return model_from_folder(read_folder(path), str(path))
+            model = load_gltf(path)
+    return dataclasses.replace(model, inputs=tuple(reads))
+
+
+def model_files(name_or_path: str | os.PathLike) -> tuple[Path, ...]:
+    """The files a model's load can read, told without loading it (for checks of many
+    jobs before any runs): a folder's model files that are there; a glTF file and each
+    file that its buffers and images name by a relative URI. Only the JSON of a glTF file
+    is read, through the bounded reader; () when there is no such model, and only the
+    file itself when its JSON cannot be read (loading it says why)."""
+    try:
+        path = resolve_model(name_or_path)
+        if path.is_dir():
+            from .formats.folder import FOLDER_FILES
+
+            return tuple(path / name for name in FOLDER_FILES
+                         if os.path.lexists(path / name))
+    except (SkinrenderError, OSError):
+        return ()
+    return (path, *(path.parent / name for name in _relative_uris(path)))
+
+
+GLB_MAGIC = b"glTF"
+GLB_HEADER = 20     # the file header and the first chunk's
+
+
+def _relative_uris(path: Path) -> list[str]:
+    """The file names that the buffers' and images' relative URIs of a glTF file give."""
+    import json
+    import struct
+    from urllib.parse import unquote, urlsplit
+
+    from .files import MAX_FILE_BYTES, read_head
+
+    try:
+        text = read_head(path, GLB_HEADER)
+        if text[:4] == GLB_MAGIC:    # a .glb: its first chunk, the JSON
+            length = struct.unpack_from("<I", text, 12)[0]
+            text = read_head(path, GLB_HEADER + length)[GLB_HEADER:]
+        else:
+            text = read_head(path, MAX_FILE_BYTES)
+        document = json.loads(text)
+    except (SkinrenderError, ValueError, struct.error, RecursionError):
+        return []
+    names = []
+    for kind in ("buffers", "images"):
+        entries = document.get(kind) if isinstance(document, dict) else None
+        for entry in entries if isinstance(entries, list) else []:
+            uri = entry.get("uri") if isinstance(entry, dict) else None
+            if isinstance(uri, str) and uri and not urlsplit(uri).scheme:
+                name = unquote(uri)
+                if name and "\0" not in name:
+                    names.append(name)
+    return names
 
 
 def model_from_folder(data: FolderModel, source: str = "") -> Model:

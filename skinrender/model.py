@@ -165,7 +165,11 @@ class Model:
     pose), or None; joint_names: the names of ``joints``, the nodes that some skin uses,
     in node order; name: for messages; source: the folder or file it was loaded from;
     kind: "folder" or "gltf"; info: what the loader wants ``skinrender info`` to show
-    (title -> lines); notices: what the user should hear once (vertices renormalized...).
+    (title -> lines); notices: what the user should hear once (vertices renormalized...);
+    inputs: every file its load read (a folder's files; a glTF file and the buffers and
+    images it names), as :class:`.files.FileRead` paths in the order read, filled by
+    :func:`.loading.load_model` for any format whose reader reads through
+    :func:`.files.read_bytes` (() for a model built in code). No output may overwrite one.
     """
 
     skeleton: Skeleton
@@ -178,6 +182,7 @@ class Model:
     kind: str = "folder"
     info: dict = field(default_factory=dict)
     notices: tuple[str, ...] = ()
+    inputs: tuple = ()
 
     @property
     def joints(self) -> np.ndarray:

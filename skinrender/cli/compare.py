@@ -29,7 +29,8 @@ def compare(model_name, clip_key, size, backend, material, ssaa, out):
         raise click.BadParameter(f"{out!r}: the sheet is a .png", param_hint="OUT.png")
     from ..compare import compare_sheet
     from ..output import write_png
+    from ..output.targets import file_writes
 
-    model = load(model_name)
+    model = load(model_name, file_writes(path))
     clip = None if clip_key is None else pick_clip(model, clip_key)
     write_png(path, compare_sheet(model, size, backend, clip, material, factor))

@@ -39,8 +39,9 @@ def export_command(model_name, frames, fps, cycles, method, out):
                                  param_hint="'--method'")
     path = export_target(out)
     from ..export import export_gltf
+    from ..output.targets import gltf_writes
 
-    model = load(model_name)
+    model = load(model_name, gltf_writes(path))
     if model.kind != "folder":
         given = [f"--{name}" for name in WALK_OPTIONS if _given(name)]
         if given:

@@ -177,16 +177,27 @@ def weights_and_out(weights_joint: str | None, out: str | None) -> tuple[str | N
 # batch`` passes its workers' model cache, and for its checks before anything runs one
 # that stops the command here, where its checks of the options end and its work begins.
 LOADER = "skinrender.loader"
+# ctx.meta key: what the command writes (output.targets entries), set as it loads its
+# model: the batch's checks compare the outputs of all its jobs.
+WRITES = "skinrender.writes"
 
 
-def load(model_name: str):
-    """The model, its loader's notices told once on stderr (``skinrender: note: ...``)."""
+def load(model_name: str, writes: tuple = ()):
+    """The model, its loader's notices told once on stderr (``skinrender: note: ...``);
+    ``writes``: the command's outputs (:mod:`..output.targets`), refused (a usage error)
+    where one would write over a file the model was read from."""
     ctx = click.get_current_context(silent=True)
-    load_model = ctx.meta.get(LOADER) if ctx is not None else None
+    load_model = None
+    if ctx is not None:
+        ctx.meta[WRITES] = tuple(writes)
+        load_model = ctx.meta.get(LOADER)
     if load_model is None:
         from ..loading import load_model
 
     model = load_model(model_name)
+    from .outputs import refuse_inputs
+
+    refuse_inputs(model, writes)
     for notice in model.notices:
         click.echo(f"skinrender: note: {model.source}: {notice}", err=True)
     return model

@@ -232,3 +232,22 @@ def view_directions(view_angles, views: int | None) -> tuple:
 
     base = VIEW_DIRECTION if view_angles is None else view_direction(*view_angles)
     return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
+
+
+def refuse_inputs(model, writes) -> None:
+    """A usage error (exit 2: the command line names one file as the model's and as an
+    output) when an output would write over a file that the model was read from: the same
+    file (links followed), or one at the same place."""
+    from ..output.targets import Sequence, input_clash
+
+    found = input_clash(writes, model.inputs)
+    if found is None:
+        return
+    entry, path, read = found
+    how = ""
+    if isinstance(entry, Sequence):
+        how = f" (named by {entry.pattern!r})"
+    elif os.path.abspath(path) != os.path.abspath(read.path):
+        how = f" (the same file as {read.path})"
+    raise click.BadParameter(f"{path!r}{how} is an input of the model {model.source}; "
+                             "choose another name", param_hint=entry.option)

@@ -33,9 +33,10 @@ def play(model_name, clip_key, fps, crf, frames, size, backend, method, skeleton
     check_output_settings(target, fps, size, crf)
     dataset = check_dataset(target, views, depth, mask, annotations)
     check_ssaa(size, ssaa)
+    from ..output.targets import frame_writes
     from ..pipeline import play_shot
 
-    model = load(model_name)
+    model = load(model_name, frame_writes(target, views, depth, mask, annotations))
     clip = pick_clip(model, clip_key)
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
                      view_directions(view_angles, views), material=material, floor=floor,

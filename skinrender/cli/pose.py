@@ -50,9 +50,10 @@ def pose(model_name, pose_number, t, clip_key, at, size, backend, method, skelet
         raise click.UsageError("--skeleton, --weights, --camera, --material, --floor and "
                                "--ssaa apply to .png output only")
     check_ssaa(size, ssaa)
+    from ..output.targets import file_writes
     from ..pipeline import bind_pose_shot, clip_instant_shot, key_pose_shot, walk_point_shot
 
-    model = load(model_name)
+    model = load(model_name, file_writes(path))
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
                      material=material, floor=floor, ssaa=ssaa)
     if pose_number is not None:

@@ -36,9 +36,10 @@ def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
     check_output_settings(target, fps, size, crf)
     dataset = check_dataset(target, views, depth, mask, annotations)
     check_ssaa(size, ssaa)
+    from ..output.targets import frame_writes
     from ..pipeline import walk_shot
 
-    model = load(model_name)
+    model = load(model_name, frame_writes(target, views, depth, mask, annotations))
     view = make_view(model, size, backend, method, camera, skeleton, weights_joint,
                      view_directions(view_angles, views), material=material, floor=floor,
                      ssaa=ssaa)
