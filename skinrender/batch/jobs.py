@@ -19,7 +19,8 @@ class Job:
     """line: the manifest line; command: one of COMMANDS; args: its command line (the
     options, then ``--`` and OUT); out: OUT, absolute; model: the --model argument
     (which worker already has it loaded); annotations: the --annotations file, absolute,
-    or None; by_view: whether --views puts the frames in view folders."""
+    or None; by_view: whether --views puts the frames in view folders; writes: every file
+    and frame pattern it writes (:mod:`..output.targets`), as its command tells them."""
 
     line: int
     command: str
@@ -28,6 +29,7 @@ class Job:
     model: str
     annotations: str | None = None
     by_view: bool = False
+    writes: tuple = ()
 
 
 @dataclass

@@ -7,16 +7,23 @@ command line and goes through the command's own click definition: its parsing, t
 and checks, and the checks its body makes of the options before it loads a model, so a
 line is refused for what the CLI would refuse, in the CLI's words. Relative paths (``out``,
 ``annotations`` and ``model``, but a bundled model's bare name) resolve against the
-manifest's folder; no two lines write the same file.
+manifest's folder.
+
+No two lines may write the same file, and no line may write over a file that any line's
+model is read from: each command says what it writes (every file and frame pattern, see
+:mod:`..output.targets`), and files are compared where they land (links followed), not
+by their names.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from pathlib import Path
 
 from ..errors import FormatError
+from ..output.targets import Outputs
 from .jobs import COMMANDS, Job
 
 # Options the CLI has that a batch job cannot take, and why.
@@ -37,7 +44,8 @@ def read_manifest(path: str | os.PathLike) -> tuple[list[Job], list[FormatError]
         data = path.read_bytes()
     except OSError as e:
         raise FormatError(path, f"cannot read: {e.strerror or e}") from None
-    jobs, errors, outputs = [], [], {}
+    jobs, errors = [], []
+    outputs = Outputs()
     for number, raw in enumerate(data.split(b"\n"), start=1):
         try:
             text = raw.decode("utf-8-sig" if number == 1 else "utf-8").strip()
@@ -47,30 +55,86 @@ def read_manifest(path: str | os.PathLike) -> tuple[list[Job], list[FormatError]
         if not text:
             continue
         try:
-            job = parse_line(text, number, folder)
-            check_job(job)
+            job = check_job(parse_line(text, number, folder))
         except _LineError as e:
             errors.append(FormatError(path, str(e), number))
             continue
-        clash = _written_before(job, outputs)
+        clash = outputs.add(job.writes, job)
         if clash:
-            errors.append(FormatError(path, clash, number))
+            errors.append(FormatError(path, _clash_text(job, *clash), number))
             continue
         jobs.append(job)
+    errors.extend(_inputs_written(path, jobs))
     errors.extend(_backend_conflicts(path, jobs))
     return jobs, sorted(errors, key=lambda e: e.line or 0)
 
 
-def _written_before(job: Job, outputs: dict[str, int]) -> str | None:
-    """Why the job cannot run beside the earlier lines (an output of one of them, by its
-    normalized path in ``outputs``), or None, its outputs then added."""
-    written = [(key, path) for key, path in (("out", job.out), ("annotations", job.annotations))
-               if path is not None]
-    for key, path in written:
-        first = outputs.get(os.path.normpath(path))
-        if first is not None:
-            return f"{key} {path!r} is also an output of line {first}"
-    outputs.update((os.path.normpath(path), job.line) for _, path in written)
+def _shown(job: Job, entry) -> str:
+    """An entry of a job's outputs as its line gives it: ``out '...'`` or
+    ``annotations '...'``."""
+    if entry.option == "'--annotations'":
+        return f"annotations {job.annotations!r}"
+    return f"out {job.out!r}"
+
+
+def _clash_text(job: Job, entry, earlier, both: str, first: Job) -> str:
+    text = f"{_shown(job, entry)} is also an output of line {first.line}"
+    given = job.annotations if entry.option == "'--annotations'" else job.out
+    if os.path.normpath(given) != both:
+        text += f" (both write {both})"
+    return text
+
+
+def _inputs_written(path: Path, jobs: list[Job]) -> list[FormatError]:
+    """An error for each job that writes over a file of any job's model."""
+    from ..loading import model_files
+    from ..output.targets import Inputs
+
+    owned, seen = [], set()
+    for job in jobs:
+        if job.model not in seen:
+            seen.add(job.model)
+            owned += [(file, job) for file in model_files(job.model)]
+    inputs = Inputs(owned)
+    errors = []
+    for job in jobs:
+        found = inputs.find(job.writes)
+        if found is not None:
+            entry, written, _, owner = found
+            errors.append(FormatError(path, _input_text(job, entry, written, owner),
+                                      job.line))
+    return errors
+
+
+def _input_text(job: Job, entry, written: str, owner: Job) -> str:
+    given = job.annotations if entry.option == "'--annotations'" else job.out
+    how = "" if os.path.normpath(given) == os.path.normpath(written) else \
+        f" (it writes {written})"
+    whose = "its model" if owner.line == job.line else \
+        f"the model of line {owner.line}"
+    return f"{_shown(job, entry)}{how} is an input of {whose} ({owner.model}); choose " \
+           "another name"
+
+
+def report_problem(report: str | os.PathLike, jobs: list[Job]) -> str | None:
+    """Why the batch's report cannot go to ``report``: a job writes it, or it is a file of
+    a job's model; None when it can."""
+    from ..loading import model_files
+    from ..output.targets import Inputs, Outputs, file_writes
+
+    entries = file_writes(report, "'--report'")
+    outputs = Outputs()
+    for job in jobs:
+        outputs.add(job.writes, job)
+    clash = outputs.add(entries, None)
+    if clash:
+        return f"{os.fspath(report)!r} is also an output of line {clash[3].line}"
+    owned = [(file, job) for job in {j.model: j for j in reversed(jobs)}.values()
+             for file in model_files(job.model)]
+    found = Inputs(owned).find(entries)
+    if found:
+        return f"{os.fspath(report)!r} is an input of the model of line {found[3].line} " \
+               f"({found[3].model}); choose another name"
     return None
 
 
@@ -157,11 +221,12 @@ def option_args(name: str, options: dict) -> list[str]:
     return args
 
 
-def check_job(job: Job) -> None:
-    """Everything the command checks before it loads the model, without running it."""
+def check_job(job: Job) -> Job:
+    """Everything the command checks before it loads the model, without running it; the
+    job with what it writes (as the command tells it before loading)."""
     import click
 
-    from ..cli.options import LOADER
+    from ..cli.options import LOADER, WRITES
     from .jobs import command, error_line
 
     cmd = command(job.command)
@@ -174,7 +239,7 @@ def check_job(job: Job) -> None:
             ctx.meta[LOADER] = checked
             cmd.invoke(ctx)
     except _Checked:
-        return
+        return dataclasses.replace(job, writes=ctx.meta.get(WRITES, ()))
     except click.exceptions.Exit as e:      # an eager option's exit (none is allowed)
         raise _LineError(f"the command ended before rendering (exit status "
                          f"{e.exit_code})") from None

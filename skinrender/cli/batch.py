@@ -49,7 +49,7 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
         from ..batch.ray_runner import ray_module
 
         ray_module()             # installed? (before the manifest is read)
-    from ..batch.manifest import batch_backend, read_manifest
+    from ..batch.manifest import batch_backend, read_manifest, report_problem
 
     jobs, errors = read_manifest(manifest)
     if errors:
@@ -59,6 +59,9 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
         click.echo(f"skinrender: error: {manifest}: {len(errors)} invalid line{plural}; "
                    "nothing was run", err=True)
         click.get_current_context().exit(1)
+    problem = None if report_path is None else report_problem(report_path, jobs)
+    if problem is not None:
+        raise click.BadParameter(problem, param_hint="'--report'")
     runner = make_runner(ray_address, workers, gpus_per_worker, batch_backend(jobs))
     tally = run_jobs(Path(manifest), jobs, runner, force, report_path, quiet)
     if tally.counts()["failed"]:
