@@ -77,7 +77,12 @@ class AnnotationFile:
         os.replace(self.tmp, self.path)
 
     def discard(self) -> None:
+        """Drop the document: its file closed (its buffered text, which a full disk may
+        refuse to flush once more, is dropped with it) and removed."""
         file = getattr(self, "_file", None)
         if file is not None and not file.closed:
-            file.close()
+            try:
+                file.close()
+            except OSError:       # the flush failed, and close() closed the file anyway
+                pass
         discard(self.tmp)

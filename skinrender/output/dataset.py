@@ -51,7 +51,10 @@ class ViewFiles:
         self.names: list[str] = []
         if os.path.lexists(folder) and not folder.is_dir():
             raise cannot_write(folder, NotADirectoryError(20, os.strerror(20)))
-        staging.mkdir(exist_ok=True)
+        try:
+            staging.mkdir(exist_ok=True)
+        except OSError as e:
+            raise cannot_write(folder, e) from None
 
     def next_names(self) -> list[str]:
         """The next frame's names, one per pattern; a folder in the way fails now."""
@@ -139,16 +142,14 @@ class DatasetWriter:
         """Stage one Frame's image, depth and mask, and add its annotations."""
         files = self._view(frame.view if self.by_view else 0)
         names = files.next_names()
-        paths = [files.staging / name for name in names]
-        try:
-            _write_png(paths[0], frame.image)
-            if self.depth:
-                with open(paths[1], "wb") as f:
-                    np.save(f, np.ascontiguousarray(frame.depth, dtype=np.float32))
-            if self.mask:
-                _write_png(paths[-1], mask_of(frame.depth))
-        except OSError as e:
-            raise cannot_write(files.folder / names[0], e) from None
+        writes = [lambda path: _write_png(path, frame.image)]
+        writes += [lambda path: path.write_bytes(npy_bytes(frame.depth))] if self.depth else []
+        writes += [lambda path: _write_png(path, mask_of(frame.depth))] if self.mask else []
+        for name, write in zip(names, writes):
+            try:
+                write(files.staging / name)
+            except OSError as e:          # named as it would be, in the final folder
+                raise cannot_write(files.folder / name, e) from None
         files.added(names)
         if self._annotations is not None:
             file = names[0] if not self.by_view else f"view{frame.view}/{names[0]}"
@@ -211,6 +212,17 @@ class DatasetWriter:
                          if isinstance(step, SequenceMoves)} or {str(kept)})
         raise SkinrenderError(f"{message}; could not restore {lost}: the earlier files are "
                               f"in {', '.join(places)}") from None
+
+
+def npy_bytes(depth: np.ndarray) -> bytes:
+    """(H, W) depth as the bytes of a float32 .npy file. Made in memory and written by
+    Python: numpy's own writing to a file reports a short write without its errno (a
+    full disk as "3072 requested and 992 written")."""
+    import io
+
+    buffer = io.BytesIO()
+    np.save(buffer, np.ascontiguousarray(depth, dtype=np.float32))
+    return buffer.getvalue()
 
 
 def _write_png(path: Path, image: np.ndarray) -> None:
