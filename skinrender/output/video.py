@@ -29,6 +29,11 @@ class VideoFormat:
     container_options: dict = field(default_factory=dict)
 
 
+# libavformat's bitexact flag: the muxers write nothing random or of the moment (the
+# Matroska muxer's random SegmentUID and TrackUID, 16 bytes that differed every run; the
+# muxer's version string), so that the same frames give the same file.
+BITEXACT = {"fflags": "+bitexact"}
+
 VIDEO_FORMATS = {
     # yuv420p High profile: what every browser and phone plays. moov before mdat
     # (+faststart) so that playback starts before the whole file has arrived. On renders
@@ -36,11 +41,13 @@ VIDEO_FORMATS = {
     # One x264 thread: with more, the same frames sometimes encoded differently from run
     # to run; the encoder runs beside the renderer anyway, which needs the cores.
     ".mp4": VideoFormat("mp4", "libx264", "H.264", 51, 20, True,
-                        {"preset": "veryfast", "threads": "1"}, {"movflags": "+faststart"}),
+                        {"preset": "veryfast", "threads": "1"},
+                        {"movflags": "+faststart", **BITEXACT}),
     # Constant quality (b=0). The realtime deadline at speed 8 costs a quarter of "good"
     # on renders, at the same PSNR and 1.5 times the (small) size.
     ".webm": VideoFormat("webm", "libvpx-vp9", "VP9", 63, 32, False,
-                         {"b": "0", "deadline": "realtime", "cpu-used": "8", "row-mt": "1"}),
+                         {"b": "0", "deadline": "realtime", "cpu-used": "8", "row-mt": "1"},
+                         dict(BITEXACT)),
 }
 
 

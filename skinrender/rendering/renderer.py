@@ -4,8 +4,9 @@ new vertex data and reads back colour."""
 from __future__ import annotations
 
 import contextlib
-import sys
 import os
+import sys
+from collections.abc import MutableSet
 
 import numpy as np
 
@@ -66,6 +67,52 @@ class OneContextProgramCache:
         self._programs, self._own = {}, []
 
 
+class InsertionOrdered(MutableSet):
+    """A set that iterates in the order its items were added (a dict's keys)."""
+
+    def __init__(self, items=()):
+        self._items = dict.fromkeys(items)
+
+    def __contains__(self, item) -> bool:
+        return item in self._items
+
+    def __iter__(self):
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def add(self, item) -> None:
+        self._items[item] = None
+
+    def discard(self, item) -> None:
+        self._items.pop(item, None)
+
+
+# The scene's collections whose order pyrender's drawing follows.
+ORDERED_COLLECTIONS = ("_point_light_nodes", "_spot_light_nodes", "_directional_light_nodes",
+                       "_mesh_nodes")
+
+
+def in_order_added(scene) -> None:
+    """Make an empty pyrender Scene keep its lights and meshes in the order added.
+
+    pyrender keeps them in sets, and its renderer binds the lights to the shader's light
+    arrays (and draws their shadow maps) in the order it iterates ``scene.light_nodes``,
+    the union of the per-kind sets, and draws meshes at the same distance from the camera
+    (every part: they are placed in draw coordinates) in ``scene.mesh_nodes``' order. A
+    set of nodes iterates by their ids, which differ from process to process, and light
+    contributions summed in another order came out one level apart in some pixels. These
+    collections keep the order the nodes were added in; ``Set.__or__`` makes the union one
+    of them too (``_from_iterable`` is the class), and pyrender's add_node and
+    remove_node use only add, remove, ``in`` and len, so its own code keeps the order.
+    """
+    for name in ORDERED_COLLECTIONS:
+        current = getattr(scene, name)
+        if not isinstance(current, InsertionOrdered):
+            setattr(scene, name, InsertionOrdered(current))
+
+
 class Renderer:
     """One offscreen context and scene per run; each frame only uploads new vertex data.
 
@@ -118,6 +165,7 @@ class Renderer:
         self._depth_pass = None
         self.scene = pyrender.Scene(bg_color=[*BACKGROUND, 1.0],
                                     ambient_light=[self.lighting.ambient] * 3)
+        in_order_added(self.scene)
         self._camera = self.scene.add(pyrender.PerspectiveCamera(
             yfov=YFOV, aspectRatio=self.width / self.height))
         self._lights = [(light, self.scene.add(pyrender_light(pyrender, light)))
