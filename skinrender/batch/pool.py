@@ -2,9 +2,15 @@
 
 Each worker (spawned: an OpenGL context does not survive fork) is a :class:`.Worker`: it
 keeps its context and its loaded models from job to job. The parent gives each worker
-one job at a time, preferring one whose model it has loaded, through the worker's own
-queue, and reads the results from a common one. A worker that dies (a crash in a
-driver, the OOM killer) has its job given to a new worker once; a second death fails it.
+one job at a time, preferring one whose model it has loaded, and reads its result,
+through a pipe of its own. A worker that dies (a crash in a driver, the OOM killer) has
+its job given to a new worker once; a second death fails it.
+
+Pipes, not multiprocessing queues: a queue holds named semaphores, which spawn's
+resource tracker process watches; killed, the tracker was started anew and printed a
+traceback for each semaphore it had not seen (9 for a pool of two). With pipes it
+watches nothing, and its relaunch warning (when a new worker is spawned after it died)
+is dropped: there is nothing that could leak.
 
 Stopping: Ctrl-C in a terminal reaches the whole process group, workers included, and a
 SIGTERM to the parent is passed on to them. Each worker runs armed (:mod:`..stopping`):
@@ -16,11 +22,13 @@ with the parent, even when it is killed outright.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import multiprocessing.connection
 import os
-import queue
 import signal
 import time
+import warnings
 from dataclasses import dataclass
 
 from .. import stopping
@@ -34,13 +42,22 @@ STOP_GRACE_SECONDS = 30.0
 
 @dataclass
 class _Slot:
-    """One worker process, its task queue, the job it holds and the model it used last."""
+    """One worker process, the parent's end of its pipe (None once the worker closed
+    it), the job it holds and the model it used last."""
 
     index: int
     process: multiprocessing.Process
-    tasks: object
+    pipe: multiprocessing.connection.Connection | None
     job: Job | None = None
     last_model: str | None = None
+
+    def send(self, message) -> None:
+        """A job (or None: stop) to the worker; a worker gone is found by its death."""
+        if self.pipe is not None:
+            try:
+                self.pipe.send(message)
+            except OSError:       # BrokenPipeError: it died; _replace_dead takes it
+                pass
 
 
 class LocalPool:
@@ -56,7 +73,6 @@ class LocalPool:
         if not jobs:
             return
         self._context = multiprocessing.get_context("spawn")
-        self._results = self._context.Queue()
         self._threads = threads_per_worker(min(self.workers, len(jobs)))
         self._queue, self._attempts, self._report = Queue(jobs), {}, report
         slots: list[_Slot] = []
@@ -77,15 +93,20 @@ class LocalPool:
                 if slot.process.is_alive():
                     slot.process.kill()
                 slot.process.join()
+                if slot.pipe is not None:
+                    slot.pipe.close()
 
     def _start(self, index: int) -> _Slot:
-        tasks = self._context.Queue()
+        ours, theirs = self._context.Pipe()
         process = self._context.Process(
             target=_serve, name=f"skinrender-batch-{index}", daemon=True,
-            args=(os.getpid(), index, self.backend, self._threads, tasks, self._results))
-        with stopping.deferred(), stopping.signals_held():
+            args=(os.getpid(), self.backend, self._threads, theirs))
+        with stopping.deferred(), stopping.signals_held(), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", "resource_tracker: process died",
+                                    UserWarning)
             process.start()
-        return _Slot(index, process, tasks)
+        theirs.close()                    # the worker's end: only the worker holds it now
+        return _Slot(index, process, ours)
 
     def _give(self, slot: _Slot) -> None:
         if not self._queue:
@@ -93,17 +114,17 @@ class LocalPool:
         job = self._queue.take(slot.last_model)
         self._attempts[job.line] = self._attempts.get(job.line, 0) + 1
         slot.job = job
-        slot.tasks.put(job)
+        slot.send(job)
 
     def _step(self, slots: list[_Slot]) -> None:
-        """Take one result, or after a quiet moment look for dead workers."""
-        try:
-            index, result = self._results.get(timeout=POLL_SECONDS)
-        except queue.Empty:
+        """Take the results that came, or after a quiet moment look for dead workers."""
+        came = _results(slots, POLL_SECONDS)
+        if not came:
             self._replace_dead(slots)
             return
-        self._received(slots[index], result)
-        self._give(slots[index])
+        for slot, result in came:
+            self._received(slot, result)
+            self._give(slot)
 
     def _received(self, slot: _Slot, result) -> None:
         if isinstance(result, str):          # the worker could not start
@@ -121,6 +142,8 @@ class LocalPool:
                 continue
             job, code = slot.job, slot.process.exitcode
             slot.process.join()
+            if slot.pipe is not None:
+                slot.pipe.close()
             _remove_stale(job)
             if self._attempts[job.line] < 2:
                 self._queue.put_back(job)
@@ -132,40 +155,52 @@ class LocalPool:
             self._give(replacement)
 
     def _drain(self, slots: list[_Slot]) -> None:
-        while True:
-            try:
-                index, result = self._results.get_nowait()
-            except queue.Empty:
-                return
-            self._received(slots[index], result)
-            if slots[index].process.is_alive():
-                self._give(slots[index])
+        while came := _results(slots, 0):
+            for slot, result in came:
+                self._received(slot, result)
+                if slot.process.is_alive():
+                    self._give(slot)
 
     def _stop(self, slots: list[_Slot]) -> None:
         """After a stop: let the jobs in hand end (see the module doc), reporting them."""
         for slot in slots:
             if slot.process.is_alive():
-                slot.tasks.put(None)
+                slot.send(None)
                 if slot.job is not None:
                     _signal(slot.process, signal.SIGTERM)
         deadline = time.monotonic() + STOP_GRACE_SECONDS
         try:
             while any(s.job for s in slots) and time.monotonic() < deadline:
-                try:
-                    index, result = self._results.get(timeout=POLL_SECONDS)
-                except queue.Empty:
+                came = _results(slots, POLL_SECONDS)
+                if not came:
                     for slot in slots:
                         if slot.job is not None and not slot.process.is_alive():
                             self._received(slot, Result(slot.job.line, slot.job.out,
                                                         INTERRUPTED))
                     continue
-                if not isinstance(result, str):
-                    self._received(slots[index], result)
+                for slot, result in came:
+                    if not isinstance(result, str) and slot.job is not None:
+                        self._received(slot, result)
         except KeyboardInterrupt:             # a second stop: no more waiting
             pass
         for slot in slots:
             if slot.job is not None:
                 self._received(slot, Result(slot.job.line, slot.job.out, INTERRUPTED))
+
+
+def _results(slots: list[_Slot], timeout: float) -> list[tuple[_Slot, object]]:
+    """(slot, what its worker sent) for each worker that sent something within
+    ``timeout`` seconds; a worker's pipe that closed (it ended) is closed here too."""
+    pipes = {slot.pipe: slot for slot in slots if slot.pipe is not None}
+    came = []
+    for pipe in multiprocessing.connection.wait(list(pipes), timeout):
+        slot = pipes[pipe]
+        try:
+            came.append((slot, pipe.recv()))
+        except (EOFError, OSError):        # it died: its death is seen by _replace_dead
+            pipe.close()
+            slot.pipe = None
+    return came
 
 
 def _remove_stale(job: Job) -> None:
@@ -192,8 +227,9 @@ def _exit_text(code: int | None) -> str:
     return f"exit code {code}"
 
 
-def _serve(parent: int, index: int, backend: str, threads: int, tasks, results) -> None:
-    """A worker process: run the jobs that come on ``tasks`` until None comes or a stop."""
+def _serve(parent: int, backend: str, threads: int, pipe) -> None:
+    """A worker process: run the jobs that come through ``pipe``, each result sent back
+    on it, until None comes, the parent is gone or a stop."""
     from ..parallel import _die_with    # the --jobs workers' own: end when the parent ends
 
     _die_with(parent)
@@ -212,18 +248,22 @@ def _serve(parent: int, index: int, backend: str, threads: int, tasks, results) 
         try:
             worker = Worker(backend, threads)
         except Exception as e:
-            results.put((index, error_line(e)))
+            pipe.send(error_line(e))
             return
         while not stopping.requested():
-            job = tasks.get()
+            try:
+                job = pipe.recv()
+            except EOFError:                    # the parent closed its end
+                return
             if job is None:
                 return
             result = worker.run(job)
             with stopping.deferred():           # a result is sent whole
-                results.put((index, result))
+                pipe.send(result)
                 job = None
     except KeyboardInterrupt:
         if job is not None:
-            results.put((index, Result(job.line, job.out, INTERRUPTED)))
+            with contextlib.suppress(OSError):
+                pipe.send(Result(job.line, job.out, INTERRUPTED))
     finally:
         stopping.hold_for_exit()
