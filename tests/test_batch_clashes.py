@@ -102,12 +102,13 @@ def test_a_line_that_writes_over_any_lines_model_is_refused(place):
     assert sorted(os.listdir(place)) == before
 
 
-def test_the_report_over_an_output_or_a_model_file_is_refused(place):
+def test_the_report_over_the_manifest_an_output_or_a_model_file_is_refused(place):
     model = place / "cap"
     shutil.copytree(bundled_models()["capsule"], model)
     path = manifest(place, {"command": "pose", "model": "cap", "size": "32x24", "out": "p.png"})
     before = {p: p.read_bytes() for p in model.iterdir()}
-    for report, problem in ((place / "loop" / "p.png", "is also an output of line 1"),
+    for report, problem in ((place / "loop" / "jobs.jsonl", "is the manifest"),
+                            (place / "loop" / "p.png", "is also an output of line 1"),
                             (place / "loop" / "cap" / "weights.dmat",
                              f"is an input of the model of line 1 ({model})")):
         result = CliRunner().invoke(main, ["batch", str(path), "--workers", "1",

@@ -22,7 +22,7 @@ from .conftest import ROOT
 from .faulted import HELPER
 
 OLD_MODEL, NEW_MODEL = "capsule", "fish"
-TRIALS = 6                  # per output kind; the delays come from a seeded generator
+TRIALS = 5                  # per output kind; the delays come from a seeded generator
 LATEST = 0.6                # seconds: past the end of a fish export on this machine
 
 

@@ -116,13 +116,16 @@ def _input_text(job: Job, entry, written: str, owner: Job) -> str:
            "another name"
 
 
-def report_problem(report: str | os.PathLike, jobs: list[Job]) -> str | None:
-    """Why the batch's report cannot go to ``report``: a job writes it, or it is a file of
-    a job's model; None when it can."""
+def report_problem(report: str | os.PathLike, jobs: list[Job],
+                   manifest: str | os.PathLike | None = None) -> str | None:
+    """Why the batch's report cannot go to ``report``: it is the manifest, a job writes
+    it, or it is a file of a job's model; None when it can."""
     from ..loading import model_files
-    from ..output.targets import Inputs, Outputs, file_writes
+    from ..output.targets import Inputs, Outputs, file_writes, input_clash
 
     entries = file_writes(report, "'--report'")
+    if manifest is not None and input_clash(entries, [manifest]):
+        return f"{os.fspath(report)!r} is the manifest; choose another name"
     outputs = Outputs()
     for job in jobs:
         outputs.add(job.writes, job)

@@ -59,7 +59,7 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_path, force, q
         click.echo(f"skinrender: error: {manifest}: {len(errors)} invalid line{plural}; "
                    "nothing was run", err=True)
         click.get_current_context().exit(1)
-    problem = None if report_path is None else report_problem(report_path, jobs)
+    problem = None if report_path is None else report_problem(report_path, jobs, manifest)
     if problem is not None:
         raise click.BadParameter(problem, param_hint="'--report'")
     runner = make_runner(ray_address, workers, gpus_per_worker, batch_backend(jobs))
