@@ -23,6 +23,7 @@ from __future__ import annotations
 import os
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 from .png import FRAME_PATTERN, sequence_pattern
@@ -37,7 +38,9 @@ class File:
     path: str
     option: str = OUT
 
+    @cached_property
     def place(self) -> str:
+        """Where it lands (see :func:`landing`), taken once."""
         return landing(self.path)
 
 
@@ -57,8 +60,9 @@ class Sequence:
     def name(self) -> str:
         return os.path.basename(self.pattern)
 
+    @cached_property
     def place(self) -> str:
-        """The real path of the folder."""
+        """The real path of the folder, taken once."""
         return os.path.realpath(self.folder)
 
 
@@ -121,42 +125,58 @@ def clash(first, second) -> tuple[object, object, str] | None:
 def meeting(a: File | Sequence, b: File | Sequence) -> str | None:
     """A path that both entries can write, or None."""
     if isinstance(a, File) and isinstance(b, File):
-        return a.place() if a.place() == b.place() else None
+        return a.place if a.place == b.place else None
     if isinstance(a, File) or isinstance(b, File):
         file, sequence = (a, b) if isinstance(a, File) else (b, a)
-        folder, name = os.path.split(file.place())
-        if folder == sequence.place() and names_match(sequence.name, name):
-            return file.place()
+        folder, name = os.path.split(file.place)
+        if folder == sequence.place and names_match(sequence.name, name):
+            return file.place
         return None
-    if a.place() != b.place():
+    if a.place != b.place:
         return None
     name = common_name(a.name, b.name)
-    return None if name is None else os.path.join(a.place(), name)
+    return None if name is None else os.path.join(a.place, name)
 
 
 class Outputs:
-    """The outputs of many jobs, indexed by folder: :meth:`add` says which earlier one a
-    new output clashes with (as :func:`clash` would, without comparing every pair)."""
+    """The outputs of many jobs, indexed by folder (and a folder's files by name):
+    :meth:`add` says which earlier one a new output clashes with, as :func:`clash`
+    would, without comparing every pair."""
 
     def __init__(self):
-        self._by_folder: dict[str, list] = {}
+        self._files: dict[str, dict[str, tuple]] = {}      # folder -> name -> (entry, owner)
+        self._sequences: dict[str, list[tuple]] = {}       # folder -> [(entry, owner)]
 
     def add(self, entries, owner) -> tuple[object, object, str, object] | None:
         """(the new entry, the earlier entry, the file both write, the earlier owner), or
         None, and then ``entries`` are added as ``owner``'s."""
-        placed = [(entry, _folder_of(entry)) for entry in entries]
-        for entry, folder in placed:
-            for earlier, who in self._by_folder.get(folder, ()):
-                both = meeting(entry, earlier)
-                if both is not None:
-                    return entry, earlier, both, who
-        for entry, folder in placed:
-            self._by_folder.setdefault(folder, []).append((entry, owner))
+        for entry in entries:
+            found = self._meeting(entry)
+            if found is not None:
+                return (entry, *found)
+        for entry in entries:
+            if isinstance(entry, File):
+                folder, name = os.path.split(entry.place)
+                self._files.setdefault(folder, {}).setdefault(name, (entry, owner))
+            else:
+                self._sequences.setdefault(entry.place, []).append((entry, owner))
         return None
 
-
-def _folder_of(entry) -> str:
-    return os.path.dirname(entry.place()) if isinstance(entry, File) else entry.place()
+    def _meeting(self, entry) -> tuple[object, str, object] | None:
+        if isinstance(entry, File):
+            folder, name = os.path.split(entry.place)
+            same = self._files.get(folder, {}).get(name)
+            if same is not None:
+                return same[0], entry.place, same[1]
+            candidates = self._sequences.get(folder, ())
+        else:
+            candidates = [*self._files.get(entry.place, {}).values(),
+                          *self._sequences.get(entry.place, ())]
+        for earlier, who in candidates:
+            both = meeting(entry, earlier)
+            if both is not None:
+                return earlier, both, who
+        return None
 
 
 # ---- frame-number patterns
@@ -251,6 +271,7 @@ class Inputs:
 
     def __init__(self, owned):
         self._identities, self._places = {}, {}
+        self._listings: dict[str, list[str]] = {}      # a folder's names, listed once
         for read, owner in owned:
             key = _identity(read)
             if key is not None:
@@ -260,13 +281,29 @@ class Inputs:
     def find(self, entries) -> tuple[object, str, object, object] | None:
         """(the entry, the path it would write, the input, its owner), or None."""
         for entry in entries:
-            for path in _written_paths(entry):
+            for path in self._written_paths(entry):
                 key = _identity(path)
                 found = self._identities.get(key) if key is not None else None
                 found = found or self._places.get(landing(path))
                 if found is not None:
                     return entry, path, *found
         return None
+
+    def _written_paths(self, entry) -> list[str]:
+        """The paths an entry writes over now: a file's; for a sequence, the files in
+        its folder that its pattern names (a frame replaces one, a longer earlier run's
+        go)."""
+        if isinstance(entry, File):
+            return [entry.path]
+        names = self._listings.get(entry.place)
+        if names is None:
+            try:
+                names = sorted(os.listdir(entry.folder))
+            except OSError:
+                names = []             # a new folder: nothing in it to write over
+            self._listings[entry.place] = names
+        return [os.path.join(entry.folder, name) for name in names
+                if names_match(entry.name, name)]
 
 
 def _identity(path) -> tuple[int, int] | None:
@@ -277,14 +314,3 @@ def _identity(path) -> tuple[int, int] | None:
     return info.st_dev, info.st_ino
 
 
-def _written_paths(entry) -> list[str]:
-    """The paths an entry writes over now: a file's; for a sequence, the files in its
-    folder that its pattern names (a frame replaces one, a longer earlier run's go)."""
-    if isinstance(entry, File):
-        return [entry.path]
-    try:
-        names = os.listdir(entry.folder)
-    except OSError:
-        return []                      # a new folder: nothing in it to write over
-    return [os.path.join(entry.folder, name) for name in sorted(names)
-            if names_match(entry.name, name)]
