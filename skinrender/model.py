@@ -200,7 +200,11 @@ class Model:
     kind: "folder", "gltf" or "bvh"; info: what the loader wants ``skinrender info`` to
     show (title -> lines); notices: what the user should hear once (vertices
     renormalized...); end_sites: bone tips that are not nodes (a BVH file's End Sites),
-    as (node, (x, y, z) offset in the node's frame) pairs.
+    as (node, (x, y, z) offset in the node's frame) pairs; inputs: every file its load
+    read (a folder's files; a glTF file and the buffers and images it names; a BVH file),
+    as :class:`.files.FileRead` paths in the order read, filled by
+    :func:`.loading.load_model` for any format whose reader reads through
+    :func:`.files.read_bytes` (() for a model built in code). No output may overwrite one.
     """
 
     skeleton: Skeleton
@@ -214,6 +218,7 @@ class Model:
     info: dict = field(default_factory=dict)
     notices: tuple[str, ...] = ()
     end_sites: tuple = ()
+    inputs: tuple = ()
 
     @property
     def joints(self) -> np.ndarray:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .motion import check_motion_options, resolve_motion
 from .options import OptionError, parse_float, parse_fps, parse_int
-from .targets import check_output_folder
+from .targets import check_output_folder, refuse_inputs
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:     # the annotations' names, for type checkers
@@ -69,17 +69,21 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
         skinrender.export(skinrender.load("ogre"), "ogre.glb")
         skinrender.export(skinrender.load("Fox.glb"), "run.bvh", clip="Run", fps=30)
     """
+    from ..output.targets import gltf_writes
     from .render import model_of, pick_clip
 
     path = export_target(out)
     frames, fps, cycles = export_settings(frames, fps, cycles)
     check_motion_options(motion, motion_clip, map, clip)
     model = model_of(model)
+    writes = gltf_writes(path)
+    refuse_inputs(writes, model)
     if motion is not None:
         from dataclasses import replace
 
-        baked = resolve_motion(model, motion, motion_clip, map, loader).baked(model)
-        model = replace(model, clips=(baked, *model.clips))
+        resolved = resolve_motion(model, motion, motion_clip, map, loader)
+        refuse_inputs(writes, resolved.source)
+        model = replace(model, clips=(resolved.baked(model), *model.clips))
         clip = 0
     if path.suffix.lower() == ".bvh":
         from ..bvh_export import export_bvh

@@ -27,7 +27,9 @@ class PosedMesh:
     joints, as the annotations list them; joints_world: (J, 3) their positions;
     joints_rotation: (J, 4) their world rotations as unit quaternions (w, x, y, z);
     time: the clip's time in seconds (0 for a key pose or the rest); what: a phrase
-    saying which pose it is; model: the model's name; method: the skinning method.
+    saying which pose it is; model: the model's name; method: the skinning method;
+    inputs: the files the model (and a motion) were read from, which ``write`` refuses
+    to write over.
     """
 
     vertices: np.ndarray
@@ -41,6 +43,7 @@ class PosedMesh:
     what: str
     model: str
     method: str
+    inputs: tuple = ()
 
     def joints_json(self) -> dict:
         """What ``.json`` holds: the joints' names, world positions and rotations, and the
@@ -51,7 +54,11 @@ class PosedMesh:
 
     def write(self, out) -> Path:
         """Write ``out``: ``.obj`` (the mesh) or ``.json`` (the joints), atomically."""
+        from ..output.targets import file_writes
+        from .targets import refuse_inputs
+
         path = check_mesh_target(out)
+        refuse_inputs(file_writes(path), self)
         if path.suffix.lower() == ".obj":
             from ..formats import write_obj
 
@@ -140,7 +147,8 @@ def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
         joint_names=tuple(model.joint_names), joints_world=joints[:, :3, 3].copy(),
         joints_rotation=matrix_to_quaternion(rotation_part(joints[:, :3, :3])),
         time=float(time[0]), what=describe_still(model, options, motion), model=model.name,
-        method=options.method)
+        method=options.method, inputs=tuple(model.inputs) + (
+            () if motion is None else tuple(motion.source.inputs)))
 
 
 def rotation_part(linear: np.ndarray) -> np.ndarray:

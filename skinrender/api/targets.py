@@ -27,10 +27,11 @@ GIF, VIDEO, FRAMES, IMAGE = "gif", "video", "frames", "image"
 @dataclass(frozen=True)
 class Dataset:
     """What a PNG-frame output writes besides the frames: by_view: each view in its own
-    folder; depth, mask: the files beside each frame; annotations: the JSON's path, or
-    None."""
+    folder (views: how many); depth, mask: the files beside each frame; annotations: the
+    JSON's path, or None."""
 
     by_view: bool = False
+    views: int | None = None
     depth: bool = False
     mask: bool = False
     annotations: Path | None = None
@@ -197,5 +198,45 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
             raise OptionError("annotations", f"{os.fspath(annotations)!r} is not a .json "
                               "file name")
         json_path = check_output_folder(annotations, "annotations")
-    return Dataset(by_view=options.views is not None, depth=options.depth, mask=options.mask,
-                   annotations=json_path)
+    return Dataset(by_view=options.views is not None, views=options.views,
+                   depth=options.depth, mask=options.mask, annotations=json_path)
+
+
+def writes_of(target: Target) -> tuple:
+    """What ``target`` writes, as :mod:`..output.targets` entries (every file and frame
+    pattern, for the checks that no output writes over an input or another output)."""
+    from ..output.targets import file_writes, frame_writes
+
+    if target.kind != FRAMES:
+        return file_writes(target.path)
+    dataset = target.dataset or Dataset()
+    return frame_writes(target.path, dataset.views, dataset.depth, dataset.mask,
+                        dataset.annotations)
+
+
+# output.targets names an entry's option as the command line shows it.
+_OPTION_NAMES = {"OUT": "out", "'--annotations'": "annotations", "'--report'": "report"}
+
+
+def refuse_inputs(writes, *models) -> None:
+    """An OptionError (the options name one file twice: as a model's, a motion's, and as
+    an output) where an output would write over a file that one of ``models`` was read
+    from: the same file (links followed), or one at the same place."""
+    from ..output.targets import Sequence, input_clash
+
+    for model in models:
+        if model is None:
+            continue
+        found = input_clash(writes, getattr(model, "inputs", ()))
+        if found is None:
+            continue
+        entry, path, read = found
+        how = ""
+        if isinstance(entry, Sequence):
+            how = f" (named by {entry.pattern!r})"
+        elif os.path.abspath(path) != os.path.abspath(read.path):
+            how = f" (the same file as {read.path})"
+        source = getattr(model, "source", "") or read.path
+        raise OptionError(_OPTION_NAMES.get(entry.option, "out"),
+                          f"{os.fspath(path)!r}{how} is an input of the model {source}; "
+                          "choose another name")

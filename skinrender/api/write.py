@@ -42,9 +42,11 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
 
     if isinstance(frames, PosedMesh):
         return frames.write(out)
+    from .render import Render
+    from .targets import refuse_inputs, writes_of
+
     items, options, still = _frames_and_options(frames, fps)
     if not isinstance(out, Target):
-        from .render import Render
         from .targets import FRAME_NUMBER
 
         name = folder_name(out)
@@ -55,6 +57,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
             options = replace(options, depth=False, mask=False, annotations=False, views=None)
         out = frames_target(name, options, crf, annotations, still=still)
     target = out
+    if isinstance(frames, Render):
+        refuse_inputs(writes_of(target), frames.model,
+                      None if frames.motion is None else frames.motion.source)
     write_target(items, target, progress)
     return target.path
 

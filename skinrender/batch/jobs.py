@@ -21,7 +21,9 @@ class Job:
     (which worker already has it loaded); annotations: the --annotations file, absolute,
     or None; by_view: whether --views puts the frames in view folders; folders: the
     output folders the job makes before it runs (:mod:`.folders`); picture: render a
-    picture of the output after the job, for the HTML report (:mod:`.pictures`)."""
+    picture of the output after the job, for the HTML report (:mod:`.pictures`); writes:
+    every file and frame pattern it writes (:mod:`..output.targets`), as its command
+    tells them."""
 
     line: int
     command: str
@@ -32,6 +34,7 @@ class Job:
     by_view: bool = False
     folders: tuple[str, ...] = ()
     picture: bool = False
+    writes: tuple = ()
 
 
 @dataclass

@@ -58,7 +58,7 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_paths, force, 
         click.echo(f"skinrender: error: {manifest}: {len(errors)} invalid line{plural}; "
                    "nothing was run", err=True)
         click.get_current_context().exit(1)
-    jobs = reported_jobs(jobs, report_paths)
+    jobs = reported_jobs(jobs, report_paths, manifest)
     backend = batch_backend(jobs)
     runner = make_runner(ray_address, workers, gpus_per_worker, backend)
     tally = run_jobs(Path(manifest), jobs, runner, force, report_paths, quiet, backend)
@@ -82,20 +82,19 @@ def check_reports(paths: tuple[str, ...], manifest: Path) -> None:
             raise click.BadParameter(f"{path!r} is the manifest", param_hint="'--report'")
 
 
-def reported_jobs(jobs, report_paths: tuple[str, ...]):
+def reported_jobs(jobs, report_paths: tuple[str, ...], manifest: Path):
     """The jobs, those whose picture is a render of their output asking their worker for
-    it where an HTML report will show it; a report that is a job's output refused."""
+    it where an HTML report will show it; a report that is the manifest, a job's output
+    or a file of a job's model refused (where the files land, links followed)."""
     import dataclasses
 
+    from ..batch.manifest import report_problem
     from ..batch.pictures import rendered
 
-    outputs = {os.path.normpath(path): job.line for job in jobs
-               for path in (job.out, job.annotations) if path is not None}
     for path in report_paths:
-        line = outputs.get(os.path.normpath(os.path.abspath(path)))
-        if line is not None:
-            raise click.BadParameter(f"{path!r} is an output of the manifest's line {line}",
-                                     param_hint="'--report'")
+        problem = report_problem(path, jobs, manifest)
+        if problem is not None:
+            raise click.BadParameter(problem, param_hint="'--report'")
     if not any(Path(path).suffix.lower() == ".html" for path in report_paths):
         return jobs
     return [dataclasses.replace(job, picture=True) if rendered(job) else job for job in jobs]

@@ -7,8 +7,8 @@ import click
 from ..api.export import MAX_CYCLES, MAX_FPS, MAX_FRAMES
 from ..api.options import MIN_FPS
 from .main import main
-from .options import (FiniteFloat, clip_option, load, load_motion, method_option, model_option,
-                      motion_options)
+from .options import (FiniteFloat, clip_option, load, method_option, model_option,
+                      motion_loader, motion_options)
 
 WALK_OPTIONS = ("frames", "fps", "cycles")
 
@@ -40,11 +40,13 @@ def export_command(model_name, frames, fps, cycles, clip_key, motion, motion_cli
         raise click.BadParameter("glTF has no dual quaternion skinning (engines skin with "
                                  "linear blending): export writes lbs only",
                                  param_hint="'--method'")
-    export_target(out)
+    path = export_target(out)
     from ..api.motion import check_motion_options
+    from ..output.targets import gltf_writes
 
     check_motion_options(motion, motion_clip, map_path, clip_key)
-    model = load(model_name)
+    writes = gltf_writes(path)
+    model = load(model_name, writes)
     if model.kind != "folder" and not out.lower().endswith(".bvh"):
         given = [f"--{name}" for name in WALK_OPTIONS if _given(name)]
         if given:
@@ -52,7 +54,8 @@ def export_command(model_name, frames, fps, cycles, clip_key, motion, motion_cli
             click.echo(f"skinrender: note: {model.source}: {' and '.join(given)} {verb} to "
                        "model folders; a glTF file is exported with its own clips", err=True)
     export(model, out, frames=frames, fps=fps if _given("fps") else None, cycles=cycles,
-           clip=clip_key, motion=motion, motion_clip=motion_clip, map=map_path, loader=load_motion)
+           clip=clip_key, motion=motion, motion_clip=motion_clip, map=map_path,
+           loader=motion_loader(writes))
 
 
 def _given(name: str) -> bool:

@@ -6,7 +6,7 @@ import click
 
 from .. import stopping
 from .main import main
-from .options import load, load_motion, model_option, motion_options
+from .options import load, model_option, motion_loader, motion_options
 
 
 @main.command()
@@ -25,7 +25,7 @@ def info(model_name, motion, motion_clip, map_path):
         from ..retarget import describe as describe_match
 
         lines += describe_match(resolve_motion(model, motion, motion_clip, map_path,
-                                               load_motion).match)
+                                               motion_loader()).match)
     stopping.check()        # nothing printed after a stop (the loading may have held it)
     for line in lines:
         click.echo(line)

@@ -166,17 +166,29 @@ def ssaa_factor(size: tuple[int, int], ssaa: str) -> int:
 # batch`` passes its workers' model cache, and for its checks before anything runs one
 # that stops the command here, where its checks of the options end and its work begins.
 LOADER = "skinrender.loader"
+# ctx.meta key: what the command writes (output.targets entries), set as it loads its
+# model: the batch's checks compare the outputs of all its jobs.
+WRITES = "skinrender.writes"
 
 
-def load(model_name: str, motion: bool = False):
+def load(model_name: str, writes: tuple = (), motion: bool = False):
     """The model, its loader's notices told once on stderr (``skinrender: note: ...``);
-    ``motion``: a file whose motion only is used (what it would draw goes untold)."""
+    ``writes``: the command's outputs (:mod:`..output.targets`), refused (a usage error)
+    where one would write over a file the model was read from; ``motion``: a file whose
+    motion only is used (what it would draw goes untold)."""
     ctx = click.get_current_context(silent=True)
-    load_model = ctx.meta.get(LOADER) if ctx is not None else None
+    load_model = None
+    if ctx is not None:
+        if not motion:
+            ctx.meta[WRITES] = tuple(writes)
+        load_model = ctx.meta.get(LOADER)
     if load_model is None:
         from ..api import load as load_model
 
     model = load_model(model_name)
+    from ..api.targets import refuse_inputs
+
+    refuse_inputs(writes, model)
     from ..gltf.loader import BONES_NOTICE
 
     for notice in model.notices:
@@ -185,9 +197,10 @@ def load(model_name: str, motion: bool = False):
     return model
 
 
-def load_motion(name: str):
-    """A --motion file, as :func:`load` loads a model."""
-    return load(name, motion=True)
+def motion_loader(writes: tuple = ()):
+    """A loader of --motion files, as :func:`load` loads a model (``writes`` refused over
+    its files too)."""
+    return lambda name: load(name, writes, motion=True)
 
 
 def frame_options(f):

@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import (FiniteFloat, clip_option, load, load_motion, look_options, method_option,
+from .options import (FiniteFloat, clip_option, load, look_options, method_option, motion_loader,
                       model_option, motion_options, render_options, up_option, view_options,
                       weights_and_out, weights_value)
 
@@ -38,7 +38,7 @@ def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, at
     from ..api.mesh import MESH_SUFFIXES, posed_mesh, still_options
     from ..api.options import RenderOptions
     from ..api.render import Render
-    from ..api.targets import check_output_folder, frames_target
+    from ..api.targets import check_output_folder, frames_target, writes_of
     from ..api.write import write_target
 
     weights_joint, out = weights_and_out(weights_joint, out)
@@ -59,7 +59,10 @@ def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, at
                 or floor or ssaa != "1"):
             raise click.UsageError("--skeleton, --weights, --camera, --material, --floor and "
                                    "--ssaa apply to .png output only")
-        posed_mesh(load(model_name), still, loader=load_motion).write(path)
+        from ..output.targets import file_writes
+
+        writes = file_writes(path)
+        posed_mesh(load(model_name, writes), still, loader=motion_loader(writes)).write(path)
         return
     options = RenderOptions.checked(
         pose=still.pose, t=still.t, clip=still.clip, at=still.at, motion=motion,
@@ -67,4 +70,6 @@ def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, at
         backend=backend, skeleton=skeleton, weights=weights_value(weights_joint),
         camera=camera, material=material, floor=floor, ssaa=ssaa, up=up)
     target = frames_target(out, options)
-    write_target(Render(load(model_name), options, loader=load_motion), target)
+    writes = writes_of(target)
+    write_target(Render(load(model_name, writes), options, loader=motion_loader(writes)),
+                 target)

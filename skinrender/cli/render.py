@@ -7,7 +7,7 @@ import sys
 
 import click
 
-from .options import load, load_motion, weights_and_out, weights_value
+from .options import load, motion_loader, weights_and_out, weights_value
 
 
 def animate(model_name: str, out: str | None, *, crf: int | None, annotations: str | None,
@@ -19,19 +19,20 @@ def animate(model_name: str, out: str | None, *, crf: int | None, annotations: s
     naming a model that has none)."""
     from ..api.options import RenderOptions
     from ..api.render import Render
-    from ..api.targets import frames_target
+    from ..api.targets import frames_target, writes_of
     from ..api.write import write_target
 
     weights_joint, out = weights_and_out(weights_joint, out)
     options = RenderOptions.checked(weights=weights_value(weights_joint), view=view_angles,
                                     ssaa=ssaa, annotations=annotations is not None, **values)
     target = frames_target(out, options, crf, annotations)
-    model = load(model_name)
+    writes = writes_of(target)
+    model = load(model_name, writes)
     if walk:
         from ..pipeline import walk_clip
 
         walk_clip(model)
-    frames = Render(model, options, loader=load_motion)
+    frames = Render(model, options, loader=motion_loader(writes))
     show = not quiet and sys.stderr.isatty()
     with click.progressbar(length=frames.frames, label="rendering", file=sys.stderr,
                            hidden=not show) as bar:

@@ -29,8 +29,14 @@ def mask_png(mask: np.ndarray) -> np.ndarray:
 
 
 def save_npy(path: Path, array: np.ndarray) -> None:
-    with open(path, "wb") as f:
-        np.save(f, np.ascontiguousarray(array, dtype=np.float32))
+    """An array as a float32 .npy file. Made in memory and written by Python: numpy's own
+    writing to a file reports a short write without its errno (a full disk as "3072
+    requested and 992 written")."""
+    import io
+
+    buffer = io.BytesIO()
+    np.save(buffer, np.ascontiguousarray(array, dtype=np.float32))
+    path.write_bytes(buffer.getvalue())
 
 
 class DatasetWriter(StagedSequence):

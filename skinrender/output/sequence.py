@@ -73,11 +73,11 @@ class StagedSequence:
         fails now, and so does a failed write (one line)."""
         files = self._view(view if self.by_view else 0)
         names = files.next_names()
-        try:
-            for write, name in zip(writers, names):
+        for write, name in zip(writers, names):
+            try:
                 write(files.staging / name)
-        except OSError as e:
-            raise cannot_write(files.folder / names[0], e) from None
+            except OSError as e:          # named as it would be, in the final folder
+                raise cannot_write(files.folder / name, e) from None
         files.added(names)
         return names
 
@@ -165,7 +165,10 @@ class ViewFiles:
         self.names: list[str] = []
         if os.path.lexists(folder) and not folder.is_dir():
             raise cannot_write(folder, NotADirectoryError(20, os.strerror(20)))
-        staging.mkdir(exist_ok=True)
+        try:
+            staging.mkdir(exist_ok=True)
+        except OSError as e:
+            raise cannot_write(folder, e) from None
 
     def next_names(self) -> list[str]:
         """The next frame's names, one per pattern; a folder in the way fails now."""
