@@ -73,17 +73,20 @@ def test_an_exports_bin_and_dataset_files_clash_with_other_lines(place):
                     dict(WALK, out="loop/fr/view0.gif"),               # apart
                     dict(WALK, out="fr/frame_%04d_x.png", annotations="loop/a.json"),
                     dict(WALK, out="fr/frame_%04d_y.png", annotations="a.json"))
-    found = refusals(place / "jobs.jsonl")
-    assert found[3] == f"out {str(place / 'loop/e.GLTF')!r} is also an output of line 1 " \
-                       f"(both write {place / 'e.bin'})"       # their buffers
-    assert "folder" in found[5] and "does not exist" in found[5]
-    assert found[8] == f"annotations {str(place / 'a.json')!r} is also an output of line 7"
-    assert found.keys() == {3, 5, 8}
-    (place / "fr" / "view1").mkdir()
-    found = refusals(place / "jobs.jsonl")
-    assert found[5] == f"out {str(place / 'fr/view1/frame_%d_mask.png')!r} is also an output " \
-                       f"of line 4 (both write {place / 'fr/view1/frame_1000_mask.png'})"
-    assert found.keys() == {3, 5, 8}
+    # fr/view1 does not exist: the batch would make it (a manifest's output folders are
+    # made as needed), and line 4's second view writes there.
+    for made in (False, True):
+        if made:
+            (place / "fr" / "view1").mkdir(parents=True)
+        found = refusals(place / "jobs.jsonl")
+        assert found[3] == f"out {str(place / 'loop/e.GLTF')!r} is also an output of line " \
+                           f"1 (both write {place / 'e.bin'})"       # their buffers
+        assert found[5] == f"out {str(place / 'fr/view1/frame_%d_mask.png')!r} is also an " \
+                           f"output of line 4 (both write " \
+                           f"{place / 'fr/view1/frame_1000_mask.png'})"
+        assert found[8] == f"annotations {str(place / 'a.json')!r} is also an output of " \
+                           "line 7"
+        assert found.keys() == {3, 5, 8}
 
 
 def test_a_line_that_writes_over_any_lines_model_is_refused(place):
@@ -103,13 +106,17 @@ def test_a_line_that_writes_over_any_lines_model_is_refused(place):
 
 
 def test_the_report_over_the_manifest_an_output_or_a_model_file_is_refused(place):
+    """A report is a .json or .html file: the manifest, an output or a model file named
+    so (here through links) is refused where it lands."""
     model = place / "cap"
     shutil.copytree(bundled_models()["capsule"], model)
-    path = manifest(place, {"command": "pose", "model": "cap", "size": "32x24", "out": "p.png"})
+    path = manifest(place, {"command": "pose", "model": "cap", "size": "32x24", "out": "p.json"})
+    path = path.rename(place / "jobs.json")      # a manifest that could be a JSON report
+    (place / "weights.json").symlink_to(model / "weights.dmat")
     before = {p: p.read_bytes() for p in model.iterdir()}
-    for report, problem in ((place / "loop" / "jobs.jsonl", "is the manifest"),
-                            (place / "loop" / "p.png", "is also an output of line 1"),
-                            (place / "loop" / "cap" / "weights.dmat",
+    for report, problem in ((place / "loop" / "jobs.json", "is the manifest"),
+                            (place / "loop" / "p.json", "is also an output of line 1"),
+                            (place / "loop" / "weights.json",
                              f"is an input of the model of line 1 ({model})")):
         result = CliRunner().invoke(main, ["batch", str(path), "--workers", "1",
                                            "--report", str(report)])
@@ -117,5 +124,5 @@ def test_the_report_over_the_manifest_an_output_or_a_model_file_is_refused(place
         assert result.stderr.startswith("skinrender: error: Invalid value for '--report': "
                                         f"{str(report)!r} {problem}")
         assert len(result.stderr.splitlines()) == 1
-        assert not (place / "p.png").exists()
+        assert not (place / "p.json").exists()
         assert {p: p.read_bytes() for p in model.iterdir()} == before

@@ -52,7 +52,7 @@ def test_the_model_cache_reads_only_through_the_loader(tmp_path, monkeypatch):
     open() of its own (which would wait on a FIFO)."""
     import builtins
 
-    from skinrender.export import export_gltf
+    from skinrender.exporting import export_gltf
     from skinrender.loading import load_model
 
     export_gltf(load_model("capsule"), tmp_path / "cap.gltf")

@@ -299,7 +299,7 @@ def test_reports_are_json_or_html_and_no_output_of_a_job(tmp_path):
     assert text.exit_code == 2 and "'r.txt': a report is a .json file or an .html page" \
         in text.output.replace(str(tmp_path) + "/", "")
     clash = batch(manifest, "--report", tmp_path / "out" / "a.json")
-    assert clash.exit_code == 2 and "is an output of the manifest's line 1" in clash.output
+    assert clash.exit_code == 2 and "is also an output of line 1" in clash.output
     named = shutil.copy(manifest, tmp_path / "m.json")
     itself = batch(named, "--report", tmp_path / "r.html", "--report", named)
     assert itself.exit_code == 2 and "is the manifest" in itself.output

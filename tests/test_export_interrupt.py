@@ -90,7 +90,7 @@ def test_a_sigint_at_random_moments_keeps_the_old_export_or_writes_the_new(expor
     assert 130 in outcomes, "no trial stopped the export: the delays miss its run"
 
 
-@pytest.mark.parametrize("moment", ["import:numpy", "import:skinrender.export.meshes"])
+@pytest.mark.parametrize("moment", ["import:numpy", "import:skinrender.exporting.meshes"])
 def test_a_stop_held_during_the_export_writes_nothing(exports, tmp_path, moment):
     """The signal lands inside an import (library code: it is only recorded, and
     honoured at the next safe point); the export must not put its files in place."""

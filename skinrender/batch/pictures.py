@@ -86,7 +86,7 @@ def _existing(path: Path) -> Picture:
 
 def first_frame(job: Job) -> Path:
     """A PNG sequence's first frame (view 0's with --views)."""
-    from ..output.png import sequence_pattern
+    from ..output.sequence import sequence_pattern
 
     pattern = sequence_pattern(job.out)
     folder = pattern.parent / "view0" if job.by_view else pattern.parent

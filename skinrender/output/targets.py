@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
-from .png import FRAME_PATTERN, sequence_pattern
+from .sequence import FRAME_PATTERN, companion, sequence_pattern
 
 OUT = "OUT"                  # the parameter an entry comes from, for messages
 
@@ -91,7 +91,7 @@ def frame_writes(target: str | os.PathLike, views: int | None = None, depth: boo
     folder's ``frame_%04d.png`` or the pattern given) with their depth and mask files,
     in the pattern's folder or, with ``views`` (--views K), in its view0/ .. view<K-1>/;
     and the annotations file."""
-    from .dataset import DEPTH_SUFFIX, MASK_SUFFIX, companion
+    from .dataset import DEPTH_SUFFIX, MASK_SUFFIX
 
     target = Path(target)
     if target.suffix.lower() in (".gif", ".mp4", ".webm"):
