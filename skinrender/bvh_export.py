@@ -22,7 +22,6 @@ import os
 import numpy as np
 
 from .bones import nearest_joint_parents
-from .errors import SkinrenderError
 from .euler import matrix_to_euler_zyx, unwrap_degrees
 from .formats.bvh import Bvh
 from .formats.bvh_write import preorder, write_bvh
@@ -41,10 +40,8 @@ POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
 def export_bvh(model: Model, path: str | os.PathLike, clip=None,
                fps: float | None = None) -> None:
     """Write ``clip`` (the model's first clip by default; the rest pose, one frame, for a
-    model without clips) to ``path`` as BVH, atomically (see :func:`bvh_from_model`)."""
-    if model.source and os.path.exists(path) and os.path.exists(model.source) \
-            and os.path.samefile(path, model.source):
-        raise SkinrenderError(f"{path}: is the model's own file; write the BVH elsewhere")
+    model without clips) to ``path`` as BVH, atomically (see :func:`bvh_from_model`); the
+    caller refuses a path that is one of the model's files (``api.export`` does)."""
     write_bvh(path, bvh_from_model(model, clip, fps))
 
 

@@ -77,7 +77,7 @@ def test_export_refuses_to_write_over_its_own_model(tmp_path):
     source = tmp_path / "take.bvh"
     source.write_text(SIMPLE)
     result = export("--model", source, source)
-    assert result.exit_code == 1 and "the model's own file" in result.output
+    assert result.exit_code == 2 and "is an input of the model" in result.output
     assert source.read_text() == SIMPLE
 
 

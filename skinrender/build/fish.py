@@ -176,7 +176,7 @@ def material() -> Material:
     """The atlas (clamped: its regions must not wrap into each other), not metallic."""
     rgb = bake()
     rgba = np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=2)
-    texture = Texture(image=rgba, mag_filter=LINEAR_FILTER, min_filter=TRILINEAR_FILTER,
+    texture = Texture(source=rgba, mag_filter=LINEAR_FILTER, min_filter=TRILINEAR_FILTER,
                       wrap_s=CLAMP_TO_EDGE, wrap_t=CLAMP_TO_EDGE, name="fish_base_colour")
     return Material(name="fish", texture=texture, metallic=0.0, roughness=ROUGHNESS)
 
