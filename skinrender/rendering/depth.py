@@ -42,6 +42,25 @@ def linear_depth(buffer: np.ndarray, near: float, far: float, unit: float) -> np
     return z
 
 
+def compile_program(gl, vertex_shader: str, fragment_shader: str, what: str) -> int:
+    """A linked program of the two shader sources, in the current context; ``what`` names
+    it in the error that a driver's refusal raises."""
+    program = gl.glCreateProgram()
+    for kind, source in ((gl.GL_VERTEX_SHADER, vertex_shader),
+                         (gl.GL_FRAGMENT_SHADER, fragment_shader)):
+        shader = gl.glCreateShader(kind)
+        gl.glShaderSource(shader, source)
+        gl.glCompileShader(shader)
+        if not gl.glGetShaderiv(shader, gl.GL_COMPILE_STATUS):
+            raise RuntimeError(f"{what} shader: {gl.glGetShaderInfoLog(shader)!r}")
+        gl.glAttachShader(program, shader)
+        gl.glDeleteShader(shader)          # freed with the program
+    gl.glLinkProgram(program)
+    if not gl.glGetProgramiv(program, gl.GL_LINK_STATUS):
+        raise RuntimeError(f"{what} program: {gl.glGetProgramInfoLog(program)!r}")
+    return program
+
+
 class DepthPass:
     """A depth-only framebuffer of ``size`` (width, height) and the program that fills it,
     made in the current OpenGL context and used only there."""
@@ -49,7 +68,7 @@ class DepthPass:
     def __init__(self, gl, size: tuple[int, int]):
         self.gl = gl
         self.width, self.height = size
-        self.program = self._program()
+        self.program = compile_program(gl, VERTEX_SHADER, FRAGMENT_SHADER, "depth")
         self.matrix = gl.glGetUniformLocation(self.program, "clip_from_draw")
         self.renderbuffer = gl.glGenRenderbuffers(1)
         gl.glBindRenderbuffer(gl.GL_RENDERBUFFER, self.renderbuffer)
@@ -65,23 +84,6 @@ class DepthPass:
         gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
         if status != gl.GL_FRAMEBUFFER_COMPLETE:
             raise RuntimeError(f"the depth framebuffer is incomplete (status {status:#x})")
-
-    def _program(self) -> int:
-        gl = self.gl
-        program = gl.glCreateProgram()
-        for kind, source in ((gl.GL_VERTEX_SHADER, VERTEX_SHADER),
-                             (gl.GL_FRAGMENT_SHADER, FRAGMENT_SHADER)):
-            shader = gl.glCreateShader(kind)
-            gl.glShaderSource(shader, source)
-            gl.glCompileShader(shader)
-            if not gl.glGetShaderiv(shader, gl.GL_COMPILE_STATUS):
-                raise RuntimeError(f"depth shader: {gl.glGetShaderInfoLog(shader)!r}")
-            gl.glAttachShader(program, shader)
-            gl.glDeleteShader(shader)          # freed with the program
-        gl.glLinkProgram(program)
-        if not gl.glGetProgramiv(program, gl.GL_LINK_STATUS):
-            raise RuntimeError(f"depth program: {gl.glGetProgramInfoLog(program)!r}")
-        return program
 
     def draw(self, primitives, culls, clip_from_draw: np.ndarray, back: bool) -> np.ndarray:
         """Draw pyrender primitives (already in the context) and read the depth buffer.

@@ -24,7 +24,12 @@ class Light:
     """One light. kind: "headlight" (shines along the view), "directional" or "point";
     azimuth, elevation: degrees (see the module docstring); intensity: pyrender's
     (lux for directional light; a point light's is scaled by FAR² so that it lights the
-    model as much); shadow: whether it casts the floor's shadow."""
+    model as much); shadow: whether it casts the floor's shadow; colour: linear RGB that
+    the intensity is given in (white: 1, 1, 1).
+
+    A headlight's azimuth and elevation turn it away from the view direction in the
+    camera's own axes (towards its right, towards its up): 0, 0 shines along the view.
+    """
 
     name: str
     kind: str
@@ -32,6 +37,7 @@ class Light:
     azimuth: float = 0.0
     elevation: float = 0.0
     shadow: bool = False
+    colour: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -75,8 +81,12 @@ def rig_axes(camera_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
 def direction_to(light: Light, camera_pose: np.ndarray) -> np.ndarray:
     """(3,) unit vector from the model towards the light."""
     if light.kind == "headlight":
-        return np.asarray(camera_pose, dtype=np.float64)[:3, 2].copy()
-    right, up, towards = rig_axes(camera_pose)
+        if light.azimuth == 0.0 and light.elevation == 0.0:
+            return np.asarray(camera_pose, dtype=np.float64)[:3, 2].copy()
+        pose = np.asarray(camera_pose, dtype=np.float64)
+        right, up, towards = pose[:3, 0], pose[:3, 1], pose[:3, 2]
+    else:
+        right, up, towards = rig_axes(camera_pose)
     azimuth, elevation = np.radians(light.azimuth), np.radians(light.elevation)
     flat = np.sin(azimuth) * right + np.cos(azimuth) * towards
     return np.cos(elevation) * flat + np.sin(elevation) * up
@@ -97,7 +107,7 @@ def facing_pose(direction: np.ndarray, position=(0.0, 0.0, 0.0)) -> np.ndarray:
 def light_pose(light: Light, camera_pose: np.ndarray) -> np.ndarray:
     """(4, 4) pose of the light's node in draw coordinates (the eye at the origin) for a
     (4, 4) camera pose."""
-    if light.kind == "headlight":
+    if light.kind == "headlight" and light.azimuth == 0.0 and light.elevation == 0.0:
         pose = np.array(camera_pose, dtype=np.float64)
         pose[:3, 3] = 0.0
         return pose
@@ -106,8 +116,21 @@ def light_pose(light: Light, camera_pose: np.ndarray) -> np.ndarray:
     return facing_pose(direction, position)
 
 
+def pyrender_intensity(light: Light) -> float:
+    """The intensity pyrender is given for ``light`` (see :class:`Light`)."""
+    return light.intensity * FAR ** 2 if light.kind == "point" else light.intensity
+
+
 def pyrender_light(pyrender, light: Light):
-    """The pyrender light object for ``light`` (white)."""
+    """The pyrender light object for ``light``."""
+    colour = np.asarray(light.colour, dtype=np.float64)
     if light.kind == "point":
-        return pyrender.PointLight(color=np.ones(3), intensity=light.intensity * FAR ** 2)
-    return pyrender.DirectionalLight(color=np.ones(3), intensity=light.intensity)
+        return pyrender.PointLight(color=colour, intensity=pyrender_intensity(light))
+    return pyrender.DirectionalLight(color=colour, intensity=pyrender_intensity(light))
+
+
+def relight(node_light, light: Light) -> None:
+    """Give a pyrender light object made by :func:`pyrender_light` the colour and
+    intensity of ``light`` (of the same kind): the next render uses them."""
+    node_light.color = np.asarray(light.colour, dtype=np.float64)
+    node_light.intensity = pyrender_intensity(light)

@@ -15,7 +15,7 @@ from . import contexts
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend, import_pyrender
 from .camera import YFOV, DrawFrame
 from .floor import FLOOR, Floor, floor_mesh
-from .lights import HEADLIGHT, Lighting, direction_to, light_pose, pyrender_light
+from .lights import HEADLIGHT, Lighting, direction_to, light_pose, pyrender_light, relight
 from .parts import DrawPart, PartBuffer, pyrender_material
 from .shadows import SHADOW_DEFINES, KeyShadow, shadow_program
 from .supersample import Downsampler, single_sampled
@@ -84,7 +84,15 @@ class Renderer:
     (trimesh's imports swallow KeyboardInterrupt; a half-done GL call could break the
     cleanup): it is honoured when the next frame starts. OpenGL running out of memory is
     a MemoryError.
+
+    Per frame, without rebuilding anything: ``set_lighting`` (the same lights, turned,
+    scaled or tinted), ``set_background`` (an image instead of white, :mod:`.backdrop`);
+    besides the colour, ``depth`` and ``triangles`` (:mod:`.triangles`) read the model's
+    surface back.
     """
+
+    _triangle_pass = None       # made at the first triangles()
+    _background = None          # (H, W, 3) uint8 at render_size, or None: white
 
     def __init__(self, parts: list[DrawPart], size: tuple[int, int], backend: str = "auto",
                  ssaa: int = 1, lighting: Lighting = HEADLIGHT, floor: Floor | None = None):
@@ -182,6 +190,38 @@ class Renderer:
         """Move the camera, and the lights with it, to a (4, 4) camera-to-world pose."""
         self._pose = np.array(pose, dtype=np.float64)
 
+    def set_lighting(self, lighting: Lighting) -> None:
+        """Light the next frames with ``lighting``: the renderer's own lights, by name and
+        kind (:func:`..variation.lights.varied` makes one), each with its own direction,
+        intensity and colour, and its ambient light."""
+        nodes = {light.name: (light, node) for light, node in self._lights}
+        given = {light.name: light for light in lighting.lights}
+        if sorted(given) != sorted(nodes) or any(given[name].kind != light.kind
+                                                 for name, (light, _) in nodes.items()):
+            raise ValueError(f"lighting {lighting.name!r} has other lights than the "
+                             f"renderer's {self.lighting.name!r}")
+        key = self.lighting.key
+        if (key is None) != (lighting.key is None) or (key and lighting.key.name != key.name):
+            raise ValueError(f"lighting {lighting.name!r} has another key light")
+        self._lights = [(given[light.name], node) for light, node in self._lights]
+        for light, node in self._lights:
+            relight(node.light, light)
+        self.scene.ambient_light = np.full(3, lighting.ambient)
+        if self._shadows is not None:
+            self._shadows.light = lighting.key
+        self.lighting = lighting
+
+    def set_background(self, image: np.ndarray | None) -> None:
+        """Draw the next frames in front of ``image``, (H, W, 3) uint8 sRGB of render_size
+        (:func:`.backdrop.cover` scales one), instead of white; None: white again."""
+        if image is not None:
+            width, height = self.render_size
+            if np.shape(image) != (height, width, 3) or np.asarray(image).dtype != np.uint8:
+                raise ValueError(f"a background must be ({height}, {width}, 3) uint8, not "
+                                 f"{np.shape(image)} {np.asarray(image).dtype}")
+            image = np.ascontiguousarray(image)
+        self._background = image
+
     def render(self, posed: list) -> np.ndarray:
         """Draw the parts posed as given (one PosedPart per DrawPart: vertices, faces,
         normals or face_normals); returns (H, W, 3) uint8 RGB."""
@@ -225,10 +265,16 @@ class Renderer:
         """Render what was uploaded last: (H, W, 3) uint8 RGB, supersampled as the
         renderer was made to, or (supersample=False) drawn at the output size."""
         size = self.render_size if supersample else (self.width, self.height)
+        if self._background is not None and size != self.render_size:
+            raise ValueError("a background is drawn at render_size only")
         with stopping.deferred(), self._memory_errors(size):
             color = self._draw(*size)
         for buffer in self._buffers:
             buffer.uploaded = True
+        if self._background is not None:
+            from .backdrop import composite
+
+            color = composite(color, self._background)
         return self._downsample(color) if supersample else color
 
     def depth(self, back: bool = False) -> np.ndarray:
@@ -245,12 +291,35 @@ class Renderer:
             if self._depth_pass is None:
                 self._depth_pass = DepthPass(GL, (self.width, self.height))
             frame = self._frame
-            camera = self._camera.camera
-            clip_from_draw = camera.get_projection_matrix(self.width, self.height) \
-                @ np.linalg.inv(frame.pose)
             buffer = self._depth_pass.draw([b.primitive for b in self._buffers],
-                                           [p.cull for p in self.parts], clip_from_draw, back)
+                                           [p.cull for p in self.parts],
+                                           self._clip_from_draw(), back)
         return linear_depth(buffer, frame.near, frame.far, frame.unit)
+
+    def triangles(self) -> np.ndarray:
+        """Which triangle of the model the camera sees at each pixel centre, as uploaded
+        last: (H, W) uint32 at the output size, 0 where no part is, else 1 + the
+        triangle's index in the draw order (the parts in turn, each part's faces in
+        order: :func:`.triangles.triangle_offsets`). Drawn as the depth pass draws, so it
+        covers exactly the pixels where depth() is above 0."""
+        with stopping.deferred(), self._memory_errors():
+            from OpenGL import GL
+
+            from .triangles import TrianglePass, triangle_offsets
+
+            self._renderer._platform.make_current()
+            if self._triangle_pass is None:
+                self._triangle_pass = TrianglePass(GL, (self.width, self.height))
+            return self._triangle_pass.draw(
+                [b.primitive for b in self._buffers], [p.cull for p in self.parts],
+                triangle_offsets([len(p.faces) for p in self.parts]), self._clip_from_draw())
+
+    def _clip_from_draw(self) -> np.ndarray:
+        """(4, 4) the projection times the view matrix of the last upload, in draw
+        coordinates, at the output size."""
+        camera = self._camera.camera
+        return camera.get_projection_matrix(self.width, self.height) \
+            @ np.linalg.inv(self._frame.pose)
 
     @contextlib.contextmanager
     def _memory_errors(self, size: tuple[int, int] | None = None):
@@ -278,10 +347,30 @@ class Renderer:
         offscreen._platform.make_current()
         inner = offscreen._renderer
         inner.viewport_width, inner.viewport_height = width, height
+        if self._background is not None:
+            return self._draw_transmittance(inner)
         color = inner.render(self.scene, self.flags)
         if offscreen._platform.supports_framebuffers():   # EGL: a multisampled framebuffer
             return color
         return np.ascontiguousarray(inner.read_color_buf())   # OSMesa: the front buffer
+
+    def _draw_transmittance(self, inner) -> np.ndarray:
+        """The frame with its transmittance in alpha (:mod:`.backdrop`): (height, width,
+        4) uint8, read as RGBA."""
+        from OpenGL import GL
+
+        from .backdrop import transmittance_blending
+
+        with transmittance_blending(sys.modules[type(inner).__module__]):
+            color = inner.render(self.scene, self.flags)
+        if self._renderer._platform.supports_framebuffers():
+            return color             # _read_resolved_color read RGBA
+        width, height = inner.viewport_width, inner.viewport_height
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+        GL.glReadBuffer(GL.GL_FRONT)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        data = GL.glReadPixels(0, 0, width, height, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE)
+        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 4)[::-1].copy()
 
     def _read_resolved_color(self, scene, flags) -> np.ndarray:
         """Resolve the multisampled colour buffer and read it, top row first."""
@@ -295,8 +384,10 @@ class Renderer:
                              GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
         GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, inner._main_fb)
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
-        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
+        channels = 3 if self._background is None else 4    # alpha: the transmittance
+        data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB if channels == 3 else GL.GL_RGBA,
+                               GL.GL_UNSIGNED_BYTE)
+        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, channels)[::-1].copy()
 
     def close(self) -> None:
         if sys.is_finalizing():     # a frame loop left suspended: the process is ending
@@ -307,6 +398,10 @@ class Renderer:
                     self._renderer._platform.make_current()
                     self._depth_pass.delete()
                     self._depth_pass = None
+                if self._triangle_pass is not None:
+                    self._renderer._platform.make_current()
+                    self._triangle_pass.delete()
+                    self._triangle_pass = None
                 contexts.release(self._renderer)
             self._renderer = None
 
