@@ -1,0 +1,85 @@
+"""Optical flow from the surface itself: where the point seen at each pixel centre is in
+the neighbouring frame of the same view.
+
+The point is fixed on the mesh by its triangle and barycentric coordinates
+(:mod:`.surface`); the same coordinates on the same triangle posed at the neighbour's
+sample time, seen through that time's camera (so an orbiting camera's own motion is in
+the flow), give its pixel there. The flow is that pixel less this pixel's centre, (du
+right, dv down) in pixels. A point hidden in the neighbour frame still gets its
+displacement (Kubric's convention): the flow says where the surface went, not what is
+seen there. A point that lands behind the neighbour's camera (framing keeps the model
+in front of it, so this does not happen in a framed shot) has no pixel: NaN.
+
+The neighbours are the timeline's: frame k +- 1, at times start + (k +- 1) · step and the
+orbit's phases likewise, also past either end (frame -1 and frame N): a looping walk's
+frame N is its frame 0 again, a clip holds its first and last values as it does when
+played. :class:`PoseWindow` poses them with a small cache, so that a frame loop asking
+for k - 1, k and k + 1 in turn poses each frame once.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+
+import numpy as np
+
+from ..annotations import intrinsics, to_camera, world_to_camera
+from .surface import SurfaceSamples, SurfaceTable
+
+
+def surface_flow(samples: SurfaceSamples, neighbour_posed, neighbour_camera) -> np.ndarray:
+    """(P, 2) float64 displacement of each sample's surface point to where it projects
+    in a neighbouring frame: neighbour_posed, that frame's PosedParts; neighbour_camera,
+    its (4, 4) camera-to-world pose."""
+    height, width = samples.shape
+    fx, fy, cx, cy = intrinsics((width, height))
+    vertices = to_camera(SurfaceTable.vertices(neighbour_posed), world_to_camera(neighbour_camera))
+    moved = np.einsum("pkj,pk->pj", vertices.take(samples.corners, axis=0), samples.weights)
+    z = moved[:, 2]
+    in_front = z > 0
+    safe = np.where(in_front, z, 1.0)
+    flow = np.empty((len(z), 2))
+    # This pixel's centre is where the point projects now: depth · ray has x/z = ray x.
+    flow[:, 0] = fx * (moved[:, 0] / safe - samples.rays[:, 0])
+    flow[:, 1] = fy * (moved[:, 1] / safe - samples.rays[:, 1])
+    flow[~in_front] = np.nan
+    return flow
+
+
+def flow_image(samples: SurfaceSamples, neighbour_posed, neighbour_camera) -> np.ndarray:
+    """(H, W, 2) float32: :func:`surface_flow` at each covered pixel, 0 elsewhere."""
+    return samples.image(surface_flow(samples, neighbour_posed, neighbour_camera))
+
+
+def neighbours(frame: int) -> tuple[int, int]:
+    """The frames whose flow frame ``frame`` has: (backward, forward) = (k - 1, k + 1),
+    past either end too (Timeline.times and phases extend linearly)."""
+    return frame - 1, frame + 1
+
+
+class PoseWindow:
+    """A clip's frames posed on demand, the last ``keep`` kept: ``posed(k)`` for any k
+    the timeline's formula gives a time for (k = -1 and k = N included).
+
+    poser: a Poser; clip: anything with ``sample``; timeline: the run's Timeline.
+    """
+
+    def __init__(self, poser, clip, timeline, keep: int = 4):
+        self.poser, self.clip, self.timeline, self.keep = poser, clip, timeline, keep
+        self._posed: OrderedDict[int, list] = OrderedDict()
+
+    def posed(self, frame: int) -> list:
+        """Frame ``frame``'s PosedParts."""
+        if frame in self._posed:
+            self._posed.move_to_end(frame)
+            return self._posed[frame]
+        pose = self.clip.sample(self.poser.model.skeleton, self.timeline.times([frame]))
+        parts = self.poser.pose_frame(self.poser.world(pose), pose, 0)
+        self._posed[frame] = parts
+        while len(self._posed) > self.keep:
+            self._posed.popitem(last=False)
+        return parts
+
+    def camera(self, path, frame: int) -> np.ndarray:
+        """(4, 4) the pose of camera ``path`` (a CameraPath) at frame ``frame``'s phase."""
+        return path.pose(float(self.timeline.phases([frame])[0]))

@@ -1,0 +1,152 @@
+"""Flow from the skinned surface: warping the next frame back through it reproduces the
+frame, forward then backward comes back, an orbiting camera's motion is in it, and the
+neighbours past either end follow the timeline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from skinrender.annotations import to_camera, world_to_camera
+from skinrender.groundtruth.flow import flow_image, neighbours
+from skinrender.groundtruth.surface import SurfaceTable
+from skinrender.annotations import intrinsics
+
+from .dataset_tools import write_folder
+from .groundtruth_tools import (FOX, all_four_covered, back_projected, bilinear, pixel_grid,
+                                play_run, walk_run)
+from .test_depth import shapes
+
+
+@pytest.fixture(scope="module")
+def fish():
+    run = play_run("fish", size=(160, 120), orbit=True)
+    yield run
+    run.close()
+
+
+@pytest.fixture(scope="module")
+def fox():
+    if not FOX.exists():
+        pytest.skip("no corpus Fox here")
+    run = play_run(FOX, size=(160, 120), clip="Run", orbit=True)
+    yield run
+    run.close()
+
+
+def warp_errors(run, k: int) -> tuple[float, float, float]:
+    """Mean absolute difference (0-255) from frame k of frame k + 1 sampled through frame
+    k's forward flow, and of frame k + 1 as it is, over frame k's surface where the flow
+    lands inside frame k + 1's; and the share of that surface compared."""
+    here, there = run.frame(k), run.frame(k + 1)
+    flow = flow_image(here.samples, there.posed, there.camera)
+    surface = here.ids > 0
+    assert np.isfinite(flow[surface]).all() and not flow[~surface].any()
+    u, v = pixel_grid(surface.shape)
+    landed = surface & all_four_covered(there.ids > 0, u + flow[..., 0], v + flow[..., 1])
+    warped = bilinear(there.image, u + flow[..., 0], v + flow[..., 1])
+    with_flow = np.abs(warped - here.image)[landed].mean()
+    without = np.abs(there.image.astype(float) - here.image)[surface].mean()
+    return with_flow, without, landed.sum() / surface.sum()
+
+
+@pytest.mark.parametrize("name", ["fish", "fox"])
+def test_warping_the_next_frame_through_the_flow_gives_the_frame(request, name):
+    """The textured fish swimming and the Fox running, each under an orbiting camera:
+    frame k + 1 warped through frame k's forward flow (bilinear) is far nearer frame k
+    than frame k + 1 itself (at 160x120, a sixth to a tenth of the difference; what is
+    left is occlusion, shading that moves with the light and the sampling's blur)."""
+    run = request.getfixturevalue(name)
+    for k in (2, 9):
+        with_flow, without, compared = warp_errors(run, k)
+        assert compared > 0.8
+        assert without > 20
+        assert with_flow < 0.25 * without, (k, with_flow, without)
+
+
+@pytest.mark.parametrize("name", ["fish", "fox"])
+def test_forward_then_backward_returns_within_half_a_pixel(request, name):
+    """Each point of frame k moved by the forward flow, then by frame k + 1's backward flow
+    read there (bilinearly, where the four pixels read are surface), is back within half a
+    pixel of where it started, almost everywhere (not where frame k + 1 hides it)."""
+    run = request.getfixturevalue(name)
+    for k in (2, 9):
+        here, there = run.frame(k), run.frame(k + 1)
+        forward = flow_image(here.samples, there.posed, there.camera)
+        backward = flow_image(there.samples, here.posed, here.camera)
+        u, v = pixel_grid(here.ids.shape)
+        tu, tv = u + forward[..., 0], v + forward[..., 1]
+        landed = (here.ids > 0) & all_four_covered(there.ids > 0, tu, tv)
+        back = bilinear(backward, tu, tv)
+        miss = np.linalg.norm(forward + back, axis=-1)[landed]
+        moved = np.linalg.norm(forward, axis=-1)[landed]
+        assert np.median(moved) > 1.0                        # the flow is not trivial
+        assert (miss < 0.5).mean() > 0.95, (k, (miss < 0.5).mean())
+        assert np.median(miss) < 0.05
+
+
+def test_an_orbiting_cameras_motion_is_the_flow_of_a_still_model(tmp_path):
+    """Shapes that hold still under a camera that orbits: the flow is where the depth
+    map's own point (back-projected) projects through the next frame's camera."""
+    vertices, faces = shapes()
+    run = walk_run(write_folder(tmp_path / "shapes", vertices, faces), frames=24, orbit=True)
+    try:
+        here, there = run.frame(5), run.frame(6)
+        flow = flow_image(here.samples, there.posed, there.camera)
+    finally:
+        run.close()
+    surface = here.depth > 0
+    points = back_projected(here.depth)[surface]
+    to_here, to_there = world_to_camera(here.camera), world_to_camera(there.camera)
+    world = (points - to_here[:3, 3]) @ to_here[:3, :3]
+    seen = to_camera(world, to_there)
+    fx, fy, cx, cy = intrinsics(run.size)
+    u, v = pixel_grid(surface.shape)
+    expected = np.stack([fx * seen[:, 0] / seen[:, 2] + cx - u[surface],
+                         fy * seen[:, 1] / seen[:, 2] + cy - v[surface]], axis=-1)
+    assert np.median(np.linalg.norm(expected, axis=1)) > 2.0
+    assert np.abs(flow[surface] - expected).max() < 0.01
+
+
+def test_neighbours_past_the_ends_follow_the_timeline():
+    """Frame -1 and frame N are posed at start - step and start + N step: a whole walk
+    cycle's frame N is its frame 0 again and its frame -1 its frame N - 1."""
+    assert neighbours(0) == (-1, 1)
+    run = walk_run("capsule", frames=10)
+    try:
+        window = run.window
+        for past, again in ((10, 0), (-1, 9)):
+            for a, b in zip(window.posed(past), window.posed(again)):
+                assert np.allclose(a.vertices, b.vertices, atol=1e-9)
+        assert not np.allclose(window.posed(1)[0].vertices, window.posed(0)[0].vertices)
+    finally:
+        run.close()
+
+
+def test_a_clip_holds_its_ends_for_the_neighbours_past_them(fish):
+    """A clip played from its start: frame -1 holds its first values; frame N is its end
+    (the fish's 36 frames at 30 fps span its 1.2 s) and frames past it hold its last
+    values, as the clip does when played."""
+    clip, timeline, poser = fish.shot.clip, fish.shot.timeline, fish.poser
+    n = timeline.frames
+    assert timeline.times([n])[0] == pytest.approx(clip.duration)
+
+    def posed_at(time):
+        pose = clip.sample(poser.model.skeleton, np.array([time]))
+        return poser.pose_frame(poser.world(pose), pose, 0)
+
+    for frame, time in ((-1, 0.0), (n + 2, clip.duration)):
+        for a, b in zip(fish.window.posed(frame), posed_at(time)):
+            assert np.array_equal(a.vertices, b.vertices)
+    for a, b in zip(fish.window.posed(n), posed_at(clip.duration)):
+        assert np.allclose(a.vertices, b.vertices, atol=1e-5)
+    assert not all(np.allclose(a.vertices, b.vertices)
+                   for a, b in zip(fish.window.posed(n), posed_at(0.0)))
+
+
+def test_flow_is_the_same_bytes_run_to_run(fish):
+    here, there = fish.frame(4), fish.frame(5)
+    again = fish.frame(4)
+    first = flow_image(here.samples, there.posed, there.camera)
+    assert first.dtype == np.float32 and first.shape == (120, 160, 2)
+    assert first.tobytes() == flow_image(again.samples, there.posed, there.camera).tobytes()
