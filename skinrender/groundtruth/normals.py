@@ -1,0 +1,39 @@
+"""Surface normals at each pixel: the shading normal the frame was lit with, in the
+annotations' OpenCV camera coordinates, turned towards the camera.
+
+pyrender's vertex shader normalizes each vertex normal, the rasterizer interpolates them
+perspective-correctly (by the surface point's own barycentric coordinates) and the
+fragment shader normalizes the result: so the normal here is the posed vertex normals
+weighted by :class:`.surface.SurfaceSamples` weights and normalized (a flat part's face
+normal as it is). pyrender lights a back face seen through a double-sided material with
+its normal as given, pointing away; here every normal is turned to face the camera:
+n · d <= 0 for the ray d from the eye through the pixel. Where the interpolated normal
+vanishes (opposed vertex normals) the triangle's geometric normal stands in.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .surface import SurfaceSamples, SurfaceTable
+
+
+def surface_normals(samples: SurfaceSamples, table: SurfaceTable, posed) -> np.ndarray:
+    """(P, 3) float64 unit normals at the samples, camera coordinates, facing the camera."""
+    # Turned into the camera's axes before the gather: fewer normals than pixels, mostly.
+    turned = table.normals(posed) @ samples.world_to_camera[:3, :3].T
+    rows = table.normal_faces.take(samples.triangles, axis=0)        # (P, 3)
+    normals = np.einsum("pkj,pk->pj", turned.take(rows, axis=0), samples.weights)
+    length = np.sqrt(np.einsum("pk,pk->p", normals, normals))
+    vanished = ~(length > 1e-12)
+    if vanished.any():
+        normals[vanished] = samples.face_normals[vanished]
+        length[vanished] = np.sqrt(np.einsum("pk,pk->p", normals[vanished], normals[vanished]))
+    normals /= np.where(length > 0, length, 1.0)[:, None]
+    facing = np.where(np.einsum("pk,pk->p", normals, samples.rays) > 0, -1.0, 1.0)
+    return normals * facing[:, None]
+
+
+def normals_image(samples: SurfaceSamples, table: SurfaceTable, posed) -> np.ndarray:
+    """(H, W, 3) float32: :func:`surface_normals` at each covered pixel, 0 elsewhere."""
+    return samples.image(surface_normals(samples, table, posed))
