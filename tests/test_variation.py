@@ -227,3 +227,20 @@ def test_the_same_seed_gives_the_same_bytes_in_any_process(tmp_path):
     other = run(2, str(folder))
     assert other["views"] != here["views"]
     assert all(other[key][1] != here[key][1] for key in ("0/0", "0/1", "1/0", "1/1"))
+
+
+def test_a_frames_record_says_where_from_what_behind_and_which_light():
+    import json as json_
+
+    from skinrender.rendering.camera import look_at, view_direction
+    from skinrender.variation.records import frame_variation, run_variation
+
+    lighting = varied(THREE_POINT, 3, 1)
+    pose = look_at(5 * view_direction(200.0, 30.0), np.zeros(3))
+    record = json_.loads(json_.dumps(frame_variation(pose, np.zeros(3), "bg/a.png", lighting)))
+    assert record["azimuth"] == pytest.approx(200.0) and record["elevation"] == pytest.approx(30)
+    assert record["background"] == "bg/a.png"
+    key = lighting.key
+    assert record["light"]["colour"] == list(key.colour)
+    assert record["light"]["direction_world"] == pytest.approx(direction_to(key, pose).tolist())
+    assert run_variation(7, ("a", "b")) == {"seed": 7, "part_names": ["a", "b"]}
