@@ -244,3 +244,12 @@ def test_a_frames_record_says_where_from_what_behind_and_which_light():
     assert record["light"]["colour"] == list(key.colour)
     assert record["light"]["direction_world"] == pytest.approx(direction_to(key, pose).tolist())
     assert run_variation(7, ("a", "b")) == {"seed": 7, "part_names": ["a", "b"]}
+
+
+def test_random_views_option_values():
+    from skinrender.variation.views import random_count
+
+    assert random_count("random:4") == 4 and random_count("4") is None
+    for bad in ("random:0", "random:", "random:-1", "random:361", "random:2.5"):
+        with pytest.raises(ValueError, match="1 to 360"):
+            random_count(bad)

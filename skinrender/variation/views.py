@@ -38,3 +38,15 @@ def view_angles(camera_pose: np.ndarray, centre: np.ndarray) -> tuple[float, flo
     azimuth = float(np.degrees(np.arctan2(direction[0], direction[2]))) % 360.0
     elevation = float(np.degrees(np.arcsin(np.clip(direction[1], -1.0, 1.0))))
     return azimuth, elevation
+
+
+def random_count(text: str) -> int | None:
+    """``--views``' ``random:K`` -> K (1 to 360, as ``--views K``); None for any other
+    value (a plain count, for the option's own parsing); ValueError with the reason for
+    a bad K."""
+    if not text.startswith("random:"):
+        return None
+    count = text[len("random:"):]
+    if not count.isdigit() or not 1 <= int(count) <= 360:
+        raise ValueError(f"random:K needs a whole number K from 1 to 360, not {count!r}")
+    return int(count)
