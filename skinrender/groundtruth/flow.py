@@ -34,10 +34,12 @@ def surface_flow(samples: SurfaceSamples, neighbour_posed, neighbour_camera) -> 
     height, width = samples.shape
     fx, fy, cx, cy = intrinsics((width, height))
     vertices = to_camera(SurfaceTable.vertices(neighbour_posed), world_to_camera(neighbour_camera))
-    moved = np.einsum("pkj,pk->pj", vertices.take(samples.corners, axis=0), samples.weights)
+    # The point there, times n · d (which the projection divides out; its sign tells
+    # whether the point is in front of the camera).
+    moved = samples.through(samples.corner_matrix(vertices.take(samples.corners_used, axis=0)))
     z = moved[:, 2]
-    in_front = z > 0
-    safe = np.where(in_front, z, 1.0)
+    in_front = (z * samples.along) > 0
+    safe = np.where(z != 0, z, 1.0)
     flow = np.empty((len(z), 2))
     # This pixel's centre is where the point projects now: depth · ray has x/z = ray x.
     flow[:, 0] = fx * (moved[:, 0] / safe - samples.rays[:, 0])

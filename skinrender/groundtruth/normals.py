@@ -20,10 +20,11 @@ from .surface import SurfaceSamples, SurfaceTable
 
 def surface_normals(samples: SurfaceSamples, table: SurfaceTable, posed) -> np.ndarray:
     """(P, 3) float64 unit normals at the samples, camera coordinates, facing the camera."""
-    # Turned into the camera's axes before the gather: fewer normals than pixels, mostly.
-    turned = table.normals(posed) @ samples.world_to_camera[:3, :3].T
-    rows = table.normal_faces.take(samples.triangles, axis=0)        # (P, 3)
-    normals = np.einsum("pkj,pk->pj", turned.take(rows, axis=0), samples.weights)
+    # The corners' normals in the camera's axes, per triangle seen; the blend at each
+    # pixel comes out times n · d, which the normalization and the turn divide out.
+    rows = table.normal_faces.take(samples.used, axis=0)             # (U, 3)
+    corners = table.normals(posed).take(rows, axis=0) @ samples.world_to_camera[:3, :3].T
+    normals = samples.through(samples.corner_matrix(corners))
     length = np.sqrt(np.einsum("pk,pk->p", normals, normals))
     vanished = ~(length > 1e-12)
     if vanished.any():

@@ -9,14 +9,20 @@ parameter is the depth z. For a triangle A, B, C (camera coordinates), the point
 its plane has barycentric weights proportional to d · (B × C), d · (C × A), d · (A × B)
 (the volumes of the tetrahedra the eye, the ray and an edge span), which sum to
 d · n with n = (B - A) × (C - A); and t = (n · A) / (n · d). The three cross products
-and n · A are computed once per triangle and frame, leaving each pixel a gather and a
-few products. Winding does not matter: reversing a triangle turns every weight's sign, and
-their ratio stays.
+(the rows of a 3 x 3 "spans" matrix S) and n · A are computed once per triangle seen and
+frame, leaving each pixel a gather and a few products. Winding does not matter:
+reversing a triangle turns every weight's sign, and their ratio stays.
+
+Anything linear in the corners' values V (3 x 3, a corner a column) is, at a pixel,
+V S d / (n · d): one matrix per triangle (V S), a gather and a product per pixel
+(:meth:`SurfaceSamples.through`). The flow projects such a point, and the normals
+normalize such a vector, so neither needs the division.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -71,30 +77,87 @@ class SurfaceTable:
 
 @dataclass(frozen=True)
 class SurfaceSamples:
-    """The surface at every covered pixel of one frame (P pixels).
+    """The surface at every covered pixel of one frame (P pixels on U distinct triangles).
 
     shape: (H, W); pixels: (P,) flat indices, row-major; triangles: (P,) into the table;
-    corners: (P, 3) the triangles' vertex rows (table.faces); weights: (P, 3) float64
-    barycentric coordinates of the point on them; rays: (P, 3) the pixel-centre rays
-    (z = 1, camera coordinates); depth: (P,) the point's z, so that the point is
-    depth · ray; face_normals: (P, 3) the triangles' (unnormalized) geometric normals in
-    camera coordinates; world_to_camera: (4, 4) the OpenCV camera of the frame.
+    rays: (P, 3) the pixel-centre rays (z = 1, camera coordinates); world_to_camera:
+    (4, 4) the OpenCV camera of the frame. Per triangle seen: used (U,) its index in the
+    table, corners_used (U, 3) its vertex rows, spans (U, 3, 3) the weights' vectors as
+    rows (the module docstring), plane (U, 3) its geometric normal n and offset (U,)
+    n · A, all in camera coordinates; local: (P,) each pixel's row of those.
+
+    The per-pixel values follow on demand: ``weights`` (P, 3) barycentric coordinates,
+    ``depth`` (P,) the point's z, ``points`` (P, 3), ``face_normals`` (P, 3).
     """
 
     shape: tuple[int, int]
     pixels: np.ndarray
     triangles: np.ndarray
-    corners: np.ndarray
-    weights: np.ndarray
     rays: np.ndarray
-    depth: np.ndarray
-    face_normals: np.ndarray
     world_to_camera: np.ndarray
+    used: np.ndarray
+    local: np.ndarray
+    corners_used: np.ndarray
+    spans: np.ndarray
+    plane: np.ndarray
+    offset: np.ndarray
+
+    @cached_property
+    def along(self) -> np.ndarray:
+        """(P,) n · d: the weights' sum before they are normalized (a triangle seen
+        edge-on, whose plane holds the ray, gets a tiny stand-in of the right size)."""
+        total = np.einsum("pk,pk->p", self.plane.take(self.local, axis=0), self.rays)
+        return np.where(np.abs(total) > 0, total, 1e-300)
+
+    @cached_property
+    def weights(self) -> np.ndarray:
+        """(P, 3) float64 barycentric coordinates of each point on its triangle."""
+        # np.take and einsum: fancy indexing and broadcast products are several times slower
+        weights = np.einsum("pkj,pj->pk", self.spans.take(self.local, axis=0), self.rays)
+        return weights / self.along[:, None]
+
+    @cached_property
+    def depth(self) -> np.ndarray:
+        """(P,) the points' z (camera-plane distance)."""
+        return self.offset.take(self.local) / self.along
+
+    @property
+    def corners(self) -> np.ndarray:
+        """(P, 3) the vertex rows of each pixel's triangle (table.faces)."""
+        return self.corners_used.take(self.local, axis=0)
+
+    @property
+    def face_normals(self) -> np.ndarray:
+        """(P, 3) each pixel's triangle's geometric normal (unnormalized), camera axes."""
+        return self.plane.take(self.local, axis=0)
 
     @property
     def points(self) -> np.ndarray:
         """(P, 3) the surface points in camera coordinates."""
         return self.depth[:, None] * self.rays
+
+    def through(self, columns: np.ndarray) -> np.ndarray:
+        """(P, 3): each pixel's ray through its triangle's matrix M S (see the module
+        docstring), given as (3, U, 3) columns (:meth:`corner_matrix`): the corner values
+        blended by the point's barycentric coordinates, times n · d."""
+        x, y = self.rays[:, 0:1], self.rays[:, 1:2]
+        # A ray is (x, y, 1): two products and the third column; gathered column by column
+        out = columns[2].take(self.local, axis=0)
+        out += columns[0].take(self.local, axis=0) * x
+        out += columns[1].take(self.local, axis=0) * y
+        return out
+
+    def corner_matrix(self, corner_values: np.ndarray) -> np.ndarray:
+        """(3, U, 3): the columns of M S per triangle seen, for (U, 3, 3) values at its
+        corners (corner, value), M's columns the corners' values: what :meth:`through`
+        takes."""
+        spans = self.spans
+        columns = np.empty((3, *corner_values.shape[::2]))
+        for j in range(3):          # three columns, each a sum over the three corners
+            np.multiply(corner_values[:, 0], spans[:, 0, j, None], out=columns[j])
+            columns[j] += corner_values[:, 1] * spans[:, 1, j, None]
+            columns[j] += corner_values[:, 2] * spans[:, 2, j, None]
+        return columns
 
     def image(self, values: np.ndarray, dtype=np.float32) -> np.ndarray:
         """(P, ...) per-pixel values -> (H, W, ...) of ``dtype``, 0 where no surface."""
@@ -133,26 +196,16 @@ def sample_surface(ids: np.ndarray, table: SurfaceTable, posed, camera_pose) -> 
     pixels = np.flatnonzero(flat_ids)
     triangles = flat_ids[pixels].astype(np.int64)
     triangles -= 1
+    # The triangles seen, without a sort: a mark per triangle, and each one's rank.
+    seen = np.zeros(len(table.faces) + 1, dtype=bool)
+    seen[triangles] = True
+    used = np.flatnonzero(seen)
+    local = (np.cumsum(seen) - 1).take(triangles)
+    corners = table.faces.take(used, axis=0)
     vertices = to_camera(SurfaceTable.vertices(posed), to_cam)
-    a, b, c = (vertices[table.faces[:, k]] for k in range(3))
-    # Per triangle: the weights' three vectors and the plane (n, n · A).
-    spans = np.stack([np.cross(b, c), np.cross(c, a), np.cross(a, b)], axis=2)   # (F, 3, 3)
-    normal = np.cross(b - a, c - a)
-    offset = np.einsum("fk,fk->f", normal, a)
-    rays = pixel_rays(pixels, shape)
-    # np.take and einsum: fancy indexing and broadcast products are several times slower
-    weights = np.einsum("pjk,pj->pk", spans.take(triangles, axis=0), rays)
-    normals = normal.take(triangles, axis=0)
-    total = np.einsum("pk,pk->p", normals, rays)
-    # A triangle seen edge-on covers a pixel whose ray runs in its plane: its centroid.
-    scale = np.sqrt(np.einsum("pk,pk->p", normals, normals) * np.einsum("pk,pk->p", rays, rays))
-    grazing = ~(np.abs(total) > 1e-12 * scale)
-    if grazing.any():
-        total[grazing] = 1.0
-        weights[grazing] = 1.0 / 3.0 * total[grazing, None]
-    weights /= total[:, None]
-    depth = offset.take(triangles) / total
-    if grazing.any():
-        depth[grazing] = (a + b + c)[triangles[grazing], 2] / 3.0
-    return SurfaceSamples(shape, pixels, triangles, table.faces.take(triangles, axis=0),
-                          weights, rays, depth, normals, to_cam)
+    a, b, c = (vertices.take(corners[:, k], axis=0) for k in range(3))
+    spans = np.stack([np.cross(b, c), np.cross(c, a), np.cross(a, b)], axis=1)   # (U, 3, 3)
+    plane = np.cross(b - a, c - a)
+    offset = np.einsum("uk,uk->u", plane, a)
+    return SurfaceSamples(shape, pixels, triangles, pixel_rays(pixels, shape), to_cam, used,
+                          local, corners, spans, plane, offset)
