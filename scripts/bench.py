@@ -9,11 +9,12 @@ the wall time of `export` to a .glb, and what the dataset outputs (--depth, --ma
 --annotations) add to a frame; the glTF models (scripts/bench_gltf.py), GIFs of many
 colours (scripts/bench_gif.py, which also runs alone), for the ogre what each look
 costs a frame on EGL and OSMesa and how far the two backends differ
-(scripts/bench_looks.py), and `skinrender batch`: 8 ogre walks (30 frames at 400x300) as
+(scripts/bench_looks.py), what the ground truth (triangle pass, flow, normals, parts)
+adds to a PNG frame (scripts/bench_groundtruth.py, which also runs alone), and `skinrender batch`: 8 ogre walks (30 frames at 400x300) as
 one batch with --workers 2, as 8 separate commands, and as a batch on a local Ray. Also
 the time of `skinrender --help`. Writes out/bench.json and prints markdown tables.
 
-    python scripts/bench.py [--quick] [--only looks|batch] [--json out/bench.json]
+    python scripts/bench.py [--quick] [--only looks|batch|groundtruth] [--json out/bench.json]
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
 import bench_gltf  # noqa: E402  (beside this script)
+import bench_groundtruth  # noqa: E402
 from bench_batch import batch_runs, batch_table  # noqa: E402
 from bench_common import FPS, SIZE, machine, timed_process  # noqa: E402,F401
 from bench_frames import dataset_cost, frame_split  # noqa: E402
@@ -253,9 +255,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=str(ROOT / "out" / "bench.json"))
     parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
-    parser.add_argument("--only", choices=["looks", "batch"],
-                        help="only the looks' costs (scripts/bench_looks.py), or only the "
-                             "batch rows (skinrender batch against separate runs)")
+    parser.add_argument("--only", choices=["looks", "batch", "groundtruth"],
+                        help="only the looks' costs (scripts/bench_looks.py), only the "
+                             "batch rows (skinrender batch against separate runs), or only "
+                             "the ground truth's (scripts/bench_groundtruth.py)")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -277,6 +280,9 @@ def main() -> None:
         print(f"Machine: {machine()}.")
         return
     repeat = 1 if args.quick else 2
+    if args.only == "groundtruth":
+        print(bench_groundtruth.table(bench_groundtruth.numbers(15 if args.quick else 30)))
+        return
     if args.only == "batch":
         with tempfile.TemporaryDirectory() as tmp:
             numbers = batch_runs(model_folders()["ogre"], Path(tmp), repeat)
@@ -305,6 +311,8 @@ def main() -> None:
             print("benchmarking batch ...", file=sys.stderr)
             results["batch"] = batch_runs(Path(results["models"]["ogre"]["folder"]),
                                           Path(tmp), repeat)
+    print("benchmarking the ground truth ...", file=sys.stderr)
+    results["groundtruth"] = bench_groundtruth.numbers(15 if args.quick else 30)
     if "ogre" in folders:
         print("benchmarking the looks (ogre) ...", file=sys.stderr)
         results["looks"] = look_numbers(folders["ogre"], 5 if args.quick else 10)
@@ -315,6 +323,8 @@ def main() -> None:
     print(bench_gltf.table(results["gltf"]))
     print()
     print(colour_table(results["colour_gif"]))
+    print()
+    print(bench_groundtruth.table(results["groundtruth"]))
     if "looks" in results:
         print("\n" + look_table(results["looks"]))
     if "batch" in results:
