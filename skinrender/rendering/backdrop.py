@@ -46,6 +46,16 @@ def transmittance_blending(renderer_module):
         renderer_module.glBlendFunc = blend
 
 
+def read_front_rgba(gl, width: int, height: int) -> np.ndarray:
+    """(height, width, 4) uint8 of the default framebuffer's front buffer (OSMesa's),
+    top row first."""
+    gl.glBindFramebuffer(gl.GL_READ_FRAMEBUFFER, 0)
+    gl.glReadBuffer(gl.GL_FRONT)
+    gl.glPixelStorei(gl.GL_PACK_ALIGNMENT, 1)
+    data = gl.glReadPixels(0, 0, width, height, gl.GL_RGBA, gl.GL_UNSIGNED_BYTE)
+    return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 4)[::-1].copy()
+
+
 def composite(rgba: np.ndarray, background: np.ndarray) -> np.ndarray:
     """(H, W, 4) uint8: a frame's sRGB colour drawn over white and its transmittance (255:
     nothing in front) -> (H, W, 3) uint8 over the (H, W, 3) uint8 sRGB ``background``:

@@ -66,6 +66,17 @@ THREE_POINT = Lighting("three-point", (
 ), ambient=0.22)
 
 
+def check_relightable(current: Lighting, new: Lighting) -> None:
+    """A ValueError unless ``new`` has ``current``'s lights, by name and kind, and the
+    same key light: what a renderer made with ``current`` can take without rebuilding."""
+    kinds = {light.name: light.kind for light in current.lights}
+    if kinds != {light.name: light.kind for light in new.lights} \
+            or len(new.lights) != len(current.lights):
+        raise ValueError(f"lighting {new.name!r} has other lights than {current.name!r}")
+    if (current.key and current.key.name) != (new.key and new.key.name):
+        raise ValueError(f"lighting {new.name!r} has another key light than {current.name!r}")
+
+
 def rig_axes(camera_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The rig's (3,) axes for a (4, 4) camera pose: right and towards the camera, both
     horizontal, and up (world y). A camera looking straight up or down uses its own."""

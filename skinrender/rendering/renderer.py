@@ -15,7 +15,8 @@ from . import contexts
 from .backends import ALL_PACKAGES, PACKAGES, choose_backend, import_pyrender
 from .camera import YFOV, DrawFrame
 from .floor import FLOOR, Floor, floor_mesh
-from .lights import HEADLIGHT, Lighting, direction_to, light_pose, pyrender_light, relight
+from .lights import (HEADLIGHT, Lighting, check_relightable, direction_to, light_pose,
+                     pyrender_light, relight)
 from .parts import DrawPart, PartBuffer, pyrender_material
 from .shadows import SHADOW_DEFINES, KeyShadow, shadow_program
 from .supersample import Downsampler, single_sampled
@@ -194,15 +195,8 @@ class Renderer:
         """Light the next frames with ``lighting``: the renderer's own lights, by name and
         kind (:func:`..variation.lights.varied` makes one), each with its own direction,
         intensity and colour, and its ambient light."""
-        nodes = {light.name: (light, node) for light, node in self._lights}
+        check_relightable(self.lighting, lighting)
         given = {light.name: light for light in lighting.lights}
-        if sorted(given) != sorted(nodes) or any(given[name].kind != light.kind
-                                                 for name, (light, _) in nodes.items()):
-            raise ValueError(f"lighting {lighting.name!r} has other lights than the "
-                             f"renderer's {self.lighting.name!r}")
-        key = self.lighting.key
-        if (key is None) != (lighting.key is None) or (key and lighting.key.name != key.name):
-            raise ValueError(f"lighting {lighting.name!r} has another key light")
         self._lights = [(given[light.name], node) for light, node in self._lights]
         for light, node in self._lights:
             relight(node.light, light)
@@ -359,18 +353,13 @@ class Renderer:
         4) uint8, read as RGBA."""
         from OpenGL import GL
 
-        from .backdrop import transmittance_blending
+        from .backdrop import read_front_rgba, transmittance_blending
 
         with transmittance_blending(sys.modules[type(inner).__module__]):
             color = inner.render(self.scene, self.flags)
         if self._renderer._platform.supports_framebuffers():
             return color             # _read_resolved_color read RGBA
-        width, height = inner.viewport_width, inner.viewport_height
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
-        GL.glReadBuffer(GL.GL_FRONT)
-        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        data = GL.glReadPixels(0, 0, width, height, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE)
-        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 4)[::-1].copy()
+        return read_front_rgba(GL, inner.viewport_width, inner.viewport_height)
 
     def _read_resolved_color(self, scene, flags) -> np.ndarray:
         """Resolve the multisampled colour buffer and read it, top row first."""
