@@ -1,7 +1,9 @@
 """The ground truth's rows of `make bench`: per frame at 800x600, for the ogre's walk and
-the Fox's Run (when the corpus is there), what the triangle pass, the surface sampling,
-the two flows, the normals and the parts cost, each with writing its file, against a PNG
-frame (posing, render and readback, PNG encoding) timed in the same loop. Also runs alone:
+the Fox's Run under an orbit (when the corpus is there), what the triangle pass, the
+surface sampling, the two flows, the normals and the parts cost, each with writing its
+file to disk, against a PNG frame: the whole PNG run of the same shot (as the command
+writes it: posing, rendering, encoding, files) divided by its frames, as the README's
+"PNG walk, plain" row. Also runs alone:
 
     python scripts/bench_groundtruth.py [--frames 30]
 """
@@ -9,7 +11,6 @@ frame (posing, render and readback, PNG encoding) timed in the same loop. Also r
 from __future__ import annotations
 
 import argparse
-import io
 import sys
 import time
 from pathlib import Path
@@ -40,8 +41,25 @@ def shots(frames: int) -> dict:
     return out
 
 
+def png_frame_ms(shot, frames: int, repeat: int = 2) -> float:
+    """Wall ms per frame of the PNG run of ``shot`` (the best of ``repeat``)."""
+    import tempfile
+
+    from skinrender.cli.render import write_animation
+
+    best = float("inf")
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeat):
+            start = time.perf_counter()
+            write_animation(shot, Path(tmp) / f"run{i}", 30, quiet=True)
+            best = min(best, (time.perf_counter() - start) * 1e3 / frames)
+    return best
+
+
 def frame_costs(model, shot, frames: int) -> dict:
-    """Median ms per frame of each stage, in one loop (stages one after another)."""
+    """Median ms per frame of each stage, in one loop (stages one after another), and
+    the PNG frame they are compared with."""
+    import tempfile
     import numpy as np
     from PIL import Image
 
@@ -56,14 +74,15 @@ def frame_costs(model, shot, frames: int) -> dict:
     camera = shot.framed_camera(poser)
     window = PoseWindow(poser, shot.clip, shot.timeline)
     labels = default_parts(model)
+    folder = Path(tempfile.mkdtemp())
     stages = {name: [] for name in ("posing", "render", "png", "triangles", "sampling",
                                     "flow", "flow_files", "normals", "normals_file",
                                     "parts", "parts_file")}
     covered = []
 
-    def save_npy(array):
-        buffer = io.BytesIO()
-        np.save(buffer, array)
+    def save_npy(array, name):
+        with open(folder / name, "wb") as f:
+            np.save(f, array)
 
     with make_renderer(model, shot.view) as renderer:
         table = SurfaceTable.of(renderer.parts, model)
@@ -76,7 +95,7 @@ def frame_costs(model, shot, frames: int) -> dict:
             renderer.set_camera(pose)
             image = renderer.render(posed)
             times.append(time.perf_counter())
-            Image.fromarray(image).save(io.BytesIO(), format="PNG", compress_level=1)
+            Image.fromarray(image).save(folder / "frame.png", format="PNG", compress_level=1)
             times.append(time.perf_counter())
             ids = renderer.triangles()
             times.append(time.perf_counter())
@@ -85,22 +104,25 @@ def frame_costs(model, shot, frames: int) -> dict:
             forward = flow_image(samples, following, window.camera(camera, k + 1))
             backward = flow_image(samples, window.posed(k - 1), window.camera(camera, k - 1))
             times.append(time.perf_counter())
-            save_npy(forward)
-            save_npy(backward)
+            save_npy(forward, "forward.npy")
+            save_npy(backward, "backward.npy")
             times.append(time.perf_counter())
             normals = normals_image(samples, table, posed)
             times.append(time.perf_counter())
-            save_npy(normals)
+            save_npy(normals, "normals.npy")
             times.append(time.perf_counter())
             parts = labels.image(samples)
             times.append(time.perf_counter())
-            write_labels(io.BytesIO(), parts)
+            write_labels(folder / "parts.png", parts)
             times.append(time.perf_counter())
             for name, seconds in zip(stages, np.diff(times)):
                 stages[name].append(seconds)
             covered.append(len(samples.pixels))
     ms = {name: float(np.median(values[1:])) * 1e3 for name, values in stages.items()}
-    png = ms["posing"] + ms["render"] + ms["png"]
+    for file in folder.iterdir():
+        file.unlink()
+    folder.rmdir()
+    png = png_frame_ms(shot, frames)
     shared = ms["triangles"] + ms["sampling"]
     added = {"flow": shared + ms["flow"] + ms["flow_files"],
              "normals": shared + ms["normals"] + ms["normals_file"],
@@ -119,8 +141,10 @@ def numbers(frames: int = 30) -> dict:
 def table(results: dict) -> str:
     names = list(results)
     rows = [("triangles / covered pixels", lambda r: f"{r['triangles']} / {r['covered_pixels']}"),
-            ("PNG frame (posing + render + PNG), ms", lambda r: f"{r['png_frame_ms']:.1f}")]
-    for stage, label in (("triangles", "triangle pass"), ("sampling", "surface sampling"),
+            ("PNG frame (the PNG run / frames), ms", lambda r: f"{r['png_frame_ms']:.1f}")]
+    for stage, label in (("posing", "posing one frame (a neighbour, if not kept)"),
+                         ("render", "upload + render + readback"), ("png", "PNG file"),
+                         ("triangles", "triangle pass"), ("sampling", "surface sampling"),
                          ("flow", "flow, forward + backward"), ("flow_files", "flow .npy x2"),
                          ("normals", "normals"), ("normals_file", "normals .npy"),
                          ("parts", "parts"), ("parts_file", "parts .png")):

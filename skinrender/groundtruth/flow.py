@@ -37,14 +37,13 @@ def surface_flow(samples: SurfaceSamples, neighbour_posed, neighbour_camera) -> 
     # The point there, times n · d (which the projection divides out; its sign tells
     # whether the point is in front of the camera).
     moved = samples.through(samples.corner_matrix(vertices.take(samples.corners_used, axis=0)))
-    z = moved[:, 2]
-    in_front = (z * samples.along) > 0
-    safe = np.where(z != 0, z, 1.0)
-    flow = np.empty((len(z), 2))
+    depth = moved[:, 2:3]
+    in_front = (depth[:, 0] * samples.along) > 0
     # This pixel's centre is where the point projects now: depth · ray has x/z = ray x.
-    flow[:, 0] = fx * (moved[:, 0] / safe - samples.rays[:, 0])
-    flow[:, 1] = fy * (moved[:, 1] / safe - samples.rays[:, 1])
-    flow[~in_front] = np.nan
+    flow = np.divide(moved[:, :2], depth, out=np.full((len(depth), 2), np.nan),
+                     where=in_front[:, None])
+    flow -= samples.rays[:, :2]
+    flow *= (fx, fy)
     return flow
 
 

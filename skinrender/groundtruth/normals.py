@@ -20,19 +20,21 @@ from .surface import SurfaceSamples, SurfaceTable
 
 def surface_normals(samples: SurfaceSamples, table: SurfaceTable, posed) -> np.ndarray:
     """(P, 3) float64 unit normals at the samples, camera coordinates, facing the camera."""
-    # The corners' normals in the camera's axes, per triangle seen; the blend at each
-    # pixel comes out times n · d, which the normalization and the turn divide out.
-    rows = table.normal_faces.take(samples.used, axis=0)             # (U, 3)
-    corners = table.normals(posed).take(rows, axis=0) @ samples.world_to_camera[:3, :3].T
+    # The normals in the camera's axes (fewer than the corners that share them), then per
+    # triangle seen; the blend at each pixel comes out times n · d, which the
+    # normalization and the turn towards the camera divide out together.
+    turned = table.normals(posed) @ samples.world_to_camera[:3, :3].T
+    corners = turned.take(table.normal_faces.take(samples.used, axis=0), axis=0)  # (U, 3, 3)
     normals = samples.through(samples.corner_matrix(corners))
     length = np.sqrt(np.einsum("pk,pk->p", normals, normals))
     vanished = ~(length > 1e-12)
     if vanished.any():
         normals[vanished] = samples.face_normals[vanished]
         length[vanished] = np.sqrt(np.einsum("pk,pk->p", normals[vanished], normals[vanished]))
-    normals /= np.where(length > 0, length, 1.0)[:, None]
-    facing = np.where(np.einsum("pk,pk->p", normals, samples.rays) > 0, -1.0, 1.0)
-    return normals * facing[:, None]
+    away = np.einsum("pk,pk->p", normals, samples.rays) > 0
+    scale = np.where(away, -1.0, 1.0) / np.where(length > 0, length, 1.0)
+    normals *= scale[:, None]
+    return normals
 
 
 def normals_image(samples: SurfaceSamples, table: SurfaceTable, posed) -> np.ndarray:
