@@ -135,7 +135,52 @@ def frame_costs(model, shot, frames: int) -> dict:
 
 
 def numbers(frames: int = 30) -> dict:
-    return {name: frame_costs(model, shot, frames) for name, (model, shot) in shots(frames).items()}
+    out = {name: frame_costs(model, shot, frames) for name, (model, shot) in shots(frames).items()}
+    if "ogre" in out:
+        out["ogre"]["memory"] = memory(ROOT / "assets" / "ogre")
+    return out
+
+
+def loop(model: str, frames: int, out: str) -> None:
+    """A child's run: every frame of a walk with its flow, normals and parts, written."""
+    from skinrender.groundtruth.files import GroundTruth
+    from skinrender.groundtruth.flow import PoseWindow
+    from skinrender.groundtruth.parts import default_parts
+    from skinrender.loading import load_model
+    from skinrender.looks import View, make_renderer
+    from skinrender.pipeline import walk_shot
+    from skinrender.posing import Poser
+
+    model = load_model(model)
+    shot = walk_shot(model, frames, 1.0, View((400, 300)))
+    poser = Poser(model)
+    camera = shot.framed_camera(poser)
+    window = PoseWindow(poser, shot.clip, shot.timeline)
+    with make_renderer(model, shot.view) as renderer:
+        truth = GroundTruth(model, renderer, flow=True, normals=True,
+                            parts=default_parts(model))
+        for k in range(frames):
+            pose = window.camera(camera, k)
+            renderer.set_camera(pose)
+            renderer.render(window.posed(k))
+            truth.compute(window.posed(k), pose,
+                          (window.posed(k - 1), window.camera(camera, k - 1)),
+                          (window.posed(k + 1), window.camera(camera, k + 1))).write(
+                f"{out}/frame_{k % 4}")
+
+
+def memory(folder: Path) -> dict:
+    """Peak RSS (MB) of 20- and 100-frame runs of :func:`loop` at 400x300."""
+    import tempfile
+
+    from bench_common import timed_process
+
+    rss = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for frames in (20, 100):
+            rss[frames] = timed_process([sys.executable, __file__, "--loop", str(folder),
+                                         str(frames), tmp])[1] / 1024
+    return {"peak_rss_20_mb": rss[20], "peak_rss_100_mb": rss[100]}
 
 
 def table(results: dict) -> str:
@@ -158,13 +203,23 @@ def table(results: dict) -> str:
              "|---|" + "---|" * len(names)]
     lines += [f"| {label} | " + " | ".join(cell(results[n]) for n in names) + " |"
               for label, cell in rows]
+    if "memory" in results.get("ogre", {}):
+        m = results["ogre"]["memory"]
+        lines.append(f"\nOgre walk at 400x300 with flow, normals and parts written: peak RSS "
+                     f"{m['peak_rss_20_mb']:.0f} MB for 20 frames, {m['peak_rss_100_mb']:.0f} MB "
+                     "for 100.")
     return "\n".join(lines)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
+                        help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.loop:
+        loop(args.loop[0], int(args.loop[1]), args.loop[2])
+        return
     print(table(numbers(args.frames)))
     print(f"\nMachine: {machine()}.")
 
