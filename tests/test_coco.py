@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from skinrender.animation import Timeline
+from skinrender.annotations import project, to_camera, world_to_camera
 from skinrender.frames import Extras, render_frames
 from skinrender.groundtruth import rle
 from skinrender.groundtruth.coco import CocoFile, keypoints
@@ -78,7 +78,6 @@ def dataset(tmp_path_factory):
     shot = walk_shot(model, 4, 1.0, view)
     coco = CocoFile(folder / "coco.json", SIZE, model.name, model.joint_names,
                     model.joint_parents)
-    from skinrender.annotations import project, to_camera, world_to_camera
     for frame in render_frames(shot, extras=Extras(depth=True, annotations=True)):
         name = folder / f"view{frame.view}" / f"frame_{frame.index:04d}.png"
         name.parent.mkdir(exist_ok=True)

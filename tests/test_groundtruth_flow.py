@@ -7,10 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from skinrender.annotations import to_camera, world_to_camera
+from skinrender.annotations import intrinsics, to_camera, world_to_camera
 from skinrender.groundtruth.flow import flow_image, neighbours
-from skinrender.groundtruth.surface import SurfaceTable
-from skinrender.annotations import intrinsics
 
 from .dataset_tools import write_folder
 from .groundtruth_tools import (FOX, all_four_covered, back_projected, bilinear, pixel_grid,

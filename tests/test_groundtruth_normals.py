@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from skinrender.annotations import world_to_camera
+from skinrender.annotations import intrinsics, world_to_camera
 from skinrender.gltf import GltfBuilder
 from skinrender.groundtruth.normals import normals_image
 from skinrender.groundtruth.surface import SurfaceTable, sample_surface
@@ -16,7 +16,7 @@ from skinrender.looks import View, draw_parts
 from skinrender.rendering import Renderer
 
 from .gltf_scenes import add_mesh, write
-from .groundtruth_tools import FOX, back_projected, play_run, walk_run
+from .groundtruth_tools import FOX, back_projected, pixel_grid, play_run, walk_run
 from .test_depth import first_frame, rest_parts
 
 SIZE = (160, 120)
@@ -96,9 +96,6 @@ def quad_frame(path):
 
 def plane_hits(frame, shape) -> np.ndarray:
     """(H, W, 2) where each pixel centre's ray meets the plane z = 0 (world x, y)."""
-    from .groundtruth_tools import pixel_grid
-    from skinrender.annotations import intrinsics
-
     height, width = shape
     fx, fy, cx, cy = intrinsics((width, height))
     u, v = pixel_grid(shape)
