@@ -104,8 +104,10 @@ class SurfaceSamples:
 
     @cached_property
     def along(self) -> np.ndarray:
-        """(P,) n · d: the weights' sum before they are normalized (a triangle seen
-        edge-on, whose plane holds the ray, gets a tiny stand-in of the right size)."""
+        """(P,) n · d: the weights' sum before they are normalized. It is 0 only for a
+        ray in the triangle's plane, which a pixel the triangle covers cannot have (the
+        plane would hold the eye, and the triangle project to a line): a stand-in keeps
+        the division finite should rounding ever make it so."""
         total = np.einsum("pk,pk->p", self.plane.take(self.local, axis=0), self.rays)
         return np.where(np.abs(total) > 0, total, 1e-300)
 
