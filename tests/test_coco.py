@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from skinrender.annotations import project, to_camera, world_to_camera
 from skinrender.frames import Extras, render_frames
 from skinrender.groundtruth import rle
 from skinrender.groundtruth.coco import CocoFile, keypoints
@@ -85,8 +84,8 @@ def dataset(tmp_path_factory):
         mask = frame.depth > 0
         Image.fromarray(np.where(mask, 255, 0).astype(np.uint8)).save(
             name.with_name(name.stem + "_mask.png"))
-        pixels = project(to_camera(frame.joints, world_to_camera(frame.camera)), SIZE)
-        coco.add(name, mask, pixels, frame.visible, frame=frame.index, view=frame.view)
+        pixels = frame.joints_pixel
+        coco.add(name, mask, pixels, frame.joints_visible, frame=frame.index, view=frame.view)
     coco.finish()
     coco.publish()
     leftovers = [p.name for p in folder.iterdir() if p.name.startswith(".")]

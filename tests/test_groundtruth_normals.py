@@ -85,12 +85,12 @@ def quad_frame(path):
     model = load_model(path)
     frame = first_frame(model, size=(96, 72))
     with Renderer(draw_parts(model, View((96, 72))), (96, 72), "osmesa") as renderer:
-        renderer.set_camera(frame.camera)
+        renderer.set_camera(frame.camera.pose)
         posed = rest_parts(model)
         renderer.render(posed)
         ids = renderer.triangles()
         table = SurfaceTable.of(renderer.parts, model)
-    samples = sample_surface(ids, table, posed, frame.camera)
+    samples = sample_surface(ids, table, posed, frame.camera.pose)
     return frame, samples, normals_image(samples, table, posed)
 
 
@@ -99,7 +99,7 @@ def plane_hits(frame, shape) -> np.ndarray:
     height, width = shape
     fx, fy, cx, cy = intrinsics((width, height))
     u, v = pixel_grid(shape)
-    to_cam = world_to_camera(frame.camera)
+    to_cam = world_to_camera(frame.camera.pose)
     rays = np.stack([(u - cx) / fx, (v - cy) / fy, np.ones_like(u)], axis=-1) @ to_cam[:3, :3]
     eye = -to_cam[:3, :3].T @ to_cam[:3, 3]
     t = -eye[2] / rays[..., 2]
@@ -121,11 +121,11 @@ def test_the_normal_is_the_vertex_normals_blended_not_the_plane(tmp_path):
     corners = np.where(lower[..., None, None], leaning[[0, 1, 2]], leaning[[0, 2, 3]])
     blended = np.einsum("ijk,ijkl->ijl", weights, corners)
     expected = blended / np.linalg.norm(blended, axis=-1, keepdims=True)
-    expected = expected @ world_to_camera(frame.camera)[:3, :3].T
+    expected = expected @ world_to_camera(frame.camera.pose)[:3, :3].T
     surface = normals.any(axis=-1)
     assert surface.mean() > 0.1
     assert np.abs(normals[surface] - expected[surface]).max() < 1e-5
-    plane = world_to_camera(frame.camera)[:3, 2]
+    plane = world_to_camera(frame.camera.pose)[:3, 2]
     assert np.degrees(np.arccos(np.einsum("pk,k->p", normals[surface], plane))).max() > 20
 
 
@@ -137,7 +137,7 @@ def test_a_back_face_turns_its_normal_to_the_camera(tmp_path):
     frame, samples, normals = quad_frame(path)
     surface = normals.any(axis=-1)
     assert surface.mean() > 0.1
-    facing = world_to_camera(frame.camera)[:3, :3] @ np.array([0, 0, 1.0])
+    facing = world_to_camera(frame.camera.pose)[:3, :3] @ np.array([0, 0, 1.0])
     assert np.abs(normals[surface] - facing).max() < 1e-6
     assert (np.einsum("pk,pk->p", samples.rays, normals.reshape(-1, 3)[samples.pixels]) < 0).all()
 

@@ -37,7 +37,7 @@ def test_each_pixel_holds_the_triangle_its_centre_ray_meets_first(tmp_path):
     model = load_model(write_folder(tmp_path / "shapes", vertices, faces))
     frame = first_frame(model)
     with Renderer(draw_parts(model, View(SIZE)), SIZE, "osmesa") as renderer:
-        renderer.set_camera(frame.camera)
+        renderer.set_camera(frame.camera.pose)
         posed = rest_parts(model)
         renderer.render(posed)
         ids = renderer.triangles()
@@ -50,7 +50,7 @@ def test_each_pixel_holds_the_triangle_its_centre_ray_meets_first(tmp_path):
     assert 0.1 < (nearest > 0).mean() < 0.8
     assert len(np.unique(nearest[sure])) >= 6          # several triangles, the far ones too
     assert np.array_equal(ids.reshape(-1)[sure], nearest[sure])
-    samples = sample_surface(ids, table, posed, frame.camera)
+    samples = sample_surface(ids, table, posed, frame.camera.pose)
     expected = hits.min(axis=1).reshape(SIZE[1], SIZE[0])
     both = (ids > 0) & sure.reshape(ids.shape)
     assert np.allclose(samples.depth_image()[both], expected[both], rtol=DEPTH_RTOL, atol=0)
@@ -107,7 +107,7 @@ def test_the_triangle_pass_culls_as_the_colour_pass_does(tmp_path):
         model = load_model(quad_scene(tmp_path, material, faces=BACK, name=f"q{drawn}"))
         frame = first_frame(model, size=(96, 72))
         with Renderer(draw_parts(model, View((96, 72))), (96, 72), "osmesa") as renderer:
-            renderer.set_camera(frame.camera)
+            renderer.set_camera(frame.camera.pose)
             renderer.render(rest_parts(model))
             ids = renderer.triangles()
         assert (ids > 0).any() == drawn

@@ -113,7 +113,7 @@ def test_the_renderer_takes_a_new_lighting_without_rebuilding():
     frame = first_frame(model, size=(96, 72))
     posed = rest_parts(model)
     with make_renderer(model, View((96, 72), "osmesa")) as renderer:
-        renderer.set_camera(frame.camera)
+        renderer.set_camera(frame.camera.pose)
         original = renderer.lighting
         plain = renderer.render(posed)
         renderer.set_lighting(varied(original, 5, 0))
@@ -194,7 +194,7 @@ def test_the_background_is_behind_the_model_and_nothing_else_changes():
     frame = first_frame(model, size=(96, 72))
     posed = rest_parts(model)
     with Renderer(draw_parts(model, View((96, 72))), (96, 72), "osmesa") as renderer:
-        renderer.set_camera(frame.camera)
+        renderer.set_camera(frame.camera.pose)
         plain = renderer.render(posed)
         depth, ids = renderer.depth(), renderer.triangles()
         backdrop = (np.indices((72, 96, 3)).sum(axis=0) * 7 % 256).astype(np.uint8)
