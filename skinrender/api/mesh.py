@@ -13,6 +13,8 @@ from .options import REST, OptionError, RenderOptions
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:     # the annotations' names, for type checkers
+    import numpy as np
+
     from ..model import Model
 
 

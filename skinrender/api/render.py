@@ -34,21 +34,33 @@ class Render:
     """
 
     def __init__(self, model, options: RenderOptions, loader=None):
+        import dataclasses
+
         from ..frames import Extras, RenderInfo
 
+        if options.varied and options.seed is None:       # drawn once, and recorded
+            from ..variation import draw_seed
+
+            options = dataclasses.replace(options, seed=draw_seed())
         self.model = model
         self.options = options
         self.motion = None if options.motion is None else resolve_motion(
             model, options.motion, options.motion_clip, options.map, loader)
-        self.shot = shot_for(model, options, self.motion)
-        self.extras = Extras(depth=options.depth, mask=options.mask,
-                             annotations=options.annotations)
+        shot = shot_for(model, options, self.motion)
+        self.shot = dataclasses.replace(shot, variation=run_variation(options))
+        parts = part_labels(model, options.parts)
+        # A COCO file needs the mask and the joints, asked for or not.
+        self.extras = Extras(depth=options.depth, mask=options.mask or options.coco,
+                             annotations=options.annotations or options.coco,
+                             flow=options.flow, normals=options.normals, parts=parts)
         timeline, view = self.shot.timeline, self.shot.view
         self.info = RenderInfo(
             fps=options.fps, frames=timeline.frames, views=view.count,
             by_view=options.views is not None, size=view.size, model=model.name,
             joint_names=tuple(model.joint_names),
-            joint_parents=tuple(int(p) for p in model.joint_parents))
+            joint_parents=tuple(int(p) for p in model.joint_parents),
+            part_names=None if parts is None else tuple(parts.names),
+            seed=options.seed if options.varied else None)
         self._frames = None
         self._closed = False
 
@@ -176,19 +188,53 @@ def view_for(model, options: RenderOptions):
         weights = joint_index(model, weights)
     return View(size=options.size, backend=options.backend, method=options.method,
                 orbit=options.camera == "orbit", skeleton=options.skeleton, weights=weights,
-                directions=view_directions(options.view, options.views),
+                directions=view_directions(options.view, options.views, options.seed),
                 material=options.material, floor=options.floor, ssaa=options.ssaa,
                 up=options.up)
 
 
-def view_directions(view, views: int | None) -> tuple:
-    """The unit directions of ``view`` and ``views``: () for the homework's one view."""
+def view_directions(view, views: int | str | None, seed: int | None = None) -> tuple:
+    """The unit directions of ``view`` and ``views`` (K evenly around, or ``"random:K"``
+    drawn with ``seed``): () for the homework's one view."""
     if view is None and views is None:
         return ()
+    if isinstance(views, str):
+        from ..variation.views import directions, random_views
+
+        return directions(random_views(seed, int(views.split(":")[1])))
     from ..rendering.camera import VIEW_DIRECTION, view_direction, views_around
 
     base = VIEW_DIRECTION if view is None else view_direction(*view)
     return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
+
+
+def run_variation(options: RenderOptions):
+    """The random backgrounds and key light of a run that asks for them (a
+    ``..variation.run.RunVariation``), or None."""
+    if not options.varied:
+        return None
+    from ..variation.run import RunVariation
+
+    return RunVariation(options.seed, options.background, options.light == "random")
+
+
+def part_labels(model, parts):
+    """The PartLabels that ``parts`` asks for (True: a part per joint; a parts map's path
+    or a dict), or None; a map that names a joint the model lacks, or one twice, is an
+    OptionError."""
+    if parts is None or parts is False:
+        return None
+    from ..errors import SkinrenderError
+    from ..groundtruth.parts import default_parts, mapped_parts, read_parts_map
+
+    try:
+        if parts is True:
+            return default_parts(model)
+        if isinstance(parts, dict):
+            return mapped_parts(model, parts)
+        return mapped_parts(model, read_parts_map(parts), source=os.fspath(parts))
+    except SkinrenderError as e:
+        raise OptionError("parts", str(e)) from None
 
 
 def pick_clip(model, key, name: str = "clip"):
@@ -227,7 +273,10 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            floor: bool = False, ssaa: int = 1, backend: str = "auto", jobs: int = 1,
            pose: int | str | None = None, t: float | None = None,
            at: float | None = None, up: str = "y", motion: str | os.PathLike | Model = None,
-           motion_clip: str | int | None = None, map: str | dict | None = None) -> Render:
+           motion_clip: str | int | None = None, map: str | dict | None = None,
+           flow: bool = False, normals: bool = False, parts: bool | str | dict | None = None,
+           coco: bool = False, seed: int | None = None,
+           background: str | os.PathLike | None = None, light: str = "default") -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
@@ -264,8 +313,15 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
     - camera: ``"fixed"`` (the (2, 1, 2) view) or ``"orbit"`` (once round per cycle);
     - view: the camera's direction, (azimuth, elevation) in degrees from the model's
       front (+z) towards +x, and above the horizontal;
-    - views: K cameras evenly around the model, from ``view`` on (1 to 360); each frame
-      is drawn in every view before the next frame;
+    - views: K cameras evenly around the model, from ``view`` on (1 to 360), or
+      ``"random:K"``: K cameras drawn at random (azimuth uniform in [0, 360), elevation in
+      [-10, 45] degrees); each frame is drawn in every view before the next frame;
+    - background: an image behind the model, or a folder of them (one drawn for each
+      frame and view), scaled to cover the frame; no ground truth sees it;
+    - light: ``"default"``, or ``"random"``: the key light turned within 30 degrees,
+      scaled within 20 % and warmed or cooled, drawn once per view;
+    - seed: makes every random choice reproducible (a whole number >= 0; without it one
+      is drawn and recorded in ``info.seed``);
     - material: ``"model"`` (its own colours, textures) or ``"grey"`` (the homework's);
     - floor: a floor under the lowest point of the animation, with the key light's shadow;
     - ssaa: 1, 2 or 3: draw at that many times the size and average down (smooth edges);
@@ -281,7 +337,19 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
       the model's units, 0 where there is none;
     - mask: (H, W) bool, where the model covers the pixel's centre;
     - annotations: ``joints_world`` (J, 3), ``joints_visible`` (J,) bool and
-      ``bbox_world`` (2, 3), with ``joints_camera`` and ``joints_pixel`` from the camera.
+      ``bbox_world`` (2, 3), with ``joints_camera`` and ``joints_pixel`` from the camera;
+    - flow: ``flow_forward`` and ``flow_backward``, (H, W, 2) float32: where the surface
+      point at each pixel centre is in the next (previous) frame of the view, (du right,
+      dv down) in pixels, 0 where no surface (a point hidden there still moves);
+    - normals: (H, W, 3) float32 unit shading normals in the camera's OpenCV axes, turned
+      towards the camera, 0 where no surface;
+    - parts: (H, W) labels, 0 where no surface, else 1 + the part (True: one part per
+      joint, a triangle to its heaviest joint; a parts map's path or a dict {part name:
+      [joints]} groups joints); ``info.part_names`` names them;
+    - coco: what ``write(..., coco=path)`` needs for a COCO keypoint file (the mask and
+      the joints, also when not asked for);
+    - in a run that draws at random, ``variation``: where the camera looked from, the
+      background image and the key light of the frame.
 
     A bad option raises ``skinrender.OptionError`` naming it, before anything is
     loaded or drawn. One renderer (one OpenGL context) serves the whole iterator and is
@@ -298,5 +366,6 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         skeleton=skeleton, weights=weights, camera=camera, view=view, views=views,
         depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
         ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
-        motion_clip=motion_clip, map=map)
+        motion_clip=motion_clip, map=map, flow=flow, normals=normals, parts=parts,
+        coco=coco, seed=seed, background=background, light=light)
     return Render(model_of(model), options)

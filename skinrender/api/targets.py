@@ -27,14 +27,25 @@ GIF, VIDEO, FRAMES, IMAGE = "gif", "video", "frames", "image"
 @dataclass(frozen=True)
 class Dataset:
     """What a PNG-frame output writes besides the frames: by_view: each view in its own
-    folder (views: how many); depth, mask: the files beside each frame; annotations: the
-    JSON's path, or None."""
+    folder (views: how many); depth, mask, flow, normals, parts: the files beside each
+    frame; annotations, coco: the JSON files' paths, or None."""
 
     by_view: bool = False
     views: int | None = None
     depth: bool = False
     mask: bool = False
     annotations: Path | None = None
+    flow: bool = False
+    normals: bool = False
+    parts: bool = False
+    coco: Path | None = None
+
+    @property
+    def companions(self) -> list[str]:
+        """The suffixes of the files beside each frame, in the order they are written."""
+        from ..output.dataset import companion_suffixes
+
+        return companion_suffixes(self)
 
 
 @dataclass(frozen=True)
@@ -51,11 +62,12 @@ class Target:
 
 def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | None = None,
                   annotations: str | os.PathLike | None = None,
-                  still: bool | None = None) -> Target:
+                  still: bool | None = None, coco: str | os.PathLike | None = None) -> Target:
     """The output ``out`` for a render with ``options``, checked (see the module
-    docstring); ``annotations``: where the annotations JSON goes (with
-    ``options.annotations``); ``still``: whether one frame comes (default: whether the
-    options ask for a still), which may go to a ``.png`` of its own."""
+    docstring); ``annotations``, ``coco``: where the annotations JSON and the COCO file
+    go (with ``options.annotations``, ``options.coco``); ``still``: whether one frame
+    comes (default: whether the options ask for a still), which may go to a ``.png`` of
+    its own."""
     text = os.fspath(out)
     path = Path(text)
     still = options.is_still if still is None else still
@@ -68,7 +80,7 @@ def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | Non
         suffix = path.suffix.lower()
         kind = GIF if suffix == ".gif" else VIDEO if suffix in FILE_SUFFIXES else FRAMES
     check_settings(path, kind, options, crf)
-    dataset = check_dataset(path, kind, options, annotations)
+    dataset = check_dataset(path, kind, options, annotations, coco)
     return Target(kind, path, options.fps, crf, dataset)
 
 
@@ -177,29 +189,40 @@ def check_settings(path: Path, kind: str, options: RenderOptions, crf: int | Non
 
 
 def check_dataset(path: Path, kind: str, options: RenderOptions,
-                  annotations: str | os.PathLike | None) -> Dataset | None:
+                  annotations: str | os.PathLike | None,
+                  coco: str | os.PathLike | None = None) -> Dataset | None:
     """The dataset outputs asked for, checked against the output (they need PNG frames),
     or None when none is."""
-    if annotations is not None and not options.annotations:
-        raise OptionError("annotations", "a file for the annotations needs a render with "
-                          "annotations=True")
+    for name, given, asked in (("annotations", annotations, options.annotations),
+                               ("coco", coco, options.coco)):
+        if given is not None and not asked:
+            raise OptionError(name, f"a file for {name} needs a render with {name}=True")
     asked = [name for name, given in (("views", options.views is not None),
                                       ("depth", options.depth), ("mask", options.mask),
-                                      ("annotations", options.annotations)) if given]
+                                      ("annotations", options.annotations),
+                                      ("flow", options.flow), ("normals", options.normals),
+                                      ("parts", options.parts is not None),
+                                      ("coco", options.coco)) if given]
     if not asked:
         return None
     if kind in (GIF, VIDEO, IMAGE):
         what = {GIF: "a GIF", VIDEO: "a video", IMAGE: "one image"}[kind]
         raise OptionError(tuple(asked), f"needs PNG frames (OUT a folder or a pattern such "
                           f"as frame_%04d.png), and {str(path)!r} is {what}")
-    json_path = None
-    if annotations is not None:
-        if Path(annotations).suffix.lower() != ".json":
-            raise OptionError("annotations", f"{os.fspath(annotations)!r} is not a .json "
-                              "file name")
-        json_path = check_output_folder(annotations, "annotations")
-    return Dataset(by_view=options.views is not None, views=options.views,
-                   depth=options.depth, mask=options.mask, annotations=json_path)
+    files = {}
+    for name, given in (("annotations", annotations), ("coco", coco)):
+        if given is not None:
+            if Path(given).suffix.lower() != ".json":
+                raise OptionError(name, f"{os.fspath(given)!r} is not a .json file name")
+            files[name] = check_output_folder(given, name)
+    if "annotations" in files and "coco" in files and \
+            os.path.abspath(files["annotations"]) == os.path.abspath(files["coco"]):
+        raise OptionError(("annotations", "coco"), "are two files: give them two names")
+    return Dataset(by_view=options.views is not None, views=options.view_count,
+                   depth=options.depth, mask=options.mask,
+                   annotations=files.get("annotations"), flow=options.flow,
+                   normals=options.normals, parts=options.parts is not None,
+                   coco=files.get("coco"))
 
 
 def writes_of(target: Target) -> tuple:
@@ -210,12 +233,13 @@ def writes_of(target: Target) -> tuple:
     if target.kind != FRAMES:
         return file_writes(target.path)
     dataset = target.dataset or Dataset()
-    return frame_writes(target.path, dataset.views, dataset.depth, dataset.mask,
-                        dataset.annotations)
+    return frame_writes(target.path, dataset.views, annotations=dataset.annotations,
+                        companions=dataset.companions, coco=dataset.coco)
 
 
 # output.targets names an entry's option as the command line shows it.
-_OPTION_NAMES = {"OUT": "out", "'--annotations'": "annotations", "'--report'": "report"}
+_OPTION_NAMES = {"OUT": "out", "'--annotations'": "annotations", "'--coco'": "coco",
+                 "'--report'": "report"}
 
 
 def refuse_inputs(writes, *models) -> None:

@@ -15,7 +15,7 @@ from .options import RenderOptions, parse_fps
 from .targets import FRAMES, GIF, IMAGE, VIDEO, Target, frames_target
 
 
-def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
+def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, coco=None,
           progress=None) -> Path:
     """Write ``frames`` to ``out``; returns the output's path.
 
@@ -31,7 +31,8 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
     fps: the frame rate of a GIF or video (default: the render's, else 30); crf: a
     video's quality (lower is better; H.264 0-51, default 20; VP9 0-63, default 32);
     annotations: a ``.json`` path for the cameras and joints of every frame (a render
-    with ``annotations=True``); progress: called with 1 after each frame (all its views).
+    with ``annotations=True``); coco: a ``.json`` path for the COCO keypoint file (a
+    render with ``coco=True``); progress: called with 1 after each frame (all its views).
 
     Example:
 
@@ -54,8 +55,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None,
                 and not FRAME_NUMBER.search(Path(name).name):
             # One frame to one picture: its image alone (a render that asked for dataset
             # files needs PNG frames for them, and is told so).
-            options = replace(options, depth=False, mask=False, annotations=False, views=None)
-        out = frames_target(name, options, crf, annotations, still=still)
+            options = replace(options, depth=False, mask=False, annotations=False, views=None,
+                              flow=False, normals=False, parts=None, coco=False)
+        out = frames_target(name, options, crf, annotations, still=still, coco=coco)
     target = out
     if isinstance(frames, Render):
         refuse_inputs(writes_of(target), frames.model,
@@ -122,7 +124,10 @@ def _options_like(frame, fps) -> RenderOptions:
     height, width = frame.image.shape[:2]
     return RenderOptions.checked(fps=rate, size=(width, height), views=views,
                                  depth=frame.depth is not None, mask=frame.mask is not None,
-                                 annotations=frame.joints_world is not None)
+                                 annotations=frame.joints_world is not None,
+                                 flow=frame.flow_forward is not None,
+                                 normals=frame.normals is not None,
+                                 parts=frame.parts is not None)
 
 
 def write_target(frames, target: Target, progress=None) -> None:
@@ -173,7 +178,9 @@ def _open_writer(target: Target, frames):
     dataset = target.dataset
     return DatasetWriter(target.path, by_view=dataset.by_view, depth=dataset.depth,
                          mask=dataset.mask, annotations=dataset.annotations,
-                         joint_names=None if info is None else info.joint_names), True
+                         joint_names=None if info is None else info.joint_names,
+                         flow=dataset.flow, normals=dataset.normals, parts=dataset.parts,
+                         coco=dataset.coco), True
 
 
 def _image_or_frame(item, frames_wanted: bool):

@@ -7,8 +7,9 @@ command line and goes through the command's own click definition: its parsing, t
 and checks, and the checks its body makes of the options before it loads a model, so a
 line is refused for what the CLI would refuse, in the CLI's words. Relative paths (``out``,
 ``annotations`` and ``model``, but a bundled model's bare name) resolve against the
-manifest's folder; an output's folder may be missing where the job makes it
-(:mod:`.folders`).
+manifest's folder, and so do the other options that name files (``motion``, ``map``,
+``background``, ``parts``, ``coco``); an output's folder may be missing where the job
+makes it (:mod:`.folders`).
 
 No two lines may write the same file, and no line may write over a file that any line's
 model is read from: each command says what it writes (every file and frame pattern, see
@@ -32,6 +33,11 @@ from .jobs import COMMANDS, Job
 REFUSED = {"jobs": "a batch renders its jobs in parallel itself (skinrender batch --workers N)",
            "help": "a job renders; for a command's options, run skinrender COMMAND --help"}
 NO_MODEL_DEFAULT = "ogre"      # --model's default, for which worker has it loaded
+# The options that name files, resolved against the manifest's folder: models (a bundled
+# model's bare name as it is), files read, files written (their folders made as needed).
+MODEL_PATHS = ("model", "motion")
+READ_PATHS = ("map", "background", "parts")
+WRITTEN_PATHS = ("annotations", "coco")
 
 
 class _Checked(Exception):
@@ -71,17 +77,24 @@ def read_manifest(path: str | os.PathLike) -> tuple[list[Job], list[FormatError]
     return jobs, sorted(errors, key=lambda e: e.line or 0)
 
 
+def _given(job: Job, entry) -> tuple[str, str]:
+    """(the key, the path) of the line that an entry of a job's outputs comes from: out,
+    or an option that names a file it writes (annotations, coco)."""
+    if entry.option.startswith("'--"):
+        return entry.option.strip("'-"), entry.path
+    return "out", job.out
+
+
 def _shown(job: Job, entry) -> str:
-    """An entry of a job's outputs as its line gives it: ``out '...'`` or
-    ``annotations '...'``."""
-    if entry.option == "'--annotations'":
-        return f"annotations {job.annotations!r}"
-    return f"out {job.out!r}"
+    """An entry of a job's outputs as its line gives it: ``out '...'``, ``annotations
+    '...'``, ``coco '...'``."""
+    key, given = _given(job, entry)
+    return f"{key} {given!r}"
 
 
 def _clash_text(job: Job, entry, earlier, both: str, first: Job) -> str:
     text = f"{_shown(job, entry)} is also an output of line {first.line}"
-    given = job.annotations if entry.option == "'--annotations'" else job.out
+    given = _given(job, entry)[1]
     if os.path.normpath(given) != both:
         text += f" (both write {both})"
     return text
@@ -109,7 +122,7 @@ def _inputs_written(path: Path, jobs: list[Job]) -> list[FormatError]:
 
 
 def _input_text(job: Job, entry, written: str, owner: Job) -> str:
-    given = job.annotations if entry.option == "'--annotations'" else job.out
+    given = _given(job, entry)[1]
     how = "" if os.path.normpath(given) == os.path.normpath(written) else \
         f" (it writes {written})"
     whose = "its model" if owner.line == job.line else \
@@ -164,12 +177,14 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
     if not isinstance(out, str) or not out:
         raise _LineError("'out' must be the output's path, a string")
     options = {k: v for k, v in entry.items() if k not in ("command", "out")}
-    if isinstance(options.get("model"), str):
-        options["model"] = model_path(options["model"], folder)
+    for key in MODEL_PATHS:
+        if isinstance(options.get(key), str):
+            options[key] = model_path(options[key], folder)
+    written = [out] + [options[key] for key in WRITTEN_PATHS if isinstance(options.get(key), str)]
+    for key in READ_PATHS + WRITTEN_PATHS:
+        if isinstance(options.get(key), str):
+            options[key] = os.path.join(folder, options[key])
     annotations = options.get("annotations")
-    written = [out] + ([annotations] if isinstance(annotations, str) else [])
-    if isinstance(annotations, str):
-        options["annotations"] = annotations = os.path.join(folder, annotations)
     out = os.path.join(folder, out)
     args = [*option_args(name, options), "--", out]
     return Job(line=number, command=name, args=tuple(args), out=out,

@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import click
 
-from ..api.options import MAX_VIEWS
-from .options import ViewAngles
+from ..api.options import LIGHTS, parse_views
+from .options import ApiType, ViewAngles
+
+ALL_PARTS = ""      # --parts given without a map: a part per joint
 
 
 def crf_option(f):
@@ -17,7 +19,32 @@ def crf_option(f):
 
 
 def dataset_options(f):
-    """--view, --views and the dataset outputs of walk and play."""
+    """--view, --views, the dataset outputs of walk and play, and the variation."""
+    f = click.option("--light", type=click.Choice(list(LIGHTS)), default="default",
+                     show_default=True,
+                     help="random: the key light turned within 30 degrees, scaled within "
+                          "20 % and warmed or cooled, once per view.")(f)
+    f = click.option("--background", metavar="PATH", default=None,
+                     help="An image behind the model, or a folder of images (one drawn for "
+                          "each frame and view), scaled to cover the frame.")(f)
+    f = click.option("--seed", type=click.IntRange(min=0), default=None, metavar="S",
+                     help="Make every random choice reproducible (same seed, same "
+                          "bytes).")(f)
+    f = click.option("--coco", metavar="OUT.json", default=None,
+                     help="Write the frames' joints and masks as a COCO keypoint file "
+                          "(needs PNG frames).")(f)
+    f = click.option("--parts", "parts_map", is_flag=False, flag_value=ALL_PARTS,
+                     default=None, metavar="[MAP.json]",
+                     help="Write frame_0000_parts.png beside each frame: 0 where no "
+                          "surface, else 1 + the part (a part per joint, or the parts a "
+                          "map {\"part\": [joints]} groups; needs PNG frames).")(f)
+    f = click.option("--normals", is_flag=True,
+                     help="Write frame_0000_normals.npy beside each frame: float32 unit "
+                          "normals in the camera's axes (needs PNG frames).")(f)
+    f = click.option("--flow", is_flag=True,
+                     help="Write frame_0000_flow_forward.npy and _flow_backward.npy beside "
+                          "each frame: float32 optical flow in pixels (needs PNG "
+                          "frames).")(f)
     f = click.option("--annotations", metavar="OUT.json", default=None,
                      help="Write the camera and the joints (3D, 2D, visible) of every frame "
                           "to this JSON file (needs PNG frames).")(f)
@@ -28,10 +55,11 @@ def dataset_options(f):
                      help="Write frame_0000_depth.npy beside each frame: float32 distances "
                           "from the camera plane in the model's units, 0 where no surface "
                           "is (needs PNG frames).")(f)
-    f = click.option("--views", type=click.IntRange(1, MAX_VIEWS), default=None, metavar="K",
+    f = click.option("--views", type=ApiType("K|random:K", parse_views), default=None,
+                     metavar="K|random:K",
                      help="Render every frame from K cameras evenly around the model (from "
-                          "--view on), into OUT's view0/ ... view<K-1>/ (needs PNG "
-                          "frames).")(f)
+                          "--view on), or from K drawn at random, into OUT's view0/ ... "
+                          "view<K-1>/ (needs PNG frames).")(f)
     f = click.option("--view", "view_angles", type=ViewAngles(), default=None,
                      help="The camera's direction from the model's centre, in degrees: "
                           "azimuth about the vertical from the front (+z) towards +x, and "

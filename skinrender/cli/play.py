@@ -24,15 +24,8 @@ FIRST_CLIP = 0      # play without --clip: the first clip (even where there is a
               help="Sample this many frames evenly over the clip instead "
                    "(default: round(duration x fps)).")
 @frame_options
-def play(model_name, clip_key, motion, motion_clip, map_path, fps, crf, frames, size, backend, method, skeleton,
-         weights_joint, camera, view_angles, views, depth, mask, annotations, up, material,
-         floor, ssaa, jobs, quiet, out):
+def play(model_name, clip_key, motion, out, **values):
     """Render a clip to OUT: a looping .gif, an .mp4 or .webm video, a folder of PNGs, or
     clip_%03d.png."""
-    animate(model_name, out, crf=crf, annotations=annotations, quiet=quiet,
-            weights_joint=weights_joint, view_angles=view_angles, ssaa=ssaa,
-            clip=FIRST_CLIP if clip_key is None and motion is None else clip_key,
-            motion=motion, motion_clip=motion_clip, map=map_path, fps=fps, frames=frames,
-            size=size, backend=backend, method=method, skeleton=skeleton, camera=camera,
-            views=views, depth=depth, mask=mask, material=material, floor=floor, jobs=jobs,
-            up=up)
+    clip = FIRST_CLIP if clip_key is None and motion is None else clip_key
+    animate(model_name, out, clip=clip, motion=motion, **values)

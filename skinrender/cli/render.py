@@ -8,24 +8,32 @@ import sys
 import click
 
 from .options import load, motion_loader, weights_and_out, weights_value
+from .outputs import ALL_PARTS
+
+
+# The commands' parameter names that are not the API's.
+API_NAMES = {"view_angles": "view", "map_path": "map"}
 
 
 def animate(model_name: str, out: str | None, *, crf: int | None, annotations: str | None,
-            quiet: bool, weights_joint: str | None, view_angles, ssaa: str, walk: bool = False,
-            **values) -> None:
+            quiet: bool, weights_joint: str | None, ssaa: str, walk: bool = False,
+            coco: str | None = None, parts_map: str | None = None, **values) -> None:
     """Check the options and OUT (before the model loads: a batch checks its lines up to
     here), then render the model's frames into OUT. ``values``: the render's options by
-    the API's names; ``walk``: the walk between key poses, whatever the model (an error
-    naming a model that has none)."""
+    the commands' parameter names; ``walk``: the walk between key poses, whatever the
+    model (an error naming a model that has none)."""
     from ..api.options import RenderOptions
     from ..api.render import Render
     from ..api.targets import frames_target, writes_of
     from ..api.write import write_target
 
+    parts_map, out = parts_and_out(parts_map, out)
     weights_joint, out = weights_and_out(weights_joint, out)
-    options = RenderOptions.checked(weights=weights_value(weights_joint), view=view_angles,
-                                    ssaa=ssaa, annotations=annotations is not None, **values)
-    target = frames_target(out, options, crf, annotations)
+    options = RenderOptions.checked(
+        weights=weights_value(weights_joint), ssaa=ssaa, annotations=annotations is not None,
+        coco=coco is not None, parts=parts_value(parts_map),
+        **{API_NAMES.get(name, name): value for name, value in values.items()})
+    target = frames_target(out, options, crf, annotations, coco=coco)
     writes = writes_of(target)
     model = load(model_name, writes)
     if walk:
@@ -37,3 +45,20 @@ def animate(model_name: str, out: str | None, *, crf: int | None, annotations: s
     with click.progressbar(length=frames.frames, label="rendering", file=sys.stderr,
                            hidden=not show) as bar:
         write_target(frames, target, progress=bar.update)
+
+
+def parts_value(parts_map: str | None):
+    """--parts as the API takes it: True for a part per joint, else the map's path."""
+    return True if parts_map == ALL_PARTS else parts_map
+
+
+def parts_and_out(parts_map: str | None, out: str | None) -> tuple[str | None, str | None]:
+    """Undo click's reading of ``--parts OUT`` as a map named OUT: a value that is no
+    .json file and looks like an output is OUT."""
+    from ..api.targets import looks_like_output
+
+    if out is None and parts_map not in (None, ALL_PARTS) \
+            and not parts_map.lower().endswith(".json") and looks_like_output(parts_map):
+        return ALL_PARTS, parts_map
+    return parts_map, out
+

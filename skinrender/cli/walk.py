@@ -22,13 +22,7 @@ from .render import animate
 @click.option("--cycles", type=FiniteFloat(min=0, min_open=True, max=MAX_CYCLES), default=1.0,
               show_default=True, help="Walk cycles over all frames (whole numbers loop).")
 @frame_options
-def walk(model_name, frames, fps, crf, cycles, size, backend, method, skeleton,
-         weights_joint, camera, view_angles, views, depth, mask, annotations, up, material,
-         floor, ssaa, jobs, quiet, out):
+def walk(model_name, out, **values):
     """Render the walk cycle to OUT: a looping .gif, an .mp4 or .webm video, a folder of
     PNGs, or walk_%03d.png."""
-    animate(model_name, out, crf=crf, annotations=annotations, quiet=quiet,
-            weights_joint=weights_joint, view_angles=view_angles, ssaa=ssaa, walk=True,
-            frames=frames, fps=fps, cycles=cycles, size=size, backend=backend, method=method,
-            skeleton=skeleton, camera=camera, views=views, depth=depth, mask=mask,
-            material=material, floor=floor, jobs=jobs, up=up)
+    animate(model_name, out, walk=True, **values)

@@ -88,7 +88,7 @@ def _walk_groups(buf: np.ndarray, count: int, stride: int, end: int):
               (8 + sums4[positions + 8] - sums4[positions]).tolist(), None]
     data = buf.tobytes()
     size = block_elements(stride)
-    starts, modes, row_list, lane_list, kept = [], [], [], [], []
+    starts, modes, row_list, kept = [], [], [], []
     pos, row = 1, 0
     try:
         for first in range(0, count, size):

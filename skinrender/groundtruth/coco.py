@@ -130,7 +130,10 @@ class CocoFile:
 
         for file in (self._images, self._annotations):
             if file is not None and not file.closed:
-                file.close()
+                try:
+                    file.close()
+                except OSError:       # the flush failed (a full disk); it is closed anyway
+                    pass
         discard(self.tmp)
         if self.tmp_annotations is not None:
             discard(self.tmp_annotations)

@@ -35,22 +35,26 @@ def record(frame, size: tuple[int, int], file: str) -> dict:
             # null for a joint behind the camera, which has no pixel
             "joints_pixel": [p.tolist() if np.isfinite(p).all() else None for p in pixels],
             "joints_visible": [bool(v) for v in frame.joints_visible],
-            "bbox_world": np.asarray(frame.bbox_world, dtype=np.float64).tolist()}
+            "bbox_world": np.asarray(frame.bbox_world, dtype=np.float64).tolist(),
+            **(frame.variation or {})}
 
 
 class AnnotationFile:
     """The JSON document being written; ``publish`` renames it into place."""
 
-    def __init__(self, path: str | os.PathLike, size: tuple[int, int], joint_names):
+    def __init__(self, path: str | os.PathLike, size: tuple[int, int], joint_names,
+                 header: dict | None = None):
         self.path, self.size = Path(path), size
         check_not_folder(self.path)
         self.tmp = temporary_beside(self.path)
         self._count = 0
+        fields = "".join(f"{json.dumps(key)}: {json.dumps(value, ensure_ascii=False)}, "
+                         for key, value in (header or {}).items())
         try:
             self._file = open(self.tmp, "w", encoding="utf-8")
             self._file.write(f'{{"image_size": {json.dumps(list(size))}, "joint_names": '
                              f'{json.dumps(list(joint_names), ensure_ascii=False)}, '
-                             '"frames": [\n')
+                             f'{fields}"frames": [\n')
         except OSError as e:
             self.discard()
             raise cannot_write(self.path, e) from None

@@ -1,9 +1,11 @@
-"""Dataset output: PNG frames with, beside each, its depth (``frame_0000_depth.npy``) and
-silhouette mask (``frame_0000_mask.png``), in one folder or in ``view0/``, ``view1/``, ...
-for several views, and the annotations JSON (:mod:`.annotations`), all published as one
-output: the frames and their files as a PNG sequence is (:mod:`.sequence`), the JSON
-last. If a rename fails, every move is undone: the earlier dataset, or the new one, never
-a mix.
+"""Dataset output: PNG frames with, beside each, what the frames carry and the dataset
+asks for (depth ``frame_0000_depth.npy``, silhouette mask ``frame_0000_mask.png``, flow
+``frame_0000_flow_forward.npy`` and ``_flow_backward.npy``, normals ``_normals.npy``,
+part labels ``_parts.png``), in one folder or in ``view0/``, ``view1/``, ... for several
+views, and the annotations JSON (:mod:`.annotations`) and the COCO file
+(:mod:`..groundtruth.coco`), all published as one output: the frames and their files as
+a PNG sequence is (:mod:`.sequence`), the JSON files last. If a rename fails, every move
+is undone: the earlier dataset, or the new one, never a mix.
 """
 
 from __future__ import annotations
@@ -21,6 +23,10 @@ from .sequence import StagedSequence
 
 DEPTH_SUFFIX = "_depth.npy"
 MASK_SUFFIX = "_mask.png"
+FLOW_FORWARD_SUFFIX = "_flow_forward.npy"
+FLOW_BACKWARD_SUFFIX = "_flow_backward.npy"
+NORMALS_SUFFIX = "_normals.npy"
+PARTS_SUFFIX = "_parts.png"
 
 
 def mask_png(mask: np.ndarray) -> np.ndarray:
@@ -39,64 +45,105 @@ def save_npy(path: Path, array: np.ndarray) -> None:
     path.write_bytes(buffer.getvalue())
 
 
+def save_labels(path: Path, labels: np.ndarray) -> None:
+    from ..groundtruth.parts import write_labels
+
+    write_labels(path, labels)
+
+
+# What each companion file holds: (suffix, the Dataset flag, how it is written from a Frame).
+COMPANIONS = (
+    (DEPTH_SUFFIX, "depth", lambda path, frame: save_npy(path, frame.depth)),
+    (MASK_SUFFIX, "mask", lambda path, frame: save_png(path, mask_png(frame.mask))),
+    (FLOW_FORWARD_SUFFIX, "flow", lambda path, frame: save_npy(path, frame.flow_forward)),
+    (FLOW_BACKWARD_SUFFIX, "flow", lambda path, frame: save_npy(path, frame.flow_backward)),
+    (NORMALS_SUFFIX, "normals", lambda path, frame: save_npy(path, frame.normals)),
+    (PARTS_SUFFIX, "parts", lambda path, frame: save_labels(path, frame.parts)),
+)
+
+
+def companion_suffixes(dataset) -> list[str]:
+    """The suffixes of the files a dataset (anything with the flags ``depth``, ``mask``,
+    ``flow``, ``normals``, ``parts``) writes beside each frame, in order."""
+    return [suffix for suffix, flag, _ in COMPANIONS if getattr(dataset, flag, False)]
+
+
 class DatasetWriter(StagedSequence):
     """Frames (:class:`..frames.Frame`) and what comes with them, for every view.
 
     target: a folder (``frame_%04d.png`` in it) or a ``%d`` pattern ending ``.png``;
-    by_view: put view i's files in ``view<i>/`` under the pattern's folder; depth, mask:
-    write them beside each frame; annotations: the JSON's path, or None; joint_names: the
-    model's, in the joints' order (default: the frames' ``info``). The JSON's image size
-    is the first frame's.
+    by_view: put view i's files in ``view<i>/`` under the pattern's folder; depth, mask,
+    flow, normals, parts: write them beside each frame; annotations, coco: the JSON
+    files' paths, or None; joint_names: the model's, in the joints' order (default: the
+    frames' ``info``). The JSON files' image size is the first frame's.
     """
 
     def __init__(self, target: str | os.PathLike, *, by_view: bool, depth: bool, mask: bool,
-                 annotations: str | os.PathLike | None, joint_names=None):
-        self.depth, self.mask = depth, mask
-        self._annotations = None
-        self._annotations_path = None if annotations is None else Path(annotations)
+                 annotations: str | os.PathLike | None, joint_names=None,
+                 flow: bool = False, normals: bool = False, parts: bool = False,
+                 coco: str | os.PathLike | None = None):
+        flags = dict(depth=depth, mask=mask, flow=flow, normals=normals, parts=parts)
+        self._writers = [write for _, flag, write in COMPANIONS if flags[flag]]
+        self._paths = {"annotations": None if annotations is None else Path(annotations),
+                       "coco": None if coco is None else Path(coco)}
+        self._files: dict[str, object] = {}
         self._joint_names = joint_names
-        if self._annotations_path is not None:
-            check_not_folder(self._annotations_path)
-        companions = [DEPTH_SUFFIX] * depth + [MASK_SUFFIX] * mask
-        super().__init__(target, companions, by_view)
+        for path in self._paths.values():
+            if path is not None:
+                check_not_folder(path)
+        super().__init__(target, [suffix for suffix, flag, _ in COMPANIONS if flags[flag]],
+                         by_view)
 
     def append(self, frame) -> None:
-        """Stage one Frame's image, depth and mask, and add its annotations."""
+        """Stage one Frame's image and the files beside it, and add its records."""
         writers = [lambda path: save_png(path, frame.image)]
-        if self.depth:
-            writers.append(lambda path: save_npy(path, frame.depth))
-        if self.mask:
-            writers.append(lambda path: save_png(path, mask_png(frame.mask)))
+        writers += [lambda path, write=write: write(path, frame) for write in self._writers]
         names = self.stage(frame.view, writers)
-        if self._annotations_path is not None:
-            if self._annotations is None:
-                self._annotations = self._open_annotations(frame)
-            file = names[0] if not self.by_view else f"view{frame.view}/{names[0]}"
-            self._annotations.add(frame, file)
+        if not any(self._paths.values()):
+            return
+        if not self._files:
+            self._open(frame)
+        file = names[0] if not self.by_view else f"view{frame.view}/{names[0]}"
+        if "annotations" in self._files:
+            self._files["annotations"].add(frame, file)
+        if "coco" in self._files:
+            final = self.folder / file
+            self._files["coco"].add(final, frame.mask, frame.joints_pixel, frame.joints_visible,
+                                    frame=frame.index, view=frame.view)
 
-    def _open_annotations(self, frame) -> AnnotationFile:
+    def _open(self, frame) -> None:
+        """The JSON files, begun at the first frame (its size, the render's names)."""
         height, width = frame.image.shape[:2]
+        info = frame.info
         names = self._joint_names
         if names is None:
-            names = () if frame.info is None else frame.info.joint_names
-        return AnnotationFile(self._annotations_path, (width, height), names)
+            names = () if info is None else info.joint_names
+        try:
+            if self._paths["annotations"] is not None:
+                self._files["annotations"] = AnnotationFile(
+                    self._paths["annotations"], (width, height), names,
+                    header=None if info is None else info.header())
+            if self._paths["coco"] is not None:
+                from ..groundtruth.coco import CocoFile
+
+                self._files["coco"] = CocoFile(
+                    self._paths["coco"], (width, height), "model" if info is None
+                    else info.model, names, () if info is None else info.joint_parents)
+        except BaseException:
+            self._discard_last()
+            raise
 
     def close(self) -> None:
         """Publish everything in place of the earlier dataset (see the module docstring)."""
-        if self._annotations_path is not None:
-            if self._annotations is None:
-                raise SkinrenderError(f"{self._annotations_path}: no frames to annotate")
-            self._annotations.finish()
-            if self._annotations.path.is_dir():
-                raise cannot_write(self._annotations.path, IsADirectoryError(21, os.strerror(21)))
+        for name, path in self._paths.items():
+            if path is None:
+                continue
+            if name not in self._files:
+                raise SkinrenderError(f"{path}: no frames to annotate")
+            self._files[name].finish()
+            if path.is_dir():
+                raise cannot_write(path, IsADirectoryError(21, os.strerror(21)))
         super().close()
 
-    def _last(self) -> Path | None:
-        return None if self._annotations is None else self._annotations.path
-
-    def _publish_last(self) -> None:
-        self._annotations.publish()
-
-    def _discard_last(self) -> None:
-        if self._annotations is not None:
-            self._annotations.discard()
+    def _last(self) -> list:
+        return list(self._files.values())

@@ -51,7 +51,7 @@ class StagedSequence:
     target: a folder (``frame_%04d.png`` in it) or a ``%d`` pattern ending ``.png``;
     companions: suffixes of the files beside each frame (``_depth.npy``); by_view: view
     i's files in ``view<i>/``. Subclasses stage files with :meth:`stage` and may publish
-    one more file after the sequence (``_publish_last``).
+    more files after the sequence (``_last``: the JSON files of a dataset).
     """
 
     WHAT = "files"       # what the message says is back in place after a failed publish
@@ -92,15 +92,14 @@ class StagedSequence:
             self._views.append(files)
         return self._views[v]
 
-    def _last(self) -> Path | None:
-        """The one file that goes in place after the sequence, or None."""
-        return None
-
-    def _publish_last(self) -> None:
-        """Put that file in place (an OSError is undone with the rest)."""
+    def _last(self) -> list:
+        """The files that go in place after the sequence, each with ``path``, ``publish()``
+        (an OSError is undone with the rest) and ``discard()`` (drop its temporary)."""
+        return []
 
     def _discard_last(self) -> None:
-        """Drop that file's temporary."""
+        for file in self._last():
+            file.discard()
 
     def close(self) -> None:
         """Publish everything in place of the earlier sequence."""
@@ -121,9 +120,9 @@ class StagedSequence:
                     moves = SequenceMoves(files.folder, files.staging)
                     done.append(moves)
                     moves.move_in(files.names, earlier)
-                if self._last() is not None:
-                    current = self._last()
-                    self._publish_last()
+                for file in self._last():
+                    current = file.path
+                    file.publish()
             except OSError as e:
                 self._undo(done, current, e)
         shutil.rmtree(self._staging, ignore_errors=True)

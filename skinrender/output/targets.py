@@ -85,27 +85,30 @@ def gltf_writes(path: str | os.PathLike) -> tuple[File, ...]:
 
 
 def frame_writes(target: str | os.PathLike, views: int | None = None, depth: bool = False,
-                 mask: bool = False, annotations: str | os.PathLike | None = None
+                 mask: bool = False, annotations: str | os.PathLike | None = None,
+                 companions=None, coco: str | os.PathLike | None = None
                  ) -> tuple[File | Sequence, ...]:
     """What walk and play write to ``target``: a GIF or video file, or PNG frames (a
-    folder's ``frame_%04d.png`` or the pattern given) with their depth and mask files,
-    in the pattern's folder or, with ``views`` (--views K), in its view0/ .. view<K-1>/;
-    and the annotations file."""
+    folder's ``frame_%04d.png`` or the pattern given) with their depth and mask files
+    (or the ``companions`` suffixes given), in the pattern's folder or, with ``views``
+    (--views K), in its view0/ .. view<K-1>/; and the annotations and COCO files."""
     from .dataset import DEPTH_SUFFIX, MASK_SUFFIX
 
     target = Path(target)
     if target.suffix.lower() in (".gif", ".mp4", ".webm"):
         return file_writes(target)
     pattern = sequence_pattern(target)
-    names = [pattern.name]
-    names += [companion(pattern.name, DEPTH_SUFFIX)] if depth else []
-    names += [companion(pattern.name, MASK_SUFFIX)] if mask else []
+    if companions is None:
+        companions = [DEPTH_SUFFIX] * depth + [MASK_SUFFIX] * mask
+    names = [pattern.name, *(companion(pattern.name, suffix) for suffix in companions)]
     folders = [pattern.parent] if views is None else \
         [pattern.parent / f"view{i}" for i in range(views)]
     entries: list[File | Sequence] = [Sequence(os.fspath(folder / name))
                                       for folder in folders for name in names]
     if annotations is not None:
         entries += file_writes(annotations, "'--annotations'")
+    if coco is not None:
+        entries += file_writes(coco, "'--coco'")
     return tuple(entries)
 
 
