@@ -210,3 +210,17 @@ def test_without_a_seed_one_is_drawn_and_recorded():
     again = list(skinrender.render("capsule", frames=1, size=(64, 48), backend="osmesa",
                                    views="random:2", seed=frames.info.seed))
     assert all(np.array_equal(a.image, b.image) for a, b in zip(first, again))
+
+
+def test_the_files_beside_each_frame_hold_the_frames_arrays(tmp_path):
+    """What write() puts beside each frame reads back as the Frame's arrays, exactly."""
+    frames = list(skinrender.render("fish", frames=2, size=(64, 48), backend="osmesa",
+                                    flow=True, normals=True, parts=True))
+    skinrender.write(frames, tmp_path / "out")
+    for frame in frames:
+        stem = tmp_path / "out" / f"frame_{frame.index:04d}"
+        for name in ("flow_forward", "flow_backward", "normals"):
+            read = np.load(f"{stem}_{name}.npy")
+            assert read.dtype == np.float32 and np.array_equal(read, getattr(frame, name))
+        parts = np.asarray(Image.open(f"{stem}_parts.png"))
+        assert parts.dtype == frame.parts.dtype and np.array_equal(parts, frame.parts)

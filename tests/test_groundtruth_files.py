@@ -1,15 +1,12 @@
-"""One object computes a frame's ground truth from the renderer; it is saved beside the
-frame as .npy arrays and a label PNG that numpy and Pillow read back as computed."""
+"""One object computes a frame's ground truth from the renderer, each output what its own
+function gives; the pose window poses each frame once."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from PIL import Image
 
-from skinrender.groundtruth.files import (FLOW_BACKWARD_SUFFIX, FLOW_FORWARD_SUFFIX,
-                                          NORMALS_SUFFIX, PARTS_SUFFIX, FrameTruth,
-                                          GroundTruth)
+from skinrender.groundtruth.files import GroundTruth
 from skinrender.groundtruth.flow import flow_image
 from skinrender.groundtruth.normals import normals_image
 from skinrender.groundtruth.parts import default_parts
@@ -17,7 +14,7 @@ from skinrender.groundtruth.parts import default_parts
 from .groundtruth_tools import play_run
 
 
-def test_a_frames_ground_truth_is_computed_and_saved_beside_it(tmp_path):
+def test_a_frames_ground_truth_is_computed_from_the_renderer():
     run = play_run("fish", size=(64, 48), orbit=True)
     try:
         labels = default_parts(run.model)
@@ -43,17 +40,7 @@ def test_a_frames_ground_truth_is_computed_and_saved_beside_it(tmp_path):
     assert np.array_equal(got.parts, labels.image(frame.samples))
     assert only.flow_forward is None and only.parts is None
     assert np.array_equal(only.normals, got.normals)
-    written = got.write(tmp_path / "frame_0004")
-    assert [p[len(str(tmp_path / "frame_0004")):] for p in written] == [
-        FLOW_FORWARD_SUFFIX, FLOW_BACKWARD_SUFFIX, NORMALS_SUFFIX, PARTS_SUFFIX]
-    for array, suffix in ((got.flow_forward, FLOW_FORWARD_SUFFIX),
-                          (got.flow_backward, FLOW_BACKWARD_SUFFIX),
-                          (got.normals, NORMALS_SUFFIX)):
-        read = np.load(tmp_path / f"frame_0004{suffix}")
-        assert read.dtype == np.float32 and np.array_equal(read, array)
-    assert np.array_equal(np.asarray(Image.open(tmp_path / f"frame_0004{PARTS_SUFFIX}")),
-                          got.parts)
-    assert FrameTruth().write(tmp_path / "none") == []
+
 
 
 def test_the_pose_window_keeps_a_few_frames_only():

@@ -1,59 +1,27 @@
-"""What a dataset writes for the ground truth, and one object that computes it per frame,
-for the frame loop and the dataset writer to call (the options choose the outputs).
-
-Beside each ``frame_K.png``: ``frame_K_flow_forward.npy`` and ``frame_K_flow_backward.npy``
-(H, W, 2) float32, ``frame_K_normals.npy`` (H, W, 3) float32, ``frame_K_parts.png``
-(8- or 16-bit grey); the definitions are in :mod:`.flow`, :mod:`.normals` and
-:mod:`.parts`.
-"""
+"""One object that computes a frame's ground truth from the renderer, for the frame loop
+to call (the options choose the outputs): flow (:mod:`.flow`), normals (:mod:`.normals`)
+and parts (:mod:`.parts`), all from one sampling of the triangle pass (:mod:`.surface`)."""
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from .flow import flow_image
 from .normals import normals_image
-from .parts import PartLabels, write_labels
+from .parts import PartLabels
 from .surface import SurfaceTable, sample_surface
-
-FLOW_FORWARD_SUFFIX = "_flow_forward.npy"
-FLOW_BACKWARD_SUFFIX = "_flow_backward.npy"
-NORMALS_SUFFIX = "_normals.npy"
-PARTS_SUFFIX = "_parts.png"
-
-
-def write_array(path: str | os.PathLike, array: np.ndarray) -> None:
-    """Save a float32 array as .npy (numpy.load reads it)."""
-    with open(path, "wb") as f:
-        np.save(f, np.ascontiguousarray(array, dtype=np.float32))
-
 
 @dataclass(frozen=True)
 class FrameTruth:
-    """One frame's ground truth in one view; None for what was not asked for."""
+    """One frame's ground truth in one view; None for what was not asked for (the
+    dataset writer, :mod:`..output.dataset`, saves each beside the frame)."""
 
     flow_forward: np.ndarray | None = None
     flow_backward: np.ndarray | None = None
     normals: np.ndarray | None = None
     parts: np.ndarray | None = None
-
-    def write(self, stem: str | os.PathLike) -> list[str]:
-        """Save what is here beside ``stem`` (``.../frame_0003``): the paths written."""
-        stem = os.fspath(stem)
-        written = []
-        for array, suffix in ((self.flow_forward, FLOW_FORWARD_SUFFIX),
-                              (self.flow_backward, FLOW_BACKWARD_SUFFIX),
-                              (self.normals, NORMALS_SUFFIX)):
-            if array is not None:
-                write_array(stem + suffix, array)
-                written.append(stem + suffix)
-        if self.parts is not None:
-            write_labels(stem + PARTS_SUFFIX, self.parts)
-            written.append(stem + PARTS_SUFFIX)
-        return written
 
 
 class GroundTruth:

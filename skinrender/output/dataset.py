@@ -35,14 +35,13 @@ def mask_png(mask: np.ndarray) -> np.ndarray:
 
 
 def save_npy(path: Path, array: np.ndarray) -> None:
-    """An array as a float32 .npy file. Made in memory and written by Python: numpy's own
-    writing to a file reports a short write without its errno (a full disk as "3072
-    requested and 992 written")."""
-    import io
-
-    buffer = io.BytesIO()
-    np.save(buffer, np.ascontiguousarray(array, dtype=np.float32))
-    path.write_bytes(buffer.getvalue())
+    """An array as a float32 .npy file (``numpy.load`` reads it), written by Python from
+    the array's own memory: numpy's own writing to a file reports a short write without
+    its errno (a full disk as "3072 requested and 992 written")."""
+    array = np.ascontiguousarray(array, dtype=np.float32)
+    with open(path, "wb") as f:
+        np.lib.format.write_array_header_1_0(f, np.lib.format.header_data_from_array_1_0(array))
+        f.write(memoryview(array).cast("B"))
 
 
 def save_labels(path: Path, labels: np.ndarray) -> None:
@@ -133,8 +132,9 @@ class DatasetWriter(StagedSequence):
             self._discard_last()
             raise
 
-    def close(self) -> None:
-        """Publish everything in place of the earlier dataset (see the module docstring)."""
+    def _before_publishing(self) -> None:
+        """Finish the JSON files (after the frames' files: one order of writes, so that
+        a full disk fails at one place)."""
         for name, path in self._paths.items():
             if path is None:
                 continue
@@ -143,7 +143,6 @@ class DatasetWriter(StagedSequence):
             self._files[name].finish()
             if path.is_dir():
                 raise cannot_write(path, IsADirectoryError(21, os.strerror(21)))
-        super().close()
 
     def _last(self) -> list:
         return list(self._files.values())

@@ -64,22 +64,60 @@ class StagedSequence:
         self.patterns = [self.name_pattern, *(companion(self.name_pattern, suffix)
                                               for suffix in companions)]
         self._views: list[ViewFiles] = []
+        self._queue = self._thread = self._failure = None
         self._staging = (temporary_folder_beside(self.folder, private=False) if self.new_folder
                          else temporary_folder_beside(pattern))
 
     def stage(self, view: int, writers) -> list[str]:
         """Stage the next frame of ``view``: ``writers``, one per pattern, each called with
-        the staged path to write. Returns the frame's names; a folder in the way of one
-        fails now, and so does a failed write (one line)."""
+        the staged path to write, in a background thread (encoding and writing overlap
+        the next frame's rendering; a short queue keeps memory flat). Returns the frame's
+        names; a folder in the way of one fails now, a failed write (one line) at the
+        next frame or at close."""
+        self._raise_failure()
         files = self._view(view if self.by_view else 0)
         names = files.next_names()
-        for write, name in zip(writers, names):
-            try:
-                write(files.staging / name)
-            except OSError as e:          # named as it would be, in the final folder
-                raise cannot_write(files.folder / name, e) from None
+        self._staging_queue().put([(write, files.staging / name, files.folder / name)
+                                   for write, name in zip(writers, names)])
         files.added(names)
         return names
+
+    QUEUE_FRAMES = 3
+
+    def _staging_queue(self):
+        if self._queue is None:
+            import queue
+            import threading
+
+            self._queue = queue.Queue(maxsize=self.QUEUE_FRAMES)
+            self._thread = threading.Thread(target=self._write_staged, daemon=True,
+                                            name=f"{type(self).__name__}-staging")
+            self._thread.start()
+        return self._queue
+
+    def _write_staged(self) -> None:
+        while (job := self._queue.get()) is not None:
+            if self._failure is not None:
+                continue                  # drop what comes after a failure
+            try:
+                for write, staged, final in job:
+                    try:
+                        write(staged)
+                    except OSError as e:  # named as it would be, in the final folder
+                        raise cannot_write(final, e) from None
+            except BaseException as e:    # handed to the main thread at its next call
+                self._failure = e
+
+    def _finish_staging(self) -> None:
+        """Wait for the files queued, then raise what failed."""
+        if self._thread is not None and self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+        self._raise_failure()
+
+    def _raise_failure(self) -> None:
+        if self._failure is not None:
+            raise self._failure
 
     def _view(self, v: int) -> "ViewFiles":
         while len(self._views) <= v:
@@ -101,8 +139,13 @@ class StagedSequence:
         for file in self._last():
             file.discard()
 
+    def _before_publishing(self) -> None:
+        """Complete what goes in place last (the files staged are all written by now)."""
+
     def close(self) -> None:
         """Publish everything in place of the earlier sequence."""
+        self._finish_staging()
+        self._before_publishing()
         stale = [files.check() for files in self._views]
         done, current = [], None
         with stopping.publishing():       # one output: all in place, or none of it
@@ -128,6 +171,16 @@ class StagedSequence:
         shutil.rmtree(self._staging, ignore_errors=True)
 
     def abort(self) -> None:
+        if self._thread is not None and self._thread.is_alive():
+            import contextlib
+            import queue
+
+            self._failure = self._failure or SkinrenderError("aborted")
+            with contextlib.suppress(queue.Empty):
+                while True:
+                    self._queue.get_nowait()
+            self._queue.put(None)
+            self._thread.join()
         self._discard_last()
         if self._staging is not None:
             shutil.rmtree(self._staging, ignore_errors=True)
