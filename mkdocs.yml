@@ -60,10 +60,12 @@ nav:
       - Colours, floor, light, smooth edges: looks.md
       - Skinning methods and diagnostic views: views.md
   - Datasets: datasets.md
+  - Motion from another file: motion.md
   - Models:
       - The bundled models: models.md
       - The model folder: formats/folder.md
       - glTF: formats/gltf.md
+      - BVH motion capture: formats/bvh.md
   - Python:
       - The Python API: python.md
       - API reference: reference.md
@@ -71,3 +73,6 @@ nav:
   - Speed: speed.md
   - How it works: how-it-works.md
   - Development: development.md
+# A link to a heading that is not there fails the strict build too.
+validation:
+  anchors: warn
