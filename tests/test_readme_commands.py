@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 import shlex
 import shutil
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -20,7 +21,18 @@ from skinrender.cli import main
 from .conftest import CORPUS, ROOT
 
 CHECKED = ("walk", "play", "pose", "export", "compare")
-CORPUS_FILES = ("Fox.glb", "CesiumMan.glb")      # the README's examples of glTF files
+# The corpus files the pages' examples name, as a user would have them beside them:
+# {name: the files to copy, from ../shared/corpus}.
+CORPUS_FILES = {
+    "Fox.glb": ("gltf/Fox.glb",),
+    "CesiumMan.glb": ("gltf/CesiumMan.glb",),
+    "manny_med_mod.gltf": ("gltf-motion/manny_med_mod.gltf", "gltf-motion/manny_med_mod.bin",
+                           "gltf-motion/mannequin_texture.png"),
+    "Med_MovementBasic.glb": ("gltf-motion/Med_MovementBasic.glb",),
+    **{f"{take}.bvh": (f"bvh/{take}.bvh",) for take in (
+        "cmu_01_01_mb", "cmu_05_20_daz", "cmu_131_01_max", "threejs_pirouette",
+        "bandai1_run_normal_001")},
+}
 
 
 def pages() -> list:
@@ -66,17 +78,18 @@ def fresh_folder(tmp_path, monkeypatch):
     shutil.copy(ROOT / "examples" / "batch.jsonl", tmp_path / "jobs.jsonl")   # "your manifest"
     (tmp_path / "out").mkdir()                                 # where its lines write
     shutil.copytree(ROOT / "assets" / "ogre", tmp_path / "path" / "to" / "folder")
-    for name in CORPUS_FILES:
-        if (CORPUS / "gltf" / name).exists():
-            shutil.copy(CORPUS / "gltf" / name, tmp_path / name)
+    for files in CORPUS_FILES.values():
+        for file in files:
+            if (CORPUS / file).exists():
+                shutil.copy(CORPUS / file, tmp_path / Path(file).name)
     return tmp_path
 
 
 def needs_corpus(argv: list[str]) -> None:
-    missing = [name for name in CORPUS_FILES
-               if name in argv and not (CORPUS / "gltf" / name).exists()]
+    missing = [file for name, files in CORPUS_FILES.items() if name in argv
+               for file in files if not (CORPUS / file).exists()]
     if missing:
-        pytest.skip(f"{missing[0]} is not in ../shared/corpus/gltf")
+        pytest.skip(f"{missing[0]} is not in ../shared/corpus")
 
 
 @pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] in CHECKED],
