@@ -20,10 +20,11 @@ demo: setup
 test: setup
 	$(PY) -m pytest -q
 
-# Strict: a broken link, a missing page or an API object the reference cannot find fails
-# the build. NO_MKDOCS_2_WARNING: Material's notice about its successor, printed each build.
+# Strict: a broken link or anchor, a missing page or an API object the reference cannot
+# find fails the build (not --quiet, which would hide the warnings from --strict too).
+# NO_MKDOCS_2_WARNING: Material's notice about its successor, printed each build.
 docs: setup
-	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict --quiet --site-dir site
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict --site-dir site
 	@echo "wrote site/ (open site/index.html)"
 
 fuzz: setup
