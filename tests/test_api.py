@@ -148,7 +148,7 @@ def test_importing_skinrender_loads_neither_numpy_nor_opengl():
     (dict(pose=1, t=0.5), ("pose", "t"), "at most one"),
     (dict(at=1.0, pose=2), ("pose", "at"), "at most one"),
     (dict(motion_clip=1), ("motion_clip",), "needs motion"),
-    (dict(motion="take.bvh", clip="Run"), ("clip", "motion"), "motion_clip chooses"),
+    (dict(motion="take.bvh", clip="Run"), ("clip", "motion"), "exclude each other"),
     (dict(motion="take.bvh", pose=2), ("pose", "motion"), "a still of the motion"),
     (dict(motion=3), ("motion",), "not a model or a path"),
     (dict(pose=2, frames=3), ("frames",), "not to a still"),

@@ -161,3 +161,88 @@ def test_dataset_files_over_inputs_are_refused(tmp_path, folder_model):
     result = run("walk", "--model", folder_model, "--frames", 2, "--size", S, "-q",
                  "--views", 2, tmp_path / "ds")
     assert_refused(result, before, tmp_path, str(tmp_path / "ds" / "view1" / "frame_0003.png"))
+
+
+MOTION = """HIERARCHY
+ROOT segment0
+{
+  OFFSET 0 0 0
+  CHANNELS 3 Zrotation Yrotation Xrotation
+  JOINT segment1
+  {
+    OFFSET 0 0.5 0
+    CHANNELS 3 Zrotation Yrotation Xrotation
+    End Site
+    {
+      OFFSET 0 0.5 0
+    }
+  }
+}
+MOTION
+Frames: 2
+Frame Time: 0.5
+0 0 0 0 0 0
+0 0 10 0 0 20
+"""
+
+
+@pytest.fixture
+def reads(tmp_path):
+    """A motion (a BVH take on the capsule's names), a joint map, a parts map, a
+    background image: files a render reads besides its model."""
+    from PIL import Image
+
+    (tmp_path / "take.bvh").write_text(MOTION)
+    (tmp_path / "map.json").write_text('{"segment0": "segment0"}')
+    (tmp_path / "parts.json").write_text('{"all": ["segment0"]}')
+    Image.new("RGB", (8, 6), (10, 20, 30)).save(tmp_path / "bg.png")
+    return tmp_path
+
+
+@pytest.mark.parametrize("args, written, what", [
+    (["pose", "--size", S, "--motion", "{d}/take.bvh", "--map", "{d}/map.json",
+      "{d}/map.json"], "map.json", "the pose"),
+    (["export", "--motion", "{d}/take.bvh", "{d}/take.bvh"], "take.bvh", "the motion"),
+    (["export", "--motion", "{d}/take.bvh", "--map", "{d}/map.json", "{d}/x.gltf"],
+     None, None),
+    (["play", "--size", S, "--motion", "{d}/take.bvh", "--frames", "1", "--parts",
+      "{d}/parts.json", "--annotations", "{d}/parts.json", "{d}/out/"], "parts.json",
+     "the parts map"),
+    (["walk", "--size", S, "--frames", "1", "--background", "{d}/bgs", "{d}/bgs"],
+     "bgs/frame_0000.png", "the background images"),
+    (["walk", "--size", S, "--frames", "1", "--background", "{d}/bgs", "{d}/frames/"],
+     None, None),
+])
+def test_outputs_over_the_files_options_read_are_refused(reads, args, written, what):
+    """A motion, a joint map, a parts map and background images are read like the model:
+    no output may write over them (exit 2, one line, nothing written)."""
+    from PIL import Image
+
+    (reads / "bgs").mkdir()
+    Image.new("RGB", (8, 6), (10, 20, 30)).save(reads / "bgs" / "frame_0000.png")
+    before = snapshot(reads)
+    result = run(*(a.format(d=reads) for a in args), "--model", "capsule")
+    if written is None:       # the same options with outputs elsewhere work
+        assert result.exit_code == 0, result.output
+        return
+    assert result.exit_code == 2, result.output
+    line = result.stderr.strip()
+    assert len(line.splitlines()) == 1 and f"is an input of {what}" in line, line
+    assert f"{reads / written}'" in line, line
+    assert snapshot(reads) == before
+
+
+def test_a_batch_line_may_not_write_over_another_lines_motion(reads):
+    from skinrender.batch.manifest import read_manifest
+
+    manifest = reads / "jobs.jsonl"
+    manifest.write_text(
+        '{"command": "play", "model": "capsule", "motion": "take.bvh", "frames": 1, '
+        '"out": "a.gif"}\n'
+        '{"command": "pose", "model": "capsule", "out": "take.bvh.png"}\n'
+        '{"command": "pose", "model": "capsule", "motion": "take.bvh", "map": "map.json", '
+        '"out": "map.json"}\n')
+    jobs, errors = read_manifest(manifest)
+    assert [e.line for e in errors] == [3]
+    assert "is an input of its input" in str(errors[0]) and "map.json" in str(errors[0])
+    assert jobs[0].reads == (str(reads / "take.bvh"),)

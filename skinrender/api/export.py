@@ -70,7 +70,7 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
         skinrender.export(skinrender.load("Fox.glb"), "run.bvh", clip="Run", fps=30)
     """
     from ..output.targets import gltf_writes
-    from .render import model_of, pick_clip
+    from .render import model_of, option_files, pick_clip
 
     path = export_target(out)
     frames, fps, cycles = export_settings(frames, fps, cycles)
@@ -82,7 +82,7 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
         from dataclasses import replace
 
         resolved = resolve_motion(model, motion, motion_clip, map, loader)
-        refuse_inputs(writes, resolved.source)
+        refuse_inputs(writes, resolved.read_from(), *option_files(("the joint map", map)))
         model = replace(model, clips=(resolved.baked(model), *model.clips))
         clip = 0
     if path.suffix.lower() == ".bvh":

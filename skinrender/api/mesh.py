@@ -150,7 +150,8 @@ def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
         joints_rotation=matrix_to_quaternion(rotation_part(joints[:, :3, :3])),
         time=float(time[0]), what=describe_still(model, options, motion), model=model.name,
         method=options.method, inputs=tuple(model.inputs) + (
-            () if motion is None else tuple(motion.source.inputs)))
+            () if motion is None else tuple(motion.source.inputs)) + (
+            (os.fspath(options.map),) if isinstance(options.map, (str, os.PathLike)) else ()))
 
 
 def rotation_part(linear: np.ndarray) -> np.ndarray:

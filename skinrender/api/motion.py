@@ -31,6 +31,12 @@ class Motion:
             return Path(self.source.source).stem
         return self.source_clip.name or self.source.name
 
+    def read_from(self) -> tuple:
+        """(what, files) the motion was read from, for the check that no output writes
+        over them (``api.targets.refuse_inputs``)."""
+        return (f"the motion {self.source.source or self.source.name}",
+                tuple(self.source.inputs))
+
     def key_times(self):
         """(K,) the source clip's key times (a BVH's k x Frame Time)."""
         from ..retarget import key_times
@@ -78,8 +84,9 @@ def check_motion_options(motion, motion_clip, mapping, clip) -> None:
             raise OptionError(tuple(given), "needs motion (another file's motion to play)")
         return
     if clip is not None:
-        raise OptionError(("clip", "motion"), "clip is one of the model's own clips; with "
-                          "motion, motion_clip chooses the motion file's clip")
+        raise OptionError(("clip", "motion"), "exclude each other: a clip is one of the "
+                          "model's own, and the motion file's clip is chosen by "
+                          "motion_clip (--motion-clip)")
     if not (isinstance(motion, (str, os.PathLike)) or hasattr(motion, "skeleton")):
         raise OptionError("motion", f"{motion!r} is not a model or a path")
     if mapping is not None and not isinstance(mapping, (str, os.PathLike, dict)):

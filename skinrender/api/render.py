@@ -65,6 +65,20 @@ class Render:
         self._closed = False
 
     @property
+    def read_from(self) -> list:
+        """What the render reads, for the check that no output writes over it: the
+        model, the motion's model, and the files options name (a joint map, a parts map,
+        the background images), as ``api.targets.refuse_inputs`` takes them."""
+        options = self.options
+        sources = [self.model]
+        if self.motion is not None:
+            sources.append(self.motion.read_from())
+        sources += option_files(("the joint map", options.map), ("the parts map", options.parts))
+        if options.background is not None:
+            sources.append(("the background images", list(options.background.files)))
+        return sources
+
+    @property
     def fps(self):
         return self.info.fps
 
@@ -206,6 +220,13 @@ def view_directions(view, views: int | str | None, seed: int | None = None) -> t
 
     base = VIEW_DIRECTION if view is None else view_direction(*view)
     return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
+
+
+def option_files(*named) -> list:
+    """(what, [path]) for each (what, value) whose value is a file's path (an option that
+    names a file to read), as ``api.targets.refuse_inputs`` takes them."""
+    return [(what, [os.fspath(value)]) for what, value in named
+            if isinstance(value, (str, os.PathLike))]
 
 
 def run_variation(options: RenderOptions):

@@ -242,25 +242,34 @@ _OPTION_NAMES = {"OUT": "out", "'--annotations'": "annotations", "'--coco'": "co
                  "'--report'": "report"}
 
 
-def refuse_inputs(writes, *models) -> None:
-    """An OptionError (the options name one file twice: as a model's, a motion's, and as
-    an output) where an output would write over a file that one of ``models`` was read
-    from: the same file (links followed), or one at the same place."""
+def refuse_inputs(writes, *sources) -> None:
+    """An OptionError (the options name one file twice: as something read and as an
+    output) where an output would write over a file that one of ``sources`` was read
+    from: the same file (links followed), or one at the same place. A source is a Model
+    (its ``inputs``), a PosedMesh (its ``inputs``), or (what, paths): files an option
+    reads, such as ("the joint map", [path])."""
     from ..output.targets import Sequence, input_clash
 
-    for model in models:
-        if model is None:
+    for source in sources:
+        if source is None:
             continue
-        found = input_clash(writes, getattr(model, "inputs", ()))
+        if isinstance(source, tuple):
+            what, inputs = source
+        else:
+            inputs = getattr(source, "inputs", ())
+            what = f"the model {getattr(source, 'source', '')}".rstrip()
+        found = input_clash(writes, inputs)
         if found is None:
             continue
         entry, path, read = found
+        read_path = os.fspath(read)
         how = ""
         if isinstance(entry, Sequence):
             how = f" (named by {entry.pattern!r})"
-        elif os.path.abspath(path) != os.path.abspath(read.path):
-            how = f" (the same file as {read.path})"
-        source = getattr(model, "source", "") or read.path
+        elif os.path.abspath(path) != os.path.abspath(read_path):
+            how = f" (the same file as {read_path})"
+        if what == "the model":        # a PosedMesh: the files it was posed from
+            what = "the pose (one of the files it was read from)"
         raise OptionError(_OPTION_NAMES.get(entry.option, "out"),
-                          f"{os.fspath(path)!r}{how} is an input of the model {source}; "
-                          "choose another name")
+                          f"{os.fspath(path)!r}{how} is an input of {what}; choose another "
+                          "name")

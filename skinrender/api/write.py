@@ -44,7 +44,6 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
     if isinstance(frames, PosedMesh):
         return frames.write(out)
     from .render import Render
-    from .targets import refuse_inputs, writes_of
 
     items, options, still = _frames_and_options(frames, fps)
     if not isinstance(out, Target):
@@ -59,9 +58,7 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
                               flow=False, normals=False, parts=None, coco=False)
         out = frames_target(name, options, crf, annotations, still=still, coco=coco)
     target = out
-    if isinstance(frames, Render):
-        refuse_inputs(writes_of(target), frames.model,
-                      None if frames.motion is None else frames.motion.source)
+
     write_target(items, target, progress)
     return target.path
 
@@ -131,7 +128,14 @@ def _options_like(frame, fps) -> RenderOptions:
 
 
 def write_target(frames, target: Target, progress=None) -> None:
-    """Stream ``frames`` into the checked ``target`` (see ``write``)."""
+    """Stream ``frames`` into the checked ``target`` (see ``write``); a render's output
+    that would write over a file it reads (its model's, its motion's, an option's) is
+    refused first."""
+    from .render import Render
+    from .targets import refuse_inputs, writes_of
+
+    if isinstance(frames, Render):
+        refuse_inputs(writes_of(target), *frames.read_from)
     if target.kind == IMAGE:
         _write_image(frames, target)
         return

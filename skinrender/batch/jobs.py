@@ -23,7 +23,8 @@ class Job:
     output folders the job makes before it runs (:mod:`.folders`); picture: render a
     picture of the output after the job, for the HTML report (:mod:`.pictures`); writes:
     every file and frame pattern it writes (:mod:`..output.targets`), as its command
-    tells them."""
+    tells them; reads: what it reads besides its model (a motion file, a joint or parts
+    map, the background images), resolved."""
 
     line: int
     command: str
@@ -35,6 +36,7 @@ class Job:
     folders: tuple[str, ...] = ()
     picture: bool = False
     writes: tuple = ()
+    reads: tuple[str, ...] = ()
 
 
 @dataclass

@@ -107,9 +107,10 @@ def _inputs_written(path: Path, jobs: list[Job]) -> list[FormatError]:
 
     owned, seen = [], set()
     for job in jobs:
-        if job.model not in seen:
-            seen.add(job.model)
-            owned += [(file, job) for file in model_files(job.model)]
+        for read in (job.model, *job.reads):
+            if read not in seen:
+                seen.add(read)
+                owned += [(file, (job, read)) for file in model_files(read) or read_files(read)]
     inputs = Inputs(owned)
     errors = []
     for job in jobs:
@@ -121,13 +122,29 @@ def _inputs_written(path: Path, jobs: list[Job]) -> list[FormatError]:
     return errors
 
 
-def _input_text(job: Job, entry, written: str, owner: Job) -> str:
+def read_files(path: str) -> list[str]:
+    """The files an option that is no model reads: the file, or a folder's images (a
+    background folder)."""
+    if os.path.isdir(path):
+        from ..errors import SkinrenderError
+        from ..variation.backgrounds import image_files
+
+        try:
+            return [os.fspath(p) for p in image_files(Path(path))]
+        except SkinrenderError:        # the line's own check says what is wrong
+            return []
+    return [path] if os.path.lexists(path) else []
+
+
+def _input_text(job: Job, entry, written: str, owner) -> str:
+    """owner: (the line's Job, what it reads: its model, or another file it names)."""
+    owner, read = owner
     given = _given(job, entry)[1]
     how = "" if os.path.normpath(given) == os.path.normpath(written) else \
         f" (it writes {written})"
-    whose = "its model" if owner.line == job.line else \
-        f"the model of line {owner.line}"
-    return f"{_shown(job, entry)}{how} is an input of {whose} ({owner.model}); choose " \
+    what = "model" if read == owner.model else "input"
+    whose = f"its {what}" if owner.line == job.line else f"the {what} of line {owner.line}"
+    return f"{_shown(job, entry)}{how} is an input of {whose} ({read}); choose " \
            "another name"
 
 
@@ -185,13 +202,15 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
         if isinstance(options.get(key), str):
             options[key] = os.path.join(folder, options[key])
     annotations = options.get("annotations")
+    reads = tuple(options[key] for key in MODEL_PATHS[1:] + READ_PATHS
+                  if isinstance(options.get(key), str))
     out = os.path.join(folder, out)
     args = [*option_args(name, options), "--", out]
     return Job(line=number, command=name, args=tuple(args), out=out,
                model=str(options.get("model", NO_MODEL_DEFAULT)),
                annotations=annotations if isinstance(annotations, str) else None,
                by_view=options.get("views") is not None,
-               folders=folders_to_make(written, folder))
+               folders=folders_to_make(written, folder), reads=reads)
 
 
 def _no_constant(name: str):

@@ -53,6 +53,12 @@ class FiniteFloat(click.FloatRange):
             self.fail(f"{value!r} is not a finite number", param, ctx)
         return number
 
+    def _describe_range(self) -> str:
+        """No range at all shows none (click would show "x<=None")."""
+        if self.min is None and self.max is None:
+            return ""
+        return super()._describe_range()
+
 
 def model_option(f):
     return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
@@ -188,7 +194,7 @@ def load(model_name: str, writes: tuple = (), motion: bool = False):
     model = load_model(model_name)
     from ..api.targets import refuse_inputs
 
-    refuse_inputs(writes, model)
+    refuse_inputs(writes, (f"the motion {model.source}", model.inputs) if motion else model)
     from ..gltf.loader import BONES_NOTICE
 
     for notice in model.notices:
