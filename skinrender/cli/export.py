@@ -47,12 +47,17 @@ def export_command(model_name, frames, fps, cycles, clip_key, motion, motion_cli
     check_motion_options(motion, motion_clip, map_path, clip_key)
     writes = gltf_writes(path)
     model = load(model_name, writes)
-    if model.kind != "folder" and not out.lower().endswith(".bvh"):
-        given = [f"--{name}" for name in WALK_OPTIONS if _given(name)]
+    bvh = out.lower().endswith(".bvh")
+    if model.kind != "folder" or bvh:
+        # A BVH takes a clip's keys (or frames at --fps); a glTF source keeps its clips.
+        given = [f"--{name}" for name in WALK_OPTIONS if _given(name) and
+                 not (bvh and name == "fps")]
         if given:
             verb = "applies" if len(given) == 1 else "apply"
+            why = "a .bvh is one clip, at its keys or at --fps" if bvh else \
+                "a glTF file is exported with its own clips"
             click.echo(f"skinrender: note: {model.source}: {' and '.join(given)} {verb} to "
-                       "model folders; a glTF file is exported with its own clips", err=True)
+                       f"model folders; {why}", err=True)
     export(model, out, frames=frames, fps=fps if _given("fps") else None, cycles=cycles,
            clip=clip_key, motion=motion, motion_clip=motion_clip, map=map_path,
            loader=motion_loader(writes))
