@@ -115,9 +115,9 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
             walk = None if parameters is None else parameters(times)
             for i in range(len(chunk)):
                 k = int(chunk[i])
-                parts = poser.pose_frame(world, pose, i)
-                if window is not None:
-                    window.keep_posed(k, parts)
+                # With flow, the window poses each frame once: as the last one's
+                # neighbour, then as this one (the same vertices as the batch's).
+                parts = poser.pose_frame(world, pose, i) if window is None else window.posed(k)
                 if renderer is None:
                     floor = shot_floor(shot, poser, cameras) if view.floor else None
                     renderer = make_renderer(model, view, floor)

@@ -200,7 +200,6 @@ def dance(rig: Rig, seconds: float = 2.0, fps: float = 30.0, walk: float = 0.6) 
     and twists; arms swing down and forwards, elbows and knees flex the anatomical way
     (elbows about the upper arm's -y on the left, knees about +x), wrists, ankles, head
     move a little. The first key is the rest pose. Returns a LINEAR KeyframeClip."""
-    skeleton = rig.model.skeleton
     times = np.arange(int(round(seconds * fps)) + 1) / fps
     phase = 2 * np.pi * times / seconds
     ramp = np.minimum(times / 0.3, 1.0)                 # from the rest pose at time 0

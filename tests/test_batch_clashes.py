@@ -78,7 +78,7 @@ def test_an_exports_bin_and_dataset_files_clash_with_other_lines(place):
     for made in (False, True):
         if made:
             (place / "fr" / "view1").mkdir(parents=True)
-        found = refusals(place / "jobs.jsonl")
+        found = refusals(path)
         assert found[3] == f"out {str(place / 'loop/e.GLTF')!r} is also an output of line " \
                            f"1 (both write {place / 'e.bin'})"       # their buffers
         assert found[5] == f"out {str(place / 'fr/view1/frame_%d_mask.png')!r} is also an " \

@@ -148,3 +148,44 @@ def test_flow_is_the_same_bytes_run_to_run(fish):
     first = flow_image(here.samples, there.posed, there.camera)
     assert first.dtype == np.float32 and first.shape == (120, 160, 2)
     assert first.tobytes() == flow_image(again.samples, there.posed, there.camera).tobytes()
+
+
+@pytest.fixture(scope="module")
+def rendered_fish():
+    """The fish's frames as skinrender.render gives them (its flow from the GPU's surface
+    pass), and the same frames rendered without flow."""
+    import skinrender
+    options = dict(clip=0, size=(160, 120), camera="orbit", backend="osmesa", frames=14)
+    with_flow = list(skinrender.render("fish", flow=True, mask=True, **options))
+    without = list(skinrender.render("fish", **options))
+    return with_flow, without
+
+
+def test_the_rendered_flow_warps_the_next_frame_onto_the_frame(rendered_fish):
+    """What a user gets: frame k + 1 warped through frame k's flow_forward is frame k
+    (within a quarter of the difference of the two frames), and frame k + 1 warped back
+    through its flow_backward lands where frame k's forward flow came from."""
+    frames, _ = rendered_fish
+    for k in (2, 9):
+        here, there = frames[k], frames[k + 1]
+        surface = here.mask
+        assert not here.flow_forward[~surface].any() and np.isfinite(here.flow_forward).all()
+        u, v = pixel_grid(surface.shape)
+        tu, tv = u + here.flow_forward[..., 0], v + here.flow_forward[..., 1]
+        landed = surface & all_four_covered(there.mask, tu, tv)
+        assert landed.sum() > 0.8 * surface.sum()
+        warped = bilinear(there.image, tu, tv)
+        with_flow = np.abs(warped - here.image)[landed].mean()
+        without = np.abs(there.image.astype(float) - here.image)[surface].mean()
+        assert without > 20 and with_flow < 0.25 * without, (k, with_flow, without)
+        miss = np.linalg.norm(here.flow_forward + bilinear(there.flow_backward, tu, tv),
+                              axis=-1)[landed]
+        assert (miss < 0.5).mean() > 0.95
+
+
+def test_asking_for_flow_leaves_the_images_as_they_are(rendered_fish):
+    with_flow, without = rendered_fish
+    assert len(with_flow) == len(without) == 14
+    for a, b in zip(with_flow, without):
+        assert np.array_equal(a.image, b.image)
+        assert b.flow_forward is None

@@ -47,7 +47,25 @@ class GroundTruth:
     def compute(self, posed, camera_pose: np.ndarray, previous=None, following=None) -> FrameTruth:
         """The frame just rendered (``posed``, seen from ``camera_pose``); with flow,
         ``previous`` and ``following`` are the neighbour frames of the same view, each
-        (PosedParts, (4, 4) camera pose) (:class:`.flow.PoseWindow` gives them)."""
+        (PosedParts, (4, 4) camera pose) (:class:`.flow.PoseWindow` gives them). Computed
+        on the GPU, where the rasterizer interpolates the surface
+        (``Renderer.surface``); :meth:`exact` computes the same in float64 on the CPU."""
+        if not self.wanted:
+            return FrameTruth()
+        if self.flow and (previous is None or following is None):
+            raise ValueError("flow needs the previous and the following frame")
+        read = self.renderer.surface(posed, previous if self.flow else None,
+                                     following if self.flow else None, normals=self.normals,
+                                     triangles=self.parts is not None)
+        return FrameTruth(
+            flow_forward=read.get("forward"), flow_backward=read.get("backward"),
+            normals=read.get("normals"),
+            parts=None if self.parts is None else self.parts.of_triangles(read["triangles"]))
+
+    def exact(self, posed, camera_pose: np.ndarray, previous=None, following=None) -> FrameTruth:
+        """What :meth:`compute` gives, computed on the CPU in float64 from the triangle
+        pass and the ray through each pixel's centre (:mod:`.surface`): the reference the
+        GPU's is checked against."""
         if not self.wanted:
             return FrameTruth()
         samples = sample_surface(self.renderer.triangles(), self.table, posed, camera_pose)

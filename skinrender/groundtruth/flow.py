@@ -69,14 +69,6 @@ class PoseWindow:
         self.poser, self.clip, self.timeline, self.keep = poser, clip, timeline, keep
         self._posed: OrderedDict[int, list] = OrderedDict()
 
-    def keep_posed(self, frame: int, parts: list) -> None:
-        """Keep frame ``frame``'s PosedParts, posed elsewhere (the frame loop's batch), so
-        that its neighbours' flow does not pose it again."""
-        self._posed[frame] = parts
-        self._posed.move_to_end(frame)
-        while len(self._posed) > self.keep:
-            self._posed.popitem(last=False)
-
     def posed(self, frame: int) -> list:
         """Frame ``frame``'s PosedParts."""
         if frame in self._posed:

@@ -48,6 +48,13 @@ class PartLabels:
         labels = self.triangle_part.take(samples.triangles) + 1
         return samples.image(labels, dtype=self.dtype)
 
+    def of_triangles(self, ids: np.ndarray) -> np.ndarray:
+        """(H, W) labels of a frame's (H, W) triangle ids (0: no surface, else 1 + the
+        triangle, as the triangle pass reads them): 0 where no surface, else 1 + the
+        part."""
+        table = np.concatenate([[0], self.triangle_part + 1]).astype(self.dtype)
+        return table.take(ids)
+
 
 def heaviest_joints(model, part) -> np.ndarray:
     """(F,) for each triangle of a skinned MeshPart, the index (into ``model.joints``) of

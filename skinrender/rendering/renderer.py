@@ -19,6 +19,7 @@ from .floor import FLOOR, Floor, floor_mesh
 from .lights import (HEADLIGHT, Lighting, check_relightable, direction_to, light_pose,
                      pyrender_light, relight)
 from .parts import DrawPart, PartBuffer, Textures, pyrender_material, texture_limit
+from .passes import ModelPasses
 from .shadows import SHADOW_DEFINES, KeyShadow, shadow_program
 from .supersample import Downsampler, single_sampled
 
@@ -114,7 +115,7 @@ def in_order_added(scene) -> None:
             setattr(scene, name, InsertionOrdered(current))
 
 
-class Renderer:
+class Renderer(ModelPasses):
     """One offscreen context and scene per run; each frame only uploads new vertex data.
 
     parts: the DrawParts, in draw order; size: (width, height) of the frames returned.
@@ -139,7 +140,6 @@ class Renderer:
     surface back.
     """
 
-    _triangle_pass = None       # made at the first triangles()
     _background = None          # (H, W, 3) uint8 at render_size, or None: white
 
     def __init__(self, parts: list[DrawPart], size: tuple[int, int], backend: str = "auto",
@@ -322,50 +322,6 @@ class Renderer:
             color = composite(color, self._background)
         return self._downsample(color) if supersample else color
 
-    def depth(self, back: bool = False) -> np.ndarray:
-        """The camera-plane distance (z in camera coordinates, scene units) of the model's
-        nearest surface at each pixel centre, as uploaded last: (H, W) float32 at the
-        output size, 0 where no part is. ``back``: the nearest back-facing surface instead
-        (see :mod:`.depth`). Only the model's parts are drawn, nothing else in the scene."""
-        with stopping.deferred(), self._memory_errors():
-            from OpenGL import GL
-
-            from .depth import DepthPass, linear_depth
-
-            self._renderer._platform.make_current()
-            if self._depth_pass is None:
-                self._depth_pass = DepthPass(GL, (self.width, self.height))
-            frame = self._frame
-            buffer = self._depth_pass.draw([b.primitive for b in self._buffers],
-                                           [p.cull for p in self.parts],
-                                           self._clip_from_draw(), back)
-        return linear_depth(buffer, frame.near, frame.far, frame.unit)
-
-    def triangles(self) -> np.ndarray:
-        """Which triangle of the model the camera sees at each pixel centre, as uploaded
-        last: (H, W) uint32 at the output size, 0 where no part is, else 1 + the
-        triangle's index in the draw order (the parts in turn, each part's faces in
-        order: :func:`.triangles.triangle_offsets`). Drawn as the depth pass draws, so it
-        covers exactly the pixels where depth() is above 0."""
-        with stopping.deferred(), self._memory_errors():
-            from OpenGL import GL
-
-            from .triangles import TrianglePass, triangle_offsets
-
-            self._renderer._platform.make_current()
-            if self._triangle_pass is None:
-                self._triangle_pass = TrianglePass(GL, (self.width, self.height))
-            return self._triangle_pass.draw(
-                [b.primitive for b in self._buffers], [p.cull for p in self.parts],
-                triangle_offsets([len(p.faces) for p in self.parts]), self._clip_from_draw())
-
-    def _clip_from_draw(self) -> np.ndarray:
-        """(4, 4) the projection times the view matrix of the last upload, in draw
-        coordinates, at the output size."""
-        camera = self._camera.camera
-        return camera.get_projection_matrix(self.width, self.height) \
-            @ np.linalg.inv(self._frame.pose)
-
     @contextlib.contextmanager
     def _memory_errors(self, size: tuple[int, int] | None = None):
         """OpenGL's out-of-memory errors as a MemoryError that says what did not fit."""
@@ -434,14 +390,7 @@ class Renderer:
             return
         if getattr(self, "_renderer", None) is not None:
             with stopping.deferred():
-                if self._depth_pass is not None:
-                    self._renderer._platform.make_current()
-                    self._depth_pass.delete()
-                    self._depth_pass = None
-                if self._triangle_pass is not None:
-                    self._renderer._platform.make_current()
-                    self._triangle_pass.delete()
-                    self._triangle_pass = None
+                self._delete_passes()
                 contexts.release(self._renderer)
             self._renderer = None
 

@@ -1,0 +1,115 @@
+"""What a renderer reads back of the model's surface beside the colour, each from a pass
+that draws the model's parts alone, as uploaded last, at the output's size: the depth
+(:mod:`.depth`), the triangle seen at each pixel (:mod:`.triangles`), and the flow,
+normals and triangles computed on the GPU (:mod:`.surface_pass`). A mixin of
+:class:`.renderer.Renderer`: the passes are made at their first use and deleted with it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import stopping
+
+
+class ModelPasses:
+    """The model-only passes of a Renderer (which owns ``_renderer``, ``_buffers``,
+    ``parts``, ``_frame``, ``_camera``, ``_pose``, ``width``, ``height``)."""
+
+    _depth_pass = None
+    _triangle_pass = None
+    _surface_passes: dict | None = None
+
+    def depth(self, back: bool = False) -> np.ndarray:
+        """The camera-plane distance (z in camera coordinates, scene units) of the model's
+        nearest surface at each pixel centre, as uploaded last: (H, W) float32 at the
+        output size, 0 where no part is. ``back``: the nearest back-facing surface instead
+        (see :mod:`.depth`). Only the model's parts are drawn, nothing else in the scene."""
+        with stopping.deferred(), self._memory_errors():
+            from OpenGL import GL
+
+            from .depth import DepthPass, linear_depth
+
+            self._renderer._platform.make_current()
+            if self._depth_pass is None:
+                self._depth_pass = DepthPass(GL, (self.width, self.height))
+            frame = self._frame
+            buffer = self._depth_pass.draw([b.primitive for b in self._buffers],
+                                           [p.cull for p in self.parts],
+                                           self._clip_from_draw(), back)
+        return linear_depth(buffer, frame.near, frame.far, frame.unit)
+
+    def triangles(self) -> np.ndarray:
+        """Which triangle of the model the camera sees at each pixel centre, as uploaded
+        last: (H, W) uint32 at the output size, 0 where no part is, else 1 + the
+        triangle's index in the draw order (the parts in turn, each part's faces in
+        order: :func:`.triangles.triangle_offsets`). Drawn as the depth pass draws, so it
+        covers exactly the pixels where depth() is above 0."""
+        with stopping.deferred(), self._memory_errors():
+            from OpenGL import GL
+
+            from .triangles import TrianglePass, triangle_offsets
+
+            self._renderer._platform.make_current()
+            if self._triangle_pass is None:
+                self._triangle_pass = TrianglePass(GL, (self.width, self.height))
+            return self._triangle_pass.draw(
+                [b.primitive for b in self._buffers], [p.cull for p in self.parts],
+                triangle_offsets([len(p.faces) for p in self.parts]), self._clip_from_draw())
+
+    def surface(self, posed, previous=None, following=None, normals: bool = False,
+                triangles: bool = False) -> dict[str, np.ndarray]:
+        """The flow, normals and triangles of the model as uploaded last, from the GPU
+        (:mod:`.surface_pass`): ``posed``, the PosedParts drawn; ``previous`` and
+        ``following`` (for the flow), each the neighbour frame's (PosedParts, (4, 4)
+        camera pose); ``normals``, ``triangles``: whether to read them. Returns what was
+        asked of "forward", "backward" (H, W, 2), "normals" (H, W, 3) float32 and
+        "triangles" (H, W) uint32, top row first, 0 where no surface."""
+        from ..annotations import intrinsics, world_to_camera
+        from .surface_pass import ROW_FLOATS, SurfacePass
+        from .triangles import triangle_offsets
+
+        outputs = (("forward", "backward") if previous is not None else ()) \
+            + (("normals",) if normals else ()) + (("triangles",) if triangles else ())
+        flows = [] if previous is None else [
+            (neighbour, world_to_camera(pose)) for neighbour, pose in (previous, following)]
+        turn = world_to_camera(self._pose)[:3, :3]
+        firsts = triangle_offsets([len(p.faces) for p in self.parts])
+        parts = []
+        for part, buffer, now, first, index in zip(self.parts, self._buffers, posed, firsts,
+                                                   range(len(posed))):
+            corners = np.asarray(part.faces).reshape(-1) if part.flat else None
+            rows = np.zeros((len(buffer.data), ROW_FLOATS), dtype=np.float32)
+            for k, (neighbour, to_cam) in enumerate(flows):
+                points = neighbour[index].vertices
+                points = points if corners is None else points[corners]
+                rows[:, 3 * k:3 * k + 3] = points @ to_cam[:3, :3].T + to_cam[:3, 3]
+            if normals:
+                shading = np.repeat(now.face_normals, 3, axis=0) if part.flat else now.normals
+                rows[:, 6:9] = shading @ turn.T
+            parts.append((buffer.primitive, buffer.data.shape[1] * 4, rows, part.cull, first))
+        with stopping.deferred(), self._memory_errors():
+            from OpenGL import GL
+
+            self._renderer._platform.make_current()
+            passes = self._surface_passes = self._surface_passes or {}
+            if outputs not in passes:
+                passes[outputs] = SurfacePass(GL, (self.width, self.height), outputs)
+            return passes[outputs].draw(parts, self._clip_from_draw(),
+                                        intrinsics((self.width, self.height)))
+
+    def _clip_from_draw(self) -> np.ndarray:
+        """(4, 4) the projection times the view matrix of the last upload, in draw
+        coordinates, at the output size."""
+        camera = self._camera.camera
+        return camera.get_projection_matrix(self.width, self.height) \
+            @ np.linalg.inv(self._frame.pose)
+
+    def _delete_passes(self) -> None:
+        """Delete the passes made (in this renderer's context)."""
+        made = [self._depth_pass, self._triangle_pass, *(self._surface_passes or {}).values()]
+        if any(p is not None for p in made):
+            self._renderer._platform.make_current()
+        for made_pass in made:
+            if made_pass is not None:
+                made_pass.delete()
+        self._depth_pass = self._triangle_pass = self._surface_passes = None
