@@ -1,9 +1,10 @@
-"""The ground truth's rows of `make bench`: per frame at 800x600, for the ogre's walk and
-the Fox's Run under an orbit (when the corpus is there), what the triangle pass, the
-surface sampling, the two flows, the normals and the parts cost, each with writing its
-file to disk, against a PNG frame: the whole PNG run of the same shot (as the command
-writes it: posing, rendering, encoding, files) divided by its frames, as the README's
-"PNG walk, plain" row. Also runs alone:
+"""The ground truth's rows of `make bench`: at 800x600, for the ogre's walk and the Fox's
+Run under an orbit (when the corpus is there), what --flow, --normals and --parts each add
+to a PNG frame, measured as a user meets it: the whole PNG-frames run (posing, rendering,
+encoding, files written, as ``skinrender.write(skinrender.render(...), folder)`` does it,
+which is what the commands call) with and without the option, per frame; and beside it
+what the surface pass itself costs (the GPU pass and its readback, for each output alone)
+and the peak memory of 20 and 100 frames. Also runs alone:
 
     python scripts/bench_groundtruth.py [--frames 30]
 """
@@ -12,193 +13,127 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-import skinrender  # noqa: E402,F401  (one BLAS thread before numpy loads)
+import skinrender  # noqa: E402  (one BLAS thread before numpy loads)
 
-from bench_common import SIZE, machine  # noqa: E402
+from bench_common import SIZE, machine, timed_process  # noqa: E402
 
 FOX = ROOT.parent / "shared" / "corpus" / "gltf" / "Fox.glb"
+OPTIONS = {"plain": {}, "flow": {"flow": True}, "normals": {"normals": True},
+           "parts": {"parts": True},
+           "all three": {"flow": True, "normals": True, "parts": True}}
 
 
-def shots(frames: int) -> dict:
-    """The shots timed: the ogre's walk, the Fox's Run under an orbit."""
-    from skinrender.loading import load_model
-    from skinrender.looks import View
-    from skinrender.pipeline import play_shot, walk_shot
-
+def shots() -> dict:
+    """name -> (Model, the render() options of its shot)."""
     out = {}
     ogre = ROOT / "assets" / "ogre"
     if (ogre / "mesh.obj").exists():
-        model = load_model(ogre)
-        out["ogre"] = (model, walk_shot(model, frames, 1.0, View(SIZE)))
+        out["ogre"] = (skinrender.load(ogre), {})
     if FOX.exists():
-        model = load_model(FOX)
-        out["fox"] = (model, play_shot(model, model.clip("Run"), View(SIZE, orbit=True)))
+        out["fox"] = (skinrender.load(FOX), {"clip": "Run", "camera": "orbit"})
     return out
 
 
-def png_frame_ms(shot, frames: int, repeat: int = 2) -> float:
-    """Wall ms per frame of the PNG run of ``shot`` (the best of ``repeat``)."""
-    import tempfile
+def run_ms(model, shot: dict, options: dict, frames: int, folder: Path) -> float:
+    """Wall ms per frame of one PNG-frames run into ``folder``."""
+    start = time.perf_counter()
+    skinrender.write(skinrender.render(model, size=SIZE, frames=frames, **shot, **options),
+                     folder)
+    return (time.perf_counter() - start) * 1e3 / frames
 
-    from skinrender.cli.render import write_animation
 
-    best = float("inf")
+def added(model, shot: dict, frames: int, repeat: int = 3) -> dict:
+    """Best ms per frame of each run of OPTIONS (interleaved, so that a slower minute of
+    the machine falls on all of them), and each option's share of the plain run."""
+    best = {name: float("inf") for name in OPTIONS}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
-            start = time.perf_counter()
-            write_animation(shot, Path(tmp) / f"run{i}", 30, quiet=True)
-            best = min(best, (time.perf_counter() - start) * 1e3 / frames)
-    return best
+            for name, options in OPTIONS.items():
+                ms = run_ms(model, shot, options, frames, Path(tmp) / f"{name}{i}")
+                best[name] = min(best[name], ms)
+    plain = best["plain"]
+    return {"frame_ms": best,
+            "added_share": {name: (ms - plain) / plain for name, ms in best.items()
+                            if name != "plain"}}
 
 
-def frame_costs(model, shot, frames: int) -> dict:
-    """Median ms per frame of each stage, in one loop (stages one after another), and
-    the PNG frame they are compared with."""
-    import tempfile
+def surface_pass_ms(model, shot: dict, frames: int) -> dict:
+    """Median ms of the surface pass alone on the shot's frames (draw + readback), for
+    the flow, the normals and the triangles (the parts) each asked alone."""
     import numpy as np
-    from PIL import Image
 
-    from skinrender.groundtruth.flow import PoseWindow, flow_image
-    from skinrender.groundtruth.normals import normals_image
-    from skinrender.groundtruth.parts import default_parts, write_labels
-    from skinrender.groundtruth.surface import SurfaceTable, sample_surface
-    from skinrender.looks import make_renderer
+    from skinrender.groundtruth.flow import PoseWindow
+    from skinrender.looks import View, make_renderer
+    from skinrender.pipeline import play_shot, walk_shot
     from skinrender.posing import Poser
 
+    view = View(SIZE, orbit=shot.get("camera") == "orbit")
+    built = (play_shot(model, model.clip(shot["clip"]), view) if "clip" in shot
+             else walk_shot(model, frames, 1.0, view))
     poser = Poser(model)
-    camera = shot.framed_camera(poser)
-    window = PoseWindow(poser, shot.clip, shot.timeline)
-    labels = default_parts(model)
-    folder = Path(tempfile.mkdtemp())
-    stages = {name: [] for name in ("posing", "render", "png", "triangles", "sampling",
-                                    "flow", "flow_files", "normals", "normals_file",
-                                    "parts", "parts_file")}
-    covered = []
-
-    def save_npy(array, name):
-        with open(folder / name, "wb") as f:
-            np.save(f, array)
-
-    with make_renderer(model, shot.view) as renderer:
-        table = SurfaceTable.of(renderer.parts, model)
+    camera = built.framed_camera(poser)
+    window = PoseWindow(poser, built.clip, built.timeline)
+    asks = {"flow": {}, "normals": {"normals": True}, "triangles": {"triangles": True}}
+    times = {name: [] for name in asks}
+    with make_renderer(model, built.view) as renderer:
         for k in range(frames):
-            times = [time.perf_counter()]
+            renderer.set_camera(window.camera(camera, k))
             posed = window.posed(k)
-            following = window.posed(k + 1)     # posed again next frame: from the window
-            times.append(time.perf_counter())
-            pose = window.camera(camera, k)
-            renderer.set_camera(pose)
-            image = renderer.render(posed)
-            times.append(time.perf_counter())
-            Image.fromarray(image).save(folder / "frame.png", format="PNG", compress_level=1)
-            times.append(time.perf_counter())
-            ids = renderer.triangles()
-            times.append(time.perf_counter())
-            samples = sample_surface(ids, table, posed, pose)
-            times.append(time.perf_counter())
-            forward = flow_image(samples, following, window.camera(camera, k + 1))
-            backward = flow_image(samples, window.posed(k - 1), window.camera(camera, k - 1))
-            times.append(time.perf_counter())
-            save_npy(forward, "forward.npy")
-            save_npy(backward, "backward.npy")
-            times.append(time.perf_counter())
-            normals = normals_image(samples, table, posed)
-            times.append(time.perf_counter())
-            save_npy(normals, "normals.npy")
-            times.append(time.perf_counter())
-            parts = labels.image(samples)
-            times.append(time.perf_counter())
-            write_labels(folder / "parts.png", parts)
-            times.append(time.perf_counter())
-            for name, seconds in zip(stages, np.diff(times)):
-                stages[name].append(seconds)
-            covered.append(len(samples.pixels))
-    ms = {name: float(np.median(values[1:])) * 1e3 for name, values in stages.items()}
-    for file in folder.iterdir():
-        file.unlink()
-    folder.rmdir()
-    png = png_frame_ms(shot, frames)
-    shared = ms["triangles"] + ms["sampling"]
-    added = {"flow": shared + ms["flow"] + ms["flow_files"],
-             "normals": shared + ms["normals"] + ms["normals_file"],
-             "parts": shared + ms["parts"] + ms["parts_file"]}
-    added["all three"] = shared + sum(ms[k] for k in ("flow", "flow_files", "normals",
-                                                       "normals_file", "parts", "parts_file"))
-    return {"ms": ms, "png_frame_ms": png, "added_ms": added,
-            "added_share": {k: v / png for k, v in added.items()},
-            "covered_pixels": int(np.median(covered)), "triangles": int(len(table.faces))}
+            renderer.render(posed)
+            for name, ask in asks.items():
+                neighbours = ((window.posed(k - 1), window.camera(camera, k - 1)),
+                              (window.posed(k + 1), window.camera(camera, k + 1))) \
+                    if name == "flow" else (None, None)
+                start = time.perf_counter()
+                renderer.surface(posed, *neighbours, **ask)
+                times[name].append(time.perf_counter() - start)
+    return {name: float(np.median(values[1:])) * 1e3 for name, values in times.items()}
 
 
 def numbers(frames: int = 30) -> dict:
-    out = {name: frame_costs(model, shot, frames) for name, (model, shot) in shots(frames).items()}
+    out = {}
+    for name, (model, shot) in shots().items():
+        out[name] = added(model, shot, frames)
+        out[name]["surface_pass_ms"] = surface_pass_ms(model, shot, frames)
     if "ogre" in out:
         out["ogre"]["memory"] = memory(ROOT / "assets" / "ogre")
     return out
 
 
 def loop(model: str, frames: int, out: str) -> None:
-    """A child's run: every frame of a walk with its flow, normals and parts, written."""
-    from skinrender.groundtruth.files import GroundTruth
-    from skinrender.groundtruth.flow import PoseWindow
-    from skinrender.groundtruth.parts import default_parts
-    from skinrender.loading import load_model
-    from skinrender.looks import View, make_renderer
-    from skinrender.pipeline import walk_shot
-    from skinrender.posing import Poser
-
-    model = load_model(model)
-    shot = walk_shot(model, frames, 1.0, View((400, 300)))
-    poser = Poser(model)
-    camera = shot.framed_camera(poser)
-    window = PoseWindow(poser, shot.clip, shot.timeline)
-    with make_renderer(model, shot.view) as renderer:
-        truth = GroundTruth(model, renderer, flow=True, normals=True,
-                            parts=default_parts(model))
-        for k in range(frames):
-            pose = window.camera(camera, k)
-            renderer.set_camera(pose)
-            renderer.render(window.posed(k))
-            truth.compute(window.posed(k), pose,
-                          (window.posed(k - 1), window.camera(camera, k - 1)),
-                          (window.posed(k + 1), window.camera(camera, k + 1))).write(
-                f"{out}/frame_{k % 4}")
+    """A child's run: a walk at 400x300 with its flow, normals and parts, written."""
+    skinrender.write(skinrender.render(model, size=(400, 300), frames=frames, flow=True,
+                                       normals=True, parts=True), out)
 
 
 def memory(folder: Path) -> dict:
     """Peak RSS (MB) of 20- and 100-frame runs of :func:`loop` at 400x300."""
-    import tempfile
-
-    from bench_common import timed_process
-
     rss = {}
     with tempfile.TemporaryDirectory() as tmp:
         for frames in (20, 100):
             rss[frames] = timed_process([sys.executable, __file__, "--loop", str(folder),
-                                         str(frames), tmp])[1] / 1024
+                                         str(frames), f"{tmp}/run{frames}"])[1] / 1024
     return {"peak_rss_20_mb": rss[20], "peak_rss_100_mb": rss[100]}
 
 
 def table(results: dict) -> str:
     names = list(results)
-    rows = [("triangles / covered pixels", lambda r: f"{r['triangles']} / {r['covered_pixels']}"),
-            ("PNG frame (the PNG run / frames), ms", lambda r: f"{r['png_frame_ms']:.1f}")]
-    for stage, label in (("posing", "posing one frame (a neighbour, if not kept)"),
-                         ("render", "upload + render + readback"), ("png", "PNG file"),
-                         ("triangles", "triangle pass"), ("sampling", "surface sampling"),
-                         ("flow", "flow, forward + backward"), ("flow_files", "flow .npy x2"),
-                         ("normals", "normals"), ("normals_file", "normals .npy"),
-                         ("parts", "parts"), ("parts_file", "parts .png")):
-        rows.append((f"{label}, ms", lambda r, s=stage: f"{r['ms'][s]:.2f}"))
+    rows = [("PNG frames, plain, ms a frame", lambda r: f"{r['frame_ms']['plain']:.1f}")]
     for what in ("flow", "normals", "parts", "all three"):
-        rows.append((f"--{what} adds, ms (share of a PNG frame)" if what != "all three" else
-                     "all three add, ms (share)",
-                     lambda r, w=what: f"{r['added_ms'][w]:.1f} "
-                                       f"({100 * r['added_share'][w]:.0f} %)"))
+        label = f"with --{what}" if what != "all three" else "with all three"
+        rows.append((f"{label}, ms a frame (added)",
+                     lambda r, w=what: f"{r['frame_ms'][w]:.1f} "
+                                       f"(+{100 * r['added_share'][w]:.0f} %)"))
+    for what, label in (("flow", "flow, forward + backward"), ("normals", "normals"),
+                        ("triangles", "triangles (for the parts)")):
+        rows.append((f"surface pass for {label}, ms",
+                     lambda r, w=what: f"{r['surface_pass_ms'][w]:.1f}"))
     lines = ["| ground truth, 800x600 | " + " | ".join(names) + " |",
              "|---|" + "---|" * len(names)]
     lines += [f"| {label} | " + " | ".join(cell(results[n]) for n in names) + " |"
