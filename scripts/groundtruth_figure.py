@@ -4,14 +4,13 @@ labels side by side.
 
     python scripts/groundtruth_figure.py [--model ogre] [--frame 5] [--cli] [OUT.png]
 
-By default the frame and its ground truth are computed here through skinrender's Python
-functions (the renderer's triangle pass and :mod:`skinrender.groundtruth`), as the
-dataset command computes them. With --cli it runs the command instead,
+By default the frame and its ground truth come from ``skinrender.render`` in this
+process. With --cli it runs the dataset command instead,
 
     skinrender walk --frames 24 --size 320x240 --flow --normals --parts
                     --annotations ann.json OUT/
 
-and draws from the files it wrote (for when those options exist).
+and draws from the files it wrote (the same picture).
 
 Normals are drawn as normal maps are: RGB = (x, -y, -z) / 2 + 1/2 of the OpenCV camera
 coordinates, so that a surface facing the camera is lavender blue, one facing right
@@ -39,31 +38,14 @@ FRAMES = 24
 
 
 def from_python(model_name: str, frame: int) -> dict:
-    """The frame and its ground truth, computed in this process."""
-    from skinrender.groundtruth.files import GroundTruth
-    from skinrender.groundtruth.flow import PoseWindow
-    from skinrender.groundtruth.parts import default_parts
-    from skinrender.loading import load_model
-    from skinrender.looks import View, make_renderer
-    from skinrender.pipeline import walk_shot
-    from skinrender.posing import Poser
+    """The frame and its ground truth, as ``skinrender.render`` gives them."""
+    import skinrender
 
-    model = load_model(model_name)
-    shot = walk_shot(model, FRAMES, 1.0, View(SIZE))
-    poser = Poser(model)
-    camera = shot.framed_camera(poser)
-    window = PoseWindow(poser, shot.clip, shot.timeline)
-    with make_renderer(model, shot.view) as renderer:
-        labels = default_parts(model)
-        truth = GroundTruth(model, renderer, flow=True, normals=True, parts=labels)
-        pose = window.camera(camera, frame)
-        renderer.set_camera(pose)
-        image = renderer.render(window.posed(frame))
-        got = truth.compute(window.posed(frame), pose,
-                            (window.posed(frame - 1), window.camera(camera, frame - 1)),
-                            (window.posed(frame + 1), window.camera(camera, frame + 1)))
-    return {"image": image, "flow": got.flow_forward, "normals": got.normals,
-            "parts": got.parts, "part_names": labels.names}
+    render = skinrender.render(model_name, frames=FRAMES, size=SIZE, flow=True,
+                               normals=True, parts=True)
+    got = next(f for f in render if f.index == frame)
+    return {"image": got.image, "flow": got.flow_forward, "normals": got.normals,
+            "parts": got.parts, "part_names": got.info.part_names}
 
 
 def from_cli(model_name: str, frame: int, folder: Path) -> dict:
