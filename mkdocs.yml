@@ -59,7 +59,9 @@ nav:
   - Pictures:
       - Colours, floor, light, smooth edges: looks.md
       - Skinning methods and diagnostic views: views.md
-  - Datasets: datasets.md
+  - Datasets:
+      - Depth, masks, joints, flow, normals, parts: datasets.md
+      - The COCO keypoint file: formats/coco.md
   - Motion from another file: motion.md
   - Models:
       - The bundled models: models.md

@@ -2,9 +2,10 @@
 Run under an orbit (when the corpus is there), what --flow, --normals and --parts each add
 to a PNG frame, measured as a user meets it: the whole PNG-frames run (posing, rendering,
 encoding, files written, as ``skinrender.write(skinrender.render(...), folder)`` does it,
-which is what the commands call) with and without the option, per frame; and beside it
-what the surface pass itself costs (the GPU pass and its readback, for each output alone)
-and the peak memory of 20 and 100 frames. Also runs alone:
+which is what the commands call) with and without the option, per frame; the same frames
+only computed (iterated, nothing written), which separates the passes' cost from the
+files'; what the surface pass itself costs (the GPU pass and its readback, for each
+output alone); and the peak memory of 20 and 100 frames. Also runs alone:
 
     python scripts/bench_groundtruth.py [--frames 30]
 """
@@ -40,27 +41,46 @@ def shots() -> dict:
     return out
 
 
-def run_ms(model, shot: dict, options: dict, frames: int, folder: Path) -> float:
-    """Wall ms per frame of one PNG-frames run into ``folder``."""
+# The runs that only iterate the frames (computed, not written): what the passes cost
+# without the files' writing.
+COMPUTED = ("plain", "flow", "normals")
+
+
+def run_ms(model, shot: dict, options: dict, frames: int, folder: Path | None) -> float:
+    """Wall ms per frame of one PNG-frames run into ``folder`` (None: the frames only
+    iterated, nothing written)."""
     start = time.perf_counter()
-    skinrender.write(skinrender.render(model, size=SIZE, frames=frames, **shot, **options),
-                     folder)
+    render = skinrender.render(model, size=SIZE, frames=frames, **shot, **options)
+    if folder is None:
+        for _ in render:
+            pass
+    else:
+        skinrender.write(render, folder)
     return (time.perf_counter() - start) * 1e3 / frames
 
 
 def added(model, shot: dict, frames: int, repeat: int = 3) -> dict:
-    """Best ms per frame of each run of OPTIONS (interleaved, so that a slower minute of
-    the machine falls on all of them), and each option's share of the plain run."""
-    best = {name: float("inf") for name in OPTIONS}
+    """Best ms per frame of each run of OPTIONS, written and (COMPUTED) only iterated,
+    interleaved so that a slower minute of the machine falls on all of them; and each
+    option's share of the plain run."""
+    runs = [(name, True) for name in OPTIONS] + [(name, False) for name in COMPUTED]
+    best = {run: float("inf") for run in runs}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
-            for name, options in OPTIONS.items():
-                ms = run_ms(model, shot, options, frames, Path(tmp) / f"{name}{i}")
-                best[name] = min(best[name], ms)
-    plain = best["plain"]
-    return {"frame_ms": best,
-            "added_share": {name: (ms - plain) / plain for name, ms in best.items()
-                            if name != "plain"}}
+            for name, written in runs:
+                folder = Path(tmp) / f"{name}{i}" if written else None
+                ms = run_ms(model, shot, OPTIONS[name], frames, folder)
+                best[name, written] = min(best[name, written], ms)
+
+    def shares(written):
+        plain = best["plain", written]
+        return {name: (ms - plain) / plain for (name, w), ms in best.items()
+                if w == written and name != "plain"}
+
+    return {"frame_ms": {name: ms for (name, w), ms in best.items() if w},
+            "added_share": shares(True),
+            "computed_ms": {name: ms for (name, w), ms in best.items() if not w},
+            "computed_share": shares(False)}
 
 
 def surface_pass_ms(model, shot: dict, frames: int) -> dict:
@@ -130,6 +150,12 @@ def table(results: dict) -> str:
         rows.append((f"{label}, ms a frame (added)",
                      lambda r, w=what: f"{r['frame_ms'][w]:.1f} "
                                        f"(+{100 * r['added_share'][w]:.0f} %)"))
+    rows.append(("frames only computed (not written), plain, ms a frame",
+                 lambda r: f"{r['computed_ms']['plain']:.1f}"))
+    for what in ("flow", "normals"):
+        rows.append((f"computed with --{what}, ms a frame (added)",
+                     lambda r, w=what: f"{r['computed_ms'][w]:.1f} "
+                                       f"(+{100 * r['computed_share'][w]:.0f} %)"))
     for what, label in (("flow", "flow, forward + backward"), ("normals", "normals"),
                         ("triangles", "triangles (for the parts)")):
         rows.append((f"surface pass for {label}, ms",

@@ -170,3 +170,39 @@ def test_a_discarded_file_leaves_nothing(tmp_path):
     data = json.loads((tmp_path / "c.json").read_text())
     assert data["images"] == [] and data["annotations"] == []
     assert [p.name for p in tmp_path.iterdir()] == ["c.json"]
+
+
+def page_snippet(page: str) -> str:
+    """The fenced Python block of ``page`` (README.md, docs/...) that opens coco.json."""
+    from .conftest import ROOT
+
+    text = (ROOT / page).read_text()
+    start = text.index("```python\n", text.index("## Datasets" if page == "README.md"
+                                                 else "## The COCO keypoint file"))
+    block = text[start + len("```python\n"):text.index("```", start + 3)]
+    assert 'COCO("coco.json")' in block
+    return block
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/datasets.md"])
+def test_the_pages_coco_snippet_reads_the_commands_file(tmp_path, monkeypatch, page):
+    """The snippet as the page shows it, run on what `walk --coco coco.json --mask` wrote:
+    its last mask is the last frame's mask PNG, its keypoints the file's."""
+    from click.testing import CliRunner
+
+    from skinrender.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(main, ["walk", "--model", "capsule", "--frames", "3",
+                                       "--size", "48x36", "--mask", "--coco", "coco.json",
+                                       "-q", "frames/"])
+    assert result.exit_code == 0, result.output
+    names = {}
+    with contextlib.redirect_stdout(io.StringIO()):
+        exec(compile(page_snippet(page), page, "exec"), names)
+    written = json.loads((tmp_path / "coco.json").read_text())
+    assert names["image"]["file_name"] == "frames/frame_0002.png"
+    mask = np.asarray(Image.open(tmp_path / "frames" / "frame_0002_mask.png")) == 255
+    assert mask.any() and np.array_equal(names["mask"], mask.astype(np.uint8))
+    assert names["keypoints"].shape == (4, 3)
+    assert names["keypoints"].reshape(-1).tolist() == written["annotations"][-1]["keypoints"]

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from PIL import Image
 
 from skinrender.batch.jobs import Job
 from skinrender.batch.manifest import check_job, read_manifest
@@ -77,6 +78,8 @@ def fresh_folder(tmp_path, monkeypatch):
     (tmp_path / "examples" / "out").mkdir()
     shutil.copy(ROOT / "examples" / "batch.jsonl", tmp_path / "jobs.jsonl")   # "your manifest"
     (tmp_path / "out").mkdir()                                 # where its lines write
+    (tmp_path / "backgrounds").mkdir()                         # a folder of images
+    Image.new("RGB", (32, 24), (90, 140, 200)).save(tmp_path / "backgrounds" / "sky.png")
     shutil.copytree(ROOT / "assets" / "ogre", tmp_path / "path" / "to" / "folder")
     for files in CORPUS_FILES.values():
         for file in files:
