@@ -40,15 +40,20 @@ def wait_until_writing(proc: subprocess.Popen, folder: Path, timeout: float = 30
     pytest.fail("the walk did not start writing")
 
 
-CASES = [(target, jobs, False) for target, jobs in
-         [("walk.gif", "1"), ("frames", "1"), ("walk_%05d.png", "1"), ("walk.gif", "2")]]
-# Ctrl-C in a terminal signals the workers too.
-CASES += [("walk.gif", "1", True), ("walk.gif", "2", True)]
+INT, TERM = signal.SIGINT, signal.SIGTERM
+# (target, jobs, to the whole group, signal): every output kind and both job counts get
+# each signal once between them (the two take one path through skinrender.stopping).
+CASES = [("walk.gif", "1", False, INT), ("walk.gif", "1", False, TERM),
+         ("frames", "1", False, INT), ("walk_%05d.png", "1", False, TERM),
+         ("walk.gif", "2", False, INT), ("walk.gif", "2", False, TERM),
+         # Ctrl-C in a terminal signals the workers too.
+         ("walk.gif", "1", True, INT), ("walk.gif", "2", True, INT),
+         ("walk.gif", "2", True, TERM)]
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("target, jobs, group", CASES,
-                         ids=[f"{t}-{j}{'-group' if g else ''}" for t, j, g in CASES])
+@pytest.mark.parametrize("target, jobs, group, signum", CASES,
+                         ids=[f"{t}-{j}{'-group' if g else ''}-{signal.Signals(n).name}"
+                              for t, j, g, n in CASES])
 def test_interrupted_walk_leaves_nothing(tmp_path, signum, target, jobs, group):
     out = tmp_path / target
     if target == "frames":
