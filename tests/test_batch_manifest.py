@@ -65,7 +65,8 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
                     {"command": "walk", "size": [3, 4], "out": "out/l.gif"},
                     {"command": "compare"},
                     {"command": "walk", "help": True, "out": "out/m.gif"},
-                    {"command": "walk", "frames": 2, "out": "new/deep/n.gif"})
+                    {"command": "walk", "frames": 2, "out": "new/deep/n.gif"},
+                    '{"command": "walk", "out": "o.gif", "x": ' + "[" * 100_000)
     result = CliRunner().invoke(main, ["batch", str(path), "--workers", "1"])
     assert result.exit_code == 1
     lines = result.output.splitlines()
@@ -85,6 +86,7 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
         (14, "'size' takes a WxH value"),
         (15, "'out' must be the output's path"),
         (16, "'help' is not for a batch job"),
+        (18, "not JSON: nested too deeply"),
     ]
     assert len(lines) == len(expected) + 1, result.output
     for (number, text), line in zip(expected, lines):

@@ -134,6 +134,8 @@ def test_a_map_groups_joints_and_the_unlisted_follow_their_ancestors(tmp_path, o
     ('{"a": [ROOT, 7]}', "/a/1", "a joint name is a string"),
     ('["x"]', None, "a parts map is a JSON object"),
     ('{"a": [ROOT]', None, "not JSON"),
+    ('{"a": ' + "[" * 100_000, None, "not JSON: nested too deeply"),
+    ('{"a": [NaN]}', None, "not JSON: NaN is not a JSON number"),
     ('{"a": [OTHER]}', None, "1 joint(s) neither listed nor under a listed joint: 'root'"),
 ])
 def test_a_bad_map_is_one_line_naming_the_file_and_the_place(tmp_path, ogre, text, where,

@@ -153,6 +153,7 @@ def pair():
 
 @pytest.mark.parametrize("text, where, problem", [
     ('{"a": ', ":1: ", "not JSON"),
+    ('{"a": ' + "[" * 100_000, ": ", "not JSON: nested too deeply"),
     ('["mixamorig:Hips", "pelvis"]', ": ", "not a joint map: the file must hold one JSON "
                                            "object"),
     ('{"mixamorig:Hips": 3}', ": /mixamorig:Hips: ", "a number where a model joint's name"),

@@ -25,6 +25,7 @@ import os
 from pathlib import Path
 
 from ..errors import FormatError
+from ..formats._json import BadJson, parse_json
 from ..output.targets import Outputs
 from .folders import folders_to_make
 from .jobs import COMMANDS, Job
@@ -180,10 +181,9 @@ class _LineError(Exception):
 def parse_line(text: str, number: int, folder: Path) -> Job:
     """One line's JSON object as a Job (its arguments not checked yet)."""
     try:
-        entry = json.loads(text, parse_constant=_no_constant)
-    except ValueError as e:
-        raise _LineError(f"not JSON: {getattr(e, 'msg', e)} (column "
-                         f"{getattr(e, 'colno', '?')})") from None
+        entry = parse_json(text)
+    except BadJson as e:
+        raise _LineError(str(e)) from None
     if not isinstance(entry, dict):
         raise _LineError("a job is a JSON object, {\"command\": ..., \"out\": ..., ...}")
     name = entry.get("command")
@@ -211,10 +211,6 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
                annotations=annotations if isinstance(annotations, str) else None,
                by_view=options.get("views") is not None,
                folders=folders_to_make(written, folder), reads=reads)
-
-
-def _no_constant(name: str):
-    raise ValueError(f"{name} is not a JSON number")
 
 
 def model_path(text: str, folder: Path) -> str:

@@ -11,6 +11,7 @@ import math
 import os
 
 from ..errors import FormatError
+from ..formats._json import json_type
 
 # Top-level array -> what one of its entries is called in messages.
 SINGULAR = {"accessors": "accessor", "animations": "animation", "buffers": "buffer",
@@ -30,21 +31,6 @@ def printable(text: str) -> str:
     if text.isprintable():
         return text
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
-
-
-def json_type(value) -> str:
-    """The JSON name of a parsed value's type, for messages."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, (int, float)):
-        return "a number"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, list):
-        return "an array"
-    return "an object"
 
 
 def is_int(value) -> bool:

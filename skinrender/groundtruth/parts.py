@@ -168,6 +168,7 @@ def read_parts_map(path: str | os.PathLike) -> dict[str, list[str]]:
     """A parts map file: a JSON object of part names to lists of joint names. Every
     problem is a one-line FormatError with the file and the JSON pointer."""
     from ..files import read_bytes
+    from ..formats._json import BadJson, parse_json
 
     data = read_bytes(path)
     try:
@@ -184,9 +185,9 @@ def read_parts_map(path: str | os.PathLike) -> dict[str, list[str]]:
         return seen
 
     try:
-        mapping = json.loads(text, object_pairs_hook=no_repeats)
-    except json.JSONDecodeError as e:
-        raise FormatError(path, f"not JSON: {e.msg}", line=e.lineno) from None
+        mapping = parse_json(text, object_pairs_hook=no_repeats)
+    except BadJson as e:
+        raise FormatError(path, str(e), line=e.line) from None
     return check_parts_map(mapping, path)
 
 

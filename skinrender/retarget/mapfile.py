@@ -4,10 +4,10 @@ read and checked against the two rigs."""
 from __future__ import annotations
 
 import difflib
-import json
 import os
 
 from ..errors import FormatError
+from ..formats._json import BadJson, json_type, parse_json
 from ..formats._text import read_text, shown
 
 
@@ -36,17 +36,15 @@ def read_map(path: str | os.PathLike, source=None, target=None) -> dict[str, str
         return seen
 
     try:
-        mapping = json.loads(text, object_pairs_hook=pairs)
-    except json.JSONDecodeError as e:
-        raise FormatError(path, f"not JSON: {e.msg} (column {e.colno})", line=e.lineno) from None
-    except RecursionError:
-        raise FormatError(path, "not a joint map: nested too deeply") from None
+        mapping = parse_json(text, object_pairs_hook=pairs)
+    except BadJson as e:
+        raise FormatError(path, str(e), line=e.line) from None
     if not isinstance(mapping, dict):
         raise FormatError(path, "not a joint map: the file must hold one JSON object, "
-                          f'{{"source joint": "model joint", ...}}, not {json_kind(mapping)}')
+                          f'{{"source joint": "model joint", ...}}, not {json_type(mapping)}')
     for name, value in mapping.items():
         if not isinstance(value, str):
-            raise FormatError(path, f"{json_kind(value)} where a model joint's name (a string) "
+            raise FormatError(path, f"{json_type(value)} where a model joint's name (a string) "
                               "belongs", field=pointer(name))
     if source is not None and target is not None:
         check_map(mapping, source, target, os.fspath(path))
@@ -85,16 +83,3 @@ def suggestion(name: str, names: list[str]) -> str:
     return f" (did you mean {shown(close[0])}?)" if close else ""
 
 
-def json_kind(value) -> str:
-    """What a JSON value is, for a message."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, (int, float)):
-        return "a number"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, list):
-        return "an array"
-    return "an object"
