@@ -42,6 +42,24 @@ def linear_depth(buffer: np.ndarray, near: float, far: float, unit: float) -> np
     return z
 
 
+def begin_model_pass(gl, framebuffer: int, size: tuple[int, int]) -> None:
+    """Bind ``framebuffer`` and set what every model-only pass draws with, whatever the
+    colour pass left: the whole (width, height) viewport, no multisampling (each pixel is
+    the surface at its centre), no blending, the nearest surface kept (depth test LESS
+    into [0, 1], depth writes on), filled polygons, and the depth cleared."""
+    gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, framebuffer)
+    gl.glViewport(0, 0, *size)
+    gl.glDisable(gl.GL_MULTISAMPLE)
+    gl.glDisable(gl.GL_BLEND)        # blending is undefined on integer attachments
+    gl.glEnable(gl.GL_DEPTH_TEST)
+    gl.glDepthMask(gl.GL_TRUE)
+    gl.glDepthFunc(gl.GL_LESS)
+    gl.glDepthRange(0.0, 1.0)
+    gl.glPolygonMode(gl.GL_FRONT_AND_BACK, gl.GL_FILL)
+    gl.glClearDepth(1.0)
+    gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
+
+
 def compile_program(gl, vertex_shader: str, fragment_shader: str, what: str) -> int:
     """A linked program of the two shader sources, in the current context; ``what`` names
     it in the error that a driver's refusal raises."""
@@ -94,16 +112,7 @@ class DepthPass:
         first.
         """
         gl = self.gl
-        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self.framebuffer)
-        gl.glViewport(0, 0, self.width, self.height)
-        gl.glDisable(gl.GL_MULTISAMPLE)
-        gl.glEnable(gl.GL_DEPTH_TEST)
-        gl.glDepthMask(gl.GL_TRUE)
-        gl.glDepthFunc(gl.GL_LESS)
-        gl.glDepthRange(0.0, 1.0)
-        gl.glPolygonMode(gl.GL_FRONT_AND_BACK, gl.GL_FILL)
-        gl.glClearDepth(1.0)
-        gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
+        begin_model_pass(gl, self.framebuffer, (self.width, self.height))
         gl.glUseProgram(self.program)
         gl.glUniformMatrix4fv(self.matrix, 1, gl.GL_TRUE,
                               np.ascontiguousarray(clip_from_draw, dtype=np.float32))

@@ -25,7 +25,7 @@ import ctypes
 
 import numpy as np
 
-from .depth import compile_program
+from .depth import begin_model_pass, compile_program
 
 VERTEX_SHADER = """#version 330 core
 layout(location = 0) in vec3 position;
@@ -148,23 +148,13 @@ class SurfacePass:
         (H, W) uint32 (0: no surface, else 1 + the triangle's index); 0 where no surface.
         """
         gl = self.gl
-        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self.framebuffer)
-        gl.glViewport(0, 0, self.width, self.height)
-        gl.glDisable(gl.GL_MULTISAMPLE)
-        gl.glDisable(gl.GL_BLEND)
-        gl.glEnable(gl.GL_DEPTH_TEST)
-        gl.glDepthMask(gl.GL_TRUE)
-        gl.glDepthFunc(gl.GL_LESS)
-        gl.glDepthRange(0.0, 1.0)
-        gl.glPolygonMode(gl.GL_FRONT_AND_BACK, gl.GL_FILL)
+        begin_model_pass(gl, self.framebuffer, (self.width, self.height))
         for name in self.outputs:
             slot = OUTPUTS.index(name)
             if name == "triangles":
                 gl.glClearBufferuiv(gl.GL_COLOR, slot, np.zeros(4, dtype=np.uint32))
             else:
                 gl.glClearBufferfv(gl.GL_COLOR, slot, np.zeros(4, dtype=np.float32))
-        gl.glClearDepth(1.0)
-        gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
         gl.glUseProgram(self.program)
         gl.glUniformMatrix4fv(self.uniforms["clip_from_draw"], 1, gl.GL_TRUE,
                               np.ascontiguousarray(UPSIDE_DOWN @ clip_from_draw,

@@ -16,7 +16,7 @@ import ctypes
 
 import numpy as np
 
-from .depth import VERTEX_SHADER, compile_program
+from .depth import VERTEX_SHADER, begin_model_pass, compile_program
 
 FRAGMENT_SHADER = """#version 330 core
 uniform uint first;
@@ -71,18 +71,8 @@ class TrianglePass:
         uint32, top row first: 0 where no part is, else 1 + the triangle's index.
         """
         gl = self.gl
-        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self.framebuffer)
-        gl.glViewport(0, 0, self.width, self.height)
-        gl.glDisable(gl.GL_MULTISAMPLE)
-        gl.glDisable(gl.GL_BLEND)        # blending is undefined on integer attachments
-        gl.glEnable(gl.GL_DEPTH_TEST)
-        gl.glDepthMask(gl.GL_TRUE)
-        gl.glDepthFunc(gl.GL_LESS)
-        gl.glDepthRange(0.0, 1.0)
-        gl.glPolygonMode(gl.GL_FRONT_AND_BACK, gl.GL_FILL)
+        begin_model_pass(gl, self.framebuffer, (self.width, self.height))
         gl.glClearBufferuiv(gl.GL_COLOR, 0, np.zeros(4, dtype=np.uint32))
-        gl.glClearDepth(1.0)
-        gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
         gl.glUseProgram(self.program)
         gl.glUniformMatrix4fv(self.matrix, 1, gl.GL_TRUE,
                               np.ascontiguousarray(clip_from_draw, dtype=np.float32))
