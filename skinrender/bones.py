@@ -23,7 +23,7 @@ import re
 
 import numpy as np
 
-from .model import Material, MeshPart, Skeleton, Skin
+from .model import Material, MeshPart, Skeleton, Skin, nearest_joint_parents
 from .srgb import linear_rgba
 
 SIDES = 4
@@ -76,19 +76,6 @@ def skeleton_bones(skeleton: Skeleton, skins: tuple[Skin, ...] = (), end_sites=(
     part = bones_part(world[joints, :3, 3], nearest_joint_parents(skeleton.parents, joints),
                       [skeleton.names[n] for n in joints], tips, skin=len(skins), source=source)
     return tuple(skins) + (skin,), part
-
-
-def nearest_joint_parents(parents: np.ndarray, joints: np.ndarray) -> np.ndarray:
-    """(J,) for each of ``joints`` (node indices) the index into ``joints`` of its nearest
-    ancestor among them, or -1."""
-    position = {int(n): i for i, n in enumerate(joints)}
-    result = np.full(len(joints), -1, dtype=np.int64)
-    for i, node in enumerate(joints):
-        up = parents[node]
-        while up >= 0 and int(up) not in position:
-            up = parents[up]
-        result[i] = -1 if up < 0 else position[int(up)]
-    return result
 
 
 def bones_part(positions: np.ndarray, parents: np.ndarray, names, tips=(), skin: int = 0,

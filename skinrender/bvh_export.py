@@ -21,7 +21,7 @@ import os
 
 import numpy as np
 
-from .bones import nearest_joint_parents
+from .model import nearest_joint_parents
 from .euler import matrix_to_euler_zyx, unwrap_degrees
 from .formats.bvh import Bvh
 from .formats.bvh_write import preorder, write_bvh

@@ -17,6 +17,19 @@ from functools import cached_property
 import numpy as np
 
 
+def nearest_joint_parents(parents: np.ndarray, joints: np.ndarray) -> np.ndarray:
+    """(J,) for each of ``joints`` (node indices) the index into ``joints`` of its nearest
+    ancestor among them, or -1."""
+    position = {int(n): i for i, n in enumerate(joints)}
+    result = np.full(len(joints), -1, dtype=np.int64)
+    for i, node in enumerate(joints):
+        up = parents[node]
+        while up >= 0 and int(up) not in position:
+            up = parents[up]
+        result[i] = -1 if up < 0 else position[int(up)]
+    return result
+
+
 @dataclass(frozen=True)
 class Skeleton:
     """The node hierarchy with each node's rest (bind-pose) local transform.
@@ -239,16 +252,7 @@ class Model:
     def joint_parents(self) -> np.ndarray:
         """(J,) for each joint the index (into ``joints``) of its nearest ancestor that is
         a joint too, or -1: the bones that the skeleton view draws."""
-        joints = self.joints
-        position = {int(n): i for i, n in enumerate(joints)}
-        parents = self.skeleton.parents
-        result = np.full(len(joints), -1, dtype=np.int64)
-        for i, node in enumerate(joints):
-            up = parents[node]
-            while up >= 0 and int(up) not in position:
-                up = parents[up]
-            result[i] = -1 if up < 0 else position[int(up)]
-        return result
+        return nearest_joint_parents(self.skeleton.parents, self.joints)
 
     def nothing_to_draw(self) -> str | None:
         """Why a model without parts cannot be drawn (one line, naming its source), or None
