@@ -62,24 +62,43 @@ class PoseWindow:
     """A clip's frames posed on demand, the last ``keep`` kept: ``posed(k)`` for any k
     the timeline's formula gives a time for (k = -1 and k = N included).
 
-    poser: a Poser; clip: anything with ``sample``; timeline: the run's Timeline.
+    poser: a Poser; clip: anything with ``sample``; timeline: the run's Timeline. The
+    frames are sampled and their forward kinematics done ``BLOCK`` at a time (one
+    vectorized step, as the frame loop's chunks; a frame sampled alone costs nearly as
+    much as a block), and skinned one at a time as they are asked for.
     """
+
+    BLOCK = 16
 
     def __init__(self, poser, clip, timeline, keep: int = 4):
         self.poser, self.clip, self.timeline, self.keep = poser, clip, timeline, keep
         self._posed: OrderedDict[int, list] = OrderedDict()
+        self._blocks: OrderedDict[int, tuple] = OrderedDict()   # block -> (world, pose)
 
     def posed(self, frame: int) -> list:
         """Frame ``frame``'s PosedParts."""
         if frame in self._posed:
             self._posed.move_to_end(frame)
             return self._posed[frame]
-        pose = self.clip.sample(self.poser.model.skeleton, self.timeline.times([frame]))
-        parts = self.poser.pose_frame(self.poser.world(pose), pose, 0)
+        block, row = divmod(frame, self.BLOCK)
+        world, pose = self._block(block)
+        parts = self.poser.pose_frame(world, pose, row)
         self._posed[frame] = parts
         while len(self._posed) > self.keep:
             self._posed.popitem(last=False)
         return parts
+
+    def _block(self, block: int) -> tuple:
+        """(world (BLOCK, N, 4, 4), LocalPose) of frames block · BLOCK onwards; the last
+        two blocks kept (a frame's neighbours straddle at most two)."""
+        if block not in self._blocks:
+            frames = np.arange(block * self.BLOCK, (block + 1) * self.BLOCK)
+            pose = self.clip.sample(self.poser.model.skeleton, self.timeline.times(frames))
+            self._blocks[block] = (self.poser.world(pose), pose)
+            while len(self._blocks) > 2:
+                self._blocks.popitem(last=False)
+        self._blocks.move_to_end(block)
+        return self._blocks[block]
 
     def camera(self, path, frame: int) -> np.ndarray:
         """(4, 4) the pose of camera ``path`` (a CameraPath) at frame ``frame``'s phase."""
