@@ -36,13 +36,14 @@ class PosedPart:
     vertices: (V, 3); faces: (F, 3) counter-clockwise as drawn (a rigid part under a
     mirroring transform has its corners reversed, as glTF's winding rule says); normals:
     (V, 3) unit vertex normals, or None for a flat-shaded part, which has face_normals:
-    (F, 3) instead.
+    (F, 3) instead; mirrored: whether faces are the part's own faces reversed.
     """
 
     vertices: np.ndarray
     faces: np.ndarray
     normals: np.ndarray | None
     face_normals: np.ndarray | None = None
+    mirrored: bool = False
 
 
 def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -93,7 +94,7 @@ class PartPoser:
         where a rigid part without a node goes (the world's own turn, default none)."""
         part = self.part
         vertices, normals = self.morphed(weights)
-        faces = part.faces
+        faces, mirrored = part.faces, False
         if self.blend is not None:
             transforms = skinning_transforms(world, self.skin)
             rest = None if part.morph_positions is None else np.ascontiguousarray(vertices.T)
@@ -106,10 +107,10 @@ class PartPoser:
             # Normals go through the inverse transpose, right under non-uniform scale.
             turned = normalize_rows(normals @ np.linalg.inv(placement[:3, :3]))
             if np.linalg.det(placement[:3, :3]) < 0:
-                faces = self.mirrored_faces
+                faces, mirrored = self.mirrored_faces, True
         if self.flat:
-            return PosedPart(posed, faces, None, face_normals(posed, faces))
-        return PosedPart(posed, faces, turned)
+            return PosedPart(posed, faces, None, face_normals(posed, faces), mirrored)
+        return PosedPart(posed, faces, turned, mirrored=mirrored)
 
 
 class Poser:

@@ -178,33 +178,49 @@ class PartBuffer:
             colors = part.colors[corners] if part.flat else part.colors
             columns.append(colors)
         self.data = np.ascontiguousarray(np.hstack(columns), dtype=np.float32)
-        indices = np.arange(count).reshape(-1, 3) if part.flat else faces
+        self.corners = corners
+        self.indices = np.arange(count).reshape(-1, 3) if part.flat else faces
         material = pyrender_material(pyrender, part.material, part.cull, textures)
         self.primitive = pyrender.Primitive(positions=self.data[:, :3], normals=self.data[:, 3:6],
-                                            texcoord_0=uv, color_0=colors, indices=indices,
-                                            material=material)
+                                            texcoord_0=uv, color_0=colors,
+                                            indices=self.indices, material=material)
         self.uploaded = False
+        # A mirrored frame draws the same corners in the other order (the triangles wind
+        # the other way, glTF's rule), by its index buffer: the vertex rows, and with them
+        # a flat part's per-corner texture coordinates and colours, stay as they are.
+        self.mirrored = self._indices_mirrored = False
 
     def fill(self, posed, local) -> None:
         """Write one frame: ``posed`` has vertices (V, 3) and normals (V, 3), or faces and
         face_normals (F, 3) for a flat part; ``local(points, out=)`` writes world points
         in draw coordinates (DrawFrame.local)."""
         if self.part.flat:
-            local(posed.vertices[posed.faces.reshape(-1)], out=self.data[:, :3])
+            local(posed.vertices[self.corners], out=self.data[:, :3])
             self.data[:, 3:6] = np.repeat(posed.face_normals, 3, axis=0)
         else:
             local(posed.vertices, out=self.data[:, :3])
             self.data[:, 3:6] = posed.normals
+        self.mirrored = bool(getattr(posed, "mirrored", False))
 
     def upload(self, gl) -> None:
         """Overwrite the GPU's copy (pyrender makes it itself at the first render)."""
+        indices = self.indices[:, ::-1] if self.mirrored else self.indices
         if not self.uploaded:
             self.primitive.positions = self.data[:, :3]
             self.primitive.normals = self.data[:, 3:6]
+            self.primitive.indices = indices
+            self._indices_mirrored = self.mirrored
             return
         gl.glBindBuffer(gl.GL_ARRAY_BUFFER, self.primitive._buffers[0])
         gl.glBufferSubData(gl.GL_ARRAY_BUFFER, 0, self.data.nbytes, self.data)
         gl.glBindBuffer(gl.GL_ARRAY_BUFFER, 0)
+        if self.mirrored != self._indices_mirrored:
+            # The copy-write target: the element array binding belongs to a vertex array.
+            rows = np.ascontiguousarray(indices, dtype=np.uint32)
+            gl.glBindBuffer(gl.GL_COPY_WRITE_BUFFER, self.primitive._buffers[-1])
+            gl.glBufferSubData(gl.GL_COPY_WRITE_BUFFER, 0, rows.nbytes, rows)
+            gl.glBindBuffer(gl.GL_COPY_WRITE_BUFFER, 0)
+            self._indices_mirrored = self.mirrored
 
 
 WHITE = Material(name="white", base_color=(1.0, 1.0, 1.0, 1.0), metallic=0.0, roughness=0.7)
