@@ -93,8 +93,8 @@ HALTED = [  # (command, moment, signal): each must end with 130, nothing written
     ("info", "import:numpy", "TERM"),
     # while the encoder finishes the queued frames (and the video its flush): no
     # publishing yet
-    ("walk", "before:skinrender.output.background:BackgroundWriter._join", "INT"),
-    ("walk-mp4", "before:skinrender.output.background:BackgroundWriter._join", "TERM"),
+    ("walk", "before:skinrender.output.background:Worker._join", "INT"),
+    ("walk-mp4", "before:skinrender.output.background:Worker._join", "TERM"),
 ]
 FINISHED = [  # the output was being put in place: it is finished, exit 0
     ("pose", "before:os:replace", "TERM"),

@@ -25,6 +25,7 @@ from pathlib import Path
 from .. import stopping
 from ..errors import SkinrenderError
 from .atomic import cannot_write, temporary_folder_beside
+from .background import Worker
 
 FRAME_PATTERN = re.compile(r"%(0\d+)?d")   # %d or %0Nd: the frame number in a file name
 EARLIER = "earlier"                        # in the staging folder: the files replaced
@@ -37,6 +38,16 @@ def sequence_pattern(target: str | os.PathLike) -> Path:
     if target.is_dir() or not FRAME_PATTERN.search(target.name):
         return target / "frame_%04d.png"
     return target
+
+
+def write_staged(job) -> None:
+    """Write one frame's staged files: (writer, staged path, final path) each; a failure
+    is named as it would be, in the final folder."""
+    for write, staged, final in job:
+        try:
+            write(staged)
+        except OSError as e:
+            raise cannot_write(final, e) from None
 
 
 def companion(name_pattern: str, suffix: str) -> str:
@@ -64,7 +75,7 @@ class StagedSequence:
         self.patterns = [self.name_pattern, *(companion(self.name_pattern, suffix)
                                               for suffix in companions)]
         self._views: list[ViewFiles] = []
-        self._queue = self._thread = self._failure = None
+        self._worker = None
         self._staging = (temporary_folder_beside(self.folder, private=False) if self.new_folder
                          else temporary_folder_beside(pattern))
 
@@ -74,50 +85,19 @@ class StagedSequence:
         the next frame's rendering; a short queue keeps memory flat). Returns the frame's
         names; a folder in the way of one fails now, a failed write (one line) at the
         next frame or at close."""
-        self._raise_failure()
+        if self._worker is not None:
+            self._worker.raise_failure()
         files = self._view(view if self.by_view else 0)
         names = files.next_names()
-        self._staging_queue().put([(write, files.staging / name, files.folder / name)
-                                   for write, name in zip(writers, names)])
+        if self._worker is None:
+            self._worker = Worker(write_staged, f"{type(self).__name__}-staging",
+                                  self.QUEUE_FRAMES)
+        self._worker.put([(write, files.staging / name, files.folder / name)
+                          for write, name in zip(writers, names)])
         files.added(names)
         return names
 
     QUEUE_FRAMES = 3
-
-    def _staging_queue(self):
-        if self._queue is None:
-            import queue
-            import threading
-
-            self._queue = queue.Queue(maxsize=self.QUEUE_FRAMES)
-            self._thread = threading.Thread(target=self._write_staged, daemon=True,
-                                            name=f"{type(self).__name__}-staging")
-            self._thread.start()
-        return self._queue
-
-    def _write_staged(self) -> None:
-        while (job := self._queue.get()) is not None:
-            if self._failure is not None:
-                continue                  # drop what comes after a failure
-            try:
-                for write, staged, final in job:
-                    try:
-                        write(staged)
-                    except OSError as e:  # named as it would be, in the final folder
-                        raise cannot_write(final, e) from None
-            except BaseException as e:    # handed to the main thread at its next call
-                self._failure = e
-
-    def _finish_staging(self) -> None:
-        """Wait for the files queued, then raise what failed."""
-        if self._thread is not None and self._thread.is_alive():
-            self._queue.put(None)
-            self._thread.join()
-        self._raise_failure()
-
-    def _raise_failure(self) -> None:
-        if self._failure is not None:
-            raise self._failure
 
     def _view(self, v: int) -> "ViewFiles":
         while len(self._views) <= v:
@@ -144,7 +124,8 @@ class StagedSequence:
 
     def close(self) -> None:
         """Publish everything in place of the earlier sequence."""
-        self._finish_staging()
+        if self._worker is not None:
+            self._worker.finish()
         self._before_publishing()
         stale = [files.check() for files in self._views]
         done, current = [], None
@@ -171,16 +152,8 @@ class StagedSequence:
         shutil.rmtree(self._staging, ignore_errors=True)
 
     def abort(self) -> None:
-        if self._thread is not None and self._thread.is_alive():
-            import contextlib
-            import queue
-
-            self._failure = self._failure or SkinrenderError("aborted")
-            with contextlib.suppress(queue.Empty):
-                while True:
-                    self._queue.get_nowait()
-            self._queue.put(None)
-            self._thread.join()
+        if self._worker is not None:
+            self._worker.abort()
         self._discard_last()
         if self._staging is not None:
             shutil.rmtree(self._staging, ignore_errors=True)
