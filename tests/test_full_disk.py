@@ -44,7 +44,8 @@ def tmpfs(tmp_path_factory):
     try:
         yield mount
     finally:
-        subprocess.run(["umount", str(mount)], capture_output=True, timeout=30)
+        # Lazy: a file still held open in it (a failing test) must not keep it mounted.
+        subprocess.run(["umount", "-l", str(mount)], capture_output=True, timeout=30)
 
 
 def leave_free(mount, free: int) -> None:
@@ -118,3 +119,41 @@ def test_a_batch_job_on_a_full_disk_fails_in_one_line_and_leaves_nothing(tmp_pat
             assert job["error"].endswith(": cannot write: No space left on device")
             assert f"{manifest}:{k + 1}: {job['error']}" in proc.stderr
     assert sorted(os.listdir(tmpfs)) == sorted(written), "left behind after the batch"
+
+
+def files_open_in(folder) -> list[str]:
+    """What this process holds open inside ``folder`` (deleted files included)."""
+    held = []
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            target = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:
+            continue
+        if target.startswith(f"{folder}/"):
+            held.append(target)
+    return held
+
+
+@pytest.mark.parametrize("suffix", [".mp4", ".webm"])
+def test_a_video_on_a_full_disk_lets_go_of_its_file(tmpfs, suffix):
+    """A video that runs out of space, before its header, among its frames or at its
+    trailer, says the one line, leaves nothing and holds no file open (a batch worker
+    lives on: a deleted file held open keeps its space taken)."""
+    failed = 0
+    for pages in range(0, 12):              # the video takes about 3 pages
+        leave_free(tmpfs, pages * PAGE)
+        out = tmpfs / f"walk{suffix}"
+        result = CliRunner().invoke(main, ["walk", "--model", "capsule", "--frames", "30",
+                                           "--size", "320x240", "--backend", "osmesa", "-q",
+                                           str(out)])
+        where = f"{pages} pages free"
+        assert files_open_in(tmpfs) == [], where
+        if result.exit_code == 0:
+            assert sorted(os.listdir(tmpfs)) == sorted([out.name, FILLER]), where
+            break
+        failed += 1
+        assert result.exit_code == 1, f"{where}: {result.output}"
+        assert result.stderr.strip() == \
+            f"skinrender: error: {out}: cannot write: No space left on device", where
+        assert os.listdir(tmpfs) == [FILLER], where
+    assert failed >= 2 and result.exit_code == 0, (failed, result.output)

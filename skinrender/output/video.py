@@ -86,9 +86,16 @@ class VideoWriter(BackgroundWriter):
             raise ValueError(f"crf for {self.spec.label} is 0..{self.spec.max_crf}, not {crf}")
         check_not_folder(path)
         self._tmp = temporary_beside(path)
+        self._file = None
         try:
-            self._container = _open_container(self._tmp, self.spec)
+            # Our own file, not a name for libav to open: libav closes what it opened
+            # only once the header is written, so a disk full before that (or a failed
+            # trailer) kept the deleted file open, and its space taken, for the life of
+            # the process (a batch worker's). Unbuffered: each write fails when it fails.
+            self._file = open(self._tmp, "w+b", buffering=0)
+            self._container = _open_container(self._file, self.spec)
         except OSError as e:
+            self._close_file()
             discard(self._tmp)
             raise cannot_write(path, e) from None
         self._stream = None
@@ -138,6 +145,7 @@ class VideoWriter(BackgroundWriter):
             with self._libav_errors():
                 self._mux(self._stream.encode(None))          # flush the encoder
                 self._container.close()
+            self._close_file()
         except BaseException:
             self._discard()
             raise
@@ -146,7 +154,13 @@ class VideoWriter(BackgroundWriter):
     def _discard(self) -> None:
         with contextlib.suppress(Exception):
             self._container.close()
+        self._close_file()
         discard(self._tmp)
+
+    def _close_file(self) -> None:
+        if self._file is not None:
+            with contextlib.suppress(OSError):
+                self._file.close()
 
     @contextlib.contextmanager
     def _libav_errors(self):
@@ -161,9 +175,11 @@ class VideoWriter(BackgroundWriter):
             raise cannot_write(self.path, e) from None
 
 
-def _open_container(tmp, spec: VideoFormat):
+def _open_container(file, spec: VideoFormat):
+    """A libav output container writing to ``file`` (an open binary file: readable and
+    seekable too, as MP4's faststart reads back what it wrote)."""
     import av
 
-    # The temporary name ends .tmp: the container is named, not guessed from the suffix.
-    return av.open(os.fspath(tmp), "w", format=spec.container,
-                   options=dict(spec.container_options))
+    # A file has no suffix to guess from (and the temporary name ends .tmp): the format
+    # is named.
+    return av.open(file, "w", format=spec.container, options=dict(spec.container_options))
