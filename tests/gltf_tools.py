@@ -20,6 +20,21 @@ VALIDATOR_SCRIPT = ROOT / "scripts" / "gltf-validate.mjs"
 VALIDATOR_PACKAGE = ROOT / "node_modules" / "gltf-validator" / "package.json"
 
 
+def png_header(width: int, height: int) -> bytes:
+    """A PNG that says it is ``width`` x ``height`` (RGB) and holds no pixels: what a
+    decompression bomb's header looks like, in 60 bytes."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data)))
+
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2,
+                                                               0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(b"")) + chunk(b"IEND", b""))
+
+
 def png_bytes(rgba: np.ndarray) -> bytes:
     from PIL import Image
 

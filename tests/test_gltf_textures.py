@@ -20,6 +20,7 @@ from skinrender.loading import load_model
 
 from .conftest import ROOT
 from .gltf_scenes import add_mesh, write
+from .gltf_tools import png_header
 from .test_bad_input import invoke
 from .test_gltf_features import QUAD, QUAD_FACES
 
@@ -149,3 +150,27 @@ def test_a_texture_of_pixels_reduces_by_whole_factors(longest, expected):
         colour = (blocks[..., :3] * alpha).sum(axis=1) / alpha.sum(axis=1)
         expected_pixels = np.column_stack([colour, blocks[..., 3].mean(axis=1)])
         assert np.abs(reduced[0].astype(float) - expected_pixels).max() <= 2   # 8-bit premultiplied
+
+
+@pytest.mark.parametrize("side", [10_000, 20_000])
+def test_an_image_past_the_pixel_limit_is_listed_and_refused_in_one_line(tmp_path, side):
+    """A texture of 100 or 400 million pixels (past Pillow's guard against decompression
+    bombs, 89 million, and past twice it): `info` lists it without a warning, drawing it
+    is one line that gives the pixels and the limit, and no Python warning is printed."""
+    import warnings
+
+    path = textured(tmp_path, "huge", png_header(side, side))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        listed = invoke("info", "--model", str(path))
+        posed = invoke("pose", "--model", str(path), str(tmp_path / "out.png"))
+    assert [str(w.message) for w in caught] == []
+    assert listed.exit_code == 0, listed.output
+    if side == 10_000:
+        assert "image 0 10000x10000 (image/png)" in listed.output
+    assert posed.exit_code == 1
+    assert posed.stderr == (f"skinrender: error: {path}: /images/0: does not decode as an "
+                            f"image: {side * side:,} pixels, more than the 89,478,485 that "
+                            "are decoded (a guard against decompression bombs): make the "
+                            "image smaller\n")
+    assert not (tmp_path / "out.png").exists()

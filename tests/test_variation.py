@@ -172,6 +172,35 @@ def test_a_folder_without_images_or_with_a_broken_one_is_refused_before_renderin
         BackgroundImages(broken)
 
 
+def test_a_background_past_the_pixel_limit_is_a_usage_error_in_one_line(tmp_path):
+    """400 million pixels (past twice Pillow's guard, which a background may reach: a
+    photo of 100 megapixels is one) is refused before anything renders, saying how many
+    and the limit; 100 million is opened without a Python warning (this one then fails
+    to decode: it holds no pixels)."""
+    import warnings
+
+    from .gltf_tools import png_header
+    from .test_bad_input import invoke
+
+    (tmp_path / "huge.png").write_bytes(png_header(20_000, 20_000))
+    (tmp_path / "large.png").write_bytes(png_header(10_000, 10_000))
+    out = tmp_path / "out"
+    walk = ["walk", "--model", "capsule", "--frames", "2", "--size", "32x24", "--background"]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        huge = invoke(*walk, str(tmp_path / "huge.png"), str(out) + "/")
+        large = invoke(*walk, str(tmp_path / "large.png"), str(out) + "/")
+    assert [str(w.message) for w in caught] == []
+    assert huge.exit_code == 2
+    assert huge.stderr.startswith("skinrender: error: Invalid value for '--background': ")
+    assert (f"{tmp_path / 'huge.png'}: 400,000,000 pixels, more than the 178,956,970 that "
+            "are decoded (a guard against decompression bombs): make the image smaller"
+            in huge.stderr)
+    assert large.exit_code == 1 and len(large.stderr.splitlines()) == 1, large.stderr
+    assert f"{tmp_path / 'large.png'}: cannot decode the image" in large.stderr
+    assert not out.exists()
+
+
 def test_cover_scales_in_linear_light_and_cuts_about_the_centre():
     """A wide image loses its sides, a tall one its top and bottom; a fine black and
     white check scaled down comes out at half the light (sRGB 188), not half the code."""
@@ -185,6 +214,26 @@ def test_cover_scales_in_linear_light_and_cuts_about_the_centre():
     check = np.indices((64, 64)).sum(axis=0) % 2 * 255
     out = cover(np.repeat(check[..., None], 3, axis=2).astype(np.uint8), (16, 16))
     assert abs(np.median(out) - 188) <= 2
+
+
+def test_a_large_image_is_reduced_first_in_linear_light_to_the_same_picture(monkeypatch):
+    """An image many times the frame's size is block-reduced before the Lanczos
+    scaling: the same picture (within 2 levels) as scaling it whole, a fine check (blue)
+    still at half the light, and the same bytes however many rows are in floats at
+    once."""
+    from skinrender.rendering import backdrop
+
+    rows, columns = np.indices((900, 1200))
+    big = np.stack([columns * 255 // 1199, rows * 255 // 899, (rows + columns) % 2 * 255],
+                   axis=-1).astype(np.uint8)
+    reduced = cover(big, (40, 30))
+    monkeypatch.setattr(backdrop, "BAND_BYTES", 1 << 16)         # many bands
+    assert np.array_equal(cover(big, (40, 30)), reduced)
+    monkeypatch.setattr(backdrop, "REDUCED_PAST", 10 ** 9)        # scaled whole
+    whole = cover(big, (40, 30))
+    assert np.abs(reduced.astype(int) - whole).max() <= 2
+    assert np.abs(reduced[..., 2].astype(int) - 188).max() <= 2
+    assert reduced[0, 0, 0] < 10 and reduced[-1, -1, 0] > 245        # the gradients
 
 
 def test_the_background_is_behind_the_model_and_nothing_else_changes():

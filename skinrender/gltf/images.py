@@ -43,7 +43,7 @@ def decode_image(data: bytes, factor: int = 1) -> np.ndarray:
                     rgba = image.convert("RGBA")
                 return np.asarray(rgba.reduce(factor), dtype=np.uint8).copy()
     except Exception as e:  # Pillow's decoders raise many types for bad data
-        raise ValueError(_reason(e)) from None
+        raise ValueError(_reason(e, Image.MAX_IMAGE_PIXELS)) from None
 
 
 class LazyImage:
@@ -87,10 +87,12 @@ def image_size(data: bytes) -> tuple[int, int]:
     from PIL import Image
 
     try:
-        with Image.open(io.BytesIO(data)) as image:
-            return image.size
+        with warnings.catch_warnings():     # a size is only a size: decoding refuses it
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(io.BytesIO(data)) as image:
+                return image.size
     except Exception as e:
-        raise ValueError(_reason(e)) from None
+        raise ValueError(_reason(e, Image.MAX_IMAGE_PIXELS)) from None
 
 
 def _rgba(image) -> np.ndarray:
@@ -104,6 +106,7 @@ def _rgba(image) -> np.ndarray:
     return np.array(image.convert("RGBA"), dtype=np.uint8)
 
 
-def _reason(e: Exception) -> str:
-    text = str(e).splitlines()[0] if str(e) else type(e).__name__
-    return text if len(text) <= 100 else text[:97] + "..."
+def _reason(e: Exception, limit: int) -> str:
+    from ..formats._pillow import pillow_reason
+
+    return pillow_reason(e, limit)

@@ -72,21 +72,50 @@ def composite(rgba: np.ndarray, background: np.ndarray) -> np.ndarray:
     return (colour - np.minimum(colour, darker.astype(np.uint8))).astype(np.uint8)
 
 
+# sRGB byte -> linear light, float32 (srgb_decode's values, rounded once)
+SRGB_TO_LINEAR = srgb_decode(np.arange(256) / 255.0).astype(np.float32)
+BAND_BYTES = 64 << 20       # how much of a large image is in floats at once
+REDUCED_PAST = 2            # an image this many times the size it needs is reduced first
+
+
 def cover(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     """(h, w, 3) uint8 sRGB image -> (H, W, 3) uint8 sRGB of ``size`` (W, H): scaled to
     cover the frame, keeping its aspect, and cut to it about its centre; the scaling is
     done in linear light (Lanczos, each channel as float32), so that a scaled-down
-    pattern keeps its brightness."""
+    pattern keeps its brightness. An image more than twice as large as it needs to be
+    (a photo of tens of megapixels behind a small frame) is first reduced by a whole
+    factor, block means in linear light, a band of rows at a time: memory stays near
+    the image's own bytes, not 16 times them."""
     from PIL import Image
 
     width, height = size
     h, w = image.shape[:2]
+    factor = int(min(w / width, h / height) / REDUCED_PAST)
+    if factor >= 2:
+        linear = linear_reduced(image, factor)
+        h, w = linear.shape[:2]
+    else:
+        linear = SRGB_TO_LINEAR[image[..., :3]]
     scale = max(width / w, height / h)
     crop_w, crop_h = width / scale, height / scale
     box = ((w - crop_w) / 2, (h - crop_h) / 2, (w + crop_w) / 2, (h + crop_h) / 2)
-    linear = srgb_decode(image[..., :3] / 255.0).astype(np.float32)
     channels = [np.asarray(Image.fromarray(np.ascontiguousarray(linear[..., c]), "F")
                            .resize((width, height), Image.Resampling.LANCZOS, box=box))
                 for c in range(3)]
     scaled = np.stack(channels, axis=-1)
     return np.round(srgb_encode(scaled) * 255.0).astype(np.uint8)
+
+
+def linear_reduced(image: np.ndarray, factor: int) -> np.ndarray:
+    """(h, w, 3) uint8 sRGB -> (h // factor, w // factor, 3) float32 linear light, each
+    pixel the mean of a factor x factor block (the last rows and columns that do not
+    fill a block are left out)."""
+    rows, columns = image.shape[0] // factor, image.shape[1] // factor
+    out = np.empty((rows, columns, 3), np.float32)
+    band = max(1, BAND_BYTES // (columns * factor * factor * 3 * 4))     # output rows
+    for top in range(0, rows, band):
+        n = min(band, rows - top)
+        block = image[top * factor:(top + n) * factor, :columns * factor, :3]
+        out[top:top + n] = SRGB_TO_LINEAR[block].reshape(n, factor, columns, factor, 3) \
+            .mean(axis=(1, 3), dtype=np.float32)
+    return out

@@ -12,6 +12,7 @@ kept, so a single background is decoded once per run.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 from collections import OrderedDict
@@ -45,24 +46,43 @@ def open_image(path: Path):
     from PIL import Image
 
     from ..files import read_bytes
+    from ..formats._pillow import image_problem
 
     try:
-        return Image.open(io.BytesIO(read_bytes(path)))
+        with _large_images_allowed():
+            return Image.open(io.BytesIO(read_bytes(path)))
     except (Image.UnidentifiedImageError, Image.DecompressionBombError, OSError,
             ValueError) as e:
-        raise FormatError(path, f"not an image Pillow can read ({e})") from None
+        raise FormatError(path, image_problem(e, "not an image Pillow can read")) from None
 
 
 def decode(path: Path) -> np.ndarray:
     """(h, w, 3) uint8 sRGB pixels of an image file, upright."""
     from PIL import Image, ImageOps
 
+    from ..formats._pillow import image_problem
+
     image = open_image(path)
     try:
-        image = ImageOps.exif_transpose(image)
-        return np.asarray(image.convert("RGB"))
+        with _large_images_allowed():
+            image = ImageOps.exif_transpose(image)
+            return np.asarray(image.convert("RGB"))
     except (OSError, ValueError, Image.DecompressionBombError) as e:
-        raise FormatError(path, f"cannot decode the image ({e})") from None
+        raise FormatError(path, image_problem(e, "cannot decode the image")) from None
+
+
+@contextlib.contextmanager
+def _large_images_allowed():
+    """Without Pillow's warning for images past its limit (a photo of 100 megapixels is
+    one): a background is the user's own choice, and is reduced as it is scaled. Past
+    twice the limit Pillow still refuses it."""
+    import warnings
+
+    from PIL import Image
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+        yield
 
 
 class BackgroundImages:
