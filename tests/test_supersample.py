@@ -108,13 +108,25 @@ def test_the_skeleton_is_drawn_after_downsampling(ogre):
     assert np.mean(overlay[0][0] == overlay[1][0]) > 0.995
 
 
-def cli_png(tmp_path, backend: str, *options: str) -> np.ndarray:
-    out = tmp_path / f"{backend}{'-'.join(options)}.png"
-    result = subprocess.run([sys.executable, "-m", "skinrender", "pose", "--pose", "2",
-                             "--size", "160x120", "--backend", backend, *options, str(out)],
-                            cwd=ROOT, capture_output=True, text=True, timeout=120)
+# One process per backend (PyOpenGL picks its platform once), running both commands.
+COMMANDS_IN_ONE = """
+import sys
+from skinrender.cli import main
+for command in sys.argv[1:]:
+    main(command.split("|"), prog_name="skinrender", standalone_mode=False)
+"""
+
+
+def cli_pngs(tmp_path, backend: str, *option_sets: tuple[str, ...]) -> list[np.ndarray]:
+    """``pose --pose 2`` at 160x120 on ``backend`` with each set of options, as the CLI
+    writes them."""
+    outs = [tmp_path / f"{backend}{k}.png" for k in range(len(option_sets))]
+    commands = ["|".join(["pose", "--pose", "2", "--size", "160x120", "--backend", backend,
+                          *options, str(out)]) for options, out in zip(option_sets, outs)]
+    result = subprocess.run([sys.executable, "-c", COMMANDS_IN_ONE, *commands], cwd=ROOT,
+                            capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
-    return np.asarray(Image.open(out).convert("RGB")).astype(int)
+    return [np.asarray(Image.open(out).convert("RGB")).astype(int) for out in outs]
 
 
 @pytest.mark.slow
@@ -122,9 +134,9 @@ def cli_png(tmp_path, backend: str, *options: str) -> np.ndarray:
 def test_egl_and_osmesa_agree_under_supersampling(tmp_path):
     """Without it EGL multisamples (4x) and OSMesa does not: their edges differ. With it
     both draw single-sampled at the larger size and average alike."""
-    plain = np.abs(cli_png(tmp_path, "egl") - cli_png(tmp_path, "osmesa"))
-    smooth = np.abs(cli_png(tmp_path, "egl", "--ssaa", "2") -
-                    cli_png(tmp_path, "osmesa", "--ssaa", "2"))
+    egl, egl_smooth = cli_pngs(tmp_path, "egl", (), ("--ssaa", "2"))
+    osmesa, osmesa_smooth = cli_pngs(tmp_path, "osmesa", (), ("--ssaa", "2"))
+    plain, smooth = np.abs(egl - osmesa), np.abs(egl_smooth - osmesa_smooth)
     assert (plain.max(axis=2) > 16).sum() > 20
     assert (smooth.max(axis=2) > 16).sum() <= 2 and smooth.mean() < 0.05
 
