@@ -59,7 +59,7 @@ def run_ms(model, shot: dict, options: dict, frames: int, folder: Path | None) -
     return (time.perf_counter() - start) * 1e3 / frames
 
 
-def added(model, shot: dict, frames: int, repeat: int = 3) -> dict:
+def added(model, shot: dict, frames: int, repeat: int = 5) -> dict:
     """Best ms per frame of each run of OPTIONS, written and (COMPUTED) only iterated,
     interleaved so that a slower minute of the machine falls on all of them; and each
     option's share of the plain run."""
