@@ -8,6 +8,7 @@ set -u
 cd "$(dirname "$0")/.."
 if [ -f node_modules/gltf-validator/package.json ] && [ -f node_modules/three/package.json ] \
     && [ -f node_modules/@gltf-transform/cli/package.json ] \
+    && [ -f node_modules/meshoptimizer/package.json ] \
     && [ ! package-lock.json -nt node_modules/.package-lock.json ]; then
     exit 0
 fi

@@ -39,10 +39,10 @@
 // images, textures, samplers and materials are dropped, and all of its buffers (the GLB's
 // BIN chunk, data: URIs, files beside it; never a file outside its folder) are joined into
 // the one BIN chunk of a GLB that three.js parses from memory. A buffer without data (a
-// meshopt fallback) becomes zeros of its byteLength; EXT_meshopt_compression's own buffer
-// references move with the buffers.
+// meshopt fallback) becomes zeros of its byteLength; EXT_ and KHR_meshopt_compression's own
+// buffer references move with the buffers.
 //
-// Compressed files are decoded by three.js's own decoders: EXT_meshopt_compression by
+// Compressed files are decoded by three.js's own decoders: EXT_ and KHR_meshopt_compression by
 // examples/jsm/libs/meshopt_decoder.module.js, KHR_draco_mesh_compression by DRACOLoader
 // with examples/jsm/libs/draco/draco_decoder.wasm (Google's decoder, WebAssembly).
 // DRACOLoader runs the decoder in a Web Worker made from a Blob URL; node has neither
@@ -201,7 +201,7 @@ function geometryGlb(file, jointRoots) {
   for (const view of json.bufferViews || []) {
     view.byteOffset = (view.byteOffset || 0) + starts[view.buffer];
     view.buffer = 0;
-    const meshopt = view.extensions?.EXT_meshopt_compression;
+    const meshopt = view.extensions?.EXT_meshopt_compression ?? view.extensions?.KHR_meshopt_compression;
     if (meshopt) {
       meshopt.byteOffset = (meshopt.byteOffset || 0) + starts[meshopt.buffer];
       meshopt.buffer = 0;

@@ -1,8 +1,10 @@
 """Draco, meshopt and quantized versions of glTF files, made by glTF-Transform's CLI
 (package.json pins @gltf-transform/cli; scripts/gltf-transform-batch.mjs runs all the
 commands in one node process) at test time, once per session, in a cache folder of the
-session's tmp_path_factory. Nothing generated is committed. Tests skip, saying why, where
-node or the package is missing."""
+session's tmp_path_factory; and KHR_meshopt_compression ones, the meshopt files with
+their attribute streams encoded again in version 1 by meshoptimizer's own encoder
+(scripts/meshopt-v1.mjs; glTF-Transform writes EXT only). Nothing generated is
+committed. Tests skip, saying why, where node or the packages are missing."""
 
 from __future__ import annotations
 
@@ -17,6 +19,8 @@ from .conftest import CORPUS, ROOT
 
 BATCH_SCRIPT = ROOT / "scripts" / "gltf-transform-batch.mjs"
 CLI_PACKAGE = ROOT / "node_modules" / "@gltf-transform" / "cli" / "package.json"
+MESHOPT_SCRIPT = ROOT / "scripts" / "meshopt-v1.mjs"
+MESHOPT_PACKAGE = ROOT / "node_modules" / "meshoptimizer" / "package.json"
 
 # variant -> the glTF-Transform command and options that make it.
 VARIANTS = {
@@ -26,6 +30,8 @@ VARIANTS = {
     "meshopt": ("meshopt", {}),
     "meshopt-medium": ("meshopt", {"level": "medium"}),     # quantized, no filters
     "quantize": ("quantize", {}),                           # KHR_mesh_quantization alone
+    # The meshopt file under KHR_meshopt_compression, attributes in the codec's version 1.
+    "meshopt-khr": ("khr", {}),
 }
 
 
@@ -48,18 +54,29 @@ def require_gltf_transform() -> str:
 
 
 def transform(jobs: list[tuple[Path, Path, str]]) -> None:
-    """Run ``(source, output, variant)`` jobs in one node process."""
+    """Run ``(source, output, variant)`` jobs in one node process (a "khr" variant's
+    source: the meshopt file made of it, by a job before it)."""
     node = require_gltf_transform()
     commands = []
     for source, output, variant in jobs:
         command, options = VARIANTS[variant]
         output.parent.mkdir(parents=True, exist_ok=True)
-        commands.append([command, str(source), str(output), options])
-    listing = jobs[0][1].parent / "jobs.json"
-    listing.write_text(json.dumps(commands))
-    result = subprocess.run([node, str(BATCH_SCRIPT), str(listing)], capture_output=True,
-                            text=True, timeout=300, cwd=ROOT)
-    assert result.returncode == 0, result.stderr
+        if command != "khr":
+            commands.append([command, str(source), str(output), options])
+    if commands:
+        listing = jobs[0][1].parent / "jobs.json"
+        listing.write_text(json.dumps(commands))
+        result = subprocess.run([node, str(BATCH_SCRIPT), str(listing)], capture_output=True,
+                                text=True, timeout=300, cwd=ROOT)
+        assert result.returncode == 0, result.stderr
+    pairs = [str(p) for source, output, variant in jobs if VARIANTS[variant][0] == "khr"
+             for p in (output.parent.parent / "meshopt" / output.name, output)]
+    if pairs:
+        if not MESHOPT_PACKAGE.exists():
+            pytest.skip("node_modules/meshoptimizer is missing: run make setup (needs npm)")
+        result = subprocess.run([node, str(MESHOPT_SCRIPT), "khr", *pairs],
+                                capture_output=True, text=True, timeout=300, cwd=ROOT)
+        assert result.returncode == 0, result.stderr
 
 
 class Compressed:
@@ -75,6 +92,8 @@ class Compressed:
         return self.folder / variant / f"{stem}.glb"
 
     def make(self, sources, variants=tuple(VARIANTS)) -> None:
+        if "meshopt-khr" in variants and "meshopt" not in variants:
+            variants = ("meshopt", *variants)             # what it is made of
         jobs = [(s, self.output(s, v), v) for s in sources for v in variants
                 if (s, v) not in self.made]
         if jobs:

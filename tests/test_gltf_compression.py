@@ -1,6 +1,8 @@
-"""Draco (KHR_draco_mesh_compression) and meshopt (EXT_meshopt_compression) files, and
-KHR_mesh_quantization ones, as glTF-Transform makes them of the shared corpus
-(tests/compressed.py, at test time): each plays as its uncompressed original does, its
+"""Draco (KHR_draco_mesh_compression) and meshopt (EXT_meshopt_compression, and
+KHR_meshopt_compression in the attribute codec's version 1) files, and
+KHR_mesh_quantization ones, as glTF-Transform (and meshoptimizer's encoder) make them of
+the shared corpus (tests/compressed.py, at test time): each plays as its uncompressed
+original does, its
 vertices where the original's are to the quantization's precision; the files use the
 codecs and filters the tests claim; malformed streams are one line.
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import json
 import struct
+import subprocess
 
 import numpy as np
 import pytest
@@ -35,12 +38,14 @@ from skinrender.loading import load_model
 from skinrender.posing import Poser
 
 from .compressed import VARIANTS, corpus_files
+from .conftest import ROOT
 from .gltf_tools import load_everything
 from .test_gltf_scene import posed_parts
 
 BIND = 2.0 ** -13
 WEIGHT_STEPS = {"draco": 4 / 8190, "meshopt": 4 / 510, "meshopt-medium": 4 / 510,
-                "quantize": 4 / 510}
+                "quantize": 4 / 510, "meshopt-khr": 4 / 510}
+MESHOPT_NAMES = ("EXT_meshopt_compression", "KHR_meshopt_compression")
 SOURCES = corpus_files()
 pytestmark = pytest.mark.skipif(not SOURCES, reason="../shared/corpus is not here")
 
@@ -138,9 +143,9 @@ def test_compressed_files_pose_as_their_originals(pair):
 def extension_objects(path) -> list[tuple[str, dict]]:
     """(where, object) of every Draco primitive and meshopt bufferView of a file."""
     doc = load_document(path)
-    found = [(f"/bufferViews/{i}", v["extensions"]["EXT_meshopt_compression"])
+    found = [(f"/bufferViews/{i}/{name}", v["extensions"][name])
              for i, v in enumerate(doc.json.get("bufferViews", []))
-             if "EXT_meshopt_compression" in v.get("extensions", {})]
+             for name in MESHOPT_NAMES if name in v.get("extensions", {})]
     for m, mesh in enumerate(doc.json.get("meshes", [])):
         for p, prim in enumerate(mesh["primitives"]):
             if "KHR_draco_mesh_compression" in prim.get("extensions", {}):
@@ -152,25 +157,35 @@ def extension_objects(path) -> list[tuple[str, dict]]:
 def test_the_files_use_every_codec_and_filter(compressed):
     """What the tests above claim to cover is in the files: Draco streams with skin
     weights and joints, meshopt's ATTRIBUTES and TRIANGLES modes, its three filters, and
-    fallback buffers without data; and no meshopt filter at --level medium."""
-    modes, filters, fallbacks, draco = set(), set(), 0, set()
+    fallback buffers without data; no meshopt filter at --level medium; and the KHR
+    files' attribute streams all in version 1, with byte and 16-bit deltas (the 32-bit XOR
+    ones are in the streams of the test after)."""
+    modes, filters, fallbacks, draco, khr = set(), set(), 0, set(), set()
     for source in SOURCES:
-        for variant in ("meshopt", "meshopt-medium", "draco"):
+        for variant in ("meshopt", "meshopt-medium", "draco", "meshopt-khr"):
             path = compressed.get(source, variant)
+            doc = load_document(path)
             for where, obj in extension_objects(path):
                 if where.startswith("/meshes"):
                     draco |= set(obj["attributes"])
-                else:
-                    modes.add(obj["mode"])
-                    filters.add((variant, obj.get("filter", "NONE")))
-            buffers = load_document(path).json.get("buffers", [])
-            fallbacks += sum(1 for b in buffers if "uri" not in b and b.get(
-                "extensions", {}).get("EXT_meshopt_compression", {}).get("fallback"))
+                    continue
+                modes.add(obj["mode"])
+                filters.add((variant, obj.get("filter", "NONE")))
+                assert where.endswith("KHR_meshopt_compression") == (variant == "meshopt-khr")
+                if variant == "meshopt-khr" and obj["mode"] == "ATTRIBUTES":
+                    stream = doc.buffer(obj["buffer"])[obj.get("byteOffset", 0):][
+                        :obj["byteLength"]]
+                    assert stream[0] == 0xA1, where
+                    khr |= {b & 15 for b in bytes(stream[-(obj["byteStride"] // 4):])}
+            fallbacks += sum(1 for b in doc.json.get("buffers", []) if "uri" not in b and any(
+                b.get("extensions", {}).get(n, {}).get("fallback") for n in MESHOPT_NAMES))
     assert {"POSITION", "NORMAL", "TEXCOORD_0", "JOINTS_0", "WEIGHTS_0"} <= draco
     assert {"ATTRIBUTES", "TRIANGLES"} <= modes
-    assert {("meshopt", f) for f in ("OCTAHEDRAL", "QUATERNION", "EXPONENTIAL")} <= filters
+    for variant in ("meshopt", "meshopt-khr"):
+        assert {(variant, f) for f in ("OCTAHEDRAL", "QUATERNION", "EXPONENTIAL")} <= filters
     assert {f for v, f in filters if v == "meshopt-medium"} == {"NONE"}
-    assert fallbacks >= len(SOURCES)
+    assert fallbacks >= 2 * len(SOURCES)
+    assert {0, 1} <= khr                    # byte and 16-bit deltas
 
 
 # --- meshopt's INDICES mode: a triangle strip ---------------------------------------------
@@ -262,11 +277,67 @@ def test_corrupted_streams_are_one_line(compressed, tmp_path, variant):
     assert failures >= 12       # most broken streams do not decode
 
 
+@pytest.fixture(scope="module")
+def meshopt_streams(tmp_path_factory):
+    """Streams meshoptimizer's encoder makes (scripts/meshopt-v1.mjs streams) and what its
+    decoder makes of them: [(entry, stream, decoded)]."""
+    from .compressed import MESHOPT_PACKAGE, MESHOPT_SCRIPT, require_gltf_transform
+
+    node = require_gltf_transform()
+    if not MESHOPT_PACKAGE.exists():
+        pytest.skip("node_modules/meshoptimizer is missing: run make setup (needs npm)")
+    folder = tmp_path_factory.mktemp("meshopt-streams")
+    result = subprocess.run([node, str(MESHOPT_SCRIPT), "streams", str(folder)], cwd=ROOT,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    entries = json.loads((folder / "streams.json").read_text())
+    return [(e, (folder / f"{e['name']}.stream").read_bytes(),
+             (folder / f"{e['name']}.decoded").read_bytes()) for e in entries]
+
+
+def test_version_1_streams_decode_as_meshoptimizer_decodes_them(meshopt_streams):
+    """Every lane control and channel mode of the attribute codec's version 1, at the
+    encoder's four levels and six strides, 1 to 1000 elements (several blocks): the same
+    bytes as meshoptimizer's decoder. COLOR-filtered ones (8 and 16 bits a component, 2
+    to 16 bits of precision): within one unit, as Appendix B specifies filters (1 ULP);
+    the decoder rounds a few 16-bit halves the other way."""
+    from skinrender.gltf.meshopt_codec import decode_buffer
+
+    controls, channels, colours = set(), set(), 0
+    for entry, stream, decoded in meshopt_streams:
+        ours = decode_buffer(stream, entry["count"], entry["stride"], "ATTRIBUTES",
+                             entry["filter"])
+        if entry["filter"] == "NONE":
+            assert ours == decoded, entry["name"]
+            lanes = stream[1:1 + entry["stride"] // 4]
+            controls |= {(b >> s) & 3 for b in lanes for s in (0, 2, 4, 6)}
+            channels |= {b & 15 for b in stream[-(entry["stride"] // 4):]}
+        else:
+            kind = "<u2" if entry["stride"] == 8 else np.uint8
+            difference = np.abs(np.frombuffer(ours, kind).astype(int)
+                                - np.frombuffer(decoded, kind))
+            assert difference.max() <= 1, entry["name"]
+            assert np.mean(difference == 0) > 0.99, entry["name"]
+            colours += 1
+    assert controls == {0, 1, 2, 3} and channels == {0, 1, 2}
+    assert colours >= 7
+
+
+def test_a_version_1_stream_with_an_unknown_channel_mode_is_refused(meshopt_streams):
+    from skinrender.gltf.meshopt_codec import CodecError, decode_attributes
+
+    entry, stream, _ = next(e for e in meshopt_streams if e[0]["name"] == "v1-s8-n300-l2")
+    for mode in (3, 0x10 | 1):             # no such mode; a rotation on 16-bit deltas
+        broken = stream[:-2] + bytes([mode]) + stream[-1:]
+        with pytest.raises(CodecError, match=f"channel 0 has mode 0x{mode:02x}"):
+            decode_attributes(broken, entry["count"], entry["stride"])
+
+
 def test_meshopt_streams_refuse_malformed_bytes():
     """The codec's own checks: wrong headers, short streams, trailing bytes."""
     from skinrender.gltf.meshopt_codec import CodecError, decode_attributes
 
-    with pytest.raises(CodecError, match="header byte 0x00 is not 0xa0"):
+    with pytest.raises(CodecError, match="header byte 0x00 is not 0xa0 or 0xa1"):
         decode_attributes(bytes(40), 1, 4)
     with pytest.raises(CodecError, match="cannot hold"):
         decode_attributes(b"\xa0" + bytes(8), 1, 4)
@@ -295,9 +366,13 @@ def with_json(path, edit, out):
     return out
 
 
-def meshopt_view(root, mode="ATTRIBUTES"):
+def meshopt_view(root, mode="ATTRIBUTES", name="EXT_meshopt_compression"):
     return next(v for v in root["bufferViews"]
-                if v.get("extensions", {}).get("EXT_meshopt_compression", {}).get("mode") == mode)
+                if v.get("extensions", {}).get(name, {}).get("mode") == mode)
+
+
+def khr_view(root):
+    return meshopt_view(root, name="KHR_meshopt_compression")
 
 
 def draco_primitive(root):
@@ -317,6 +392,14 @@ BAD_JSON = [
     ("meshopt", "data from the fallback", lambda r: meshopt_view(r)["extensions"][
         "EXT_meshopt_compression"].update(buffer=1), "/extensions/EXT_meshopt_compression/buffer",
      "buffer 1 is a fallback buffer"),
+    ("meshopt-khr", "both meshopt extensions on a view", lambda r: khr_view(r)[
+        "extensions"].update(EXT_meshopt_compression=khr_view(r)["extensions"][
+            "KHR_meshopt_compression"]), "/extensions/EXT_meshopt_compression",
+     "the bufferView also carries KHR_meshopt_compression: one of the two only"),
+    ("meshopt-khr", "COLOR on 12-byte elements", lambda r: khr_view(r)["extensions"][
+        "KHR_meshopt_compression"].update(filter="COLOR", byteStride=12,
+                                          count=khr_view(r)["byteLength"] // 12),
+     "/extensions/KHR_meshopt_compression", "byteStride 12 of the COLOR filter must be 4 or 8"),
     ("draco", "an attribute the primitive lacks", lambda r: draco_primitive(r)["extensions"][
         "KHR_draco_mesh_compression"]["attributes"].update(COLOR_0=9),
      "/meshes/0/primitives/0/extensions/KHR_draco_mesh_compression/attributes/COLOR_0",

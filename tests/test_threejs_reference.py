@@ -169,7 +169,10 @@ def corpus_params():
     return [pytest.param(("corpus", f), id=f.name) for f in files] + [
         pytest.param(("compressed", (f, variant)), id=f"{f.name}-{variant}",
                      marks=pytest.mark.slow)         # each its own three.js run: 1 s
-        for f in files for variant in ("draco", "meshopt")]
+        for f in files for variant in ("draco", "meshopt")
+    ] + [pytest.param(("compressed", (f, "meshopt-khr")), id=f"{f.name}-meshopt-khr",
+                      marks=pytest.mark.slow)        # three.js reads KHR's version 1 too
+         for f in files if f.name in ("CesiumMan.glb", "Fox.glb")]
 
 
 @dataclass

@@ -14,7 +14,7 @@ the JSON alone), fields (located typed reads), usage (accessor rules per role), 
 (component and element sizes), uris (data URIs and safe relative files), accessors,
 images (decoded on first use), document, builder, limits (the 1e12 limit on places);
 the extensions' plug-ins (plugins): draco (KHR_draco_mesh_compression, with DracoPy),
-meshopt and meshopt_codec (EXT_meshopt_compression, decoded in numpy).
+meshopt and meshopt_codec (EXT_ and KHR_meshopt_compression, decoded in numpy).
 """
 
 from .builder import GltfBuilder

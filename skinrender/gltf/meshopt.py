@@ -1,25 +1,37 @@
-"""EXT_meshopt_compression: bufferViews whose bytes are stored compressed elsewhere.
+"""EXT_meshopt_compression and KHR_meshopt_compression: bufferViews whose bytes are stored
+compressed elsewhere.
 
 The extension's object names the buffer range that holds the compressed stream and how
 to decode it (mode, count, byteStride, filter; :mod:`.meshopt_codec`); the decoded bytes
 stand in for the bufferView's own, so every accessor, sparse section or image on the view
 reads them as it would plain data. The view's own ``buffer`` may be a fallback: a
 placeholder without data (no uri, often tagged ``fallback``), never read.
+
+KHR's is EXT's with the attribute codec's version 1 and the COLOR filter; both are read
+under either name (meshoptimizer's decoder, which three.js runs for both, takes any
+stream), and a view may carry only one of the two.
 """
 
 from __future__ import annotations
 
+from functools import partial
+
 from .meshopt_codec import FILTERS, MODES, CodecError, decode_buffer
 
-NAME = "EXT_meshopt_compression"
+EXT = "EXT_meshopt_compression"
+KHR = "KHR_meshopt_compression"
+NAMES = (EXT, KHR)
 
 
 def check_buffer(fields, obj: dict, ptr: str, buffer: dict) -> None:
     fields.boolean(obj, ptr, "fallback")
 
 
-def check_view(fields, obj: dict, ptr: str, view: dict) -> None:
-    """The extension's object of a bufferView, as the extension's rules have it."""
+def check_view(fields, obj: dict, ptr: str, view: dict, name: str = EXT) -> None:
+    """The extension ``name``'s object of a bufferView, as the extension's rules have it."""
+    other = KHR if name == EXT else EXT
+    if other in view.get("extensions", {}):
+        raise fields.error(ptr, f"the bufferView also carries {other}: one of the two only")
     b = fields.index(obj, ptr, "buffer", "buffers", required=True)
     offset = fields.integer(obj, ptr, "byteOffset", minimum=0) or 0
     length = fields.integer(obj, ptr, "byteLength", required=True, minimum=1)
@@ -28,7 +40,7 @@ def check_view(fields, obj: dict, ptr: str, view: dict) -> None:
     mode = fields.enum(obj, ptr, "mode", MODES, required=True)
     filter = fields.enum(obj, ptr, "filter", FILTERS) or "NONE"
     buffer = fields.root["buffers"][b]
-    if buffer.get("extensions", {}).get(NAME, {}).get("fallback") is True:
+    if any(buffer.get("extensions", {}).get(n, {}).get("fallback") is True for n in NAMES):
         raise fields.error(f"{ptr}/buffer", f"buffer {b} is a fallback buffer; compressed "
                            "data must come from another")
     if offset + length > buffer["byteLength"]:
@@ -60,16 +72,24 @@ def _stride_rule(mode: str, filter: str, stride: int, count: int) -> str | None:
         return f"byteStride {stride} of the OCTAHEDRAL filter must be 4 or 8"
     if filter == "QUATERNION" and stride != 8:
         return f"byteStride {stride} of the QUATERNION filter must be 8"
+    if filter == "COLOR" and stride not in (4, 8):
+        return f"byteStride {stride} of the COLOR filter must be 4 or 8"
     return None
 
 
-def decode_view(doc, i: int, obj: dict) -> bytes:
-    """The decoded bytes of bufferView ``i``, whose extension object is ``obj``."""
+def decode_view(doc, i: int, obj: dict, name: str = EXT) -> bytes:
+    """The decoded bytes of bufferView ``i``, whose extension ``name``'s object is ``obj``."""
     offset = obj.get("byteOffset", 0)
     data = bytes(doc.buffer(obj["buffer"])[offset:offset + obj["byteLength"]])
     try:
         return decode_buffer(data, obj["count"], obj["byteStride"], obj["mode"],
                              obj.get("filter", "NONE"))
     except CodecError as e:
-        raise doc.error(f"/bufferViews/{i}/extensions/{NAME}", f"the {obj['mode']} stream "
+        raise doc.error(f"/bufferViews/{i}/extensions/{name}", f"the {obj['mode']} stream "
                         f"({len(data)} bytes) does not decode: {e}") from None
+
+
+def plug_ins(name: str) -> dict:
+    """register_extension's arguments for extension ``name`` (EXT or KHR)."""
+    return {"checks": {"buffer": check_buffer, "bufferView": partial(check_view, name=name)},
+            "buffer_view": partial(decode_view, name=name)}

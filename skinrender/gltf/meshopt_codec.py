@@ -1,11 +1,9 @@
-"""EXT_meshopt_compression's bitstreams (Appendix A) and filters (Appendix B), decoded with
-numpy: what the extension's bufferViews hold, back to the bytes the accessors read.
+"""The meshopt bitstreams of EXT_meshopt_compression and KHR_meshopt_compression
+(Appendix A) and their filters (Appendix B), decoded with numpy: what the extensions'
+bufferViews hold, back to the bytes the accessors read.
 
-- :func:`decode_attributes` (mode ATTRIBUTES, header 0xa0): per-byte zigzag deltas in
-  groups of 16 elements. Where each group starts depends on the groups before it (a
-  group's length grows with its escaped bytes), so one pass in Python walks the group
-  headers (a list lookup per group of 16 bytes); everything else, unpacking the groups,
-  the deltas' running sums and the filters, is done on whole arrays.
+- ATTRIBUTES (0xa0, 0xa1): :mod:`.meshopt_attributes`, then a filter
+  (:mod:`.meshopt_filters`).
 - :func:`decode_triangles` (mode TRIANGLES, 0xe0/0xe1): the edge and vertex FIFOs make
   each triangle depend on the ones before; a tight loop, one step per triangle.
 - :func:`decode_indices` (mode INDICES, 0xd0/0xd1): LEB128 deltas from two baselines;
@@ -19,21 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .meshopt_attributes import decode_attributes
+from .meshopt_filters import FILTERS, apply_filter
+from .meshopt_stream import CodecError, header_problem
+
 MODES = ("ATTRIBUTES", "TRIANGLES", "INDICES")
-FILTERS = ("NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL")
-
-GROUP = 16                     # elements per group of byte deltas
-TAIL_MIN = 32                  # the attribute stream's tail: the baseline element, padded
-_ARANGE = np.arange(GROUP)
-# For each byte value: how many of its 2-bit (4-bit) fields hold the sentinel 3 (15).
-_ESCAPES_2 = np.array([sum(((b >> s) & 3) == 3 for s in (0, 2, 4, 6)) for b in range(256)],
-                      np.int64)
-_ESCAPES_4 = np.array([((b & 15) == 15) + ((b >> 4) == 15) for b in range(256)], np.int64)
-_UNZIGZAG = np.array([(b >> 1) ^ (0xFF if b & 1 else 0) for b in range(256)], np.uint8)
-
-
-class CodecError(ValueError):
-    """A compressed stream that does not decode; the message says why."""
+__all__ = ["CodecError", "FILTERS", "MODES", "decode_attributes", "decode_buffer",
+           "decode_indices", "decode_triangles"]
 
 
 def decode_buffer(data: bytes, count: int, stride: int, mode: str,
@@ -46,164 +36,6 @@ def decode_buffer(data: bytes, count: int, stride: int, mode: str,
     return indices.astype("<u2" if stride == 2 else "<u4").tobytes()
 
 
-# -- mode 0: attributes ------------------------------------------------------------------
-
-def block_elements(stride: int) -> int:
-    """Elements per attribute block: min((8192 / byteStride) & ~15, 256)."""
-    return min((8192 // stride) & ~15, 256)
-
-
-def decode_attributes(data: bytes, count: int, stride: int) -> np.ndarray:
-    """(count, stride) uint8: the elements of an attribute stream."""
-    buf = np.frombuffer(data, np.uint8)
-    if len(buf) < 1 or buf[0] != 0xA0:
-        raise CodecError(_header(buf, "0xa0 (attributes, version 0)"))
-    tail = max(stride, TAIL_MIN)
-    if len(buf) < 1 + tail:
-        raise CodecError(f"{len(buf)} bytes cannot hold the header and the {tail}-byte tail")
-    end = len(buf) - tail
-    starts, modes, rows, lanes, kept = _walk_groups(buf, count, stride, end)
-    deltas = np.zeros((-(-count // GROUP) * GROUP + block_elements(stride), stride), np.uint8)
-    for mode, unpack in ((1, _unpack_2bit), (2, _unpack_4bit), (3, _unpack_bytes)):
-        chosen = modes == mode
-        if chosen.any():
-            values = unpack(buf, starts[chosen])
-            deltas[rows[chosen][:, None] + _ARANGE, lanes[chosen][:, None]] = values
-    baseline = buf[len(buf) - stride:]
-    return baseline + np.cumsum(_UNZIGZAG[deltas[kept]], axis=0, dtype=np.uint8)
-
-
-def _walk_groups(buf: np.ndarray, count: int, stride: int, end: int):
-    """Where every group of every byte lane of every block starts, and its mode.
-
-    Returns (starts, modes, rows, lanes, kept): per group its first byte, its mode 0..3,
-    the first row it fills in the block-aligned delta table and its byte lane; kept:
-    the table's rows that are elements (blocks are padded to whole groups)."""
-    padded = np.concatenate([buf, np.zeros(GROUP + 8, np.uint8)])
-    sums2 = np.concatenate([[0], np.cumsum(_ESCAPES_2[padded])])
-    sums4 = np.concatenate([[0], np.cumsum(_ESCAPES_4[padded])])
-    positions = np.arange(len(buf))
-    # A group's length if it started at each position: its packed bits and escapes.
-    length = [None, (4 + sums2[positions + 4] - sums2[positions]).tolist(),
-              (8 + sums4[positions + 8] - sums4[positions]).tolist(), None]
-    data = buf.tobytes()
-    size = block_elements(stride)
-    starts, modes, row_list, kept = [], [], [], []
-    pos, row = 1, 0
-    try:
-        for first in range(0, count, size):
-            n = min(size, count - first)
-            groups = (n + GROUP - 1) // GROUP
-            header_size = (groups + 3) // 4
-            for lane in range(stride):
-                header = data[pos:pos + header_size]
-                pos += header_size
-                for g in range(groups):
-                    mode = (header[g >> 2] >> ((g & 3) << 1)) & 3
-                    starts.append(pos)
-                    modes.append(mode)
-                    if mode == 3:
-                        pos += GROUP
-                    elif mode:
-                        pos += length[mode][pos]
-            row_list.append((row, groups))
-            kept.append(np.arange(row, row + n))
-            row += groups * GROUP
-    except IndexError:
-        pos = len(buf) + 1      # ran past the data: told below
-    if pos != end:
-        raise CodecError(f"the groups of {count} elements of {stride} bytes end at byte {pos}, "
-                         f"not where the tail starts ({end})")
-    rows, lanes = [], []
-    for first_row, groups in row_list:
-        rows.append(np.tile(first_row + GROUP * np.arange(groups), stride))
-        lanes.append(np.repeat(np.arange(stride), groups))
-    return (np.asarray(starts, np.int64), np.asarray(modes, np.int64),
-            np.concatenate(rows), np.concatenate(lanes), np.concatenate(kept))
-
-
-def _unpack_bytes(buf, starts) -> np.ndarray:
-    return buf[starts[:, None] + _ARANGE]
-
-
-def _unpack_2bit(buf, starts) -> np.ndarray:
-    """(G, 16) deltas of 2-bit groups: 4 bytes, most significant bits first, then a byte
-    for each sentinel 3 in order."""
-    packed = buf[starts[:, None] + np.arange(4)]
-    values = (packed[:, :, None] >> np.array([6, 4, 2, 0], np.uint8)) & 3
-    return _escaped(buf, starts, values.reshape(-1, GROUP), 3, 4)
-
-
-def _unpack_4bit(buf, starts) -> np.ndarray:
-    packed = buf[starts[:, None] + np.arange(8)]
-    values = (packed[:, :, None] >> np.array([4, 0], np.uint8)) & 15
-    return _escaped(buf, starts, values.reshape(-1, GROUP), 15, 8)
-
-
-def _escaped(buf, starts, values, sentinel, packed_size) -> np.ndarray:
-    escape = values == sentinel
-    rank = np.cumsum(escape, axis=1) - 1
-    extra = buf[np.where(escape, starts[:, None] + packed_size + rank, 0)]
-    return np.where(escape, extra, values).astype(np.uint8)
-
-
-# -- filters -----------------------------------------------------------------------------
-
-def apply_filter(elements: np.ndarray, filter: str) -> np.ndarray:
-    """(count, stride) uint8 elements after Appendix B's filter (the same shape)."""
-    if filter == "NONE":
-        return elements
-    count, stride = elements.shape
-    with np.errstate(all="ignore"):     # invalid data decodes to something, as specified
-        if filter == "OCTAHEDRAL":
-            return _octahedral(elements.view("<i1" if stride == 4 else "<i2")).view(np.uint8)
-        if filter == "QUATERNION":
-            return _quaternion(elements.view("<i2")).view(np.uint8)
-        return _exponential(elements.view("<i4")).view(np.uint8)
-
-
-def _rounded(values: np.ndarray, dtype) -> np.ndarray:
-    info = np.iinfo(dtype)
-    return np.clip(np.nan_to_num(np.round(values)), info.min, info.max).astype(dtype)
-
-
-def _octahedral(encoded: np.ndarray) -> np.ndarray:
-    """(count, 4) int8 or int16 octahedral vectors -> unit vectors, the 4th kept."""
-    top = float(np.iinfo(encoded.dtype).max)
-    one = encoded[:, 2].astype(np.float32)
-    x = encoded[:, 0] / one
-    y = encoded[:, 1] / one
-    z = 1.0 - np.abs(x) - np.abs(y)
-    t = np.minimum(z, 0.0)
-    x = x - np.copysign(t, x)
-    y = y - np.copysign(t, y)
-    length = np.sqrt(x * x + y * y + z * z)
-    out = encoded.copy()
-    out[:, :3] = _rounded(np.stack([x, y, z], axis=1) / length[:, None] * top, encoded.dtype)
-    return out
-
-
-def _quaternion(encoded: np.ndarray) -> np.ndarray:
-    """(count, 4) int16: three components and the dropped one's index -> 4 components."""
-    scale = np.float32(1.0 / np.sqrt(2.0))
-    one = (encoded[:, 3] | 3).astype(np.float32)
-    xyz = encoded[:, :3].astype(np.float32) / one[:, None] * scale
-    w = np.sqrt(np.maximum(0.0, 1.0 - (xyz * xyz).sum(axis=1, dtype=np.float32)))
-    largest = (encoded[:, 3] & 3).astype(np.int64)
-    values = _rounded(np.column_stack([w, xyz]) * 32767.0, np.int16)
-    out = np.empty_like(encoded)
-    rows = np.arange(len(encoded))[:, None]
-    out[rows, (largest[:, None] + np.arange(4)) % 4] = values
-    return out
-
-
-def _exponential(encoded: np.ndarray) -> np.ndarray:
-    """int32 words with an 8-bit exponent over a 24-bit mantissa -> float32 2^e * m."""
-    exponent = encoded >> 24
-    mantissa = (encoded << 8) >> 8
-    return np.ldexp(mantissa.astype(np.float32), exponent.astype(np.int32)).astype("<f4")
-
-
 # -- mode 1: triangles --------------------------------------------------------------------
 
 def decode_triangles(data: bytes, count: int) -> np.ndarray:
@@ -213,7 +45,7 @@ def decode_triangles(data: bytes, count: int) -> np.ndarray:
         raise CodecError(f"{len(data)} bytes cannot hold {triangles} triangle codes and the "
                          "16-byte table")
     if data[0] & 0xF0 != 0xE0 or data[0] & 0x0F > 1:
-        raise CodecError(_header(data, "0xe1 (triangles)"))
+        raise CodecError(header_problem(data, "0xe1 (triangles)"))
     escape_code = 13 if data[0] & 0x0F else 15
     codes = data[1:1 + triangles]
     table = data[len(data) - 16:]
@@ -352,7 +184,7 @@ def decode_indices(data: bytes, count: int) -> np.ndarray:
     if len(buf) < 1 + count + 4:
         raise CodecError(f"{len(buf)} bytes cannot hold {count} indices and the 4-byte tail")
     if buf[0] & 0xF0 != 0xD0 or buf[0] & 0x0F > 1:
-        raise CodecError(_header(buf, "0xd1 (indices)"))
+        raise CodecError(header_problem(buf, "0xd1 (indices)"))
     values = leb128(buf[1:len(buf) - 4], count)
     baseline = values & 1
     v = values >> 1
@@ -378,9 +210,3 @@ def leb128(body: np.ndarray, count: int) -> np.ndarray:
     within = np.arange(len(body)) - np.repeat(starts, lengths)
     parts = (body & 127).astype(np.uint64) << (7 * within).astype(np.uint64)
     return np.add.reduceat(parts, starts) & 0xFFFFFFFF if count else parts[:0]
-
-
-def _header(buf, expected: str) -> str:
-    if not len(buf):
-        return "no data"
-    return f"header byte 0x{int(buf[0]):02x} is not {expected}"

@@ -7,8 +7,8 @@ document layer (so that files which require them load) and called where it appli
   override), applied to the base-colour texture's UV set when the mesh is loaded.
 - KHR_draco_mesh_compression (:mod:`.draco`): a primitive's indices and attributes
   decoded from a Draco stream, in place of their accessors' bufferViews.
-- EXT_meshopt_compression (:mod:`.meshopt`): bufferViews decoded from meshoptimizer's
-  streams, in place of their bytes.
+- EXT_meshopt_compression and KHR_meshopt_compression (:mod:`.meshopt`): bufferViews
+  decoded from meshoptimizer's streams, in place of their bytes.
 """
 
 from __future__ import annotations
@@ -33,9 +33,8 @@ register_extension("KHR_mesh_quantization")
 register_extension(TEXTURE_TRANSFORM, checks={"textureInfo": check_texture_transform})
 register_extension(draco.NAME, checks={"primitive": draco.check_primitive},
                    accessors=draco.accessor_sources)
-register_extension(meshopt.NAME, checks={"buffer": meshopt.check_buffer,
-                                         "bufferView": meshopt.check_view},
-                   buffer_view=meshopt.decode_view)
+for name in meshopt.NAMES:
+    register_extension(name, **meshopt.plug_ins(name))
 
 
 def texture_set(info: dict) -> int:
