@@ -294,3 +294,30 @@ def test_morph_targets_are_sparse_where_few_vertices_move_and_keep_their_names(t
     back = load_model(out).parts[0]
     np.testing.assert_array_equal(back.morph_positions, few)
     assert back.morph_normals is None
+    assert back.morph_names == ("lift", "push")           # read back, so kept by a re-export
+    again = tmp_path / "again.glb"
+    again.write_bytes(build_gltf(load_model(out)).to_glb())
+    assert gltf_json(again)["meshes"][0]["extras"] == {"targetNames": ["lift", "push"]}
+
+
+@pytest.mark.parametrize("names", [["only one"], "lift", ["lift", 2]])
+def test_target_names_that_are_not_one_string_per_target_are_passed_over(tmp_path, names):
+    """extras are free-form: a targetNames that is not a name per target leaves the
+    targets unnamed, with a notice, as three.js and Blender still load the file."""
+    import dataclasses
+
+    from skinrender.exporting import build_gltf
+
+    source = load_model(built_source(tmp_path))
+    moved = dataclasses.replace(source.parts[0], morph_positions=np.zeros((2, 4, 3)),
+                                morph_normals=None, morph_weights=np.zeros(2),
+                                morph_names=("lift", "push"))
+    model = dataclasses.replace(source, parts=(moved, *source.parts[1:]), clips=())
+    builder = build_gltf(model)
+    builder.json["meshes"][0]["extras"]["targetNames"] = names
+    out = tmp_path / "names.glb"
+    out.write_bytes(builder.to_glb())
+    back = load_model(out)
+    assert back.parts[0].morph_names == ()
+    assert "/meshes/0/extras/targetNames is not 2 names (one per morph target): the " \
+        "targets are left unnamed" in back.notices

@@ -94,6 +94,8 @@ def describe(model, where: str) -> list[str]:
 def part_line(model, part) -> str:
     skin = "rigid" if part.skin is None else f"skin {part.skin}"
     morph = f", {part.morph_target_count} morph targets" if part.morph_target_count else ""
+    if part.morph_names:
+        morph += f" ({', '.join(part.morph_names)})"
     return (f"{part.name or '(unnamed)'} {part.source}: {len(part.vertices)} vertices, "
             f"{len(part.faces)} triangles, {' '.join(part.attributes) or '-'}, material "
             f"{part.material.name or '(default)'!r}, {skin}{morph}")

@@ -114,12 +114,33 @@ class Parts:
             skin = None
         morph_positions, morph_normals, morph_weights = self.targets(primitive, where, count,
                                                                      defaults)
+        names = () if morph_weights is None else self.target_names(mesh, where,
+                                                                  len(morph_weights))
         return MeshPart(vertices=vertices, faces=faces, material=material,
                         normals=normals, texcoords=tuple(texcoords), colors=colors, skin=skin,
                         joints=joints, weights=weights, node=n,
                         morph_positions=morph_positions, morph_normals=morph_normals,
-                        morph_weights=morph_weights, name=mesh.get("name", ""), source=where,
+                        morph_weights=morph_weights, morph_names=names,
+                        name=mesh.get("name", ""), source=where,
                         attributes=tuple(sorted(attributes)))
+
+    def target_names(self, mesh: dict, where: str, count: int) -> tuple[str, ...]:
+        """The morph targets' names from the mesh's ``extras.targetNames`` (the convention
+        of three.js, Blender and most exporters: extras are free-form, so a list that is
+        not ``count`` strings is passed over, with a notice), or ()."""
+        extras = mesh.get("extras")
+        names = extras.get("targetNames") if isinstance(extras, dict) else None
+        if names is None:
+            return ()
+        if (isinstance(names, list) and len(names) == count
+                and all(isinstance(name, str) for name in names)):
+            return tuple(names)
+        mesh_ptr = where.rsplit("/primitives/", 1)[0]
+        notice = (f"{mesh_ptr}/extras/targetNames is not {count} names (one per morph "
+                  "target): the targets are left unnamed")
+        if notice not in self.notices:
+            self.notices.append(notice)
+        return ()
 
     def attribute(self, attributes, name, where, count) -> np.ndarray:
         values = np.asarray(self.doc.accessor(attributes[name]), dtype=np.float64)
