@@ -75,7 +75,7 @@ def test_the_bulk_reading_agrees_with_the_token_by_token_pass(rows):
     body = text.encode("utf-8")
     lines = body.split(b"\n")
     width = len(lines[0].split()) if lines and lines[0].split() else 1
-    fast = _numbers(body, lines)
+    fast = _numbers(body)
     try:
         slow = _rows_one_by_one("take.bvh", lines, width, 1)
     except FormatError:
