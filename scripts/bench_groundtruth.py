@@ -13,6 +13,7 @@ output alone); and the peak memory of 20 and 100 frames. Also runs alone:
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 import tempfile
 import time
@@ -71,6 +72,12 @@ def added(model, shot: dict, frames: int, repeat: int = 5) -> dict:
                 folder = Path(tmp) / f"{name}{i}" if written else None
                 ms = run_ms(model, shot, OPTIONS[name], frames, folder)
                 best[name, written] = min(best[name, written], ms)
+                if folder is not None:
+                    # Gone before the next run, as a dataset is moved or read and deleted:
+                    # kept, the runs' files would pile up gigabytes of page cache, and each
+                    # run would write into memory the machine has not touched yet (on a
+                    # virtual machine, each new page costs the host's allocation).
+                    shutil.rmtree(folder)
 
     def shares(written):
         plain = best["plain", written]
