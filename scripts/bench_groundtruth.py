@@ -123,11 +123,30 @@ def surface_pass_ms(model, shot: dict, frames: int) -> dict:
     return {name: float(np.median(values[1:])) * 1e3 for name, values in times.items()}
 
 
+def array_write_ms(files: int = 60) -> float:
+    """Median ms to write one frame's forward flow array at 800x600 (3.84 MB) as the
+    dataset writer does, alone (no rendering beside it), into ``files`` new files."""
+    import numpy as np
+
+    from skinrender.output.dataset import save_npy
+
+    flow = np.random.default_rng(0).random((SIZE[1], SIZE[0], 2), dtype=np.float32)
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(files):
+            start = time.perf_counter()
+            save_npy(Path(tmp) / f"{i}.npy", flow)
+            times.append(time.perf_counter() - start)
+    return float(np.median(times)) * 1e3
+
+
 def numbers(frames: int = 30) -> dict:
     out = {}
+    write = array_write_ms()
     for name, (model, shot) in shots().items():
         out[name] = added(model, shot, frames)
         out[name]["surface_pass_ms"] = surface_pass_ms(model, shot, frames)
+        out[name]["array_write_ms"] = write
     if "ogre" in out:
         out["ogre"]["memory"] = memory(ROOT / "assets" / "ogre")
     return out
@@ -167,6 +186,8 @@ def table(results: dict) -> str:
                         ("triangles", "triangles (for the parts)")):
         rows.append((f"surface pass for {label}, ms",
                      lambda r, w=what: f"{r['surface_pass_ms'][w]:.1f}"))
+    rows.append(("one flow array (3.84 MB) written alone, no rendering beside it, ms",
+                 lambda r: f"{r['array_write_ms']:.1f}"))
     lines = ["| ground truth, 800x600 | " + " | ".join(names) + " |",
              "|---|" + "---|" * len(names)]
     lines += [f"| {label} | " + " | ".join(cell(results[n]) for n in names) + " |"
