@@ -71,7 +71,12 @@ def figure(folder: Path, annotations: Path, frame: int, view: int) -> np.ndarray
               joints_picture(image, record)]
     titles = [record["file"], "_mask.png", "_depth.npy (near yellow, far purple)",
               "joints_pixel (green: visible)"]
-    height, width = image.shape[:2]
+    return titled_sheet(panels, titles)
+
+
+def titled_sheet(panels: list, titles: list[str]) -> np.ndarray:
+    """(H, W, 3) uint8 panels of one size side by side, each under its title."""
+    height, width = panels[0].shape[:2]
     font = ImageFont.load_default(size=13)
     band = 22
     sheet = Image.new("RGB", (width * len(panels), height + band), (255, 255, 255))

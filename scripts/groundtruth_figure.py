@@ -28,10 +28,13 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from PIL import Image, ImageDraw, ImageFont
+from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
+from dataset_figure import titled_sheet  # noqa: E402  (the README's other figure)
+
 SIZE = (320, 240)
 NONE = 228            # no surface: a light grey, so that still surface (white flow) shows
 FRAMES = 24
@@ -121,15 +124,7 @@ def figure(found: dict, frame: int) -> np.ndarray:
               parts_picture(found["parts"])]
     titles = [f"frame_{frame:04d}.png", f"_flow_forward.npy (full colour: {longest:.1f} px)",
               "_normals.npy (camera axes)", f"_parts.png ({len(found['part_names'])} parts)"]
-    height, width = panels[0].shape[:2]
-    font = ImageFont.load_default(size=13)
-    band = 22
-    sheet = Image.new("RGB", (width * len(panels), height + band), (255, 255, 255))
-    draw = ImageDraw.Draw(sheet)
-    for i, (panel, title) in enumerate(zip(panels, titles)):
-        sheet.paste(Image.fromarray(panel), (i * width, band))
-        draw.text((i * width + 6, 4), title, fill=(0, 0, 0), font=font)
-    return np.asarray(sheet)
+    return titled_sheet(panels, titles)
 
 
 def main() -> None:
