@@ -38,7 +38,7 @@ import bench_gltf  # noqa: E402
 import bench_groundtruth  # noqa: E402
 import bench_retarget  # noqa: E402
 from bench_batch import batch_runs, batch_table  # noqa: E402
-from bench_common import FPS, SIZE, machine, timed_process  # noqa: E402,F401
+from bench_common import FPS, SIZE, best_time, machine, timed_process  # noqa: E402,F401
 from bench_frames import dataset_cost, frame_split  # noqa: E402
 from bench_gif import colour_gif_numbers, colour_table  # noqa: E402
 
@@ -56,16 +56,6 @@ def model_folders() -> dict[str, Path]:
         else:
             print(f"skipping {name}: no model folder", file=sys.stderr)
     return found
-
-
-def best_time(fn, repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 # --- skinning throughput ---------------------------------------------------------------

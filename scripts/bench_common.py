@@ -14,6 +14,18 @@ SIZE = (800, 600)
 FPS = 30
 
 
+def best_time(fn, repeat: int) -> float:
+    """The least wall seconds of ``repeat`` calls of ``fn``, after one call that is not
+    counted (it pays the imports and the caches)."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
 def timed_process(args: list[str]) -> tuple[float, int]:
     """Wall seconds and peak RSS (KiB) of one child process."""
     start = time.perf_counter()

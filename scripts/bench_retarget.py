@@ -25,6 +25,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
+from bench_common import best_time  # noqa: E402
+
 CORPUS = ROOT.parent / "shared" / "corpus"
 CHARACTER = CORPUS / "gltf-motion" / "manny_med_mod.gltf"
 ANIMATIONS = CORPUS / "gltf-motion" / "Med_MovementBasic.glb"
@@ -32,16 +34,6 @@ TAKES = ("cmu_01_01_mb", "cmu_05_20_daz", "cmu_131_01_max", "threejs_pirouette",
          "bandai1_run_normal_001")
 SIZE = (800, 600)
 BATCH = 64
-
-
-def best(fn, repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def posing_ms(model, clip, repeat: int) -> float:
@@ -52,7 +44,7 @@ def posing_ms(model, clip, repeat: int) -> float:
 
     poser = Poser(model)
     times = np.linspace(0.0, clip.duration, BATCH)
-    return best(lambda: poser.world(clip.sample(model.skeleton, times)), repeat) / BATCH * 1e3
+    return best_time(lambda: poser.world(clip.sample(model.skeleton, times)), repeat) / BATCH * 1e3
 
 
 def frame_ms(model, clip, frames: int) -> float:
