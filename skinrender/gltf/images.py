@@ -21,6 +21,8 @@ import warnings
 
 import numpy as np
 
+from ..formats._pillow import pillow_reason
+
 
 def decode_image(data: bytes, factor: int = 1) -> np.ndarray:
     """(H, W, 4) uint8 RGBA pixels of an encoded image, each side divided by ``factor``
@@ -43,7 +45,7 @@ def decode_image(data: bytes, factor: int = 1) -> np.ndarray:
                     rgba = image.convert("RGBA")
                 return np.asarray(rgba.reduce(factor), dtype=np.uint8).copy()
     except Exception as e:  # Pillow's decoders raise many types for bad data
-        raise ValueError(_reason(e, Image.MAX_IMAGE_PIXELS)) from None
+        raise ValueError(pillow_reason(e, Image.MAX_IMAGE_PIXELS)) from None
 
 
 class LazyImage:
@@ -92,7 +94,7 @@ def image_size(data: bytes) -> tuple[int, int]:
             with Image.open(io.BytesIO(data)) as image:
                 return image.size
     except Exception as e:
-        raise ValueError(_reason(e, Image.MAX_IMAGE_PIXELS)) from None
+        raise ValueError(pillow_reason(e, Image.MAX_IMAGE_PIXELS)) from None
 
 
 def _rgba(image) -> np.ndarray:
@@ -104,9 +106,3 @@ def _rgba(image) -> np.ndarray:
         out[..., 3] = 255
         return out
     return np.array(image.convert("RGBA"), dtype=np.uint8)
-
-
-def _reason(e: Exception, limit: int) -> str:
-    from ..formats._pillow import pillow_reason
-
-    return pillow_reason(e, limit)

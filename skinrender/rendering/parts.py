@@ -200,7 +200,7 @@ class PartBuffer:
         else:
             local(posed.vertices, out=self.data[:, :3])
             self.data[:, 3:6] = posed.normals
-        self.mirrored = bool(getattr(posed, "mirrored", False))
+        self.mirrored = posed.mirrored
 
     def upload(self, gl) -> None:
         """Overwrite the GPU's copy (pyrender makes it itself at the first render)."""
