@@ -70,7 +70,8 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
         skinrender.export(skinrender.load("Fox.glb"), "run.bvh", clip="Run", fps=30)
     """
     from ..output.targets import gltf_writes
-    from .render import model_of, option_files, pick_clip
+    from .choices import pick_clip
+    from .render import model_of, option_files
 
     path = export_target(out)
     frames, fps, cycles = export_settings(frames, fps, cycles)

@@ -177,7 +177,7 @@ def describe_still(model, options: RenderOptions, motion=None) -> str:
         return f"t = {options.t:g}"
     if motion is not None:
         return f"the motion {motion.name!r} at {options.at:g} s"
-    from .render import pick_clip
+    from .choices import pick_clip
 
     clip = pick_clip(model, 0 if options.clip is None else options.clip)
     return f"clip {clip.name or model.clips.index(clip)!r} at {options.at:g} s"

@@ -9,7 +9,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from .options import OptionError
+from .choices import pick_clip
+from .errors import OptionError
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,6 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None) -
     {source joint: model joint})."""
     from ..retarget import motion_clip as retargeted, read_map
     from ..retarget.mapfile import check_map
-    from .render import pick_clip
 
     if isinstance(motion, (str, os.PathLike)):
         if loader is None:

@@ -12,6 +12,7 @@ import os
 from fractions import Fraction
 
 from ..errors import SkinrenderError
+from .choices import joint_index, pick_clip
 from .motion import resolve_motion
 from .options import REST, OptionError, RenderOptions
 
@@ -245,7 +246,6 @@ def part_labels(model, parts):
     OptionError."""
     if parts is None or parts is False:
         return None
-    from ..errors import SkinrenderError
     from ..groundtruth.parts import default_parts, mapped_parts, read_parts_map
 
     try:
@@ -256,32 +256,6 @@ def part_labels(model, parts):
         return mapped_parts(model, read_parts_map(parts), source=os.fspath(parts))
     except SkinrenderError as e:
         raise OptionError("parts", str(e)) from None
-
-
-def pick_clip(model, key, name: str = "clip"):
-    """The clip ``key`` names (a name, or an index as ``info`` lists them)."""
-    if not model.clips:
-        raise OptionError(name, f"{model.name} has no animation clips")
-    try:
-        return model.clip(key)
-    except KeyError:
-        listed = ", ".join(f"{i}: {c.name or '(unnamed)'}" for i, c in enumerate(model.clips))
-        raise OptionError(name, f"{key!r} is not a clip of {model.name}; its clips are "
-                          f"{listed}") from None
-
-
-def joint_index(model, key, name: str = "weights") -> int:
-    """A joint by name or index, else an error that lists the choices."""
-    names = model.joint_names
-    if isinstance(key, str) and key in names:
-        return names.index(key)
-    text = str(key)
-    if text.isdigit() and int(text) < model.joint_count:
-        return int(text)
-    if not model.joint_count:
-        raise SkinrenderError(f"{model.name} has no joints")
-    raise OptionError(name, f"{text!r} is not a joint of {model.name}; give a name or an "
-                      f"index 0..{model.joint_count - 1}: {', '.join(names)}")
 
 
 def render(model, *, clip: str | int | None = None, fps: int | float | str | Fraction = 30,

@@ -92,14 +92,8 @@ def run_job(job: Job, load_model=None) -> Result:
             raise KeyboardInterrupt from None
         error = error_line(e)
     seconds = time.perf_counter() - start
-    picture = None
-    if job.picture and error is None:
-        from .pictures import worker_picture
-
-        with contextlib.redirect_stderr(io.StringIO()):     # its model's notes: told once
-            picture = worker_picture(job)
     return Result(job.line, job.out, FAILED if error else DONE, error, seconds,
-                  notes=told.getvalue().splitlines(), picture=picture)
+                  notes=told.getvalue().splitlines())
 
 
 def error_line(e: BaseException) -> str | None:

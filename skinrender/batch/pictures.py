@@ -7,8 +7,9 @@ itself); a sequence with --views by view 0's first frame; an export, or a pose's
 mesh, by a render of it at THUMBNAIL_SIZE in its rest pose. A pose's joints as JSON have
 no picture.
 
-Those renders are made by the worker that ran the job, right after it (:func:`.jobs.
-run_job`, when the job asks: only a batch with an HTML report does), in the OpenGL context
+Those renders are made by the worker that ran the job, right after it
+(:meth:`.worker.Worker.run`, when the job asks: only a batch with an HTML report does),
+in the OpenGL context
 the worker keeps, so that a batch of exports renders them in parallel and a batch
 without an HTML report or without exports renders none; a job skipped because its output
 was there is rendered by the batch itself at the end.
@@ -21,7 +22,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from .jobs import DONE, FAILED, INTERRUPTED, NOT_RUN, SKIPPED, Job, Result
+from .jobs import DONE, FAILED, INTERRUPTED, NOT_RUN, SKIPPED, Job, Result, error_line
 
 THUMBNAIL_SIZE = (320, 240)     # a card's picture, at its size on a laptop
 EMBEDDED_SIZE = (320, 240)     # generated pictures are scaled down to fit (the card's size)
@@ -73,8 +74,6 @@ def job_picture(job: Job, result: Result, render=None) -> Picture:
         first = first_frame(job)
         return Picture(png=scaled_png(first)) if job.by_view else _existing(first)
     except Exception as e:          # a picture missing or unreadable: the card says so
-        from .jobs import error_line
-
         return Picture(note=f"no picture: {error_line(e)}")
 
 
@@ -163,7 +162,6 @@ def worker_picture(job: Job) -> bytes | str:
     """Right after a job that asks for one: the render of its output, or why not (a stop
     asked for meanwhile leaves it out; the output stays published)."""
     from .. import stopping
-    from .jobs import error_line
 
     if stopping.requested():
         return STOPPED

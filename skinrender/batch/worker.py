@@ -4,10 +4,14 @@ The local pool's processes and the Ray actors are both one of these."""
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
+import io
 import os
 
 from .cache import ModelCache
-from .jobs import Job, Result, run_job
+from .jobs import DONE, Job, Result, run_job
+from .pictures import worker_picture
 
 
 class Worker:
@@ -29,5 +33,11 @@ class Worker:
         self.models = ModelCache()
 
     def run(self, job: Job) -> Result:
-        return run_job(job, self.models.load)
+        """The job's Result; with the picture of its output where it asks for one (made
+        here, in the context this worker keeps: :mod:`.pictures`)."""
+        result = run_job(job, self.models.load)
+        if job.picture and result.status == DONE:
+            with contextlib.redirect_stderr(io.StringIO()):  # its model's notes: told once
+                result = dataclasses.replace(result, picture=worker_picture(job))
+        return result
 

@@ -22,7 +22,7 @@ def compare(model_name, clip_key, size, backend, material, ssaa, out):
     if size[0] < 64 or size[1] < 48:
         raise click.BadParameter(f"cells of {size[0]}x{size[1]} are too small for the labels "
                                  "(at least 64x48)", param_hint="'--size'")
-    from ..api.render import pick_clip
+    from ..api.choices import pick_clip
     from ..api.targets import check_output_folder
 
     factor = ssaa_factor(size, ssaa)

@@ -207,21 +207,3 @@ def motion_loader(writes: tuple = ()):
     """A loader of --motion files, as :func:`load` loads a model (``writes`` refused over
     its files too)."""
     return lambda name: load(name, writes, motion=True)
-
-
-def frame_options(f):
-    """What walk and play share after their timing options: the size and backend, the
-    skinning method, the views, the cameras and dataset outputs, the look, --jobs,
-    --quiet and OUT."""
-    from .outputs import dataset_options
-
-    f = click.argument("out", metavar="OUT", required=False)(f)
-    f = click.option("--quiet", "-q", is_flag=True, help="No progress bar.")(f)
-    f = click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
-                     help="Render in this many worker processes (same frames).")(f)
-    f = look_options(f)
-    f = up_option(f)
-    f = dataset_options(f)
-    f = view_options(f)
-    f = method_option(f)
-    return render_options()(f)

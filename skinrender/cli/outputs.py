@@ -1,13 +1,15 @@
 """The options that say what a walk or play writes: the frame rate, the video quality,
 and the views and dataset outputs of PNG frames (checked against OUT by the API's
-:mod:`..api.targets`)."""
+:mod:`..api.targets`); and all the options the two share after their timing ones
+(:func:`frame_options`)."""
 
 from __future__ import annotations
 
 import click
 
 from ..api.options import LIGHTS, parse_views
-from .options import ApiType, ViewAngles
+from .options import (ApiType, ViewAngles, look_options, method_option, render_options,
+                      up_option, view_options)
 
 ALL_PARTS = ""      # --parts given without a map: a part per joint
 
@@ -65,3 +67,19 @@ def dataset_options(f):
                           "azimuth about the vertical from the front (+z) towards +x, and "
                           "elevation [default: the (2, 1, 2) view, 45,19.47].")(f)
     return f
+
+
+def frame_options(f):
+    """What walk and play share after their timing options: the size and backend, the
+    skinning method, the views, the cameras and dataset outputs, the look, --jobs,
+    --quiet and OUT."""
+    f = click.argument("out", metavar="OUT", required=False)(f)
+    f = click.option("--quiet", "-q", is_flag=True, help="No progress bar.")(f)
+    f = click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
+                     help="Render in this many worker processes (same frames).")(f)
+    f = look_options(f)
+    f = up_option(f)
+    f = dataset_options(f)
+    f = view_options(f)
+    f = method_option(f)
+    return render_options()(f)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import click
 
 from .main import main
-from .options import FrameRate, clip_option, frame_options, model_option, motion_options
-from .outputs import crf_option
+from .options import FrameRate, clip_option, model_option, motion_options
+from .outputs import crf_option, frame_options
 from .render import animate
 
 FIRST_CLIP = 0      # play without --clip: the first clip (even where there is a walk)

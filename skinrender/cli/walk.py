@@ -6,8 +6,8 @@ import click
 
 from ..api.options import MAX_CYCLES
 from .main import main
-from .options import FiniteFloat, FrameRate, frame_options, model_option
-from .outputs import crf_option
+from .options import FiniteFloat, FrameRate, model_option
+from .outputs import crf_option, frame_options
 from .render import animate
 
 

@@ -19,7 +19,8 @@ from .bake import bake
 from .binding import BoundClip, bind_by_name
 from .clip import RetargetClip, on_the_ground
 from .mapfile import read_map
-from .matching import JointMatch, Pair, candidate_joints, describe, is_descendant, match_joints
+from .joints import candidate_joints, label
+from .matching import JointMatch, Pair, describe, is_descendant, match_joints
 from .plan import build_plan, key_times
 
 __all__ = ["BoundClip", "JointMatch", "Pair", "RetargetClip", "bake", "describe",
@@ -29,8 +30,6 @@ __all__ = ["BoundClip", "JointMatch", "Pair", "RetargetClip", "bake", "describe"
 def source_clip(source, clip=None):
     """The clip of Model ``source`` that gives the motion: ``clip`` by name or index (as
     ``info`` lists them), its first clip when None; SkinrenderError when there is none."""
-    from .matching import label
-
     if not source.clips:
         raise SkinrenderError(f"{label(source)}: no motion (the file has no clips)")
     if clip is None:

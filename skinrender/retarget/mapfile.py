@@ -9,6 +9,7 @@ import os
 from ..errors import FormatError
 from ..formats._json import BadJson, json_type, parse_json
 from ..formats._text import read_text, shown
+from .joints import candidate_joints, label
 
 
 def pointer(name: str) -> str:
@@ -54,8 +55,6 @@ def read_map(path: str | os.PathLike, source=None, target=None) -> dict[str, str
 def check_map(mapping: dict, source, target, where: str = "the joint map") -> None:
     """Every key a joint of ``source`` and every value a joint of ``target`` (Models),
     no model joint given twice; FormatError at the pair's JSON pointer otherwise."""
-    from .matching import candidate_joints, label
-
     source_names = [source.skeleton.names[n] for n in candidate_joints(source)]
     target_names = [target.skeleton.names[n] for n in candidate_joints(target)]
     given: dict[str, str] = {}

@@ -13,12 +13,13 @@ CMU's LeftHand to KayKit's wrist.l.
 from __future__ import annotations
 
 import dataclasses
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import SkinrenderError
+from .joints import candidate_joints, label
+from .mapfile import check_map
 from .names import normalized
 from .roles import describe_role, detect, file_roles, missing_roles
 
@@ -75,21 +76,6 @@ class JointMatch:
         return next((p for p in self.pairs if p.role == role), None)
 
 
-def label(model) -> str:
-    """A model's file name, for messages."""
-    return os.path.basename(model.source.rstrip("/")) if model.source else model.name
-
-
-def candidate_joints(model) -> np.ndarray:
-    """(J,) the nodes that can be matched: the skins' joints; for a file without skins
-    the nodes its clips animate, or else every node."""
-    if model.skins:
-        return model.joints
-    animated = sorted({c.node for clip in model.clips for c in getattr(clip, "channels", ())
-                       if c.path != "weights"})
-    return np.asarray(animated if animated else range(len(model.skeleton)), dtype=np.int64)
-
-
 def match_joints(source, target, mapping: dict | None = None) -> JointMatch:
     """Match the joints of ``source`` (a Model whose clips give the motion) to those of
     ``target`` (the Model to animate); ``mapping`` {source joint name: model joint name}
@@ -99,8 +85,6 @@ def match_joints(source, target, mapping: dict | None = None) -> JointMatch:
     binding), when the hips, a spine joint, the head and both legs (thigh, shin, foot)
     are not all matched, naming those missing and pointing to --map.
     """
-    from .mapfile import check_map
-
     if mapping:
         check_map(mapping, source, target)
     s_nodes, t_nodes = candidate_joints(source), candidate_joints(target)
