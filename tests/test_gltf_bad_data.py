@@ -261,3 +261,22 @@ def test_a_buffer_uri_naming_a_fifo_is_refused_without_waiting(tmp_path):
     path, _ = gltf_with_buffer(tmp_path, "pipe.bin")
     os.mkfifo(path.parent / "pipe.bin")          # no writer: a plain open would block
     expect_error(path, "/buffers/0/uri", "'pipe.bin': not a regular file")
+
+
+def test_a_signalling_nan_is_named_at_its_accessor(tmp_path):
+    """The bits of a signalling NaN (a corrupt buffer, or a meshopt filter applied to the
+    wrong view) made the float cast itself fail under the commands' numerical checks: a
+    numerical failure that named no file."""
+    from skinrender.errors import numerical_failures
+
+    def read(path):
+        with numerical_failures():
+            return load_everything(path)
+
+    b = skinned_builder()
+    values = np.array([[0, 1, 2], [3, 4, 5]], np.float32)
+    values.view(np.uint32)[1, 1] = 0x7F800001            # NaN, quiet bit clear
+    index = b.add_accessor(values)
+    path = write(tmp_path, b.to_glb())
+    expect_error(path, f"/accessors/{index}", "element 1 holds nan, not a finite number",
+                 read=read)

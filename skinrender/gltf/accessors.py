@@ -64,7 +64,10 @@ def read_elements(data, offset: int, count: int, ctype: int, type_: str,
 def convert(raw: np.ndarray, ctype: int, normalized: bool) -> np.ndarray:
     """Raw components to float64 (FLOAT, normalized) or int64 (other integers), a new array."""
     if ctype == FLOAT:
-        return raw.astype(np.float64)
+        # A signalling NaN in the bytes makes the cast raise (numpy's "invalid value"):
+        # quiet, it is the NaN that check_finite names at its accessor.
+        with np.errstate(invalid="ignore"):
+            return raw.astype(np.float64)
     if not normalized:
         return raw.astype(np.int64)
     size = COMPONENT_SIZES[ctype]
