@@ -321,3 +321,28 @@ def test_target_names_that_are_not_one_string_per_target_are_passed_over(tmp_pat
     assert back.parts[0].morph_names == ()
     assert "/meshes/0/extras/targetNames is not 2 names (one per morph target): the " \
         "targets are left unnamed" in back.notices
+
+
+def test_info_keeps_a_strangers_names_on_their_lines(tmp_path):
+    """Morph target and mesh names with newlines and control characters are listed
+    escaped: each line of info is one line, and no control byte reaches the terminal."""
+    import dataclasses
+
+    from click.testing import CliRunner
+
+    from skinrender.cli import main
+    from skinrender.exporting import build_gltf
+
+    source = load_model(built_source(tmp_path))
+    moved = dataclasses.replace(source.parts[0], morph_positions=np.zeros((2, 4, 3)),
+                                morph_normals=None, morph_weights=np.zeros(2),
+                                morph_names=("a\nb", "\x1b[31mred\x00"), name="quad\r\nx")
+    model = dataclasses.replace(source, parts=(moved, *source.parts[1:]), clips=())
+    out = tmp_path / "names.glb"
+    out.write_bytes(build_gltf(model).to_glb())
+    result = CliRunner().invoke(main, ["info", "--model", str(out)])
+    assert result.exit_code == 0, result.output
+    assert not any(c in result.output for c in "\r\x1b\x00")
+    line = next(ln for ln in result.output.splitlines() if "2 morph targets" in ln)
+    assert line.endswith(r"2 morph targets (a\nb, \x1b[31mred\x00)")
+    assert r"quad\r\nx" in line

@@ -16,6 +16,7 @@ def info(model_name, motion, motion_clip, map_path):
     """Describe a model: its mesh parts, skins, joints, poses, clips, materials, bounds;
     with --motion, how that file's joints pair with the model's."""
     from ..api.motion import check_motion_options, resolve_motion
+    from ..formats._text import printable
     from ..loading import resolve_model
 
     check_motion_options(motion, motion_clip, map_path, None)
@@ -27,8 +28,8 @@ def info(model_name, motion, motion_clip, map_path):
         lines += describe_match(resolve_motion(model, motion, motion_clip, map_path,
                                                motion_loader()).match)
     stopping.check()        # nothing printed after a stop (the loading may have held it)
-    for line in lines:
-        click.echo(line)
+    for line in lines:      # names from a stranger's file: each line stays one line
+        click.echo(printable(line))
 
 
 def describe(model, where: str) -> list[str]:

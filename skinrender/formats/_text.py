@@ -15,6 +15,14 @@ MAX_COORDINATE = 1e12
 BOM = "\ufeff"
 
 
+def printable(text: str) -> str:
+    """``text`` with control characters and lone surrogates escaped, so that a message
+    built from a stranger's keys and strings stays one printable line."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def shown(token: str, longest: int = 40) -> str:
     """``repr(token)``, cut short: one line of an error message, not a megabyte."""
     return repr(token if len(token) <= longest else token[:longest] + "...")

@@ -18,7 +18,7 @@ from ..files import read_bytes
 from .accessors import check_finite, decode_accessor
 from .container import parse_container
 from .extensions import ACCESSOR_SOURCES, VIEW_DECODERS
-from .fields import printable
+from ..formats._text import printable
 from .images import decode_image, image_size
 from .uris import read_uri
 from .validate import validate

@@ -12,6 +12,7 @@ import os
 
 from ..errors import FormatError
 from ..formats._json import json_type
+from ..formats._text import printable
 
 # Top-level array -> what one of its entries is called in messages.
 SINGULAR = {"accessors": "accessor", "animations": "animation", "buffers": "buffer",
@@ -23,14 +24,6 @@ SINGULAR = {"accessors": "accessor", "animations": "animation", "buffers": "buff
 def pointer(*parts) -> str:
     """An RFC 6901 JSON pointer: pointer("meshes", 0, "a/b") is /meshes/0/a~1b."""
     return "".join("/" + str(p).replace("~", "~0").replace("/", "~1") for p in parts)
-
-
-def printable(text: str) -> str:
-    """``text`` with control characters and lone surrogates escaped, so that a message
-    built from a stranger's keys and strings stays one printable line."""
-    if text.isprintable():
-        return text
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def is_int(value) -> bool:
