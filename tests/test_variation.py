@@ -168,8 +168,15 @@ def test_a_folder_without_images_or_with_a_broken_one_is_refused_before_renderin
         BackgroundImages(tmp_path / "missing")
     broken = write_images(tmp_path / "broken", 2)
     (broken / "zz.png").write_bytes(b"\x89PNG but no more")
-    with pytest.raises(FormatError, match="zz.png: not an image"):
+    with pytest.raises(FormatError, match="zz.png: not an image") as info:
         BackgroundImages(broken)
+    assert "object at 0x" not in str(info.value)      # Pillow's stream, an address
+    os.mkfifo(tmp_path / "fifo.png")
+    (tmp_path / "zero.png").symlink_to("/dev/zero")
+    for special in ("fifo.png", "zero.png"):             # there, but not files to read
+        with pytest.raises(SkinrenderError, match=f"{special}: not a regular file or a "
+                                                  "folder"):
+            BackgroundImages(tmp_path / special)
 
 
 def test_a_background_past_the_pixel_limit_is_a_usage_error_in_one_line(tmp_path):

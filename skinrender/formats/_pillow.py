@@ -8,6 +8,9 @@ import re
 # Pillow's guard against decompression bombs (Image.MAX_IMAGE_PIXELS): a warning past
 # the limit (glTF images make it an error), an error past twice the limit.
 _BOMB = re.compile(r"\((\d+) pixels\) exceeds limit of (\d+) pixels")
+# Pillow names the stream it read from ("cannot identify image file <_io.BytesIO object
+# at 0x7f...>"): an address that says nothing and changes every run.
+_STREAM = re.compile(r" ?<_io\.\w+ object at 0x[0-9a-fA-F]+>")
 
 
 def pillow_reason(e: BaseException, limit: int | None = None) -> str:
@@ -20,7 +23,8 @@ def pillow_reason(e: BaseException, limit: int | None = None) -> str:
         limit = pillows if limit is None else limit
         return (f"{pixels:,} pixels, more than the {limit:,} that are decoded (a guard "
                 f"against decompression bombs): make the image smaller")
-    text = str(e).splitlines()[0] if str(e) else type(e).__name__
+    lines = _STREAM.sub("", str(e)).strip().splitlines()
+    text = lines[0] if lines else type(e).__name__
     return text if len(text) <= 100 else text[:97] + "..."
 
 

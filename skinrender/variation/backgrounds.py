@@ -38,6 +38,8 @@ def image_files(path: Path) -> list[Path]:
         return files
     if path.is_file():
         return [path]
+    if os.path.lexists(path):            # a FIFO, a device (a link to /dev/zero), ...
+        raise SkinrenderError(f"{path}: not a regular file or a folder")
     raise SkinrenderError(f"{path}: no such file or folder")
 
 
