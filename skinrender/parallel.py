@@ -48,7 +48,7 @@ def render_parallel(shot, jobs: int = 2, extras=None, info=None):
     threads = None if "LP_NUM_THREADS" in os.environ else str(threads_per_worker(jobs))
     workers = [context.Process(target=_work, name=f"skinrender-render-{w}", daemon=True,
                                args=(os.getpid(), shot, range(w, frames, jobs), extras,
-                                     info, threads, queues[w]))
+                                     info, threads, queues[w], w == 0))
                for w in range(jobs)]
     started = []
     try:
@@ -93,9 +93,11 @@ def threads_per_worker(workers: int) -> int:
     return max(1, (os.cpu_count() or 1) // workers)
 
 
-def _work(parent: int, shot, frame_numbers, extras, info, threads, sink) -> None:
+def _work(parent: int, shot, frame_numbers, extras, info, threads, sink,
+          tell: bool) -> None:
     """Worker body: render the given frames of the shot (every view, with ``extras``)
-    into ``sink``, in order."""
+    into ``sink``, in order; the first worker alone tells the renderer's notes (``tell``),
+    which one process would tell once."""
     _die_with(parent)
     # Ctrl-C in a terminal reaches the whole process group: only the parent decides to
     # stop (between frames), and then it kills the workers.
@@ -107,6 +109,11 @@ def _work(parent: int, shot, frame_numbers, extras, info, threads, sink) -> None
         os.environ["LP_NUM_THREADS"] = threads
     try:
         from .frames import render_frames
+
+        if not tell:
+            from .rendering.parts import keep_notes_quiet
+
+            keep_notes_quiet()
 
         with numerical_failures():      # as in the parent's command (cli.main)
             for frame in render_frames(shot, only=frame_numbers, extras=extras, info=info):

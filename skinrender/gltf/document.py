@@ -135,19 +135,20 @@ class Document:
         if i in self._images:
             return self._images[i].shape[1], self._images[i].shape[0]
         try:
-            return image_size(self._image_bytes(i))
+            return image_size(self.image_bytes(i))
         except ValueError as e:
             raise self.error(f"/images/{i}", f"does not decode as an image: {e}") from None
 
     def _read_image(self, i: int, factor: int = 1) -> np.ndarray:
         try:
-            pixels = decode_image(self._image_bytes(i), factor)
+            pixels = decode_image(self.image_bytes(i), factor)
         except ValueError as e:
             raise self.error(f"/images/{i}", f"does not decode as an image: {e}") from None
         pixels.flags.writeable = False
         return pixels
 
-    def _image_bytes(self, i: int) -> bytes:
+    def image_bytes(self, i: int) -> bytes:
+        """Image ``i``'s encoded bytes, from its bufferView or its URI."""
         image, where = self.json["images"][i], f"/images/{i}"
         if "bufferView" in image:
             return bytes(self.buffer_view(image["bufferView"]))

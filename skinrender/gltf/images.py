@@ -12,6 +12,11 @@ Pillow's ``reduce`` by a whole factor, the mean of each block of factor x factor
 on the stored sRGB values (as OpenGL makes the mipmaps of a texture stored as RGBA8),
 colours weighted by alpha (Pillow premultiplies RGBA: a transparent pixel lends its
 block no colour).
+
+A model goes to ``--jobs`` workers by pickling, and a Document holds memoryviews of its
+buffers, which do not pickle: a pickled LazyImage takes along its image's encoded bytes
+alone (an :class:`EncodedImage`, which decodes as the document would, with the same
+errors), never the document nor pixels already decoded (each worker decodes its own).
 """
 
 from __future__ import annotations
@@ -81,6 +86,43 @@ class LazyImage:
             else:
                 self._pixels[factor] = self.doc.image(self.index, factor)
         return self._pixels[factor]
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__, _pixels={})
+        if not isinstance(self.doc, EncodedImage):
+            state["doc"] = EncodedImage(self.doc, self.index)
+        return state
+
+
+class EncodedImage:
+    """Image ``index`` of a Document as its encoded bytes, standing in for the document
+    where it cannot go (see the module's docstring): the same ``image`` and
+    ``image_size``, the same errors naming the file and ``/images/i``."""
+
+    def __init__(self, doc, index: int):
+        self.name = doc._name
+        self.data = doc.image_bytes(index)
+
+    def image(self, i: int, factor: int = 1) -> np.ndarray:
+        try:
+            pixels = decode_image(self.data, factor)
+        except ValueError as e:
+            raise self._error(i, e) from None
+        pixels.flags.writeable = False
+        return pixels
+
+    def image_size(self, i: int) -> tuple[int, int]:
+        try:
+            return image_size(self.data)
+        except ValueError as e:
+            raise self._error(i, e) from None
+
+    def _error(self, i: int, reason: ValueError):
+        from ..errors import FormatError
+        from ..formats._text import printable
+
+        return FormatError(self.name, printable(f"does not decode as an image: {reason}"),
+                           field=f"/images/{i}")
 
 
 def image_size(data: bytes) -> tuple[int, int]:

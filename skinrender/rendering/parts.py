@@ -80,6 +80,13 @@ def encloses_volume(vertices: np.ndarray, faces: np.ndarray) -> bool:
 MAX_TEXTURE = 4096
 TEXTURE_RENDER_RATIO = 4
 _TOLD: set = set()      # the downsampling notices this process has given
+_TELLING = [True]
+
+
+def keep_notes_quiet() -> None:
+    """Tell no note from here on in this process: a ``--jobs`` worker other than the
+    first, so that the shot's notes are told once, as by one process."""
+    _TELLING.clear()
 
 
 def texture_limit(render_size: tuple[int, int]) -> int:
@@ -139,7 +146,7 @@ class Textures:
                       f"{self.render_size[0]}x{self.render_size[1]} (textures keep at most "
                       f"{self.longest} pixels a side: {MAX_TEXTURE}, and "
                       f"{TEXTURE_RENDER_RATIO} times the render's size)")
-            if notice not in _TOLD:
+            if notice not in _TOLD and _TELLING:
                 _TOLD.add(notice)
                 print(f"skinrender: note: {notice}", file=sys.stderr)
         return image
