@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import stopping
 from .posing import Poser
 from .rendering.camera import VIEW_DIRECTION, CameraPath, fit_distance, orbit_angle, \
     orbit_direction, turned
@@ -24,6 +25,7 @@ def framed_points(poser: Poser, clip, timeline, poses=None):
     skeleton = poser.model.skeleton
     used = [part.drawn for part in poser.model.parts]
     for pose in clip.framing(skeleton, timeline) if poses is None else poses:
+        stopping.check()       # a long clip's framing takes a while before any frame
         world = poser.world(pose)
         poser.check_rigid(world)
         for frame in range(len(pose)):
@@ -92,6 +94,7 @@ def lowest_point(poser: Poser, clip, timeline) -> float:
     used = [part.drawn for part in poser.model.parts]
     lowest = np.inf
     for chunk in timeline.chunks(range(timeline.frames)):
+        stopping.check()
         pose = clip.sample(poser.model.skeleton, timeline.times(chunk))
         world = poser.world(pose)
         for i in range(len(chunk)):

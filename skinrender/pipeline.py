@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from .animation import LocalPose, Still, Timeline, WalkClip, blend_pose, pose_rotations
+from .animation.timeline import MAX_STILL_FRAMING
 from .errors import SkinrenderError
 from .frames import Extras, Frame, Shot, render_frames, render_still
 from .looks import View
@@ -73,7 +74,9 @@ def walk_point_shot(model: Model, t: float, view: View) -> Shot:
 def clip_instant_shot(model: Model, clip, at: float, view: View, fps: float = 30.0) -> Shot:
     """The clip at ``at`` seconds, with the camera that ``play`` at ``fps`` uses."""
     pose = clip.sample(model.skeleton, np.array([at], dtype=np.float64))
-    return Shot(model, Still(pose, (clip, Timeline.play(clip, fps))), Timeline.still(at), view)
+    frames = Timeline.play_frames(clip, fps)
+    framing = Timeline.play(clip, fps, min(frames, MAX_STILL_FRAMING))
+    return Shot(model, Still(pose, (clip, framing)), Timeline.still(at), view)
 
 
 def bind_pose_shot(model: Model, view: View) -> Shot:

@@ -10,6 +10,14 @@ import numpy as np
 # forward kinematics, while memory stays flat for any number of frames.
 CHUNK_FRAMES = 64
 
+# The most frames a clip played from its start to its end makes (55 minutes at 30 fps):
+# a longer one is refused before anything is planned (a BVH of 24 rows at `Frame Time:
+# 86400` would be 62 million frames).
+MAX_PLAY_FRAMES = 100_000
+# A still of a clip is framed on the instants its play would show, at most this many
+# (evenly over a clip longer than 100 s at 30 fps): its camera costs a second or two.
+MAX_STILL_FRAMING = 3_000
+
 
 @dataclass(frozen=True)
 class Timeline:
@@ -34,8 +42,13 @@ class Timeline:
         1 / fps, or ``frames`` frames evenly over the clip. The end itself is not a frame,
         so a clip whose end equals its start loops seamlessly."""
         if frames is None:
-            return cls(max(1, round(clip.duration * fps)), 1.0 / fps, clip.duration, fps)
+            return cls(cls.play_frames(clip, fps), 1.0 / fps, clip.duration, fps)
         return cls(frames, clip.duration / frames, clip.duration, fps)
+
+    @staticmethod
+    def play_frames(clip, fps: float) -> int:
+        """How many frames :meth:`play` makes of ``clip`` at ``fps`` without ``frames``."""
+        return max(1, round(clip.duration * fps))
 
     @classmethod
     def still(cls, time: float = 0.0, duration: float = 0.0) -> "Timeline":
