@@ -75,7 +75,10 @@ class PoseSequence:
         return float(len(self.poses)) if len(self.poses) > 1 else 0.0
 
     def sample(self, skeleton, times) -> LocalPose:
-        index = np.clip(np.round(np.atleast_1d(times)).astype(np.int64), 0, len(self.poses) - 1)
+        # Clipped as floats: a time past int64's range (a still at 1e20 s) holds the last pose.
+        times = np.clip(np.round(np.atleast_1d(np.asarray(times, np.float64))), 0,
+                        len(self.poses) - 1)
+        index = times.astype(np.int64)
         return self.poses.frames(index)
 
     def framing(self, skeleton, timeline):
