@@ -22,7 +22,9 @@ SUFFIXES = (".glb", ".gltf", ".bvh")
 def export_target(out) -> Path:
     """OUT checked before any work: a .glb or .gltf in an existing folder, and for a .gltf
     no folder where its .bin goes."""
-    text = os.fspath(out)
+    from .arguments import path_argument
+
+    text = os.fspath(path_argument(out, "out"))
     path = check_output_folder(text)
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:

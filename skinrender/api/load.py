@@ -20,5 +20,7 @@ def load(name_or_path: str | os.PathLike):
         print(fox.name, fox.vertex_count, [clip.name for clip in fox.clips])
     """
     from ..loading import load_model
+    from .arguments import path_argument
 
-    return load_model(name_or_path)
+    return load_model(path_argument(name_or_path, "name_or_path",
+                                    "a bundled model's name or a path"))

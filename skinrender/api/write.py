@@ -39,8 +39,11 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
         fox = skinrender.load("Fox.glb")
         skinrender.write(skinrender.render(fox, clip="Run", size=(400, 300)), "run.gif")
     """
+    from .arguments import path_argument
     from .mesh import PosedMesh
 
+    if not isinstance(out, Target):
+        path_argument(out, "out")
     if isinstance(frames, PosedMesh):
         return frames.write(out)
     from .render import Render
@@ -80,6 +83,7 @@ def _frames_and_options(frames, fps):
     import numpy as np
 
     from ..frames import Frame
+    from .arguments import frame_item, frames_argument
     from .render import Render
 
     if isinstance(frames, Render):
@@ -93,13 +97,14 @@ def _frames_and_options(frames, fps):
         first = frames[0] if frames else None
         items = iter(frames)
     else:
-        items = iter(frames)
+        items = frames_argument(frames)
         first = next(items, None)
         still = False
         if first is not None:
             items = _chain(first, items)
     if first is None:
         raise SkinrenderError("no frames to write")
+    frame_item(first, 0, None)
     return items, _options_like(first, fps), still
 
 
@@ -145,8 +150,10 @@ def write_target(frames, target: Target, progress=None) -> None:
         # A stop signal ends the render after the frame in hand (a second one at once):
         # raising inside OpenGL work could leave the context unusable for the cleanup.
         with stopping.deferred():
-            for item in frames:
-                frame = _image_or_frame(item, frames_wanted)
+            size = None
+            for k, item in enumerate(frames):
+                frame = _image_or_frame(item, frames_wanted, k, size)
+                size = size or _size_of(item)
                 writer.append(frame)
                 if progress is not None and _last_view(item):
                     progress(1)
@@ -187,9 +194,19 @@ def _open_writer(target: Target, frames):
                          coco=dataset.coco), True
 
 
-def _image_or_frame(item, frames_wanted: bool):
+def _size_of(item) -> tuple[int, int]:
+    image = getattr(item, "image", item)
+    return image.shape[1], image.shape[0]
+
+
+def _image_or_frame(item, frames_wanted: bool, k: int, size):
+    """Item ``k`` checked (``size``: the first item's (W, H), or None for the first), as
+    the writer takes it."""
     import numpy as np
 
+    from .arguments import frame_item
+
+    frame_item(item, k, size)
     if frames_wanted:
         if isinstance(item, np.ndarray):
             raise SkinrenderError("dataset files need Frames (from skinrender.render), not "
@@ -209,8 +226,11 @@ def _write_image(frames, target: Target) -> None:
 
     from ..output import write_png
 
+    from .arguments import frame_item
+
     try:
-        images = [item if isinstance(item, np.ndarray) else item.image for item in frames]
+        images = [frame_item(item, k, None) for k, item in enumerate(frames)]
+        images = [item if isinstance(item, np.ndarray) else item.image for item in images]
     finally:
         close = getattr(frames, "close", None)
         if close is not None:
