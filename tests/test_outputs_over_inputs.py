@@ -244,5 +244,5 @@ def test_a_batch_line_may_not_write_over_another_lines_motion(reads):
         '"out": "map.json"}\n')
     jobs, errors = read_manifest(manifest)
     assert [e.line for e in errors] == [3]
-    assert "is an input of its input" in str(errors[0]) and "map.json" in str(errors[0])
+    assert "is a file that this line reads" in str(errors[0]) and "map.json" in str(errors[0])
     assert jobs[0].reads == (str(reads / "take.bvh"),)

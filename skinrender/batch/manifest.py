@@ -143,9 +143,12 @@ def _input_text(job: Job, entry, written: str, owner) -> str:
     given = _given(job, entry)[1]
     how = "" if os.path.normpath(given) == os.path.normpath(written) else \
         f" (it writes {written})"
-    what = "model" if read == owner.model else "input"
-    whose = f"its {what}" if owner.line == job.line else f"the {what} of line {owner.line}"
-    return f"{_shown(job, entry)}{how} is an input of {whose} ({read}); choose " \
+    line = "this line" if owner.line == job.line else f"line {owner.line}"
+    if read == owner.model:
+        whose = "its model" if owner.line == job.line else f"the model of line {owner.line}"
+        return f"{_shown(job, entry)}{how} is an input of {whose} ({read}); choose " \
+               "another name"
+    return f"{_shown(job, entry)}{how} is a file that {line} reads ({read}); choose " \
            "another name"
 
 
@@ -194,6 +197,8 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
     if not isinstance(out, str) or not out:
         raise _LineError("'out' must be the output's path, a string")
     options = {k: v for k, v in entry.items() if k not in ("command", "out")}
+    for key in MODEL_PATHS + READ_PATHS + WRITTEN_PATHS:
+        _check_path_value(key, options)
     for key in MODEL_PATHS:
         if isinstance(options.get(key), str):
             options[key] = model_path(options[key], folder)
@@ -211,6 +216,20 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
                annotations=annotations if isinstance(annotations, str) else None,
                by_view=options.get("views") is not None,
                folders=folders_to_make(written, folder), reads=reads)
+
+
+def _check_path_value(key: str, options: dict) -> None:
+    """An option that names a file takes a string (``parts`` also true or false): any
+    other value would become a file's name only when the job runs."""
+    if key not in options or isinstance(options[key], str) or options[key] is None:
+        return
+    value = options[key]
+    if key == "parts" and isinstance(value, bool):
+        return
+    what = "true, or a parts map's path (a string)" if key == "parts" else \
+        "a model's path or a bundled model's name (a string)" if key == "model" else \
+        "a file's path (a string)"
+    raise _LineError(f"'{key}' takes {what}, not {json.dumps(value)}")
 
 
 def model_path(text: str, folder: Path) -> str:
