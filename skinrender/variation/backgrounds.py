@@ -3,8 +3,9 @@ frame and view.
 
 A folder's images are its files with an image suffix (IMAGE_SUFFIXES, any case; hidden
 files and subfolders are left out), sorted by name; a folder without any is an error, and
-so is a file among them that Pillow cannot identify: both before anything renders (only
-the headers are read then). Each image is decoded when first drawn, turned upright by its
+so is a file among them that Pillow cannot identify or that is cut short: all before
+anything renders (headers read, a PNG's chunks walked and their checksums verified, a
+JPEG's end marker looked for; nothing decoded). Each image is decoded when first drawn, turned upright by its
 EXIF orientation, taken as sRGB (an ICC profile is ignored, alpha dropped), and scaled to
 cover the frame (:func:`..rendering.backdrop.cover`); the last few scaled images are
 kept, so a single background is decoded once per run.
@@ -58,6 +59,27 @@ def open_image(path: Path):
         raise FormatError(path, image_problem(e, "not an image Pillow can read")) from None
 
 
+JPEG_END = b"\xff\xd9"       # EOI: a JPEG cut short lacks it
+
+
+def check_whole(path: Path) -> None:
+    """A FormatError unless ``path`` is an image that is all there (see the module
+    docstring): what would otherwise fail only when its first frame is drawn."""
+    from ..formats._pillow import image_problem
+
+    image = open_image(path)
+    data = image.fp.getvalue()      # open_image reads the whole file into a BytesIO
+    try:
+        with _large_images_allowed():
+            image.verify()
+    except Exception as e:  # Pillow's verify raises many types for damaged data
+        raise FormatError(path, image_problem(e, "the image is damaged")) from None
+    finally:
+        image.close()
+    if image.format == "JPEG" and JPEG_END not in data[-64:]:
+        raise FormatError(path, "the image is cut short (a JPEG without its end marker)")
+
+
 def decode(path: Path) -> np.ndarray:
     """(h, w, 3) uint8 sRGB pixels of an image file, upright."""
     from PIL import Image, ImageOps
@@ -94,7 +116,7 @@ class BackgroundImages:
         self.path = Path(path)
         self.files = image_files(self.path)
         for file in self.files:
-            open_image(file).close()
+            check_whole(file)
         self._scaled: OrderedDict[tuple[Path, tuple[int, int]], np.ndarray] = OrderedDict()
 
     def choose(self, seed: int, frame: int, view: int) -> Path:
