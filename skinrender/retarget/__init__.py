@@ -22,8 +22,9 @@ from .mapfile import read_map
 from .joints import candidate_joints, label
 from .matching import JointMatch, Pair, describe, is_descendant, match_joints
 from .plan import build_plan, key_times
+from .rebase import RebasedClip
 
-__all__ = ["BoundClip", "JointMatch", "Pair", "RetargetClip", "bake", "describe",
+__all__ = ["BoundClip", "JointMatch", "Pair", "RebasedClip", "RetargetClip", "bake", "describe",
            "key_times", "match_joints", "motion_clip", "read_map", "source_clip"]
 
 
@@ -55,11 +56,14 @@ def motion_clip(model, source, clip=None, mapping: dict | None = None):
     mapping: {source joint name: model joint name} pairs that override and complete the
     automatic matching (:func:`read_map` reads a MAP.json). Returns (clip, match): a
     :class:`BoundClip` (a KeyframeClip on the model's nodes) when the two files share the
-    rig (match.exact), else a :class:`RetargetClip`. Either samples the model's skeleton:
+    rig (match.exact), a :class:`RebasedClip` when they share it but for its rest
+    orientations (match.rebased: a model's own BVH export), else a :class:`RetargetClip`. Either samples the model's skeleton:
     ``clip.sample(model.skeleton, times)`` for (F,) seconds gives a LocalPose of F frames.
     """
     chosen = source_clip(source, clip)
     match = match_joints(source, model, mapping)
+    if match.rebased:
+        return RebasedClip.of(source, chosen, model, match.pairs), match
     if match.exact:
         return bind_by_name(source, chosen, model), match
     plan = build_plan(model, source, chosen, match)

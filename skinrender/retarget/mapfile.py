@@ -69,6 +69,11 @@ def check_map(mapping: dict, source, target, where: str = "the joint map") -> No
             raise FormatError(where, f"{shown(value)} is not a joint of the model "
                               f"{label(target)}{suggestion(value, target_names)}",
                               field=pointer(name))
+        for text, names, what in ((name, source_names, f"the motion {label(source)}"),
+                                  (value, target_names, f"the model {label(target)}")):
+            if names.count(text) > 1:
+                raise FormatError(where, f"{shown(text)} names {names.count(text)} joints of "
+                                  f"{what}; a map cannot tell them apart", field=pointer(name))
         if value in given:
             raise FormatError(where, f"model joint {shown(value)} is already mapped from "
                               f"{shown(given[value])} ({pointer(given[value])})",

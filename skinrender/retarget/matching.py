@@ -47,7 +47,9 @@ class JointMatch:
     """The joints of a motion's rig (source) matched to a model's (target).
 
     pairs: matched joints, in the model's node order; exact: the two rigs share these
-    names and rest transforms, so the clip is bound by name as it is; torso: for
+    names and rest transforms, so the clip is bound by name as it is; rebased: (with
+    exact) the names and rest positions but not the rest orientations (a model's own BVH
+    export), so the clip is bound through world rotations (:mod:`.rebase`); torso: for
     retargeting, the model's and the source's nodes strictly between the hips and the
     head (retargeted as chains by arc length); ignored: pairs above the hips, which
     retargeting leaves at rest; at_rest: the model's joints that nothing drives; unused:
@@ -65,6 +67,7 @@ class JointMatch:
     ignored: tuple[Pair, ...] = ()
     at_rest: tuple[int, ...] = ()
     unused: tuple[int, ...] = ()
+    rebased: bool = False
 
     @property
     def mapping(self) -> dict[int, int]:
@@ -107,6 +110,8 @@ def match_joints(source, target, mapping: dict | None = None) -> JointMatch:
                               '({"source joint": "model joint"}) and pass --map MAP.json')
     if same_rig(source.skeleton, target.skeleton, pairs):
         return finish(match, True, s_nodes, t_nodes)
+    if rebased_rig(source.skeleton, target.skeleton, pairs, s_nodes):
+        return finish(dataclasses.replace(match, rebased=True), True, s_nodes, t_nodes)
     missing = missing_roles({p.role for p in pairs if p.role})
     if missing:
         raise SkinrenderError(
@@ -182,6 +187,16 @@ def same_rig(source, target, pairs: tuple[Pair, ...]) -> bool:
                 and np.abs(s[:, :3, 3] - t[:, :3, 3]).max() <= REST_TOLERANCE * size)
 
 
+def rebased_rig(source, target, pairs: tuple[Pair, ...], s_nodes) -> bool:
+    """Whether every joint of the source pairs with the model's joint of its name at the
+    same rest position (orientations aside): one rig whose rest frames one file lost."""
+    from .rebase import rest_positions_agree
+
+    return (len(pairs) == len(s_nodes)
+            and all(source.names[p.source] == target.names[p.target] for p in pairs)
+            and rest_positions_agree(source, target, pairs, REST_TOLERANCE))
+
+
 def target_joints(pairs) -> list[int]:
     return [p.target for p in pairs]
 
@@ -231,6 +246,13 @@ def finish(match: JointMatch, exact: bool, s_nodes, t_nodes, source=None,
                      or is_descendant(source.parents, p.source, hips.source)))
             (kept if below else dropped).append(p)
         pairs, ignored = tuple(kept), tuple(dropped)
+        lost = missing_roles({p.role for p in pairs if p.role})
+        if lost:     # pairs that cross: say one below the hips in one rig, above in the other
+            names = f"{target.names[hips.target]} <- {source.names[hips.source]}"
+            raise SkinrenderError(
+                f"{match.source_label}: cannot retarget onto {match.target_label}: the "
+                f"joints for {', '.join(lost)} are not below the hips pair ({names}) in "
+                "both rigs; the pairs cross: check the joint map (--map)")
     driven_t = {p.target for p in pairs} | set(torso[0])
     driven_s = {p.source for p in pairs} | set(torso[1])
     at_rest = tuple(int(n) for n in t_nodes if int(n) not in driven_t)
@@ -249,6 +271,8 @@ def describe(match: JointMatch) -> list[str]:
                                          match.conventions)]
     how = ("bound by name, as the two files share the rig" if match.exact
            else "retargeted")
+    if match.rebased:
+        how += " (its rest orientations re-expressed: a BVH joint has none)"
     lines = [f"motion: {conventions[0]} onto {conventions[1]}: {how}"]
     width = max((len(t[p.target]) for p in match.pairs), default=0)
     lines.append(f"matched   {len(match.pairs)} (model joint <- source joint: how, role)")
