@@ -107,6 +107,17 @@ def parse_bvh(path: str | os.PathLike, data: bytes) -> Bvh:
 
 # --- the MOTION section --------------------------------------------------------------------
 
+def duplicate_names(joints) -> list[str]:
+    """A notice for each name that several joints share (binding by name takes the
+    first; a joint map cannot name one of them)."""
+    lines: dict[str, list[int]] = {}
+    for joint in joints:
+        lines.setdefault(joint.name, []).append(joint.line)
+    return [f"{len(at)} joints are named {shown(name)} (lines "
+            f"{', '.join(map(str, at))}): a motion binds the first by name, and a joint "
+            "map cannot name them" for name, at in lines.items() if len(at) > 1]
+
+
 def _read_motion(path, hierarchy: Hierarchy, data: bytes, start: int, line: int) -> Bvh:
     """The Frames and Frame Time lines from byte ``start`` (line ``line``), then the rows."""
     declared, start, line = _header_line(path, data, start, line, FRAMES_LINE,
@@ -127,6 +138,7 @@ def _read_motion(path, hierarchy: Hierarchy, data: bytes, start: int, line: int)
     if frames_declared != len(motion):
         notices.append(f"the Frames line says {declared[:40]} but {len(motion)} rows follow; using "
                        f"the {len(motion)} rows")
+    notices += duplicate_names(joints)
     bvh = Bvh(names=tuple(j.name for j in joints),
               parents=np.array([j.parent for j in joints], dtype=np.int64),
               offsets=np.array([j.offset for j in joints], dtype=np.float64).reshape(-1, 3),
