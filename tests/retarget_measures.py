@@ -90,3 +90,54 @@ def tip_angles(model, source, clip, source_clip, match, times) -> dict:
                     worst = max(worst, float(angle(dt, ds)))
             out[f"{side} {bone}"] = worst
     return out
+
+
+STILL = 0.4             # legs a second: a source foot this slow ...
+LOW = 0.1              # ... and this near its floor (legs) is planted, for the measures
+
+
+def leg_lengths(model, match, which: int) -> float:
+    """Thigh plus shin at rest, both sides averaged (which: 0 the model, 1 the source)."""
+    roles = role_nodes(match)
+    rest = rest_world(model.skeleton)[:, :3, 3]
+    total = 0.0
+    for side in ("left", "right"):
+        p = rest[[roles[f"{side}_{bone}"][which] for bone in ("thigh", "shin", "foot")]]
+        total += np.linalg.norm(p[1] - p[0]) + np.linalg.norm(p[2] - p[1])
+    return total / 2
+
+
+def skating(model, source, clip, source_clip, match, fps: float = 60.0) -> dict:
+    """How far the model's feet slide where the source's are planted: {"left": ...,
+    "right": ..., "mean": ...}, each the mean speed of the model's ankle (in its leg
+    lengths a second) over the frames (at ``fps``, over the whole clip) where the source's
+    ankle is slower than STILL legs a second and within LOW legs of the lowest either
+    source ankle gets; and "planted": the share of frames so. Finite differences of
+    world positions only: independent of how the clip was made."""
+    roles = role_nodes(match)
+    times = np.arange(0.0, float(source_clip.duration), 1.0 / fps)
+    pm = posed_positions(model.skeleton, clip.sample(model.skeleton, times))
+    ps = posed_positions(source.skeleton, source_clip.sample(source.skeleton, times))
+    legs_m, legs_s = leg_lengths(model, match, 0), leg_lengths(source, match, 1)
+    feet = [roles[f"{side}_foot"] for side in ("left", "right")]
+    floor = ps[:, [s for _, s in feet], 1].min()
+    out, planted = {}, []
+    for side, (t, s) in zip(("left", "right"), feet):
+        source_speed = np.linalg.norm(np.gradient(ps[:, s], times, axis=0), axis=-1) / legs_s
+        still = (source_speed < STILL) & ((ps[:, s, 1] - floor) / legs_s < LOW)
+        model_speed = np.linalg.norm(np.gradient(pm[:, t], times, axis=0), axis=-1) / legs_m
+        out[side] = float(model_speed[still].mean()) if still.any() else 0.0
+        planted.append(still.mean())
+    out["mean"] = (out["left"] + out["right"]) / 2
+    out["planted"] = float(np.mean(planted))
+    return out
+
+
+def accelerations(model, clip, nodes, times) -> np.ndarray:
+    """(F, len(nodes)) the world acceleration of ``nodes`` at (F,) evenly spaced times
+    (second differences), in the model's units a second squared."""
+    p = posed_positions(model.skeleton, clip.sample(model.skeleton, times))[:, nodes]
+    step = times[1] - times[0]
+    a = np.zeros(p.shape[:2])
+    a[1:-1] = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1) / step ** 2
+    return a

@@ -60,10 +60,19 @@ def test_a_pose_character_follows_a_t_pose_source(source, target, retargeted):
     clip, match = retargeted
     assert isinstance(clip, RetargetClip) and not match.exact
     assert clip.name == "dance" and clip.duration == source[2].duration
-    result = measure(target.model, source[1], clip, source[2], match, instants(source[2]))
+    # The limbs' directions are retargeting's rule; foot locking, after it, turns the
+    # legs on purpose (to hold planted feet): the rule is measured without it ...
+    unlocked, _ = motion_clip(target.model, source[1], foot_lock=False)
+    result = measure(target.model, source[1], unlocked, source[2], match, instants(source[2]))
     assert_as_promised(result)
     assert len(result["limbs"]) == 14           # shoulder, arm, forearm, hand, thigh, shin, foot
     assert result["travel"][1] == pytest.approx(100 * 0.95 / 0.85)
+    # ... and with it, every limb but the legs' still follows it.
+    locked = measure(target.model, source[1], clip, source[2], match, instants(source[2]))
+    arms = {k: v for k, v in locked["limbs"].items() if not k.endswith(("thigh", "shin", "foot"))}
+    assert len(arms) == 8 and max(arms.values()) <= LIMB_DEGREES
+    assert locked["torso"] == pytest.approx(result["torso"], abs=1e-4)
+    assert locked["travel"][0] == pytest.approx(result["travel"][0], abs=1e-9)
 
 
 def test_a_t_pose_source_at_rest_gives_a_t_pose(target, retargeted):

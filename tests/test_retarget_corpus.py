@@ -100,8 +100,12 @@ def take(request, character):
 
 
 def test_every_take_is_retargeted_as_promised(character, take):
-    name, source, clip, match = take
-    assert isinstance(clip, RetargetClip) and not match.exact
+    """Retargeting's rules, measured before foot locking (which turns the legs on purpose
+    to hold planted feet; tests/test_foot_lock.py measures it)."""
+    name, source, locked, match = take
+    assert isinstance(locked, RetargetClip) and not match.exact
+    clip, _ = motion_clip(character, source, foot_lock=False)
+    assert clip.feet is None and locked.feet is not None
     times = key_times(source.clips[0])
     result = measure(character, source, clip, source.clips[0], match, times)
     assert len(result["limbs"]) >= 8, result["limbs"]            # arms and legs, both sides

@@ -18,6 +18,7 @@ from ..errors import SkinrenderError
 from .bake import bake
 from .binding import BoundClip, bind_by_name
 from .clip import RetargetClip, on_the_ground
+from .footlock import plan_foot_lock
 from .mapfile import read_map
 from .joints import candidate_joints, label
 from .matching import JointMatch, Pair, describe, is_descendant, match_joints
@@ -48,12 +49,15 @@ def hips_and_below(model, hips: int) -> np.ndarray:
                     dtype=np.int64)
 
 
-def motion_clip(model, source, clip=None, mapping: dict | None = None):
+def motion_clip(model, source, clip=None, mapping: dict | None = None,
+                foot_lock: bool = True):
     """The motion of Model ``source`` (its clip ``clip``, a name or an index; the first
     by default) as a clip of Model ``model``, and the JointMatch that says how.
 
     mapping: {source joint name: model joint name} pairs that override and complete the
-    automatic matching (:func:`read_map` reads a MAP.json). Returns (clip, match): a
+    automatic matching (:func:`read_map` reads a MAP.json); foot_lock: hold the model's
+    feet where the source's are planted (:mod:`.footlock`; retargeted clips only; False:
+    the retargeted pose as it is). Returns (clip, match): a
     :class:`BoundClip` (a KeyframeClip on the model's nodes) when the two files share the
     rig (match.exact), else a :class:`RetargetClip`. Either samples the model's skeleton:
     ``clip.sample(model.skeleton, times)`` for (F,) seconds gives a LocalPose of F frames.
@@ -63,5 +67,11 @@ def motion_clip(model, source, clip=None, mapping: dict | None = None):
     if match.exact:
         return bind_by_name(source, chosen, model), match
     plan = build_plan(model, source, chosen, match)
-    plan = on_the_ground(plan, model.skeleton, hips_and_below(model, plan.target_hips))
-    return RetargetClip(plan, len(model.skeleton)), match
+    moved = hips_and_below(model, plan.target_hips)
+    plan = on_the_ground(plan, model.skeleton, moved)
+    if not foot_lock:
+        return RetargetClip(plan, len(model.skeleton)), match
+    # Locking moves the feet a little: the locked pose is put on the ground again.
+    plan, feet = on_the_ground(plan, model.skeleton, moved,
+                               plan_foot_lock(plan, model, match))
+    return RetargetClip(plan, len(model.skeleton), feet), match

@@ -8,7 +8,8 @@ between two source joints); the torso turned as one about its first joint so tha
 model's hips-to-head line points along the source's; the hips placed at the scaled
 travel; then the model's hierarchy walked level by level, each driven joint's local
 rotation R_parent(t)^T R_m(t) (its rest translation and scale kept, the hips' translation
-set so that they land on their travel), every other node at its rest.
+set so that they land on their travel), every other node at its rest. Then, unless it
+is off, foot locking (:mod:`.legs`) holds each planted foot where it landed.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from ..animation import LocalPose
 from ..quaternions import matrix_to_quaternion, quaternion_to_matrix, slerp
 from ..rig import compose, local_transforms, world_transforms
 from .body import rotation_part, smallest_rotation, unit
+from .legs import FootLock, lock_feet
 from .plan import Plan, ground_times
 
 CHUNK = 256         # frames posed at once while looking for the lowest point
@@ -29,10 +31,12 @@ CHUNK = 256         # frames posed at once while looking for the lowest point
 @dataclass(frozen=True)
 class RetargetClip:
     """A source clip played on another rig: ``name`` and ``duration`` are the source
-    clip's; sample it like any clip (for the model's skeleton, ``plan`` was made for)."""
+    clip's; sample it like any clip (for the model's skeleton, ``plan`` was made for).
+    feet: its foot locking (None: off, the retargeted pose as it is)."""
 
     plan: Plan
     target_size: int
+    feet: FootLock | None = None
 
     @property
     def name(self) -> str:
@@ -59,7 +63,10 @@ class RetargetClip:
         if len(skeleton) != self.target_size:
             raise ValueError("a retargeted clip samples the skeleton it was made for")
         times = np.atleast_1d(np.asarray(times, dtype=np.float64))
-        return retarget_pose(self.plan, skeleton, times)
+        pose = retarget_pose(self.plan, skeleton, times)
+        if self.feet is None:
+            return pose
+        return lock_feet(self.feet, skeleton, pose, times)
 
     def framing(self, skeleton, timeline):
         """Yield the poses the camera must keep in view: every frame shown, in batches."""
@@ -139,10 +146,12 @@ def retarget_pose(plan: Plan, skeleton, times: np.ndarray) -> LocalPose:
     return LocalPose(translations, rotations, np.ascontiguousarray(scales), animated)
 
 
-def on_the_ground(plan: Plan, skeleton, joints: np.ndarray) -> Plan:
+def on_the_ground(plan: Plan, skeleton, joints: np.ndarray, feet: FootLock | None = None):
     """The plan with its hips' height set so that the lowest that the model's ``joints``
     reach over the clip is their lowest at rest: where the source touches its ground, the
-    model touches its own (the source's ground need not be y = 0, nor its rest upright)."""
+    model touches its own (the source's ground need not be y = 0, nor its rest upright).
+    With ``feet`` (a foot lock made for ``plan``), the lowest is the locked pose's, and the
+    result is (plan, the lock raised as much as the hips)."""
     import dataclasses
 
     from ..rig import rest_world
@@ -150,8 +159,12 @@ def on_the_ground(plan: Plan, skeleton, joints: np.ndarray) -> Plan:
     lowest = np.inf
     times = ground_times(plan.clip)
     for begin in range(0, len(times), CHUNK):
-        pose = retarget_pose(plan, skeleton, times[begin:begin + CHUNK])
+        some = times[begin:begin + CHUNK]
+        pose = retarget_pose(plan, skeleton, some)
+        if feet is not None:
+            pose = lock_feet(feet, skeleton, pose, some)
         world = world_transforms(skeleton, local_transforms(skeleton, pose))
         lowest = min(lowest, float(world[:, joints, 1, 3].min()))
-    rest = float(rest_world(skeleton)[joints, 1, 3].min())
-    return dataclasses.replace(plan, origin=plan.origin + np.array([0.0, rest - lowest, 0.0]))
+    rise = float(rest_world(skeleton)[joints, 1, 3].min()) - lowest
+    raised = dataclasses.replace(plan, origin=plan.origin + np.array([0.0, rise, 0.0]))
+    return raised if feet is None else (raised, feet.raised(rise))
