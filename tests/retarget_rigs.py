@@ -295,3 +295,19 @@ def random_rotation(rng) -> np.ndarray:
     from skinrender.quaternions import quaternion_to_matrix
 
     return quaternion_to_matrix(q / np.linalg.norm(q))
+
+
+def resized_legs(model: Model, nodes, factor: float) -> Model:
+    """A shorter or taller person: ``model`` with the rest offsets of ``nodes`` (the
+    shins and feet: knee and ankle from the joint above) times ``factor``. Only the
+    skeleton changes (a test of joints, not of the skinned mesh)."""
+    import dataclasses
+
+    skeleton = model.skeleton
+    nodes = np.asarray(list(nodes), dtype=np.int64)
+    translations = skeleton.translations.copy()
+    translations[nodes] *= factor
+    rest = skeleton.rest_local.copy()
+    rest[nodes] = compose(translations[nodes], skeleton.rotations[nodes], skeleton.scales[nodes])
+    return dataclasses.replace(model, skeleton=dataclasses.replace(
+        skeleton, translations=translations, rest_local=rest))

@@ -16,8 +16,8 @@ to 1 over the BLEND seconds before it and falls back over the BLEND seconds afte
 along the quintic smootherstep, whose first and second derivatives are 0 at both ends:
 the foot eases in and out, and no joint jumps. Where two contacts of a foot are nearer
 than 2 BLEND their ramps overlap, and the foot goes from one's target to the next's
-without being let go: the lock's weight is 1 - prod(1 - w_c) and its target the w_c
-weighted mean of the contacts' targets (both smooth).
+without being wholly let go: the lock's weight is 1 - prod(1 - w_c) and its target the
+w_c weighted mean of the contacts' targets (both smooth).
 """
 
 from __future__ import annotations
