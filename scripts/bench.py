@@ -7,7 +7,8 @@ of the same frames beside it), the wall time of `walk --frames 60` (--jobs 1 and
 against a plain pyrender + imageio loop, the peak memory of a 60- and a 600-frame walk,
 the wall time of `export` to a .glb, and what the dataset outputs (--depth, --mask,
 --annotations) add to a frame; the glTF models (scripts/bench_gltf.py), what playing
-another file's motion (retargeting) costs a frame (scripts/bench_retarget.py), GIFs of many
+another file's motion (retargeting) costs a frame (scripts/bench_retarget.py), how much
+foot locking cuts retargeted feet's skating (scripts/bench_feet.py), GIFs of many
 colours (scripts/bench_gif.py, which also runs alone), for the ogre what each look
 costs a frame on EGL and OSMesa and how far the two backends differ
 (scripts/bench_looks.py), what the ground truth (triangle pass, flow, normals, parts)
@@ -34,6 +35,7 @@ sys.path.insert(0, str(ROOT))
 import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 
 import bench_bvh  # noqa: E402  (beside this script)
+import bench_feet  # noqa: E402
 import bench_gltf  # noqa: E402
 import bench_groundtruth  # noqa: E402
 import bench_retarget  # noqa: E402
@@ -309,6 +311,8 @@ def main() -> None:
         results["bvh"] = bench_bvh.numbers(Path(tmp), 3 if args.quick else 5)
         print("benchmarking retargeting ...", file=sys.stderr)
         results["retarget"] = bench_retarget.numbers(args.quick)
+        print("benchmarking foot locking ...", file=sys.stderr)
+        results["feet"] = bench_feet.numbers()
         print("benchmarking many-colour GIFs ...", file=sys.stderr)
         results["colour_gif"] = colour_gif_numbers(Path(tmp), 2 * repeat + 1)
         if "ogre" in results["models"]:
@@ -327,6 +331,8 @@ def main() -> None:
     print(bench_gltf.table(results["gltf"]))
     print()
     print(bench_retarget.table(results["retarget"]))
+    print()
+    print(bench_feet.table(results["feet"]))
     print()
     print(colour_table(results["colour_gif"]))
     print()

@@ -7,7 +7,8 @@ the posing of a frame (sampling the clip and forward kinematics, timed on batche
 frames as the frame loop runs them, per frame), the whole frame (posing, skinning,
 upload, render and readback: `render_frames` over 60 frames after a first one, wall
 time per frame), and the set-up (`motion_clip`: matching, the rest alignment, the
-bending axes and the ground, once per run). What retargeting adds to a frame is the
+bending axes and the ground, once per run), each with foot locking (the default) and
+without it (`foot_lock=False`, `--no-foot-lock`). What retargeting adds to a frame is the
 posing difference over the same frame without it (the take's whole frame less that
 difference): the render does not depend on how the pose was made, only on what the
 camera frames, which differs from take to take.
@@ -84,11 +85,14 @@ def numbers(quick: bool = False) -> dict:
             continue
         source = load_model(path)
         start = time.perf_counter()
+        unlocked, _ = motion_clip(character, source, foot_lock=False)
+        middle = time.perf_counter()
         clip, _ = motion_clip(character, source)
-        setup = time.perf_counter() - start
+        end = time.perf_counter()
         out["takes"][take] = {"frames": len(source.clips[0].channels[0].times),
-                              "setup_s": setup,
+                              "setup_s": end - middle, "unlocked_setup_s": middle - start,
                               "posing_ms": posing_ms(character, clip, repeat),
+                              "unlocked_posing_ms": posing_ms(character, unlocked, repeat),
                               "frame_ms": frame_ms(character, clip, frames)}
     return out
 
@@ -97,17 +101,20 @@ def table(results: dict) -> str:
     if not results:
         return "(retargeting: ../shared/corpus/gltf-motion is not here)"
     plain = results["plain"]
-    lines = ["| KayKit character, 800x600 | frames | set-up, s | posing, ms/frame | "
-             "whole frame, ms | retargeting adds to a frame |",
+    lines = ["| KayKit character, 800x600 | frames | set-up, s (no foot lock) | posing, "
+             "ms/frame (no foot lock) | whole frame, ms | retargeting adds to a frame |",
              "|---|---|---|---|---|---|",
              f"| Running_A bound by name (no retargeting) | | | {plain['posing_ms']:.3f} | "
              f"{plain['frame_ms']:.1f} | |"]
     for take, r in results["takes"].items():
         extra = r["posing_ms"] - plain["posing_ms"]
         added = extra / (r["frame_ms"] - extra)
-        lines.append(f"| {take}.bvh retargeted | {r['frames']} | {r['setup_s']:.2f} | "
-                     f"{r['posing_ms']:.3f} | {r['frame_ms']:.1f} | {100 * added:.2f} % |")
-    lines += ["", "Posing: sampling and forward kinematics on batches of 64 frames, per frame; "
+        lines.append(f"| {take}.bvh retargeted | {r['frames']} | {r['setup_s']:.2f} "
+                     f"({r['unlocked_setup_s']:.2f}) | {r['posing_ms']:.3f} "
+                     f"({r['unlocked_posing_ms']:.3f}) | {r['frame_ms']:.1f} | "
+                     f"{100 * added:.2f} % |")
+    lines += ["", "Posing: sampling and forward kinematics on batches of 64 frames, per frame "
+              "(foot locking included, and in brackets without it); "
               "whole frame: the frame loop (posing, skinning, upload, render, readback) over "
               "60 frames (the takes' frames differ in what the camera frames: a take that "
               "travels far draws a smaller character); what retargeting adds: the posing "

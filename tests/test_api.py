@@ -151,6 +151,8 @@ def test_importing_skinrender_loads_neither_numpy_nor_opengl():
     (dict(motion="take.bvh", clip="Run"), ("clip", "motion"), "exclude each other"),
     (dict(motion="take.bvh", pose=2), ("pose", "motion"), "a still of the motion"),
     (dict(motion=3), ("motion",), "not a model or a path"),
+    (dict(foot_lock=False), ("foot_lock",), "needs motion"),
+    (dict(motion="take.bvh", foot_lock="no"), ("foot_lock",), "True or False"),
     (dict(pose=2, frames=3), ("frames",), "not to a still"),
     (dict(skeleton="yes"), ("skeleton",), "True or False"),
     (dict(cycles=float("nan")), ("cycles",), "finite"),

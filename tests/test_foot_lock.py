@@ -208,3 +208,78 @@ def test_the_feet_keep_their_orientation_and_the_body_is_untouched(retargeted):
     assert np.abs(shift[..., [0, 2]]).max() < 1e-9 and np.abs(shift - shift[:1]).max() < 1e-9
     # The legs moved where the feet were planted.
     assert np.abs(a[:, feet, :3, 3] - b[:, feet, :3, 3]).max() > 1e-3
+
+
+# -- the option, everywhere --motion is --------------------------------------------------
+
+WALK = CORPUS / "bvh" / "cmu_131_01_max.bvh"
+
+
+@pytest.fixture(scope="module")
+def walk(character):
+    if not WALK.exists():
+        pytest.skip(f"{WALK} is not here")
+    return load_model(WALK)
+
+
+def test_no_foot_lock_is_the_retargeted_pose_as_it_is(character, walk):
+    """foot_lock=False (--no-foot-lock) samples the retargeting alone, bit for bit; the
+    default locks, and differs exactly on the legs."""
+    import skinrender
+    from skinrender.retarget.clip import retarget_pose
+
+    off, _ = motion_clip(character, walk, foot_lock=False)
+    on, _ = motion_clip(character, walk)
+    times = np.linspace(0.0, walk.clips[0].duration, 41)
+    plain = retarget_pose(off.plan, character.skeleton, times)
+    assert off.feet is None
+    assert np.array_equal(off.sample(character.skeleton, times).rotations, plain.rotations)
+    a = skinrender.mesh(character, motion=walk, at=2.3, foot_lock=False)
+    b = skinrender.mesh(character, motion=walk, at=2.3)
+    assert np.array_equal(a.joints_world, posed_joints(character, off, 2.3))
+    assert np.array_equal(b.joints_world, posed_joints(character, on, 2.3))
+    assert not np.array_equal(a.joints_world, b.joints_world)
+
+
+def posed_joints(model, clip, at: float) -> np.ndarray:
+    from skinrender.posing import Poser
+
+    return Poser(model).world(clip.sample(model.skeleton, np.array([at])))[0, model.joints, :3, 3]
+
+
+def test_the_commands_and_a_batch_take_no_foot_lock(character, walk, tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from skinrender.batch.manifest import read_manifest
+    from skinrender.cli import main
+
+    off = (tmp_path / "off.json", ["--no-foot-lock"])
+    on = (tmp_path / "on.json", [])
+    for out, extra in (off, on):
+        result = CliRunner().invoke(main, ["pose", "--model", str(CHARACTER), "--motion",
+                                           str(WALK), "--at", "2.3", *extra, str(out)])
+        assert result.exit_code == 0, result.output
+    assert off[0].read_bytes() != on[0].read_bytes()
+    import skinrender
+
+    again = tmp_path / "api.json"
+    skinrender.write(skinrender.mesh(character, motion=walk, at=2.3, foot_lock=False), again)
+    assert again.read_bytes() == off[0].read_bytes()
+    # Without --motion it is a usage error, named as the command line gives it.
+    result = CliRunner().invoke(main, ["play", "--model", str(CHARACTER), "--no-foot-lock",
+                                       str(tmp_path / "x.gif")])
+    assert result.exit_code == 2 and "'--no-foot-lock': needs motion" in result.output
+    # A batch line takes it as a flag, as the command does.
+    lines = [{"command": "play", "model": str(CHARACTER), "motion": str(WALK),
+              "no-foot-lock": True, "out": "a.gif"},
+             {"command": "export", "model": str(CHARACTER), "motion": str(WALK),
+              "no-foot-lock": True, "out": "b.glb"},
+             {"command": "pose", "model": str(CHARACTER), "motion": str(WALK),
+              "no-foot-lock": "yes", "out": "c.png"}]
+    path = tmp_path / "jobs.jsonl"
+    path.write_text("\n".join(json.dumps(line) for line in lines) + "\n")
+    jobs, errors = read_manifest(path)
+    assert [j.line for j in jobs] == [1, 2] and all("--no-foot-lock" in j.args for j in jobs)
+    assert len(errors) == 1 and "'no-foot-lock' is a flag" in str(errors[0])

@@ -46,7 +46,8 @@ def export_settings(frames=60, fps=None, cycles=1.0) -> tuple[int, float | None,
 def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
            clip: str | int | None = None, motion: str | os.PathLike | Model = None,
            motion_clip: str | int | None = None,
-           map: str | dict | None = None, loader=None) -> list[Path]:
+           map: str | dict | None = None, foot_lock: bool = True,
+           loader=None) -> list[Path]:
     """Write ``model`` with its skeleton, skin and animation to ``out``, atomically: a
     ``.glb`` (one file) or a ``.gltf`` with its buffer in a ``.bin`` beside it, or a
     ``.bvh`` of one clip's motion.
@@ -58,8 +59,9 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
     (the first by default; the rest pose for a model without clips) as BVH joints, at
     its own keys where they are evenly spaced (a BVH's rows), or at ``fps``.
 
-    ``motion`` (with ``motion_clip`` and ``map``, as for ``render``): another file's
-    motion baked onto the model, keyed at the source's key times (a BVH's rows), as a
+    ``motion`` (with ``motion_clip``, ``map`` and ``foot_lock``, as for ``render``):
+    another file's motion baked onto the model, keyed at the source's key times (a BVH's
+    rows), as a
     clip named after the motion's file (before the model's own clips in a glTF file; the
     BVH's motion in a .bvh). ``loader`` loads the motion file (default: ``load``).
     Returns the paths written.
@@ -75,14 +77,14 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
 
     path = export_target(out)
     frames, fps, cycles = export_settings(frames, fps, cycles)
-    check_motion_options(motion, motion_clip, map, clip)
+    check_motion_options(motion, motion_clip, map, clip, foot_lock)
     model = model_of(model)
     writes = gltf_writes(path)
     refuse_inputs(writes, model)
     if motion is not None:
         from dataclasses import replace
 
-        resolved = resolve_motion(model, motion, motion_clip, map, loader)
+        resolved = resolve_motion(model, motion, motion_clip, map, loader, foot_lock)
         refuse_inputs(writes, resolved.read_from(), *option_files(("the joint map", map)))
         model = replace(model, clips=(resolved.baked(model), *model.clips))
         clip = 0

@@ -92,7 +92,7 @@ def check_mesh_target(out) -> Path:
 
 
 def still_options(pose=None, t=None, clip=None, at=None, method="lbs", up="y",
-                  motion=None, motion_clip=None, map=None) -> RenderOptions:
+                  motion=None, motion_clip=None, map=None, foot_lock=True) -> RenderOptions:
     """The options of one still: a key pose, a point of the walk, a clip's instant (0
     without ``at``), or the rest pose when none is given."""
     if pose is None and t is None and clip is None and at is None and motion is None:
@@ -101,17 +101,20 @@ def still_options(pose=None, t=None, clip=None, at=None, method="lbs", up="y",
         at = 0.0
     return RenderOptions.checked(pose=pose, t=t, clip=clip, at=at, method=method, up=up,
                                  motion=motion, motion_clip=motion_clip, map=map,
+                                 foot_lock=foot_lock,
                                  size=(1, 1))
 
 
 def mesh(model, *, pose: int | str | None = None, t: float | None = None,
          clip: str | int | None = None, at: float | None = None,
          method: str = "lbs", up: str = "y", motion: str | os.PathLike | Model = None,
-         motion_clip: str | int | None = None, map: str | dict | None = None) -> PosedMesh:
+         motion_clip: str | int | None = None, map: str | dict | None = None,
+         foot_lock: bool = True) -> PosedMesh:
     """The model posed once: ``pose`` (a key pose, counted from 1, or ``"rest"``), ``t``
     (a point of the walk, -1 to 1), or ``clip`` at ``at`` seconds (default 0); with none,
-    the rest (bind) pose; ``motion`` (with ``motion_clip`` and ``map``): another file's
-    motion, at ``at`` seconds (see ``render``). ``method``: ``"lbs"`` or ``"dqs"``; ``up``:
+    the rest (bind) pose; ``motion`` (with ``motion_clip``, ``map`` and ``foot_lock``):
+    another file's motion, at ``at`` seconds (see ``render``). ``method``: ``"lbs"`` or
+    ``"dqs"``; ``up``:
     the model's up axis (``"z"``: turned upright, as ``render`` turns it). Returns a
     ``PosedMesh`` (write it with ``skinrender.write`` to ``.obj`` or ``.json``).
 
@@ -123,7 +126,8 @@ def mesh(model, *, pose: int | str | None = None, t: float | None = None,
     """
     from .render import model_of
 
-    options = still_options(pose, t, clip, at, method, up, motion, motion_clip, map)
+    options = still_options(pose, t, clip, at, method, up, motion, motion_clip, map,
+                            foot_lock)
     return posed_mesh(model_of(model), options)
 
 
@@ -132,11 +136,10 @@ def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
     from .. import pipeline
     from ..posing import Poser
     from ..quaternions import matrix_to_quaternion
-    from .motion import resolve_motion
+    from .motion import options_motion
     from .render import shot_for
 
-    motion = None if options.motion is None else resolve_motion(
-        model, options.motion, options.motion_clip, options.map, loader)
+    motion = options_motion(model, options, loader)
     shot = shot_for(model, options, motion)
     if not model.parts:
         raise SkinrenderError(model.nothing_to_draw())

@@ -1,4 +1,5 @@
-"""Another file's motion on a model: the ``motion``, ``motion_clip`` and ``map`` options of
+"""Another file's motion on a model: the ``motion``, ``motion_clip``, ``map`` and
+``foot_lock`` options of
 :func:`skinrender.render`, :func:`skinrender.mesh`, :func:`skinrender.export` and the
 commands, resolved into one clip of the model (:mod:`..retarget`: bound by name where
 the two files share the rig, else retargeted)."""
@@ -52,11 +53,13 @@ class Motion:
         return bake(self.clip, model, self.key_times(), name=self.name)
 
 
-def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None) -> Motion:
+def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None,
+                   foot_lock: bool = True) -> Motion:
     """``motion`` (a Model, or a name or path to load, with ``loader`` where given) as a
     clip of ``model``: its clip ``motion_clip`` (a name or an index; the first by default),
     joints matched by name and through ``mapping`` (a MAP.json's path, or a dict
-    {source joint: model joint})."""
+    {source joint: model joint}); ``foot_lock``: hold the model's feet where the source's
+    are planted (retargeted motion only; False: the retargeted pose as it is)."""
     from ..retarget import motion_clip as retargeted, read_map
     from ..retarget.mapfile import check_map
 
@@ -71,15 +74,27 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None) -
         mapping = read_map(mapping, source, model)
     elif mapping is not None:
         check_map(mapping, source, model)
-    clip, match = retargeted(model, source, source.clips.index(chosen), mapping)
+    clip, match = retargeted(model, source, source.clips.index(chosen), mapping,
+                             foot_lock=foot_lock)
     return Motion(clip, match, source, chosen)
 
 
-def check_motion_options(motion, motion_clip, mapping, clip) -> None:
+def options_motion(model, options, loader=None) -> Motion | None:
+    """The motion that checked RenderOptions ``options`` ask for, resolved for ``model``
+    (None without one)."""
+    if options.motion is None:
+        return None
+    return resolve_motion(model, options.motion, options.motion_clip, options.map, loader,
+                          foot_lock=options.foot_lock)
+
+
+def check_motion_options(motion, motion_clip, mapping, clip, foot_lock=True) -> None:
     """What the motion options need of each other (before anything loads)."""
+    if not isinstance(foot_lock, bool):
+        raise OptionError("foot_lock", f"{foot_lock!r} is not True or False")
     if motion is None:
         given = [name for name, value in (("motion_clip", motion_clip), ("map", mapping))
-                 if value is not None]
+                 if value is not None] + ([] if foot_lock else ["foot_lock"])
         if given:
             raise OptionError(tuple(given), "needs motion (another file's motion to play)")
         return

@@ -60,6 +60,7 @@ class RenderOptions:
     motion: object = None
     motion_clip: str | int | None = None
     map: object = None
+    foot_lock: bool = True
     flow: bool = False
     normals: bool = False
     parts: object = None
@@ -100,7 +101,8 @@ class RenderOptions:
             raise OptionError(("view", "views"), "random views draw their own directions")
         from .motion import check_motion_options
 
-        check_motion_options(self.motion, self.motion_clip, self.map, self.clip)
+        check_motion_options(self.motion, self.motion_clip, self.map, self.clip,
+                             self.foot_lock)
         if self.motion is not None and (self.pose is not None or self.t is not None):
             raise OptionError(("pose" if self.pose is not None else "t", "motion"),
                               "a key pose or a point of the walk is the model's own; a "
@@ -206,6 +208,7 @@ PARSERS = {
     "motion": lambda v: v,                # checked with the options it goes with
     "motion_clip": lambda v: _clip(v, "motion_clip"),
     "map": lambda v: v,
+    "foot_lock": lambda v: parse_flag(v, "foot_lock"),
     "flow": lambda v: parse_flag(v, "flow"),
     "normals": lambda v: parse_flag(v, "normals"),
     "parts": lambda v: _parts(v),

@@ -13,7 +13,7 @@ from fractions import Fraction
 
 from ..errors import SkinrenderError
 from .choices import joint_index, pick_clip
-from .motion import resolve_motion
+from .motion import options_motion
 from .options import REST, OptionError, RenderOptions
 
 TYPE_CHECKING = False
@@ -45,8 +45,7 @@ class Render:
             options = dataclasses.replace(options, seed=draw_seed())
         self.model = model
         self.options = options
-        self.motion = None if options.motion is None else resolve_motion(
-            model, options.motion, options.motion_clip, options.map, loader)
+        self.motion = options_motion(model, options, loader)
         shot = shot_for(model, options, self.motion)
         self.shot = dataclasses.replace(shot, variation=run_variation(options))
         parts = part_labels(model, options.parts)
@@ -157,7 +156,7 @@ def shot_for(model, options: RenderOptions, motion=None):
     from .. import pipeline
 
     if options.motion is not None and motion is None:
-        motion = resolve_motion(model, options.motion, options.motion_clip, options.map)
+        motion = options_motion(model, options)
     view = view_for(model, options)
     if options.pose == REST:
         return pipeline.bind_pose_shot(model, view)
@@ -269,7 +268,7 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            pose: int | str | None = None, t: float | None = None,
            at: float | None = None, up: str = "y", motion: str | os.PathLike | Model = None,
            motion_clip: str | int | None = None, map: str | dict | None = None,
-           flow: bool = False, normals: bool = False, parts: bool | str | dict | None = None,
+           foot_lock: bool = True, flow: bool = False, normals: bool = False, parts: bool | str | dict | None = None,
            coco: bool = False, seed: int | None = None,
            background: str | os.PathLike | None = None, light: str = "default") -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
@@ -292,7 +291,9 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
       the humanoid conventions skinrender knows, bound by name where the two files share
       the rig, else retargeted; motion_clip: which of its clips (a name or an index; the
       first by default); map: a MAP.json's path, or a dict {source joint: model joint},
-      that overrides or completes the matching;
+      that overrides or completes the matching; foot_lock: where a source foot is
+      planted, hold the character's foot still (a two-bone leg IK after retargeting,
+      blended in and out; False: the retargeted pose as it is, ``--no-foot-lock``);
     - pose: one still of a key pose (counted from 1, 1 the rest pose) or ``"rest"``;
       t: one still of the walk at parameter t in [-1, 1]; at: one still at this many
       seconds of ``clip``, of the motion, or of the first clip. A still is framed like the
@@ -361,6 +362,6 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         skeleton=skeleton, weights=weights, camera=camera, view=view, views=views,
         depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
         ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
-        motion_clip=motion_clip, map=map, flow=flow, normals=normals, parts=parts,
+        motion_clip=motion_clip, map=map, foot_lock=foot_lock, flow=flow, normals=normals, parts=parts,
         coco=coco, seed=seed, background=background, light=light)
     return Render(model_of(model), options)

@@ -27,7 +27,7 @@ WALK_OPTIONS = ("frames", "fps", "cycles")
 @method_option
 @click.argument("out", metavar="OUT.glb|OUT.gltf|OUT.bvh")
 def export_command(model_name, frames, fps, cycles, clip_key, motion, motion_clip, map_path,
-                   method, out):
+                   no_foot_lock, method, out):
     """Write the model with its skeleton, skin and animation to OUT.glb (one file) or
     OUT.gltf (with OUT.bin beside it): the walk as the clip 'walk' (frame k of
     'skinrender walk --frames N --cycles C' at k / fps seconds) and each key pose as a
@@ -44,7 +44,7 @@ def export_command(model_name, frames, fps, cycles, clip_key, motion, motion_cli
     from ..api.motion import check_motion_options
     from ..output.targets import gltf_writes
 
-    check_motion_options(motion, motion_clip, map_path, clip_key)
+    check_motion_options(motion, motion_clip, map_path, clip_key, not no_foot_lock)
     writes = gltf_writes(path)
     model = load(model_name, writes)
     bvh = out.lower().endswith(".bvh")
@@ -60,7 +60,7 @@ def export_command(model_name, frames, fps, cycles, clip_key, motion, motion_cli
                        f"model folders; {why}", err=True)
     export(model, out, frames=frames, fps=fps if _given("fps") else None, cycles=cycles,
            clip=clip_key, motion=motion, motion_clip=motion_clip, map=map_path,
-           loader=motion_loader(writes))
+           foot_lock=not no_foot_lock, loader=motion_loader(writes))
 
 
 def _given(name: str) -> bool:

@@ -12,21 +12,23 @@ from .options import load, model_option, motion_loader, motion_options
 @main.command()
 @model_option
 @motion_options
-def info(model_name, motion, motion_clip, map_path):
+def info(model_name, motion, motion_clip, map_path, no_foot_lock):
     """Describe a model: its mesh parts, skins, joints, poses, clips, materials, bounds;
     with --motion, how that file's joints pair with the model's."""
     from ..api.motion import check_motion_options, resolve_motion
     from ..formats._text import printable
     from ..loading import resolve_model
 
-    check_motion_options(motion, motion_clip, map_path, None)
+    check_motion_options(motion, motion_clip, map_path, None, not no_foot_lock)
     model = load(model_name)
     lines = describe(model, str(resolve_model(model_name)))
     if motion is not None:
         from ..retarget import describe as describe_match
+        from ..retarget.footlock import describe_feet
 
-        lines += describe_match(resolve_motion(model, motion, motion_clip, map_path,
-                                               motion_loader()).match)
+        resolved = resolve_motion(model, motion, motion_clip, map_path, motion_loader(),
+                                  foot_lock=not no_foot_lock)
+        lines += describe_match(resolved.match) + describe_feet(resolved.clip)
     stopping.check()        # nothing printed after a stop (the loading may have held it)
     for line in lines:      # names from a stranger's file: each line stays one line
         click.echo(printable(line))

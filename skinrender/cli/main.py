@@ -11,11 +11,15 @@ from ..api.options import OptionError
 from ..errors import SkinrenderError, numerical_failures
 
 
+# The API's options whose command-line flag is not their name with dashes.
+FLAGS = {"foot_lock": "no-foot-lock"}
+
+
 def usage_error(e: OptionError, ctx: click.Context | None = None) -> click.BadParameter:
     """An API OptionError as the usage error click would give for the option: "Invalid
     value for '--size': ..." (OUT for the output)."""
-    hint = " and ".join("OUT" if name == "out" else f"'--{name.replace('_', '-')}'"
-                        for name in e.names)
+    hint = " and ".join("OUT" if name == "out" else
+                        f"'--{FLAGS.get(name, name.replace('_', '-'))}'" for name in e.names)
     return click.BadParameter(e.problem, ctx=ctx, param_hint=hint)
 
 

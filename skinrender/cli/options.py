@@ -121,7 +121,11 @@ def ssaa_option(f):
 
 
 def motion_options(f):
-    """--motion, --motion-clip and --map: another file's motion on the model."""
+    """--motion, --motion-clip, --map and --no-foot-lock: another file's motion on the
+    model."""
+    f = click.option("--no-foot-lock", "no_foot_lock", is_flag=True,
+                     help="Let retargeted feet follow the angles (they may slide) instead "
+                          "of holding a foot still where --motion's is planted.")(f)
     f = click.option("--map", "map_path", default=None, metavar="MAP.json",
                      help="Joint pairs {\"source joint\": \"model joint\"} that override or "
                           "complete the matching of --motion's joints.")(f)

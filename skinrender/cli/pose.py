@@ -28,8 +28,9 @@ from .options import (FiniteFloat, clip_option, load, look_options, method_optio
 @look_options
 @up_option
 @click.argument("out", metavar="OUT", required=False)
-def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, at, size, backend, method, skeleton,
-         weights_joint, camera, material, floor, ssaa, up, out):
+def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, no_foot_lock, at,
+         size, backend, method, skeleton, weights_joint, camera, material, floor, ssaa, up,
+         out):
     """Render one pose to OUT.png, write the deformed mesh to OUT.obj, or the joints'
     world positions and rotations to OUT.json.
 
@@ -53,7 +54,7 @@ def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, at
         raise click.BadParameter(f"{out!r}: unknown output type (use .png, .obj or .json)",
                                  param_hint="OUT")
     still = still_options(pose_number, t, clip_key, at, method, up, motion, motion_clip,
-                          map_path)
+                          map_path, not no_foot_lock)
     if kind != ".png":
         if (skeleton or weights_joint is not None or camera != "fixed" or material != "model"
                 or floor or ssaa != "1"):
@@ -66,7 +67,8 @@ def pose(model_name, pose_number, t, clip_key, motion, motion_clip, map_path, at
         return
     options = RenderOptions.checked(
         pose=still.pose, t=still.t, clip=still.clip, at=still.at, motion=motion,
-        motion_clip=motion_clip, map=map_path, method=method, size=size,
+        motion_clip=motion_clip, map=map_path, foot_lock=not no_foot_lock, method=method,
+        size=size,
         backend=backend, skeleton=skeleton, weights=weights_value(weights_joint),
         camera=camera, material=material, floor=floor, ssaa=ssaa, up=up)
     target = frames_target(out, options)

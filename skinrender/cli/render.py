@@ -29,6 +29,7 @@ def animate(model_name: str, out: str | None, *, crf: int | None, annotations: s
 
     parts_map, out = parts_and_out(parts_map, out)
     weights_joint, out = weights_and_out(weights_joint, out)
+    values["foot_lock"] = not values.pop("no_foot_lock", False)
     options = RenderOptions.checked(
         weights=weights_value(weights_joint), ssaa=ssaa, annotations=annotations is not None,
         coco=coco is not None, parts=parts_value(parts_map),

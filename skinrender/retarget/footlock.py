@@ -90,3 +90,22 @@ def knee_axes(model, plan: Plan, match: JointMatch, sides) -> list[np.ndarray]:
         axis = rest_axis(positions, nodes, forward, -1.0)
         out.append(rotation_part(world[nodes[0], :3, :3]).T @ axis)
     return out
+
+
+def describe_feet(clip) -> list[str]:
+    """What ``info --motion`` says of a clip's foot locking: one line."""
+    feet = getattr(clip, "feet", None)
+    if not hasattr(clip, "plan"):
+        return ["feet: as the source's (the two files share the rig: nothing to lock)"]
+    if feet is None:
+        return ["feet: not locked (--no-foot-lock): they follow the retargeted legs"]
+    if not feet.legs:
+        return ["feet: locked where the source's are planted; they never are"]
+    duration = float(clip.duration)
+    parts = []
+    for leg in feet.legs:
+        c = leg.contacts
+        held = float(np.sum(c.ends - c.starts))
+        parts.append(f"{leg.side} {len(c)} contact{'s' * (len(c) != 1)} ({held:.3g} s of "
+                     f"{duration:.3g} s)")
+    return ["feet: locked where the source's are planted: " + ", ".join(parts)]
