@@ -8,8 +8,8 @@ character's ankle, in its leg lengths a second, over the frames (60 a second) wh
 source's ankle is planted (slower than 0.4 of the source's legs a second, within 0.1 of
 them of its floor), measured from world positions (tests/retarget_measures.py, which the
 tests use). Pops: the largest acceleration of any leg joint (thigh, knee, ankle, toes)
-with foot locking over the largest without it. Set-up: `motion_clip` with foot locking
-less without it (finding the contacts and where the feet are held, once per run).
+with foot locking over the largest without it. No timing here: what foot locking costs
+is in scripts/bench_retarget.py's rows (posing and set-up with and without it).
 
     python scripts/bench_feet.py
 """
@@ -17,7 +17,6 @@ less without it (finding the contacts and where the feet are held, once per run)
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -57,19 +56,15 @@ def numbers() -> dict:
         out[take] = {}
         for person, factor in PEOPLE.items():
             model = resized_legs(character, resized, factor)
-            start = time.perf_counter()
             unlocked, match = motion_clip(model, source, foot_lock=False)
-            middle = time.perf_counter()
             locked, _ = motion_clip(model, source)
-            end = time.perf_counter()
             before = skating(model, source, unlocked, source.clips[0], match)
             after = skating(model, source, locked, source.clips[0], match)
             out[take][person] = {
                 "before": before["mean"], "after": after["mean"], "planted": before["planted"],
                 "contacts": sum(len(leg.contacts) for leg in locked.feet.legs),
                 "pops": float(accelerations(model, locked, legs, times).max()
-                              / accelerations(model, unlocked, legs, times).max()),
-                "setup_s": (end - middle) - (middle - start)}
+                              / accelerations(model, unlocked, legs, times).max())}
     return out
 
 
@@ -77,18 +72,18 @@ def table(results: dict) -> str:
     if not results:
         return "(foot locking: ../shared/corpus/gltf-motion is not here)"
     lines = ["| take on the KayKit character | legs | planted | contacts | skating without, "
-             "legs/s | with | less | leg joints' top acceleration | set-up added, s |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "legs/s | with | less | leg joints' top acceleration |",
+             "|---|---|---|---|---|---|---|---|"]
     for take, people in results.items():
         for person, r in people.items():
             lines.append(f"| {take}.bvh ({TAKES[take]}) | {person} ({PEOPLE[person]:g}) | "
                          f"{100 * r['planted']:.0f} % | {r['contacts']} | {r['before']:.3f} | "
                          f"{r['after']:.4f} | {r['before'] / max(r['after'], 1e-12):.0f}x | "
-                         f"{r['pops']:.2f}x | {r['setup_s']:.2f} |")
+                         f"{r['pops']:.2f}x |")
     lines += ["", "Skating: the character's ankle speed where the source's is planted (60 "
               "frames a second, in the character's leg lengths a second); planted: the "
               "share of frames so; top acceleration: of any leg joint, with foot locking over "
-              "without; set-up added: once per run."]
+              "without."]
     return "\n".join(lines)
 
 
