@@ -268,7 +268,8 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            pose: int | str | None = None, t: float | None = None,
            at: float | None = None, up: str = "y", motion: str | os.PathLike | Model = None,
            motion_clip: str | int | None = None, map: str | dict | None = None,
-           foot_lock: bool = True, flow: bool = False, normals: bool = False, parts: bool | str | dict | None = None,
+           foot_lock: bool = True, flow: bool = False, normals: bool = False,
+           parts: bool | str | dict | None = None,
            coco: bool = False, seed: int | None = None,
            background: str | os.PathLike | None = None, light: str = "default") -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
@@ -362,6 +363,7 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         skeleton=skeleton, weights=weights, camera=camera, view=view, views=views,
         depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
         ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
-        motion_clip=motion_clip, map=map, foot_lock=foot_lock, flow=flow, normals=normals, parts=parts,
+        motion_clip=motion_clip, map=map, foot_lock=foot_lock, flow=flow, normals=normals,
+        parts=parts,
         coco=coco, seed=seed, background=background, light=light)
     return Render(model_of(model), options)

@@ -74,7 +74,8 @@ def character_feet(plan: Plan, skeleton, times: np.ndarray, feet: list[int]) -> 
     out = [np.zeros((0, len(feet), 3))]
     for k in range(0, len(times), CHUNK):
         pose = retarget_pose(plan, skeleton, times[k:k + CHUNK])
-        out.append(world_transforms(skeleton, local_transforms(skeleton, pose))[:, feet][..., :3, 3])
+        world = world_transforms(skeleton, local_transforms(skeleton, pose))
+        out.append(world[:, feet][..., :3, 3])
     return np.concatenate(out)
 
 
