@@ -18,7 +18,7 @@ from skinrender.loading import load_model
 from skinrender.retarget import RetargetClip, motion_clip
 from skinrender.retarget.contacts import (BLEND, MIN_CONTACT, Contacts, hysteresis,
                                           lock_weights, planted, smootherstep)
-from skinrender.retarget.legs import SOFTNESS, soft_reach, two_bone
+from skinrender.retarget.legs import MIN_SOFTNESS, SOFTNESS, soft_reach, two_bone
 from skinrender.rig import local_transforms, world_transforms
 
 from .conftest import CORPUS
@@ -113,11 +113,16 @@ def test_two_bone_ik_reaches_keeps_the_bones_and_the_knees_side():
     before = np.cross(knee - hip, ankle - knee)
     after = np.cross(new_knee - hip, new_ankle - new_knee)
     assert (np.sum(before * after, axis=-1) > 0).all()
-    # The ankle where it is: (nearly) no turn at all.
-    r1, r2 = two_bone(hip, knee, ankle, ankle, hinge)
-    bent = np.linalg.norm(ankle - hip, axis=-1) < (1 - SOFTNESS) * (l1 + l2)
-    assert bent.sum() > 30
-    assert np.abs(r1[bent] - np.eye(3)).max() < 0.02 and np.abs(r2[bent] - np.eye(3)).max() < 0.02
+    # The ankle held where it is, also on a leg nearly straight (from 97 to 99.5 % of
+    # its reach, its knee forwards, the way it bends): (nearly) no turn at all.
+    straight = knee.copy()
+    straight[:50] = (hip[:50] + ankle[:50]) / 2 + [0.0, 0.0, 0.05] \
+        + 0.002 * rng.normal(size=(50, 3))
+    extension = np.linalg.norm(ankle - hip, axis=-1)[:50] / (
+        np.linalg.norm(straight - hip, axis=-1) + np.linalg.norm(ankle - straight, axis=-1))[:50]
+    assert (extension > 1 - SOFTNESS).all() and (extension < 1 - MIN_SOFTNESS).all()
+    r1, r2 = two_bone(hip, straight, ankle, ankle, hinge)
+    assert np.abs(r1 - np.eye(3)).max() < 0.02 and np.abs(r2 - np.eye(3)).max() < 0.02
 
 
 def test_out_of_reach_the_ankle_eases_and_never_snaps_straight():
@@ -126,6 +131,9 @@ def test_out_of_reach_the_ankle_eases_and_never_snaps_straight():
     reach = soft_reach(distance, l1, l2)
     assert (reach < l1 + l2).all() and (np.diff(reach) > 0).all()
     assert np.array_equal(reach[distance < 0.8], distance[distance < 0.8])
+    # A leg already straighter than the soft zone's start reaches as far as it is.
+    held = soft_reach(np.array([0.862, 0.869]), l1[:2], l2[:2], np.array([0.862, 0.869]))
+    assert held[0] == 0.862 and 0.867 < held[1] < 0.869       # (at most MIN_SOFTNESS off)
     slope = np.diff(reach) / np.diff(distance)
     assert slope.max() <= 1 + 1e-9 and np.abs(np.diff(slope)).max() < 0.02   # no kink
 

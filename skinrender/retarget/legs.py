@@ -28,6 +28,7 @@ from .contacts import Contacts, lock_weights
 SOFTNESS = 0.03         # of thigh plus shin: where a target nears the leg's reach, the
                         # ankle eases towards it and never gets there (a knee snapping
                         # straight would pop)
+MIN_SOFTNESS = 0.005    # ... less where the retargeted leg is straighter, down to this
 POLE_MIX = 0.05         # the rest hinge's weight in the bend plane (a straight leg's pole)
 
 
@@ -68,13 +69,18 @@ def bone_frames(direction: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return np.stack([d, n, np.cross(d, n)], axis=-1)
 
 
-def soft_reach(distance: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
+def soft_reach(distance: np.ndarray, l1: np.ndarray, l2: np.ndarray,
+               straight: np.ndarray | None = None) -> np.ndarray:
     """(F,) hip-to-target distances -> the distances the ankle is put at: as they are up
-    to l1 + l2 - s (s = SOFTNESS (l1 + l2)), then l1 + l2 - s exp(-(D - (l1 + l2 - s)) / s),
-    which meets it with the same slope and tends to l1 + l2 without reaching it; and no
-    nearer than |l1 - l2| (a knee folded flat)."""
+    to l1 + l2 - s, then l1 + l2 - s exp(-(D - (l1 + l2 - s)) / s), which meets them with
+    the same slope and tends to l1 + l2 without reaching it; and no nearer than |l1 - l2|
+    (a knee folded flat). s is SOFTNESS (l1 + l2), less where the leg already reaches
+    further (``straight``, (F,) its hip-to-ankle distance: a leg held where it is stays
+    as it is), down to MIN_SOFTNESS (l1 + l2)."""
     full = l1 + l2
     soft = SOFTNESS * full
+    if straight is not None:
+        soft = np.clip(full - straight, MIN_SOFTNESS * full, soft)
     start = full - soft
     eased = full - soft * np.exp(-(distance - start) / np.where(soft > 0, soft, 1.0))
     return np.maximum(np.where(distance > start, eased, distance),
@@ -97,7 +103,8 @@ def two_bone(hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, target: np.nd
     l1, l2 = np.linalg.norm(upper, axis=-1), np.linalg.norm(lower, axis=-1)
     normal = np.cross(upper, lower) + POLE_MIX * (l1 * l2)[:, None] * hinge
     d = unit(target - hip)
-    reach = soft_reach(np.linalg.norm(target - hip, axis=-1), l1, l2)
+    reach = soft_reach(np.linalg.norm(target - hip, axis=-1), l1, l2,
+                       np.linalg.norm(ankle - hip, axis=-1))
     p = unit(np.cross(d, normal))
     x = (l1 ** 2 - l2 ** 2 + reach ** 2) / (2.0 * reach)
     h = np.sqrt(np.maximum(l1 ** 2 - x ** 2, 0.0))
