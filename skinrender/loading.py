@@ -1,5 +1,6 @@
-"""Finding and loading models: a bundled model by name, a model folder, a glTF file, or
-a BVH motion (its skeleton drawn as bones)."""
+"""Finding and loading models: a bundled model by name, a model folder, a glTF file, a
+BVH motion (its skeleton drawn as bones), a SMPL-family body model (a file or a folder
+of genders) or an AMASS motion (:mod:`.people`)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from .srgb import linear_rgba
 
 GLTF_SUFFIXES = (".glb", ".gltf")
 BVH_SUFFIX = ".bvh"
+PEOPLE_SUFFIXES = (".npz", ".pkl")      # SMPL-family body models and AMASS motions
 
 
 def bundled_models_dir() -> Path:
@@ -62,11 +64,12 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
     try:
         if path.is_dir():
             return path
-        if path.suffix.lower() in GLTF_SUFFIXES + (BVH_SUFFIX,) and path.exists():
+        if path.suffix.lower() in GLTF_SUFFIXES + (BVH_SUFFIX,) + PEOPLE_SUFFIXES \
+                and path.exists():
             return path             # the reader says what is wrong with a non-file
         if path.exists():
             raise SkinrenderError(f"{text}: not a model (expected a model folder, or a .glb, "
-                                  ".gltf or .bvh file)")
+                                  ".gltf, .bvh, .npz or .pkl file)")
     except OSError as e:                    # a name over 255 bytes, say
         raise SkinrenderError(f"{text}: no such model: {e.strerror or e}") from None
     names = ", ".join(bundled_model_names()) or "none"
@@ -79,7 +82,11 @@ def load_model(name_or_path: str | os.PathLike) -> Model:
     its ``inputs`` are the files the load read."""
     path = resolve_model(name_or_path)
     with recording() as reads:
-        if path.is_dir():
+        if path.suffix.lower() in PEOPLE_SUFFIXES or (path.is_dir() and _is_body_folder(path)):
+            from .people import load_people_file
+
+            model = load_people_file(path)
+        elif path.is_dir():
             model = model_from_folder(read_folder(path), str(path))
         elif path.suffix.lower() == BVH_SUFFIX:
             from .bvh_model import load_bvh
@@ -100,16 +107,26 @@ def model_files(name_or_path: str | os.PathLike) -> tuple[Path, ...]:
     file itself when its JSON cannot be read (loading it says why)."""
     try:
         path = resolve_model(name_or_path)
+        if path.is_dir() and _is_body_folder(path):
+            from .people.body import gender_files
+
+            return tuple(gender_files(path).values())
         if path.is_dir():
             from .formats.folder import FOLDER_FILES
 
             return tuple(path / name for name in FOLDER_FILES
                          if os.path.lexists(path / name))
-        if path.suffix.lower() == BVH_SUFFIX:
+        if path.suffix.lower() in (BVH_SUFFIX,) + PEOPLE_SUFFIXES:
             return (path,)
     except (SkinrenderError, OSError):
         return ()
     return (path, *(path.parent / name for name in _relative_uris(path)))
+
+
+def _is_body_folder(path: Path) -> bool:
+    from .people import is_body_folder
+
+    return is_body_folder(path)
 
 
 GLB_MAGIC = b"glTF"

@@ -156,6 +156,19 @@ GREY = Material(name="grey", base_color=(0.8, 0.8, 0.8, 1.0), metallic=0.0, roug
 
 
 @dataclass(frozen=True)
+class PoseCorrectives:
+    """Vertex offsets that follow the pose (SMPL's pose blend shapes, ``posedirs``),
+    added to the rest vertices before skinning as morph targets are.
+
+    joints: (C,) the nodes whose local rotations drive them; directions: (9 C, V, 3) the
+    offset per unit of each entry of R(c) - I, the C matrices flattened row by row.
+    """
+
+    joints: np.ndarray
+    directions: np.ndarray
+
+
+@dataclass(frozen=True)
 class MeshPart:
     """One drawn primitive: its vertices in accessor (or mesh.obj) order, never merged,
     reordered or dropped, and how it is deformed.
@@ -186,6 +199,7 @@ class MeshPart:
     morph_normals: np.ndarray | None = None
     morph_weights: np.ndarray | None = None
     morph_names: tuple[str, ...] = ()
+    correctives: PoseCorrectives | None = None
     name: str = ""
     source: str = ""
     attributes: tuple[str, ...] = ()
@@ -218,6 +232,8 @@ class Model:
     as :class:`.files.FileRead` paths in the order read, filled by
     :func:`.loading.load_model` for any format whose reader reads through
     :func:`.files.read_bytes` (() for a model built in code). No output may overwrite one.
+    body: the parametric body it was built from (a :class:`.people.body.Body`), so that
+    a motion's shape and gender can rebuild it; None for any other model.
     """
 
     skeleton: Skeleton
@@ -232,6 +248,7 @@ class Model:
     notices: tuple[str, ...] = ()
     end_sites: tuple = ()
     inputs: tuple = ()
+    body: object = None
 
     @property
     def joints(self) -> np.ndarray:

@@ -1,6 +1,7 @@
 """Posing: a model's local pose in, every drawn part's posed vertices and normals out.
 
-Per frame and part: morph targets first (v + Σ w_t Δ_t), then skinning with the part's
+Per frame and part: morph targets first (v + Σ w_t Δ_t) and pose correctives (a SMPL
+body's ``posedirs``, driven by its joints' local rotations), then skinning with the part's
 skin, v' = Σ_i w_i G(j_i) IBM(j_i) v (LBS or DQS), or, for a rigid part, its node's
 world transform. A skinned part ignores its own node's transform, as glTF specifies.
 Forward kinematics runs once per batch of frames (:mod:`.rig`).
@@ -15,6 +16,7 @@ import numpy as np
 from .dual_quaternions import DualQuaternionBlend
 from .errors import SkinrenderError
 from .model import MeshPart, Model
+from .quaternions import quaternion_to_matrix
 from .rig import local_transforms, skinning_transforms, world_transforms
 from .skinning import Influences, LinearBlend, normalize_rows, vertex_normals
 
@@ -52,6 +54,16 @@ def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return normalize_rows(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]))
 
 
+def corrective_features(skeleton, pose, joints: np.ndarray, frame) -> np.ndarray:
+    """The pose features of frame(s) ``frame`` of a LocalPose: R(c) - I of the (C,)
+    ``joints``' local rotations (their rest rotations where the pose leaves them),
+    flattened row by row: (9 C,), or (F, 9 C) for an index array of F frames."""
+    rotations = np.where(pose.animated[joints, None], pose.rotations[frame][..., joints, :],
+                         skeleton.rotations[joints])
+    features = quaternion_to_matrix(rotations) - np.eye(3)
+    return features.reshape(features.shape[:-3] + (-1,))
+
+
 class PartPoser:
     """What posing one part needs, set up once: its rest rows, influences and blend."""
 
@@ -73,32 +85,41 @@ class PartPoser:
                                                   len(skins[part.skin].joints))
             self.skin = skins[part.skin]
 
-    def morphed(self, weights: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    def morphed(self, weights: np.ndarray | None,
+                features: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The (V, 3) rest vertices and normals with the morph targets applied at (T,)
-        weights (the part's defaults when None)."""
+        weights (the part's defaults when None), and the pose correctives at (9 C,)
+        features (:func:`corrective_features`; none when None)."""
         part = self.part
-        if part.morph_positions is None:
+        moved = features is not None and part.correctives is not None
+        if part.morph_positions is None and not moved:
             return part.vertices, self.rest_normals
-        weights = part.morph_weights if weights is None else weights
-        vertices = part.vertices + np.tensordot(weights, part.morph_positions, axes=1)
-        normals = self.rest_normals
-        if part.morph_normals is not None and not self.flat:
+        vertices, normals = part.vertices, self.rest_normals
+        if part.morph_positions is not None:
+            weights = part.morph_weights if weights is None else weights
+            vertices = vertices + np.tensordot(weights, part.morph_positions, axes=1)
+        if moved:
+            vertices = vertices + np.tensordot(features, part.correctives.directions, axes=1)
+        if part.morph_normals is not None and not self.flat and not moved:
             normals = normalize_rows(normals + np.tensordot(weights, part.morph_normals, axes=1))
-        elif part.smooth_normals:
+        elif part.smooth_normals or (moved and not self.flat):
             normals = vertex_normals(vertices, part.faces)
         return vertices, normals
 
     def pose(self, world: np.ndarray, weights: np.ndarray | None,
-             root: np.ndarray | None = None) -> PosedPart:
+             root: np.ndarray | None = None, features: np.ndarray | None = None) -> PosedPart:
         """(N, 4, 4) world transforms of one frame -> this part, posed; ``root``: (4, 4)
-        where a rigid part without a node goes (the world's own turn, default none)."""
+        where a rigid part without a node goes (the world's own turn, default none);
+        ``features``: the frame's pose features for the part's correctives."""
         part = self.part
-        vertices, normals = self.morphed(weights)
+        vertices, normals = self.morphed(weights, features)
         faces, mirrored = part.faces, False
         if self.blend is not None:
             transforms = skinning_transforms(world, self.skin)
-            rest = None if part.morph_positions is None else np.ascontiguousarray(vertices.T)
-            rest_normals = None if part.morph_positions is None else np.ascontiguousarray(normals.T)
+            changed = part.morph_positions is not None or (
+                features is not None and part.correctives is not None)
+            rest = np.ascontiguousarray(vertices.T) if changed else None
+            rest_normals = np.ascontiguousarray(normals.T) if changed else None
             posed, turned = self.blend(transforms, rest, rest_normals)
         else:
             placement = (np.eye(4) if root is None else root) if part.node is None \
@@ -143,8 +164,10 @@ class Poser:
         posed = []
         for part in self.parts:
             weights = pose.morph_weights.get(part.part.node)
+            features = None if part.part.correctives is None else corrective_features(
+                self.model.skeleton, pose, part.part.correctives.joints, frame)
             posed.append(part.pose(world[frame], None if weights is None else weights[frame],
-                                   self.up if self.upright else None))
+                                   self.up if self.upright else None, features))
         return posed
 
     def pose_frames(self, pose):

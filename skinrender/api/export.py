@@ -84,6 +84,7 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
 
         resolved = resolve_motion(model, motion, motion_clip, map, loader)
         refuse_inputs(writes, resolved.read_from(), *option_files(("the joint map", map)))
+        model = resolved.model_for(model)
         model = replace(model, clips=(resolved.baked(model), *model.clips))
         clip = 0
     if path.suffix.lower() == ".bvh":

@@ -137,6 +137,8 @@ def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
 
     motion = None if options.motion is None else resolve_motion(
         model, options.motion, options.motion_clip, options.map, loader)
+    if motion is not None:
+        model = motion.model_for(model)
     shot = shot_for(model, options, motion)
     if not model.parts:
         raise SkinrenderError(model.nothing_to_draw())

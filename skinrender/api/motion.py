@@ -16,13 +16,19 @@ from .errors import OptionError
 @dataclass(frozen=True)
 class Motion:
     """A motion resolved for one model: ``clip`` (a clip of the model), ``match`` (how the
-    joints paired, a :class:`..retarget.JointMatch`), ``source`` (the Model it came from)
-    and ``source_clip`` (its clip)."""
+    joints paired, a :class:`..retarget.JointMatch`), ``source`` (the Model it came from),
+    ``source_clip`` (its clip) and ``model``: the model to play it on where the motion
+    reshapes it (an AMASS file's betas and gender on a SMPL-family body), else None."""
 
     clip: object
     match: object
     source: object
     source_clip: object
+    model: object = None
+
+    def model_for(self, model):
+        """The model the clip plays on: ``model``, or the one the motion reshaped."""
+        return model if self.model is None else self.model
 
     @property
     def name(self) -> str:
@@ -67,12 +73,18 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None) -
     else:
         source = motion
     chosen = pick_clip(source, 0 if motion_clip is None else motion_clip, "motion_clip")
+    reshaped = None
+    if getattr(chosen, "amass", None) is not None and getattr(model, "body", None) is not None:
+        from ..people.motion import motion_on_body     # posed as AMASS poses its bodies
+
+        model, source = motion_on_body(model, chosen, source)
+        reshaped, chosen = model, source.clips[0]
     if isinstance(mapping, (str, os.PathLike)):
         mapping = read_map(mapping, source, model)
     elif mapping is not None:
         check_map(mapping, source, model)
     clip, match = retargeted(model, source, source.clips.index(chosen), mapping)
-    return Motion(clip, match, source, chosen)
+    return Motion(clip, match, source, chosen, reshaped)
 
 
 def check_motion_options(motion, motion_clip, mapping, clip) -> None:

@@ -43,10 +43,12 @@ class Render:
             from ..variation import draw_seed
 
             options = dataclasses.replace(options, seed=draw_seed())
-        self.model = model
         self.options = options
         self.motion = None if options.motion is None else resolve_motion(
             model, options.motion, options.motion_clip, options.map, loader)
+        if self.motion is not None:
+            model = self.motion.model_for(model)
+        self.model = model
         shot = shot_for(model, options, self.motion)
         self.shot = dataclasses.replace(shot, variation=run_variation(options))
         parts = part_labels(model, options.parts)
@@ -158,6 +160,8 @@ def shot_for(model, options: RenderOptions, motion=None):
 
     if options.motion is not None and motion is None:
         motion = resolve_motion(model, options.motion, options.motion_clip, options.map)
+    if motion is not None:
+        model = motion.model_for(model)
     view = view_for(model, options)
     if options.pose == REST:
         return pipeline.bind_pose_shot(model, view)

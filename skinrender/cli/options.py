@@ -61,10 +61,31 @@ class FiniteFloat(click.FloatRange):
 
 
 def model_option(f):
+    f = betas_option(f)
     return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
                         metavar="NAME|DIR|FILE",
                         help="A bundled model (ogre, capsule, fish), a model folder, a .glb "
-                             "or .gltf file, or a .bvh take (drawn as bones).")(f)
+                             "or .gltf file, a .bvh take (drawn as bones), or a SMPL, SMPL-H "
+                             "or SMPL-X body model (.npz, .pkl, or a folder of them).")(f)
+
+
+# ctx.meta key: the --betas of the command's model (applied as it loads, see load).
+BETAS = "skinrender.betas"
+
+
+def _keep_betas(ctx, param, value):
+    if value is not None:
+        ctx.meta[BETAS] = value
+
+
+def betas_option(f):
+    """--betas: a SMPL-family model's shape, kept for :func:`load` (no parameter)."""
+    from ..api.load import parse_betas
+
+    return click.option("--betas", type=ApiType("B0,B1,...", parse_betas), default=None,
+                        expose_value=False, callback=_keep_betas, metavar="B0,B1,...",
+                        help="A SMPL, SMPL-H or SMPL-X model's shape coefficients (they "
+                             "win over a motion file's betas).")(f)
 
 
 def clip_option(help_text: str = "A clip by name or by index as 'info' lists it "
@@ -192,6 +213,10 @@ def load(model_name: str, writes: tuple = (), motion: bool = False):
         from ..api import load as load_model
 
     model = load_model(model_name)
+    if not motion and ctx is not None and ctx.meta.get(BETAS) is not None:
+        from ..api.load import shaped
+
+        model = shaped(model, ctx.meta[BETAS])
     from ..api.targets import refuse_inputs
 
     refuse_inputs(writes, (f"the motion {model.source}", model.inputs) if motion else model)

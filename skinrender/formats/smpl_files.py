@@ -1,0 +1,206 @@
+"""SMPL-family body model files (SMPL, SMPL-H, SMPL-X) as plain numpy arrays: the
+``.npz`` files of the smplx package and AMASS, and the original ``.pkl`` files, read
+without chumpy or scipy.
+
+The original pickles were written by Python 2 with chumpy arrays (``chumpy.ch.Ch``) and
+a ``scipy.sparse`` joint regressor. chumpy no longer imports on numpy >= 1.24, and a
+pickle may name any callable, so they are read by a restricted unpickler: it resolves
+only numpy's array reconstruction, the builtins that plain containers need, and stand-ins
+for chumpy's and scipy.sparse's classes, which keep the pickled state. A chumpy array
+becomes its ``x`` (the array it wraps); a compressed sparse matrix is rebuilt dense from
+its ``data``, ``indices`` and ``indptr``, as scipy would (duplicates summed). Anything
+else a pickle names is refused, so that a stranger's file runs no code.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import pickle
+import zipfile
+
+import numpy as np
+
+from ..errors import FormatError
+from ..files import read_bytes
+
+# The keys a body model needs, and those a family adds.
+REQUIRED = ("v_template", "shapedirs", "posedirs", "J_regressor", "weights",
+            "kintree_table", "f")
+OPTIONAL = ("hands_componentsl", "hands_componentsr", "hands_meanl", "hands_meanr")
+
+
+class _Stand_in:  # noqa: N801  (what a pickled class becomes)
+    """A pickled object of an allowed foreign class: its class's name and its state."""
+
+    kind = "object"
+
+    def __init__(self, *args):
+        self.args = args
+        self.state = None
+
+    def __setstate__(self, state):
+        self.state = state
+
+
+class _Chumpy(_Stand_in):
+    kind = "chumpy"
+
+
+class _Sparse(_Stand_in):
+    kind = "sparse"
+
+
+def _numpy_global(module: str, name: str):
+    """numpy's reconstruction functions, wherever this numpy keeps them (numpy 2 moved
+    numpy.core to numpy._core; pickles name the old place)."""
+    import importlib
+
+    for place in (module, module.replace("numpy.core", "numpy._core")):
+        try:
+            return getattr(importlib.import_module(place), name)
+        except (ImportError, AttributeError):
+            continue
+    raise pickle.UnpicklingError(f"{module}.{name} is not in this numpy")
+
+
+NUMPY_GLOBALS = {("numpy.core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "scalar"),
+                 ("numpy._core.multiarray", "_reconstruct"),
+                 ("numpy._core.multiarray", "scalar"), ("numpy", "ndarray"), ("numpy", "dtype"),
+                 ("numpy.core.numeric", "_frombuffer"), ("numpy._core.numeric", "_frombuffer")}
+BUILTINS = {"object": object, "tuple": tuple, "list": list, "dict": dict, "set": set,
+            "frozenset": frozenset, "bytearray": bytearray, "complex": complex}
+
+
+class _RestrictedUnpickler(pickle.Unpickler):
+    def find_class(self, module, name):
+        if (module, name) in NUMPY_GLOBALS:
+            return _numpy_global(module, name)
+        if module in ("copyreg", "copy_reg") and name == "_reconstructor":
+            import copyreg
+
+            return copyreg._reconstructor
+        if module in ("builtins", "__builtin__") and name in BUILTINS:
+            return BUILTINS[name]
+        if module == "chumpy" or module.startswith("chumpy."):
+            return type(name, (_Chumpy,), {})
+        if module.startswith("scipy.sparse") and name.endswith("_matrix"):
+            return type(name, (_Sparse,), {})
+        raise pickle.UnpicklingError(f"refused to load {module}.{name}")
+
+
+def read_body_file(path: str | os.PathLike, data: bytes | None = None) -> dict[str, np.ndarray]:
+    """A body model file (``.npz`` or ``.pkl``; its ``data`` where already read) ->
+    {key: array} for the keys of REQUIRED and OPTIONAL (and SMPL-X's landmark arrays).
+    FormatError naming the file and the key for a file that is no body model or whose
+    arrays cannot be read."""
+    data = read_bytes(path) if data is None else data
+    if data[:4] == b"PK\x03\x04":
+        arrays = _read_npz(path, data)
+    else:
+        arrays = _read_pickle(path, data)
+    for key in REQUIRED:
+        if key not in arrays:
+            raise FormatError(path, f"no {key!r}: not a SMPL, SMPL-H or SMPL-X body model "
+                              "(a body model has " + ", ".join(REQUIRED) + ")", field=key)
+    return arrays
+
+
+def npz_keys(path: str | os.PathLike, data: bytes) -> list[str]:
+    """The array names of an .npz archive's bytes (FormatError when it is no archive)."""
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            return [name[:-4] if name.endswith(".npy") else name for name in archive.namelist()]
+    except (zipfile.BadZipFile, ValueError, OSError) as e:
+        raise FormatError(path, f"not a readable .npz archive ({e})") from None
+
+
+def npz_array(path, archive, key: str) -> np.ndarray:
+    """One array of an open np.load archive, without pickles (an object array, which
+    only a pickle can hold, is refused naming its key)."""
+    try:
+        return np.asarray(archive[key])
+    except ValueError as e:
+        if "pickle" in str(e):
+            raise FormatError(path, "holds Python objects (a pickle), which skinrender does "
+                              "not load", field=key) from None
+        raise FormatError(path, f"unreadable array ({e})", field=key) from None
+    except (OSError, EOFError, zipfile.BadZipFile, KeyError) as e:
+        raise FormatError(path, f"unreadable array ({e})", field=key) from None
+
+
+def _read_npz(path, data: bytes) -> dict[str, np.ndarray]:
+    keys = npz_keys(path, data)
+    wanted = [k for k in keys if k in REQUIRED + OPTIONAL or k.startswith(("lmk_", "dynamic_"))]
+    with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+        return {key: npz_array(path, archive, key) for key in wanted}
+
+
+def _read_pickle(path, data: bytes) -> dict[str, np.ndarray]:
+    try:
+        loaded = _RestrictedUnpickler(io.BytesIO(data), encoding="latin1").load()
+    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError,
+            IndexError, KeyError, MemoryError, RecursionError, UnicodeDecodeError) as e:
+        raise FormatError(path, f"not a readable body model (.npz or .pkl): {e}") from None
+    if not isinstance(loaded, dict):
+        raise FormatError(path, f"a pickle of a {type(loaded).__name__}, not of a body "
+                          "model's dict of arrays")
+    arrays = {}
+    for key, value in loaded.items():
+        if isinstance(key, bytes):
+            key = key.decode("latin1")
+        if isinstance(key, str) and (key in REQUIRED + OPTIONAL or key.startswith("lmk_")):
+            arrays[key] = plain_array(path, key, value)
+    return arrays
+
+
+def plain_array(path, key: str, value) -> np.ndarray:
+    """A pickled value as a numpy array: a chumpy array's ``x``, a sparse matrix dense."""
+    if isinstance(value, _Chumpy):
+        state = value.state if isinstance(value.state, dict) else {}
+        if "x" not in state:
+            raise FormatError(path, "a chumpy expression, not a chumpy array (no 'x' in its "
+                              "state): re-save the model without chumpy", field=key)
+        return plain_array(path, key, state["x"])
+    if isinstance(value, _Sparse):
+        return sparse_to_dense(path, key, value.state)
+    if isinstance(value, _Stand_in):
+        raise FormatError(path, "an object that is not an array", field=key)
+    try:
+        array = np.asarray(value)
+    except (ValueError, TypeError) as e:
+        raise FormatError(path, f"not an array ({e})", field=key) from None
+    if array.dtype == object:
+        raise FormatError(path, "not an array of numbers", field=key)
+    return array
+
+
+def sparse_to_dense(path, key: str, state) -> np.ndarray:
+    """A pickled scipy CSC or CSR matrix's state -> the (rows, cols) dense array, entries
+    of a repeated index summed (scipy's ``toarray``)."""
+    if not isinstance(state, dict):
+        raise FormatError(path, "a sparse matrix without its arrays", field=key)
+    shape = state.get("_shape", state.get("shape"))
+    form = state.get("format", "csc")
+    try:
+        rows, cols = (int(n) for n in shape)
+        data = np.asarray(state["data"], dtype=np.float64)
+        indices = np.asarray(state["indices"], dtype=np.int64)
+        indptr = np.asarray(state["indptr"], dtype=np.int64)
+    except (KeyError, TypeError, ValueError) as e:
+        raise FormatError(path, f"a sparse matrix without its shape, data, indices or "
+                          f"indptr ({e})", field=key) from None
+    if isinstance(form, bytes):
+        form = form.decode("latin1")
+    if form not in ("csc", "csr"):
+        raise FormatError(path, f"a sparse matrix in format {form!r} (csc and csr are read)",
+                          field=key)
+    outer, inner = (cols, rows) if form == "csc" else (rows, cols)
+    if (len(indptr) != outer + 1 or indptr[0] != 0 or np.any(np.diff(indptr) < 0)
+            or indptr[-1] != len(data) or len(indices) != len(data)
+            or (len(indices) and (indices.min() < 0 or indices.max() >= inner))):
+        raise FormatError(path, "a sparse matrix whose indices do not fit its shape "
+                          f"{rows}x{cols}", field=key)
+    dense = np.zeros((outer, inner))
+    np.add.at(dense, (np.repeat(np.arange(outer), np.diff(indptr)), indices), data)
+    return dense.T.copy() if form == "csc" else dense
