@@ -66,8 +66,8 @@ def synthetic_body(family: str, seed: int | None = None) -> dict[str, np.ndarray
     faces = np.stack([first, second, third], axis=1)
     arrays = {
         "v_template": v_template,
-        "shapedirs": rng.normal(0.0, 0.01, (count, 3, SHAPES[family])),
-        "posedirs": rng.normal(0.0, 0.01, (count, 3, 9 * (joints - 1))),
+        "shapedirs": (rng.random((count, 3, SHAPES[family])) - 0.5) * 0.03,
+        "posedirs": (rng.random((count, 3, 9 * (joints - 1))) - 0.5) * 0.03,
         "J_regressor": regressor,
         "weights": weights,
         "kintree_table": np.array([[ROOT_PARENT] + parents[1:], list(range(joints))],

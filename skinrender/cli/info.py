@@ -38,6 +38,9 @@ def describe(model, where: str) -> list[str]:
 
     if model.kind == "bvh":
         return describe_bvh(model, where)
+    if model.kind == "amass":
+        return [f"model     {model.name} ({where}, AMASS motion)", *model.info["motion"],
+                *clip_lines(model)]
 
     from ..api.mesh import posed_mesh, still_options
     from ..errors import SkinrenderError
@@ -50,7 +53,7 @@ def describe(model, where: str) -> list[str]:
     else:       # a skeleton and clips, nothing to draw
         vertices, faces = np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
     used = np.unique(faces)
-    kind = "glTF 2.0" if model.kind == "gltf" else "model folder"
+    kind = {"gltf": "glTF 2.0", "smpl": "body model"}.get(model.kind, "model folder")
     lines = [f"model     {model.name} ({where}, {kind})",
              f"vertices  {len(vertices)} ({len(used)} used by faces)",
              f"faces     {len(faces)} triangles"]
@@ -69,10 +72,7 @@ def describe(model, where: str) -> list[str]:
                  "influences per vertex")
     lines.append(f"poses     {model.pose_count}" + (" (1 is the rest pose)" if model.pose_count
                                                     else " (no key poses: walk needs them)"))
-    lines.append(f"clips     {len(model.clips)}")
-    for i, clip in enumerate(model.clips):
-        lines.append(f"  {i:3d} {clip.name or '(unnamed)'}: {clip.duration:.4g} s, "
-                     f"{len(clip.channels)} channels, {', '.join(clip.interpolations) or '-'}")
+    lines += clip_lines(model)
     for key, values in model.info.items():
         lines.append(f"{key:<9} {len(values)}")
         lines += [f"  {i:3d} {text}" for i, text in enumerate(values)]
@@ -89,6 +89,14 @@ def describe(model, where: str) -> list[str]:
     for j, (name, parent) in enumerate(zip(names, parents)):
         parent_name = "-" if parent < 0 else names[parent]
         lines.append(f"  {j:3d} {name:<16} parent {parent_name}")
+    return lines
+
+
+def clip_lines(model) -> list[str]:
+    lines = [f"clips     {len(model.clips)}"]
+    for i, clip in enumerate(model.clips):
+        lines.append(f"  {i:3d} {clip.name or '(unnamed)'}: {clip.duration:.4g} s, "
+                     f"{len(clip.channels)} channels, {', '.join(clip.interpolations) or '-'}")
     return lines
 
 

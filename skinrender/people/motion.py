@@ -125,12 +125,14 @@ def amass_model(motion: AmassMotion) -> Model:
 
 
 def describe_amass(motion: AmassMotion) -> list[str]:
-    """What ``info`` lists of an AMASS file."""
-    lines = [f"AMASS, {motion.title} layout ({motion.poses.shape[1]} joints)",
-             f"{motion.frames} frames at {motion.fps:g} fps, {motion.duration:.4g} s",
-             f"gender {motion.gender or '(not given)'}, {len(motion.betas)} betas"]
+    """What ``info`` lists of an AMASS file: its layout, frames, rate, duration, gender."""
+    lines = [f"layout    {motion.title} ({motion.poses.shape[1]} joints a frame)",
+             f"frames    {motion.frames} at {motion.fps:g} fps",
+             f"duration  {motion.duration:.6g} s",
+             f"gender    {motion.gender or '(not given)'}",
+             f"betas     {len(motion.betas)}"]
     if motion.dmpls is not None:
-        lines.append(f"{motion.dmpls.shape[1]} DMPL coefficients per frame (not applied)")
+        lines.append(f"dmpls     {motion.dmpls.shape[1]} a frame (soft tissue: not applied)")
     return lines
 
 

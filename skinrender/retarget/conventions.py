@@ -93,7 +93,8 @@ CONVENTIONS = {
         "forearm": ["{left}_elbow", "{L}_Elbow"], "hand": ["{left}_wrist", "{L}_Wrist"],
         "thigh": ["{left}_hip", "{L}_Hip"], "shin": ["{left}_knee", "{L}_Knee"],
         "foot": ["{left}_ankle", "{L}_Ankle"], "toe": ["{left}_foot", "{L}_Foot"],
-        "fingers": ["{left}_hand", "{L}_Hand"],
+        # SMPL-H and SMPL-X have no hand joint: the middle finger's first curls them.
+        "fingers": ["{left}_hand", "{L}_Hand", "{left}_middle1"],
         "other": ["jaw", "{left}_eye", "{left}_eye_smplhf",
                   "{left}_thumb1", "{left}_thumb2", "{left}_thumb3",
                   "{left}_index1", "{left}_index2", "{left}_index3",
