@@ -277,6 +277,9 @@ class Model:
         only, or an animation-only file (a skeleton and clips)."""
         if self.parts:
             return None
+        if self.kind == "amass":
+            return (f"{self.source or self.name}: an AMASS motion, nothing to draw: play it "
+                    "on a model with --motion")
         what = (f"{self.joint_count} joints and {len(self.clips)} clips but no mesh"
                 if self.skins else "no triangles in the default scene and no skin")
         return f"{self.source or self.name}: nothing to draw: {what}"

@@ -26,15 +26,20 @@ def run(*args):
 
 
 def posed_frames(model, motion, fps: float, frames: int) -> tuple[np.ndarray, str]:
-    """(F, V, 3) the model's vertices at each of the motion's frames, through the API
-    (the whole path: loading, the motion's shape and gender, the clip, posing), and the
-    name of the body that played it."""
-    vertices, name = [], None
-    for k in range(frames):
-        posed = skinrender.mesh(model, motion=motion, at=k / fps)
-        vertices.append(posed.vertices)
-        name = posed.model
-    return np.stack(vertices), name
+    """(F, V, 3) the model's vertices at each of the motion's frames, and the name of the
+    body that played it: the motion resolved once as every command resolves it (its
+    shape and gender, the clip), posed by the Poser every command poses with; frame 0
+    also through ``skinrender.mesh``, the whole path from the files."""
+    from skinrender.api.motion import resolve_motion
+    from skinrender.posing import Poser
+
+    resolved = resolve_motion(model, motion)
+    played = resolved.model_for(model)
+    pose = resolved.clip.sample(played.skeleton, np.arange(frames) / fps)
+    vertices = np.stack([parts[0].vertices for parts in Poser(played).pose_frames(pose)])
+    np.testing.assert_array_equal(skinrender.mesh(model, motion=motion, at=0.0).vertices,
+                                  vertices[0])
+    return vertices, played.name
 
 
 def test_smplh_body_plays_an_amass_motion_as_smplx_poses_it(people_files):
@@ -46,6 +51,7 @@ def test_smplh_body_plays_an_amass_motion_as_smplx_poses_it(people_files):
     assert np.abs(vertices[:, ::every] - expected["vertices"]).max() < TOLERANCE
 
 
+@pytest.mark.slow      # two SMPL-X files of 230 MB read
 def test_smplx_body_of_the_motions_gender_plays_it_as_smplx_poses_it(people_files):
     expected = smplx_output("smplx_amass", synthetic().synthetic_body("smplx", 13))
     model = skinrender.load(people_files / "smplx")

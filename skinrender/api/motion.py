@@ -72,6 +72,11 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None) -
         source = loader(motion)
     else:
         source = motion
+    if getattr(source, "body", None) is not None and not source.clips:
+        from ..errors import SkinrenderError
+
+        raise SkinrenderError(f"{source.source}: a body model, no motion: give it to --model "
+                              "(and an AMASS file to --motion)")
     chosen = pick_clip(source, 0 if motion_clip is None else motion_clip, "motion_clip")
     reshaped = None
     if getattr(chosen, "amass", None) is not None and getattr(model, "body", None) is not None:

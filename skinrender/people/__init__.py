@@ -36,7 +36,10 @@ def load_people_file(path: str | os.PathLike):
     from ..formats.smpl_files import npz_keys, read_body_file
 
     data = read_bytes(path)
-    if data[:4] == b"PK\x03\x04" and is_amass(npz_keys(path, data)):
+    # An archive without a body's v_template is read as a motion: its errors name
+    # AMASS's keys.
+    if data[:4] == b"PK\x03\x04" and (is_amass(keys := npz_keys(path, data))
+                                       or "v_template" not in keys):
         from .motion import amass_model
 
         return amass_model(read_amass(path, data))
