@@ -68,6 +68,7 @@ nav:
       - The model folder: formats/folder.md
       - glTF: formats/gltf.md
       - BVH motion capture: formats/bvh.md
+      - SMPL bodies and AMASS motions: formats/smpl.md
   - Python:
       - The Python API: python.md
       - API reference: reference.md
