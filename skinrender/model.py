@@ -224,7 +224,8 @@ class Model:
     key_poses: (P, N, 4) local rotations of the homework's key poses (pose 1 is the rest
     pose), or None; joint_names: the names of ``joints``, the nodes that some skin uses,
     in node order; name: for messages; source: the folder or file it was loaded from;
-    kind: "folder", "gltf" or "bvh"; info: what the loader wants ``skinrender info`` to
+    kind: "folder", "gltf", "bvh", "smpl" (a SMPL-family body) or "amass" (an AMASS
+    motion, no mesh); info: what the loader wants ``skinrender info`` to
     show (title -> lines); notices: what the user should hear once (vertices
     renormalized...); end_sites: bone tips that are not nodes (a BVH file's End Sites),
     as (node, (x, y, z) offset in the node's frame) pairs; inputs: every file its load

@@ -56,7 +56,7 @@ def _numpy_global(module: str, name: str):
     numpy.core to numpy._core; pickles name the old place)."""
     import importlib
 
-    for place in (module, module.replace("numpy.core", "numpy._core")):
+    for place in (module.replace("numpy.core", "numpy._core"), module):   # numpy 2's first
         try:
             return getattr(importlib.import_module(place), name)
         except (ImportError, AttributeError):

@@ -58,7 +58,7 @@ PARENTS = {  # the SMPL-H / SMPL-X kinematic tree, by name
     "right_collar": "spine3", "head": "neck", "left_shoulder": "left_collar",
     "right_shoulder": "right_collar", "left_elbow": "left_shoulder",
     "right_elbow": "right_shoulder", "left_wrist": "left_elbow", "right_wrist": "right_elbow",
-    "jaw": "neck", "left_eye_smplhf": "head", "right_eye_smplhf": "head",
+    "jaw": "head", "left_eye_smplhf": "head", "right_eye_smplhf": "head",
     "left_hand": "left_wrist", "right_hand": "right_wrist",
 }
 for _side in ("left", "right"):
