@@ -146,3 +146,22 @@ def test_a_body_model_is_no_motion(people_files):
     assert result.exit_code == 1
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and "SMPL_NEUTRAL.pkl" in lines[0] and "a body model, no motion" in lines[0]
+
+
+def test_a_gender_kept_as_a_pickled_object_is_read_without_pickle(tmp_path):
+    """Some files keep their strings as object arrays (pickles): read by the restricted
+    unpickler, which refuses any other code a pickle names."""
+    arrays = _smplh(gender=np.array("female", dtype=object))
+    assert read_amass(write(tmp_path / "take.npz", **arrays)).gender == "female"
+
+    class Runs:
+        def __reduce__(self):
+            import os
+
+            return (os.system, ("echo owned",))
+
+    path = write(tmp_path / "evil.npz", **_smplh(gender=np.array([Runs()], dtype=object)))
+    result = run("info", "--model", path)
+    assert result.exit_code == 1 and "owned" not in result.output
+    assert f"{path}: gender: an object array that is not readable (refused to load" \
+        in result.output

@@ -160,9 +160,9 @@ def _text(path, key: str, get, keys) -> str:
     if key not in keys:
         return ""
     value = get(key)
-    if value.dtype.kind not in "US" or value.size != 1:
+    text = value.reshape(()).item() if value.size == 1 else None
+    if not isinstance(text, (str, bytes)):
         raise FormatError(path, f"{value.dtype} of shape {value.shape}, not a word", field=key)
-    text = value.reshape(()).item()
     if isinstance(text, bytes):
         text = text.decode("latin1")
     return text.strip().lower()

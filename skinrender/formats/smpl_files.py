@@ -116,17 +116,35 @@ def npz_keys(path: str | os.PathLike, data: bytes) -> list[str]:
 
 
 def npz_array(path, archive, key: str) -> np.ndarray:
-    """One array of an open np.load archive, without pickles (an object array, which
-    only a pickle can hold, is refused naming its key)."""
+    """One array of an open np.load archive. An object array (some files keep a string
+    so, as a pickle) goes through the restricted unpickler, never pickle's own."""
     try:
         return np.asarray(archive[key])
     except ValueError as e:
         if "pickle" in str(e):
-            raise FormatError(path, "holds Python objects (a pickle), which skinrender does "
-                              "not load", field=key) from None
+            return _object_array(path, archive, key)
         raise FormatError(path, f"unreadable array ({e})", field=key) from None
     except (OSError, EOFError, zipfile.BadZipFile, KeyError) as e:
         raise FormatError(path, f"unreadable array ({e})", field=key) from None
+
+
+def _object_array(path, archive, key: str) -> np.ndarray:
+    """An .npy member holding a pickled object array, unpickled by the restricted
+    unpickler (numpy, builtins and stand-ins only)."""
+    try:
+        with archive.zip.open(f"{key}.npy") as member:
+            version = np.lib.format.read_magic(member)
+            if version == (1, 0):
+                np.lib.format.read_array_header_1_0(member)
+            else:
+                np.lib.format.read_array_header_2_0(member)
+            value = _RestrictedUnpickler(member, encoding="latin1").load()
+    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError,
+            IndexError, KeyError, MemoryError, RecursionError, UnicodeDecodeError,
+            OSError, zipfile.BadZipFile) as e:
+        raise FormatError(path, f"an object array that is not readable ({e})",
+                          field=key) from None
+    return np.asarray(value)
 
 
 def _read_npz(path, data: bytes) -> dict[str, np.ndarray]:
