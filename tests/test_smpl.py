@@ -4,6 +4,7 @@ the original chumpy pickles read without chumpy, --betas, and bad files as one l
 
 from __future__ import annotations
 
+import os
 import pickle
 import pickletools
 import sys
@@ -155,9 +156,38 @@ def test_betas_shape_the_body(people_files):
 def test_betas_win_over_the_motions(people_files):
     model = skinrender.load(people_files / "smplh", betas=[1.0])
     posed = skinrender.mesh(model, motion=people_files / "walk_smplh.npz", at=0.0)
-    expected = smplx_output("smplh_amass", synthetic().synthetic_body("smplh", 2))
-    # Not the motion's shape: smplx's vertices (with the motion's 16 betas) are far off.
-    assert np.abs(posed.vertices[::int(expected["every"])] - expected["vertices"][0]).max() > 1e-3
+    motion = synthetic().synthetic_amass("smplh")
+    body = body_from_arrays("x.npz", synthetic().synthetic_body("smplh", 2), "female")
+    expected, _ = forward(body, motion["poses"][:1].reshape(1, -1, 3), betas=np.array([1.0]),
+                          trans=motion["trans"][:1])
+    # forward takes smplx's rotation angle |r + 1e-8|, the Poser the exact one: 1e-8 m apart.
+    assert np.abs(posed.vertices - expected[0]).max() < 1e-7
+    # Not the motion's own shape, which smplx's vertices have.
+    smplx = smplx_output("smplh_amass", synthetic().synthetic_body("smplh", 2))
+    assert np.abs(posed.vertices[::int(smplx["every"])] - smplx["vertices"][0]).max() > 1e-3
+
+
+def test_the_motions_gender_picks_the_folders_body(people_files, tmp_path):
+    from skinrender.api.motion import resolve_motion
+
+    model = skinrender.load(people_files / "smplh")
+    motion = synthetic().synthetic_amass("smplh")
+    for gender, played, noticed in (("male", "SMPL-H male", False),
+                                    ("neutral", "SMPL-H female", True)):
+        path = tmp_path / f"{gender}.npz"
+        np.savez(path, **{**motion, "gender": np.array(gender)})
+        resolved = resolve_motion(model, path)
+        body = resolved.model_for(model)
+        assert body.name == played
+        assert any("no neutral body model" in n for n in body.notices) == noticed
+        assert str(people_files / "smplh" / f"SMPLH_{played.split()[1].upper()}.npz") in \
+            {os.fspath(p) for p in body.inputs}
+    seed = 12                                   # SMPLH_MALE.npz's
+    male = body_from_arrays("x.npz", synthetic().synthetic_body("smplh", seed), "male")
+    posed = skinrender.mesh(model, motion=tmp_path / "male.npz", at=0.0)
+    expected, _ = forward(male, motion["poses"][:1].reshape(1, -1, 3), betas=motion["betas"],
+                          trans=motion["trans"][:1])
+    assert np.abs(posed.vertices - expected[0]).max() < 1e-7
 
 
 @pytest.mark.parametrize("model, betas, words", [
