@@ -156,6 +156,19 @@ GREY = Material(name="grey", base_color=(0.8, 0.8, 0.8, 1.0), metallic=0.0, roug
 
 
 @dataclass(frozen=True)
+class PoseCorrectives:
+    """Vertex offsets that follow the pose (SMPL's pose blend shapes, ``posedirs``),
+    added to the rest vertices before skinning as morph targets are.
+
+    joints: (C,) the nodes whose local rotations drive them; directions: (9 C, V, 3) the
+    offset per unit of each entry of R(c) - I, the C matrices flattened row by row.
+    """
+
+    joints: np.ndarray
+    directions: np.ndarray
+
+
+@dataclass(frozen=True)
 class MeshPart:
     """One drawn primitive: its vertices in accessor (or mesh.obj) order, never merged,
     reordered or dropped, and how it is deformed.
@@ -186,6 +199,7 @@ class MeshPart:
     morph_normals: np.ndarray | None = None
     morph_weights: np.ndarray | None = None
     morph_names: tuple[str, ...] = ()
+    correctives: PoseCorrectives | None = None
     name: str = ""
     source: str = ""
     attributes: tuple[str, ...] = ()
@@ -210,7 +224,8 @@ class Model:
     key_poses: (P, N, 4) local rotations of the homework's key poses (pose 1 is the rest
     pose), or None; joint_names: the names of ``joints``, the nodes that some skin uses,
     in node order; name: for messages; source: the folder or file it was loaded from;
-    kind: "folder", "gltf" or "bvh"; info: what the loader wants ``skinrender info`` to
+    kind: "folder", "gltf", "bvh", "smpl" (a SMPL-family body) or "amass" (an AMASS
+    motion, no mesh); info: what the loader wants ``skinrender info`` to
     show (title -> lines); notices: what the user should hear once (vertices
     renormalized...); end_sites: bone tips that are not nodes (a BVH file's End Sites),
     as (node, (x, y, z) offset in the node's frame) pairs; inputs: every file its load
@@ -218,6 +233,8 @@ class Model:
     as :class:`.files.FileRead` paths in the order read, filled by
     :func:`.loading.load_model` for any format whose reader reads through
     :func:`.files.read_bytes` (() for a model built in code). No output may overwrite one.
+    body: the parametric body it was built from (a :class:`.people.body.Body`), so that
+    a motion's shape and gender can rebuild it; None for any other model.
     """
 
     skeleton: Skeleton
@@ -232,6 +249,7 @@ class Model:
     notices: tuple[str, ...] = ()
     end_sites: tuple = ()
     inputs: tuple = ()
+    body: object = None
 
     @property
     def joints(self) -> np.ndarray:
@@ -260,6 +278,9 @@ class Model:
         only, or an animation-only file (a skeleton and clips)."""
         if self.parts:
             return None
+        if self.kind == "amass":
+            return (f"{self.source or self.name}: an AMASS motion, nothing to draw: play it "
+                    "on a model with --motion")
         what = (f"{self.joint_count} joints and {len(self.clips)} clips but no mesh"
                 if self.skins else "no triangles in the default scene and no skin")
         return f"{self.source or self.name}: nothing to draw: {what}"

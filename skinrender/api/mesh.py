@@ -140,6 +140,8 @@ def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
     from .render import shot_for
 
     motion = options_motion(model, options, loader)
+    if motion is not None:
+        model = motion.model_for(model)
     shot = shot_for(model, options, motion)
     if not model.parts:
         raise SkinrenderError(model.nothing_to_draw())
