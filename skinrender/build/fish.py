@@ -204,7 +204,12 @@ def fish_mesh() -> MeshPart:
 
 
 def _unit_rows(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=1, keepdims=True)
+    """Rows of unit length, components under 1e-9 made exactly 0: they are rounding
+    noise, whose sign numpy's vectorized kernels change from release to release (a
+    1e-19 came out either way), and the asset must rebuild byte for byte."""
+    unit = v / np.linalg.norm(v, axis=1, keepdims=True)
+    unit[np.abs(unit) < 1e-9] = 0.0
+    return unit / np.linalg.norm(unit, axis=1, keepdims=True)
 
 
 def strongest_four(dense: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
