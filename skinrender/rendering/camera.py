@@ -15,16 +15,31 @@ ORBIT_RATE = 0.1
 
 
 def look_at(eye: np.ndarray, target: np.ndarray, up=(0.0, 1.0, 0.0)) -> np.ndarray:
-    """(4, 4) camera-to-world pose looking from eye at target (the camera looks down -z)."""
+    """(4, 4) camera-to-world pose looking from eye at target (the camera looks down -z).
+
+    eye, target, up: (3,), or (..., 3) broadcast together for (..., 4, 4) poses, one per
+    eye (a scene camera's every frame at once). A single pose is computed exactly as it
+    always was, bit for bit, so that renders keep their bytes.
+    """
     eye, target, up = (np.asarray(a, dtype=np.float64) for a in (eye, target, up))
     back = eye - target
-    back /= np.linalg.norm(back)
+    back /= _length(back)
     right = np.cross(up, back)
-    right /= np.linalg.norm(right)
+    right /= _length(right)
     true_up = np.cross(back, right)
-    pose = np.eye(4)
-    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = right, true_up, back, eye
+    pose = np.zeros(back.shape[:-1] + (4, 4))
+    pose[..., 3, 3] = 1.0
+    pose[..., :3, 0], pose[..., :3, 1], pose[..., :3, 2] = right, true_up, back
+    pose[..., :3, 3] = eye
     return pose
+
+
+def _length(vectors: np.ndarray) -> np.ndarray | float:
+    """The length of a (3,) vector (np.linalg.norm's own sum, as look_at always took it),
+    or (..., 1) lengths of (..., 3) vectors."""
+    if vectors.ndim == 1:
+        return np.linalg.norm(vectors)
+    return np.linalg.norm(vectors, axis=-1, keepdims=True)
 
 
 def fit_distance(points: np.ndarray, centre: np.ndarray, direction: np.ndarray,
