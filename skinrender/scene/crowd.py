@@ -22,7 +22,8 @@ from skinrender.errors import SkinrenderError
 
 MAX_TRIES = 2000          # candidates drawn for each character before giving up
 CHECK_ELEMENTS = 1 << 21  # distances computed at once (candidates x placed x frames), ~16 MB
-TRIES_AT_ONCE = 256       # candidates drawn together at most
+FIRST_TRIES = 4           # candidates drawn together at first (most find room at once),
+TRIES_AT_ONCE = 256       # doubling up to this many while they do not
 DENSITY = 0.25            # the default area: the starts' squares (side 2 r) cover a quarter
 
 
@@ -72,9 +73,9 @@ def first_free(path: np.ndarray, radius: float, placed: np.ndarray, placed_radii
     from the (M, F, 2) placed tracks, or None after max_tries candidates."""
     at_once = int(np.clip(CHECK_ELEMENTS // max(placed.shape[0] * len(path), 1),
                           1, TRIES_AT_ONCE))
-    tried = 0
+    tried, batch = 0, min(FIRST_TRIES, at_once)
     while tried < max_tries:
-        batch = min(at_once, max_tries - tried)
+        batch = min(batch, max_tries - tried)
         tried += batch
         headings = rng.uniform(0.0, 360.0, batch)                          # (B,)
         starts = rng.uniform(-side / 2, side / 2, (batch, 2))              # (B, 2)
@@ -83,6 +84,7 @@ def first_free(path: np.ndarray, radius: float, placed: np.ndarray, placed_radii
         if free.any():
             k = int(free.argmax())
             return starts[k], headings[k], tracks[k]
+        batch = min(2 * batch, at_once)
     return None
 
 
