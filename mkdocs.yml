@@ -63,6 +63,8 @@ nav:
       - Depth, masks, joints, flow, normals, parts: datasets.md
       - The COCO keypoint file: formats/coco.md
   - Motion from another file: motion.md
+  - Scenes:
+      - Cameras and crowds: scene-cameras-and-crowds.md
   - Models:
       - The bundled models: models.md
       - The model folder: formats/folder.md

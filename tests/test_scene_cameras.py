@@ -1,5 +1,8 @@
 """The scene cameras: every type checked value by value, and where each puts the camera."""
 
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -299,3 +302,9 @@ def test_every_type_is_computed_for_many_frames_at_once():
         assert track.eye.shape == track.target.shape == (100_000, 3)
         assert track.fov_y.shape == (100_000,)
         assert camera_matrices(track).shape == (100_000, 4, 4)
+
+
+def test_the_pages_example_runs():
+    page = Path(__file__).resolve().parent.parent / "docs" / "scene-cameras-and-crowds.md"
+    code = re.search(r"```python\n(.*?)```", page.read_text(), re.S)[1]
+    exec(compile(code, str(page), "exec"), {})
