@@ -22,13 +22,15 @@ import numpy as np
 
 from skinrender.rendering.camera import look_at
 
-from .camera_checks import (DEFAULTS, VERTICAL, SceneValueError, check_camera,  # noqa: F401
-                            pointer)
+from .camera_checks import DEFAULTS, VERTICAL, SceneValueError, check_camera, pointer
 from .camera_curves import hermite, smoothed, soft_limit
+
+__all__ = ["SceneValueError", "check_camera", "CameraTrack", "camera_path", "camera_matrices",
+           "DEFAULTS"]
 
 UP = (0.0, 1.0, 0.0)
 THIRD = 1 / 3          # the middle third of the frame: |x|, |y| within a third of the half-size
-VIEW_MARGIN = 0.9     # the follow camera's hips stay within this share of the middle third
+VIEW_MARGIN = 0.9      # the follow camera's hips stay within this share of the middle third
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,8 @@ def camera_path(spec: dict, times: np.ndarray, hips: np.ndarray | None = None,
     times = np.asarray(times, dtype=np.float64)
     if times.ndim != 1 or not np.isfinite(times).all():
         raise ValueError(f"times must be (F,) finite seconds, not shape {times.shape}")
+    if not (np.isfinite(aspect) and aspect > 0):
+        raise ValueError(f"aspect must be a width / height > 0, not {aspect!r}")
     camera_type = spec["type"]
     fov = float(spec.get("fov", DEFAULTS["fov"]))
     if camera_type == "fixed":
