@@ -51,27 +51,37 @@ class Dataset:
 @dataclass(frozen=True)
 class Target:
     """A checked output: kind (GIF, VIDEO, FRAMES or IMAGE), path, fps, crf (a video's;
-    None for the default) and dataset (None: the frames alone)."""
+    None for the default), dataset (None: the frames alone) and stored (where OUT, its
+    annotations or its COCO file is a URL, or OUT shards: :mod:`.stored`)."""
 
     kind: str
     path: Path
     fps: Fraction = Fraction(30)
     crf: int | None = None
     dataset: Dataset | None = None
+    stored: object = None      # a .stored.Stored: a URL or shards, not written in place
 
 
 def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | None = None,
                   annotations: str | os.PathLike | None = None,
-                  still: bool | None = None, coco: str | os.PathLike | None = None) -> Target:
+                  still: bool | None = None, coco: str | os.PathLike | None = None,
+                  storage_options=(), shard_size: int | None = None) -> Target:
     """The output ``out`` for a render with ``options``, checked (see the module
     docstring); ``annotations``, ``coco``: where the annotations JSON and the COCO file
     go (with ``options.annotations``, ``options.coco``); ``still``: whether one frame
     comes (default: whether the options ask for a still), which may go to a ``.png`` of
-    its own."""
-    text = os.fspath(out)
+    its own; storage_options: (key, value) pairs for URL outputs; shard_size: samples
+    per shard for a shard pattern (:mod:`.stored`)."""
+    from .stored import plain, stored_kind, with_store
+
+    text = plain(os.fspath(out))
+    annotations, coco = plain(annotations), plain(coco)
     path = Path(text)
     still = options.is_still if still is None else still
-    if path.suffix.lower() == ".png" and not FRAME_NUMBER.search(path.name) \
+    stored = stored_kind(text, check_output_folder)
+    if stored is not None:
+        path, kind = stored
+    elif path.suffix.lower() == ".png" and not FRAME_NUMBER.search(path.name) \
             and still and not is_folder(path):
         kind = IMAGE
         check_output_folder(text)
@@ -81,7 +91,8 @@ def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | Non
         kind = GIF if suffix == ".gif" else VIDEO if suffix in FILE_SUFFIXES else FRAMES
     check_settings(path, kind, options, crf)
     dataset = check_dataset(path, kind, options, annotations, coco)
-    return Target(kind, path, options.fps, crf, dataset)
+    return with_store(Target(kind, path, options.fps, crf, dataset), text, storage_options,
+                      shard_size, Dataset)
 
 
 def animation_path(out: str) -> Path:
@@ -214,7 +225,10 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
         if given is not None:
             if Path(given).suffix.lower() != ".json":
                 raise OptionError(name, f"{os.fspath(given)!r} is not a .json file name")
-            files[name] = check_output_folder(given, name)
+            from ..output.stores import is_url
+
+            # a URL is checked by writing to its store (.stored), after these checks
+            files[name] = given if is_url(given) else check_output_folder(given, name)
     if "annotations" in files and "coco" in files and \
             os.path.abspath(files["annotations"]) == os.path.abspath(files["coco"]):
         raise OptionError(("annotations", "coco"), "are two files: give them two names")
@@ -230,6 +244,10 @@ def writes_of(target: Target) -> tuple:
     pattern, for the checks that no output writes over an input or another output)."""
     from ..output.targets import file_writes, frame_writes
 
+    if target.stored is not None:
+        from .stored import stored_writes
+
+        return stored_writes(target, writes_of)
     if target.kind != FRAMES:
         return file_writes(target.path)
     dataset = target.dataset or Dataset()

@@ -60,7 +60,8 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
     target = out
 
     write_target(items, target, progress)
-    return target.path
+    stored = target.stored
+    return stored.out if stored is not None and stored.out is not None else target.path
 
 
 def folder_name(out) -> str:
@@ -169,6 +170,10 @@ def _open_writer(target: Target, frames):
     """(the writer for the target, whether it takes Frames rather than images)."""
     from ..output import GifWriter, PngWriter, VideoWriter
 
+    if target.stored is not None:      # a URL or shards: written locally, then put there
+        from .stored import open_stored_writer
+
+        return open_stored_writer(target, lambda local: _open_writer(local, frames))
     if target.kind == GIF:
         return GifWriter(target.path, target.fps), False
     if target.kind == VIDEO:

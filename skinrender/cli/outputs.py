@@ -69,6 +69,34 @@ def dataset_options(f):
     return f
 
 
+class StorageOption(click.ParamType):
+    """--storage-option key=value: the value as JSON where it reads as JSON."""
+
+    name = "KEY=VALUE"
+
+    def convert(self, value, param, ctx):
+        from ..output.stores import parse_storage_option
+
+        if isinstance(value, tuple):
+            return value
+        try:
+            return parse_storage_option(value)
+        except ValueError as e:
+            self.fail(str(e), param, ctx)
+
+
+def storage_options(f):
+    """Where a URL output or shards go: --storage-option and --shard-size."""
+    f = click.option("--shard-size", type=click.IntRange(min=1), default=None, metavar="N",
+                     help="With OUT shards (shard-%06d.tar): samples (frames x views) per "
+                          "shard [default: 1000].")(f)
+    f = click.option("--storage-option", "storage_options", type=StorageOption(),
+                     multiple=True, metavar="KEY=VALUE",
+                     help="An fsspec option for URL outputs (s3://...), such as "
+                          "endpoint_url=http://127.0.0.1:9000; may be given again.")(f)
+    return f
+
+
 def frame_options(f):
     """What walk and play share after their timing options: the size and backend, the
     skinning method, the views, the cameras and dataset outputs, the look, --jobs,
@@ -77,6 +105,7 @@ def frame_options(f):
     f = click.option("--quiet", "-q", is_flag=True, help="No progress bar.")(f)
     f = click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
                      help="Render in this many worker processes (same frames).")(f)
+    f = storage_options(f)
     f = look_options(f)
     f = up_option(f)
     f = dataset_options(f)

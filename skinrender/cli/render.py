@@ -17,23 +17,28 @@ API_NAMES = {"view_angles": "view", "map_path": "map"}
 
 def animate(model_name: str, out: str | None, *, crf: int | None, annotations: str | None,
             quiet: bool, weights_joint: str | None, ssaa: str, walk: bool = False,
-            coco: str | None = None, parts_map: str | None = None, **values) -> None:
+            coco: str | None = None, parts_map: str | None = None, storage_options=(),
+            shard_size: int | None = None, **values) -> None:
     """Check the options and OUT (before the model loads: a batch checks its lines up to
     here), then render the model's frames into OUT. ``values``: the render's options by
     the commands' parameter names; ``walk``: the walk between key poses, whatever the
     model (an error naming a model that has none)."""
     from ..api.options import RenderOptions
     from ..api.render import Render
+    from ..api.stored import is_shards
     from ..api.targets import frames_target, writes_of
     from ..api.write import write_target
 
     parts_map, out = parts_and_out(parts_map, out)
     weights_joint, out = weights_and_out(weights_joint, out)
     options = RenderOptions.checked(
-        weights=weights_value(weights_joint), ssaa=ssaa, annotations=annotations is not None,
+        weights=weights_value(weights_joint), ssaa=ssaa,
+        # shards hold each frame's annotation record
+        annotations=annotations is not None or is_shards(out),
         coco=coco is not None, parts=parts_value(parts_map),
         **{API_NAMES.get(name, name): value for name, value in values.items()})
-    target = frames_target(out, options, crf, annotations, coco=coco)
+    target = frames_target(out, options, crf, annotations, coco=coco,
+                           storage_options=storage_options, shard_size=shard_size)
     writes = writes_of(target)
     model = load(model_name, writes)
     if walk:

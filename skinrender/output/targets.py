@@ -27,6 +27,7 @@ from functools import cached_property
 from pathlib import Path
 
 from .sequence import FRAME_PATTERN, companion, sequence_pattern
+from .stores import is_url
 
 OUT = "OUT"                  # the parameter an entry comes from, for messages
 
@@ -62,12 +63,15 @@ class Sequence:
 
     @cached_property
     def place(self) -> str:
-        """The real path of the folder, taken once."""
-        return os.path.realpath(self.folder)
+        """The real path of the folder, taken once (a URL's folder as it is)."""
+        return self.folder if is_url(self.folder) else os.path.realpath(self.folder)
 
 
 def landing(path: str | os.PathLike) -> str:
-    """Where a file written at ``path`` lands: its folder's real path and its name."""
+    """Where a file written at ``path`` lands: its folder's real path and its name (a URL:
+    itself)."""
+    if is_url(path):
+        return path
     path = os.path.abspath(path)
     return os.path.join(os.path.realpath(os.path.dirname(path)), os.path.basename(path))
 
