@@ -24,7 +24,8 @@ class Job:
     picture of the output after the job, for the HTML report (:mod:`.pictures`); writes:
     every file and frame pattern it writes (:mod:`..output.targets`), as its command
     tells them; reads: what it reads besides its model (a motion file, a joint or parts
-    map, the background images), resolved."""
+    map, the background images), resolved; storage: the storage options of its URL
+    outputs, (key, value) pairs."""
 
     line: int
     command: str
@@ -37,6 +38,7 @@ class Job:
     picture: bool = False
     writes: tuple = ()
     reads: tuple[str, ...] = ()
+    storage: tuple = ()
 
 
 @dataclass
@@ -45,7 +47,8 @@ class Result:
     failed job; seconds: its time in the worker; attempts: workers it was given to;
     notes: what it told on stderr (the CLI's ``skinrender: note: ...`` lines); picture:
     for a job that asked for one, the PNG bytes of its output's picture or why there is
-    none."""
+    none; node: the machine that ran it (a Ray node's name, else the host's name) and
+    node_id (Ray's)."""
 
     line: int
     out: str
@@ -55,6 +58,9 @@ class Result:
     attempts: int = 0
     notes: list[str] = field(default_factory=list)
     picture: bytes | str | None = None
+    node: str | None = None
+    node_id: str | None = None
+    files: list | None = None        # sent back from a Ray node (:mod:`.remote`)
 
 
 def command(name: str):
@@ -121,6 +127,11 @@ def output_exists(job: Job) -> bool:
     """Is the job's output there (a finished earlier run)? A file; a .gltf with its .bin;
     PNG frames (published whole) by their first frame (view 0's, with --views), and with
     their annotations where the job writes them (published last)."""
+    from .remote import stored_output_exists
+
+    stored = stored_output_exists(job)
+    if stored is not None:
+        return stored
     path = Path(job.out)
     if job.command in ("walk", "play"):
         from ..output.sequence import sequence_pattern

@@ -45,8 +45,11 @@ class _Checked(Exception):
     """The command got through its checks of the options to loading the model."""
 
 
-def read_manifest(path: str | os.PathLike) -> tuple[list[Job], list[FormatError]]:
-    """The jobs of the manifest at ``path``, and an error for each line that is not one."""
+def read_manifest(path: str | os.PathLike, storage_options=()) \
+        -> tuple[list[Job], list[FormatError]]:
+    """The jobs of the manifest at ``path``, and an error for each line that is not one;
+    ``storage_options``: the batch's --storage-option pairs, given to every walk and play
+    that writes a URL."""
     path = Path(path)
     folder = path.resolve().parent
     try:
@@ -64,7 +67,7 @@ def read_manifest(path: str | os.PathLike) -> tuple[list[Job], list[FormatError]
         if not text:
             continue
         try:
-            job = check_job(parse_line(text, number, folder))
+            job = check_job(parse_line(text, number, folder, storage_options))
         except _LineError as e:
             errors.append(FormatError(path, str(e), number))
             continue
@@ -178,8 +181,11 @@ class _LineError(Exception):
     pass
 
 
-def parse_line(text: str, number: int, folder: Path) -> Job:
-    """One line's JSON object as a Job (its arguments not checked yet)."""
+def parse_line(text: str, number: int, folder: Path, storage_options=()) -> Job:
+    """One line's JSON object as a Job (its arguments not checked yet); a URL output as it
+    is (:mod:`..output.stores`)."""
+    from ..output.stores import is_url
+
     try:
         entry = parse_json(text)
     except BadJson as e:
@@ -198,19 +204,29 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
         if isinstance(options.get(key), str):
             options[key] = model_path(options[key], folder)
     written = [out] + [options[key] for key in WRITTEN_PATHS if isinstance(options.get(key), str)]
+    urls = any(map(is_url, written))
+    written = [path for path in written if not is_url(path)]
     for key in READ_PATHS + WRITTEN_PATHS:
-        if isinstance(options.get(key), str):
+        if isinstance(options.get(key), str) and not is_url(options[key]):
             options[key] = os.path.join(folder, options[key])
     annotations = options.get("annotations")
     reads = tuple(options[key] for key in MODEL_PATHS[1:] + READ_PATHS
                   if isinstance(options.get(key), str))
-    out = os.path.join(folder, out)
-    args = [*option_args(name, options), "--", out]
+    out = out if is_url(out) else os.path.join(folder, out)
+    storage = tuple(storage_options) if name in ("walk", "play") and urls else ()
+    args = [*option_args(name, options),
+            *(f"--storage-option={key}={_option_text(value)}" for key, value in storage),
+            "--", out]
     return Job(line=number, command=name, args=tuple(args), out=out,
                model=str(options.get("model", NO_MODEL_DEFAULT)),
                annotations=annotations if isinstance(annotations, str) else None,
                by_view=options.get("views") is not None,
-               folders=folders_to_make(written, folder), reads=reads)
+               folders=folders_to_make(written, folder), reads=reads, storage=storage)
+
+
+def _option_text(value) -> str:
+    """A storage option's value as --storage-option reads it back."""
+    return value if isinstance(value, str) else json.dumps(value)
 
 
 def model_path(text: str, folder: Path) -> str:

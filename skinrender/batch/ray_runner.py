@@ -4,9 +4,12 @@ cluster.
 Each actor is a :class:`.Worker`, long-lived like a local one (its OpenGL context and its
 models kept from job to job), asking Ray for one CPU and, with ``gpus``, that share of a
 GPU. The driver gives each actor one job at a time, preferring one of the model it used
-last, and writes nothing itself: the actors write the outputs to the paths the manifest
-gives, so on a cluster those must be on a filesystem every node shares. An actor that
-dies has its job given to a new actor once; a second death fails the job.
+last. An actor on the driver's node writes the outputs to the paths the manifest gives,
+and so does every actor for URL outputs (each writes to the store itself). An actor on
+another node, which may share no folder with the driver, writes a job's local outputs
+into a private folder of its node and sends the files back through Ray; the driver
+writes them, each whole (:mod:`.remote`). The report names each job's node. An actor
+that dies has its job given to a new actor once; a second death fails the job.
 
 Stopping: a Ctrl-C reaches only the driver (Ray keeps its processes out of it). The jobs
 in hand finish, for at most STOP_GRACE_SECONDS (a second Ctrl-C stops waiting), then the
@@ -49,9 +52,32 @@ class RayWorker:
             self.worker, self.broken = Worker(backend, threads), None
         except Exception as e:
             self.worker, self.broken = None, error_line(e)
+        import ray
 
-    def run(self, job: Job):
-        return self.broken if self.worker is None else self.worker.run(job)
+        self.node_id = ray.get_runtime_context().get_node_id()
+
+    def run(self, job: Job, driver_node: str | None = None, folders: tuple = ()):
+        """The job's Result, its ``node_id`` this actor's node; on a node that is not the
+        driver's (``driver_node``), a job's local outputs come back as its ``files``
+        (``folders``: the driver's existing folders that the job writes into)."""
+        from .remote import collect, local_outputs, new_root, private_job
+
+        if self.worker is None:
+            return self.broken
+        if driver_node is None or driver_node == self.node_id or not local_outputs(job):
+            result = self.worker.run(job)
+        else:
+            root = new_root()
+            try:
+                result = self.worker.run(private_job(job, root, folders))
+            finally:
+                files = collect(root)
+            result.out = job.out
+            if result.error:
+                result.error = result.error.replace(os.fspath(root), "")
+            result.files = files
+        result.node_id = self.node_id
+        return result
 
 
 class RayRunner:
@@ -127,6 +153,8 @@ class RayRunner:
         actor = ray.remote(RayWorker).options(**options)
         self._ray, self._actor, self._report = ray, actor, report
         self._queue, self._attempts, self._flying = Queue(jobs), {}, {}
+        self._driver_node = ray.get_runtime_context().get_node_id()
+        self._node_names = {}
         self._actors = [self._new_actor() for _ in range(count)]
         self._last = [None] * count
         try:
@@ -153,7 +181,11 @@ class RayRunner:
             return
         job = self._queue.take(self._last[index])
         self._attempts[job.line] = self._attempts.get(job.line, 0) + 1
-        self._flying[self._actors[index].run.remote(job)] = (index, job)
+        from .remote import local_outputs
+
+        folders = tuple(path for path in local_outputs(job) if os.path.isdir(path))
+        self._flying[self._actors[index].run.remote(job, self._driver_node, folders)] = \
+            (index, job)
 
     def _received(self, ref, give: bool = True) -> None:
         ray = self._ray
@@ -167,11 +199,36 @@ class RayRunner:
             result = Result(job.line, job.out, FAILED, _first_line(e))
         if isinstance(result, str):          # the actor could not start
             raise SkinrenderError(result)
+        if result.files is not None:
+            result = self._write_back(job, result)
+        result.node = self._node_name(result.node_id)
         result.attempts = self._attempts[job.line]
         self._last[index] = job.model
         self._report(result)
         if give:
             self._give(index)
+
+    def _write_back(self, job: Job, result: Result) -> Result:
+        """Write the files an actor of another node sent back (a failed job's are
+        dropped)."""
+        from .jobs import DONE
+        from .remote import write_back
+
+        files, result.files = result.files, None
+        if result.status == DONE:
+            try:
+                write_back(job, files)
+            except SkinrenderError as e:
+                result.status, result.error = FAILED, str(e)
+        return result
+
+    def _node_name(self, node_id: str | None) -> str | None:
+        """A node's name (``ray start --node-name``, else its address)."""
+        if node_id is not None and node_id not in self._node_names:
+            for node in self._ray.nodes():
+                self._node_names[node.get("NodeID")] = node.get("NodeName") or \
+                    node.get("NodeManagerAddress")
+        return self._node_names.get(node_id)
 
     def _died(self, index: int, job: Job, error) -> None:
         """An actor died with ``job``: a new actor, and the job again once."""

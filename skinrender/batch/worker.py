@@ -35,9 +35,12 @@ class Worker:
     def run(self, job: Job) -> Result:
         """The job's Result; with the picture of its output where it asks for one (made
         here, in the context this worker keeps: :mod:`.pictures`)."""
+        import socket
+
         result = run_job(job, self.models.load)
         if job.picture and result.status == DONE:
             with contextlib.redirect_stderr(io.StringIO()):  # its model's notes: told once
                 result = dataclasses.replace(result, picture=worker_picture(job))
+        result.node = socket.gethostname()
         return result
 

@@ -12,6 +12,7 @@ import click
 from .. import stopping
 from .main import main
 from .options import FiniteFloat
+from .outputs import StorageOption
 
 LOCAL_RAY = "local"     # --ray without an address
 
@@ -31,8 +32,13 @@ LOCAL_RAY = "local"     # --ray without an address
               help="Write every job's status, error, seconds and output here: as JSON, or "
                    "as a page with a picture of each output (.html). May be given twice.")
 @click.option("--force", is_flag=True, help="Redo jobs whose output exists already.")
+@click.option("--storage-option", "storage_options", type=StorageOption(), multiple=True,
+              metavar="KEY=VALUE",
+              help="An fsspec option for the URL outputs and reports (s3://...), given to "
+                   "every job that writes one; may be given again.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
-def batch(manifest, workers, ray_address, gpus_per_worker, report_paths, force, quiet):
+def batch(manifest, workers, ray_address, gpus_per_worker, report_paths, force, quiet,
+          storage_options):
     """Run the renders that MANIFEST lists, one JSON object a line, such as
 
     {"command": "play", "model": "fox.glb", "clip": "Run", "out": "fox/run.gif"}
@@ -43,14 +49,14 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_paths, force, 
     manifest, ray_address = manifest_and_ray(manifest, ray_address)
     if gpus_per_worker and ray_address is None:
         raise click.UsageError("--gpus-per-worker is for --ray")
-    check_reports(report_paths, manifest)
+    check_reports(report_paths, manifest, storage_options)
     if ray_address is not None:
         from ..batch.ray_runner import ray_module
 
         ray_module()             # installed? (before the manifest is read)
     from ..batch.manifest import batch_backend, read_manifest
 
-    jobs, errors = read_manifest(manifest)
+    jobs, errors = read_manifest(manifest, storage_options)
     if errors:
         for error in errors:
             click.echo(f"skinrender: error: {error}", err=True)
@@ -61,7 +67,8 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_paths, force, 
     jobs = reported_jobs(jobs, report_paths, manifest)
     backend = batch_backend(jobs)
     runner = make_runner(ray_address, workers, gpus_per_worker, backend)
-    tally = run_jobs(Path(manifest), jobs, runner, force, report_paths, quiet, backend)
+    tally = run_jobs(Path(manifest), jobs, runner, force, report_paths, quiet, backend,
+                     storage_options)
     if tally.counts()["failed"]:
         click.get_current_context().exit(1)
 
@@ -69,14 +76,21 @@ def batch(manifest, workers, ray_address, gpus_per_worker, report_paths, force, 
 REPORT_SUFFIXES = (".json", ".html")
 
 
-def check_reports(paths: tuple[str, ...], manifest: Path) -> None:
-    """Each --report a .json or .html file in an existing folder, not the manifest."""
+def check_reports(paths: tuple[str, ...], manifest: Path, storage=()) -> None:
+    """Each --report a .json or .html file in an existing folder (or at a URL whose store
+    takes it), not the manifest."""
     from ..api.targets import check_output_folder
+    from ..output.stores import is_url
 
     for path in paths:
         if Path(path).suffix.lower() not in REPORT_SUFFIXES:
             raise click.BadParameter(f"{path!r}: a report is a .json file or an .html page",
                                      param_hint="'--report'")
+        if is_url(path):
+            from ..api.stored import check_url
+
+            check_url("report", path, storage)
+            continue
         check_output_folder(path, "report")
         if os.path.exists(path) and os.path.samefile(path, manifest):
             raise click.BadParameter(f"{path!r} is the manifest", param_hint="'--report'")
@@ -128,7 +142,7 @@ def make_runner(ray_address: str | None, workers: int | None, gpus: float, backe
 
 
 def run_jobs(manifest: Path, jobs, runner, force: bool, report_paths, quiet: bool,
-             backend: str = "auto"):
+             backend: str = "auto", storage=()):
     """Skip what is done, run the rest with one progress bar, write the reports."""
     from ..batch.jobs import FAILED, SKIPPED, Result, output_exists
     from ..batch.report import Tally, write_reports
@@ -164,7 +178,7 @@ def run_jobs(manifest: Path, jobs, runner, force: bool, report_paths, quiet: boo
     finally:
         if report_paths:
             write_reports(report_paths, tally, manifest, time.perf_counter() - start, backend,
-                          stopped=interrupted)
+                          stopped=interrupted, storage=storage)
     click.echo(f"skinrender: batch: {tally.summary()} ({time.perf_counter() - start:.1f} s)",
                err=True)
     if interrupted:
