@@ -12,7 +12,11 @@ output (its pid is in the temporary file's name); "nice": that actor's niceness,
 A "local" batch runs with ``--ray`` alone (a local Ray of its own), before the head
 starts. RESULTS gets [{"code", "stdout", "stderr", "acted"}, ...] in SPEC's order.
 
-    unshare -n python tests/ray_cluster.py TEMP_DIR SPEC RESULTS
+    unshare -n python tests/ray_cluster.py TEMP_DIR SPEC RESULTS [PRIVATE]
+
+With PRIVATE (a folder), a second node joins the head (``--node-name private``, one CPU)
+in a mount namespace of its own, where an empty tmpfs lies over PRIVATE: that node shares
+no folder of the batches with the driver, which runs on the head (``--node-name head``).
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ START_SECONDS = 90
 TEMPORARY = re.compile(r"\.skinrender-[0-9a-f]{8}-[0-9a-f]{8}-([0-9]+)-")
 
 
-def main(temp_dir: str, spec: str, results: str) -> int:
+def main(temp_dir: str, spec: str, results: str, private: str | None = None) -> int:
     subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
     # RAY_TMPDIR: a local Ray's files go to the test's folder too.
     env = dict(os.environ, RAY_AUTH_MODE="disabled", RAY_USAGE_STATS_ENABLED="0",
@@ -43,18 +47,43 @@ def main(temp_dir: str, spec: str, results: str) -> int:
     with open(log, "w") as out:
         head = subprocess.Popen([str(ray), "start", "--head", "--block", f"--port={PORT}",
                                  "--num-cpus=2", "--num-gpus=1", f"--temp-dir={temp_dir}",
-                                 "--include-dashboard=false", "--disable-usage-stats"],
+                                 "--include-dashboard=false", "--disable-usage-stats",
+                                 "--node-name=head"],
                                 env=env, stdout=out, stderr=subprocess.STDOUT,
                                 start_new_session=True)
+    second = None
     try:
         wait_started(head, log)
+        if private is not None:
+            second = start_private_node(ray, private, env, Path(temp_dir) / "private.log")
         for k, run in enumerate(runs):
             if not run.get("local"):
                 done[k] = run_batch(run, env)
         Path(results).write_text(json.dumps([done[k] for k in range(len(runs))]))
         return 0
     finally:
+        if second is not None:
+            stop(second)
         stop(head)
+
+
+def start_private_node(ray: Path, private: str, env: dict, log: Path) -> subprocess.Popen:
+    """A second node whose view of ``private`` is an empty tmpfs of its own."""
+    script = (f"mount --make-rprivate / && mount -t tmpfs tmpfs '{private}' && exec "
+              f"'{ray}' start --address=127.0.0.1:{PORT} --block --num-cpus=1 "
+              "--node-name=private --disable-usage-stats")
+    with open(log, "w") as out:
+        node = subprocess.Popen(["unshare", "-m", "sh", "-c", script], env=env, stdout=out,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+    wait_started(node, log)
+    deadline = time.monotonic() + START_SECONDS    # until the head counts its CPU
+    while time.monotonic() < deadline:
+        status = subprocess.run([str(ray), "status", f"--address=127.0.0.1:{PORT}"], env=env,
+                                capture_output=True, text=True)
+        if "3.0 CPU" in status.stdout or "/3.0 CPU" in status.stdout:
+            return node
+        time.sleep(0.5)
+    raise SystemExit(f"the private node did not join:\n{log.read_text()}")
 
 
 def run_batch(run: dict, env: dict) -> dict:

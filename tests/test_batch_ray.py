@@ -117,3 +117,53 @@ def test_batches_on_a_ray_cluster_write_what_the_commands_write_retry_and_stop(
     rows = json.loads((tmp_path / "stopped" / "report.json").read_text())["jobs"]
     assert {Path(r["out"]).name for r in rows if r["status"] == "done"} == finished
     assert {r["status"] for r in rows if r["status"] != "done"} == {"not run"}
+
+
+def files_under(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.slow
+def test_a_node_without_the_drivers_folders_sends_its_outputs_back(tmp_path):
+    """Two nodes, the second with its own private view of the batch's folder: every
+    output is written once, where the manifest says, with the bytes a local batch gives;
+    the report names the node of each job."""
+    problem = namespace_problem()
+    if problem:
+        pytest.skip(problem)
+    private, reference = tmp_path / "private", tmp_path / "reference"
+    lines = [{"command": "walk", "model": "capsule", "frames": 3, "size": "32x24",
+              "out": f"out/w{k}.gif"} for k in range(4)]
+    lines += [{"command": "walk", "model": "capsule", "frames": 2, "size": "32x24",
+               "views": 2, "depth": True, "annotations": f"out/a{k}.json",
+               "out": f"out/set{k}/"} for k in range(2)]
+    for folder in (private, reference):
+        (folder / "out").mkdir(parents=True)
+        (folder / "m.jsonl").write_text("".join(json.dumps(line) + "\n" for line in lines))
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    local = subprocess.run([sys.executable, "-m", "skinrender", "batch", "m.jsonl", "-q",
+                            "--workers", "1"], cwd=reference, env=env, capture_output=True,
+                           text=True, timeout=240)
+    assert local.returncode == 0, local.stderr
+    spec = [{"folder": str(private), "args": ["m.jsonl", "--report", "report.json",
+                                              "--workers", "3"]}]
+    (tmp_path / "spec.json").write_text(json.dumps(spec))
+    temp = tempfile.mkdtemp(prefix="sr-ray-", dir="/tmp")
+    try:
+        proc = subprocess.run(["unshare", "-n", sys.executable,
+                               str(ROOT / "tests" / "ray_cluster.py"), temp,
+                               str(tmp_path / "spec.json"), str(tmp_path / "results.json"),
+                               str(private)],
+                              cwd=ROOT, env=env, capture_output=True, text=True, timeout=400)
+    finally:
+        shutil.rmtree(temp, ignore_errors=True)
+    assert proc.returncode == 0, proc.stderr
+    [run] = json.loads((tmp_path / "results.json").read_text())
+    assert run["code"] == 0, run["stderr"]
+    report = json.loads((private / "report.json").read_text())
+    assert report["counts"]["done"] == len(lines)
+    nodes = [row["node"] for row in report["jobs"]]
+    assert set(nodes) == {"head", "private"}, nodes
+    assert all(row["node_id"] for row in report["jobs"])
+    assert files_under(private / "out") == files_under(reference / "out")
