@@ -55,6 +55,7 @@ nav:
       - info: commands/info.md
       - compare: commands/compare.md
       - batch: batch.md
+      - Outputs at URLs, shards, Ray without a shared disk: storage.md
       - build-assets: commands/build-assets.md
   - Pictures:
       - Colours, floor, light, smooth edges: looks.md

@@ -6,6 +6,7 @@ render is tested elsewhere."""
 
 from __future__ import annotations
 
+import contextlib
 import re
 import shlex
 import shutil
@@ -20,6 +21,7 @@ from skinrender.batch.manifest import check_job, read_manifest
 from skinrender.cli import main
 
 from .conftest import CORPUS, ROOT
+from .s3_helpers import s3, s3_server  # noqa: F401  (fixtures)
 
 CHECKED = ("walk", "play", "pose", "export", "compare")
 # The corpus files the pages' examples name, as a user would have them beside them:
@@ -97,8 +99,14 @@ def needs_corpus(argv: list[str]) -> None:
 
 @pytest.mark.parametrize("number, argv", [c for c in COMMANDS if c[1][0] in CHECKED],
                          ids=lambda v: v if isinstance(v, str) else " ".join(v))
-def test_each_rendering_command_passes_its_checks(fresh_folder, number, argv):
+def test_each_rendering_command_passes_its_checks(fresh_folder, number, argv, request):
     name, args = argv[0], argv[1:]
+    buckets = {arg[len("s3://"):].split("/")[0] for arg in args if arg.startswith("s3://")}
+    if buckets:          # a URL output: its bucket, on moto's S3 server (the checks write)
+        s3 = request.getfixturevalue("s3")
+        for bucket in buckets:
+            with contextlib.suppress(s3.client.exceptions.BucketAlreadyOwnedByYou):
+                s3.client.create_bucket(Bucket=bucket)
     before = sorted(p.name for p in fresh_folder.iterdir())
     check_job(Job(line=1, command=name, args=tuple(args), out=str(fresh_folder / args[-1]),
                   model="ogre"))
