@@ -5,6 +5,7 @@ a batch writes to the bucket and skips what is there."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -215,3 +216,36 @@ def test_a_batch_writes_to_s3_names_each_node_and_skips_what_is_there(s3, tmp_pa
     (tmp_path / "two.jsonl").write_text(json.dumps(lines[0]) + "\n" + json.dumps(lines[0]))
     clash = skinrender("batch", "two.jsonl", "-q", cwd=tmp_path)
     assert clash.returncode == 1 and "is also an output of line 1" in clash.stderr
+
+
+@pytest.mark.slow
+def test_the_readmes_shards_command_works_against_moto(s3, tmp_path):
+    """The README's command as written (the Fox's Run clip to shards in s3://bucket/), at
+    a small size so that the test is quick: every frame once, read back by webdataset."""
+    import shlex
+
+    from .conftest import CORPUS
+
+    wds = pytest.importorskip("webdataset")
+    if not (CORPUS / "gltf" / "Fox.glb").exists():
+        pytest.skip("Fox.glb is not in ../shared/corpus")
+    line = next(line for line in (ROOT / "README.md").read_text().splitlines()
+                if "s3://bucket/" in line and line.startswith("    skinrender play"))
+    argv = shlex.split(line)[1:]
+    argv[argv.index("--model") + 1] = str(CORPUS / "gltf" / "Fox.glb")
+    with contextlib.suppress(s3.client.exceptions.BucketAlreadyOwnedByYou):
+        s3.client.create_bucket(Bucket="bucket")
+    proc = skinrender(*argv[:-1], "--size", "48x32", "--fps", "8", "-q", argv[-1],
+                      timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    objects = s3.objects("bucket", "fox/")
+    index = json.loads(objects["shard-index.json"])
+    assert index["members"][:2] == ["png", "depth.npy"] and "flow_forward.npy" in \
+        index["members"] and "mask.png" in index["members"]
+    for shard in index["shards"]:
+        (tmp_path / shard["name"]).write_bytes(objects[shard["name"]])
+    samples = list(wds.WebDataset([str(tmp_path / s["name"]) for s in index["shards"]],
+                                  shardshuffle=False))
+    assert [s["__key__"] for s in samples] == \
+        [f"view0/frame_{k:04d}" for k in range(index["frames"])]
+    assert index["frames"] > 1 and all(set(index["members"]) <= set(s) for s in samples)

@@ -13,10 +13,10 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..output.stores import is_url, open_store, parent_url
-from .jobs import Job
 
 
-def option_value(job: Job, name: str) -> str | None:
+
+def option_value(job, name: str) -> str | None:
     """The value of ``--name=VALUE`` in a job's command line."""
     for arg in job.args:
         if arg == "--":
@@ -33,7 +33,7 @@ def _exists(where: str, storage) -> bool:
     return open_store(folder, storage).exists(name)
 
 
-def stored_output_exists(job: Job) -> bool | None:
+def stored_output_exists(job) -> bool | None:
     """For a walk or play whose OUT is a URL or shards: is it there (its first frame, or
     the shards' index, or the one object, and the annotations where it writes them)?
     None for an output written in place."""
@@ -58,13 +58,13 @@ def stored_output_exists(job: Job) -> bool | None:
 
 # ---- Ray nodes without a shared folder
 
-def local_outputs(job: Job) -> list[str]:
+def local_outputs(job) -> list[str]:
     """The local paths a job names as outputs: OUT, --annotations, --coco (absolute)."""
     paths = [job.out, option_value(job, "annotations"), option_value(job, "coco")]
     return [path for path in paths if path is not None and not is_url(path)]
 
 
-def private_job(job: Job, root: Path, folders: tuple[str, ...]) -> Job:
+def private_job(job, root: Path, folders: tuple[str, ...]) :
     """``job`` with its local outputs under ``root`` (``/a/out/x.gif`` ->
     ``ROOT/a/out/x.gif``): its folders made there, and those given (the existing
     folders of the driver that it writes into, such as a PNG sequence's)."""
@@ -105,7 +105,7 @@ def collect(root: Path) -> list[tuple[str, bytes]]:
         shutil.rmtree(root, ignore_errors=True)
 
 
-def write_back(job: Job, files: list[tuple[str, bytes]]) -> None:
+def write_back(job, files: list[tuple[str, bytes]]) -> None:
     """Write a job's files, sent back from its node, each whole (:mod:`..output.atomic`):
     its folders made first; the first frame (what a resume looks at) and then the JSON
     files last, as the job would have put them."""
@@ -125,7 +125,7 @@ def write_back(job: Job, files: list[tuple[str, bytes]]) -> None:
                 tmp.write_bytes(data)
 
 
-def _first_frames(job: Job) -> set[str]:
+def _first_frames(job) -> set[str]:
     from ..output.sequence import sequence_pattern
 
     if job.command not in ("walk", "play"):
