@@ -136,7 +136,11 @@ def test_a_stop_leaves_only_whole_objects_and_no_temporary(s3, tmp_path):
     bucket = s3.bucket()
     proc = start([*WALK[:4], "400", *WALK[5:], "--depth", f"s3://{bucket}/set/"], env)
     deadline = time.monotonic() + 120
-    while not s3.client.list_objects_v2(Bucket=bucket).get("KeyCount"):
+    def uploaded():     # objects of the output (not the marker of the check before it)
+        listed = s3.client.list_objects_v2(Bucket=bucket).get("Contents", [])
+        return [o for o in listed if ".skinrender-check-" not in o["Key"]]
+
+    while not uploaded():
         assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGKILL)
