@@ -253,3 +253,39 @@ def test_the_readmes_shards_command_works_against_moto(s3, tmp_path):
     assert [s["__key__"] for s in samples] == \
         [f"view0/frame_{k:04d}" for k in range(index["frames"])]
     assert index["frames"] > 1 and all(set(index["members"]) <= set(s) for s in samples)
+
+
+def test_the_api_writes_to_a_url_as_the_command_does(s3, tmp_path):
+    import skinrender
+
+    bucket = s3.bucket()
+    model = skinrender.load("capsule")
+    frames = dict(frames=2, size=(32, 24), depth=True, backend="osmesa")
+    made = skinrender.write(skinrender.render(model, **frames), f"s3://{bucket}/api/")
+    assert made == f"s3://{bucket}/api/"
+    skinrender.write(skinrender.render(model, **frames), tmp_path / "api")
+    assert s3.objects(bucket, "api/") == files(tmp_path / "api")
+
+
+def test_a_url_only_where_walk_and_play_write(s3):
+    bucket = s3.bucket()
+    proc = skinrender("export", "--model", "capsule", f"s3://{bucket}/x.glb")
+    assert proc.returncode == 2 and "a URL is for the outputs of walk and play" in proc.stderr
+    assert s3.objects(bucket) == {}
+
+
+@pytest.mark.slow
+def test_stopped_shards_leave_nothing(tmp_path):
+    staging = tmp_path / "staging"
+    staging.mkdir()
+    proc = start([*WALK[:4], "100000", *WALK[5:], "--depth",
+                  str(tmp_path / "shard-%06d.tar")], {"TMPDIR": str(staging)})
+    deadline = time.monotonic() + 60
+    while not any(p.is_file() for p in staging.rglob("*.png")):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["staging"]
+    assert list(staging.iterdir()) == []

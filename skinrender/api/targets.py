@@ -151,7 +151,12 @@ def folders_made(folders):
 
 def check_output_folder(out: str | os.PathLike, name: str = "out") -> Path:
     """OUT as a file to write: its folder exists (or a batch makes it) and it is not a
-    folder itself."""
+    folder itself; a URL where only walk's and play's outputs may be one is refused."""
+    from ..output.stores import is_url
+
+    if is_url(out):
+        raise OptionError(name, f"{out!r}: a URL is for the outputs of walk and play and a "
+                          "batch's reports (write this one to a local file)")
     path = Path(out)
     if not is_folder(path.parent, name) and \
             os.path.normpath(os.path.abspath(path.parent)) not in _FOLDERS_MADE.get():
