@@ -17,6 +17,10 @@ starts. RESULTS gets [{"code", "stdout", "stderr", "acted"}, ...] in SPEC's orde
 With PRIVATE (a folder), a second node joins the head (``--node-name private``, one CPU)
 in a mount namespace of its own, where an empty tmpfs lies over PRIVATE: that node shares
 no folder of the batches with the driver, which runs on the head (``--node-name head``).
+
+With S3_DUMP in the environment (a folder), moto's S3 server runs in the namespace
+(S3_PORT), with a bucket ``cluster``, every node and batch gets its endpoint and
+credentials, and after the batches every object is copied into S3_DUMP.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import time
 from pathlib import Path
 
 PORT = 6379          # the namespace's own port space: nothing else listens there
+S3_PORT = 5555
 START_SECONDS = 90
 TEMPORARY = re.compile(r"\.skinrender-[0-9a-f]{8}-[0-9a-f]{8}-([0-9]+)-")
 
@@ -41,6 +46,9 @@ def main(temp_dir: str, spec: str, results: str, private: str | None = None) -> 
     env = dict(os.environ, RAY_AUTH_MODE="disabled", RAY_USAGE_STATS_ENABLED="0",
                RAY_TMPDIR=temp_dir)
     log = Path(temp_dir) / "head.log"
+    s3 = None
+    if os.environ.get("S3_DUMP"):
+        s3 = start_s3(env)
     ray = Path(sys.executable).with_name("ray")
     runs = json.loads(Path(spec).read_text())
     done = {k: run_batch(run, env) for k, run in enumerate(runs) if run.get("local")}
@@ -60,11 +68,41 @@ def main(temp_dir: str, spec: str, results: str, private: str | None = None) -> 
             if not run.get("local"):
                 done[k] = run_batch(run, env)
         Path(results).write_text(json.dumps([done[k] for k in range(len(runs))]))
+        if s3 is not None:
+            dump_s3(Path(os.environ["S3_DUMP"]))
         return 0
     finally:
         if second is not None:
             stop(second)
         stop(head)
+
+
+def start_s3(env: dict):
+    """moto's S3 server on the namespace's loopback, with the bucket ``cluster``."""
+    import logging
+
+    import boto3
+    from moto.server import ThreadedMotoServer
+
+    logging.getLogger("werkzeug").setLevel(logging.ERROR)
+    server = ThreadedMotoServer(ip_address="127.0.0.1", port=S3_PORT, verbose=False)
+    server.start()
+    env.update(AWS_ENDPOINT_URL=f"http://127.0.0.1:{S3_PORT}", AWS_ACCESS_KEY_ID="testing",
+               AWS_SECRET_ACCESS_KEY="testing", AWS_DEFAULT_REGION="us-east-1")
+    os.environ.update({k: env[k] for k in ("AWS_ENDPOINT_URL", "AWS_ACCESS_KEY_ID",
+                                           "AWS_SECRET_ACCESS_KEY", "AWS_DEFAULT_REGION")})
+    boto3.client("s3").create_bucket(Bucket="cluster")
+    return server
+
+
+def dump_s3(folder: Path) -> None:
+    import boto3
+
+    client = boto3.client("s3")
+    for item in client.list_objects_v2(Bucket="cluster").get("Contents", []):
+        path = folder / item["Key"]
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(client.get_object(Bucket="cluster", Key=item["Key"])["Body"].read())
 
 
 def start_private_node(ray: Path, private: str, env: dict, log: Path) -> subprocess.Popen:

@@ -127,8 +127,9 @@ def files_under(folder: Path) -> dict[str, bytes]:
 @pytest.mark.slow
 def test_a_node_without_the_drivers_folders_sends_its_outputs_back(tmp_path):
     """Two nodes, the second with its own private view of the batch's folder: every
-    output is written once, where the manifest says, with the bytes a local batch gives;
-    the report names the node of each job."""
+    output is written once, where the manifest says, with the bytes a local batch gives
+    (the local ones by the driver, the URL ones by each worker, to moto's S3 server in the
+    namespace); the report names the node of each job."""
     problem = namespace_problem()
     if problem:
         pytest.skip(problem)
@@ -138,9 +139,16 @@ def test_a_node_without_the_drivers_folders_sends_its_outputs_back(tmp_path):
     lines += [{"command": "walk", "model": "capsule", "frames": 2, "size": "32x24",
                "views": 2, "depth": True, "annotations": f"out/a{k}.json",
                "out": f"out/set{k}/"} for k in range(2)]
-    for folder in (private, reference):
+    stored = [{"command": "walk", "model": "capsule", "frames": 2, "size": "32x24",
+               "depth": True, "out": f"s3://cluster/s{k}/"} for k in range(2)]
+    for folder, more in ((private, stored), (reference, [
+            {**line, "out": line["out"].replace("s3://cluster/", "out/")} for line in stored])):
         (folder / "out").mkdir(parents=True)
-        (folder / "m.jsonl").write_text("".join(json.dumps(line) + "\n" for line in lines))
+        (folder / "m.jsonl").write_text("".join(json.dumps(line) + "\n"
+                                                for line in lines + more))
+    lines += stored
+    dump = tmp_path / "s3"
+    dump.mkdir()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     local = subprocess.run([sys.executable, "-m", "skinrender", "batch", "m.jsonl", "-q",
                             "--workers", "1"], cwd=reference, env=env, capture_output=True,
@@ -155,7 +163,8 @@ def test_a_node_without_the_drivers_folders_sends_its_outputs_back(tmp_path):
                                str(ROOT / "tests" / "ray_cluster.py"), temp,
                                str(tmp_path / "spec.json"), str(tmp_path / "results.json"),
                                str(private)],
-                              cwd=ROOT, env=env, capture_output=True, text=True, timeout=400)
+                              cwd=ROOT, env={**env, "S3_DUMP": str(dump)},
+                              capture_output=True, text=True, timeout=400)
     finally:
         shutil.rmtree(temp, ignore_errors=True)
     assert proc.returncode == 0, proc.stderr
@@ -166,4 +175,6 @@ def test_a_node_without_the_drivers_folders_sends_its_outputs_back(tmp_path):
     nodes = [row["node"] for row in report["jobs"]]
     assert set(nodes) == {"head", "private"}, nodes
     assert all(row["node_id"] for row in report["jobs"])
-    assert files_under(private / "out") == files_under(reference / "out")
+    made = {**files_under(private / "out"), **files_under(dump)}
+    assert made == files_under(reference / "out")
+    assert len(made) == 4 + 2 * (2 * 2 * 2) + 2 + 2 * 2 * 2
