@@ -202,7 +202,8 @@ def test_the_json_report_beside_it_is_as_documented(reported):
     assert document["counts"] == {"done": len(LINES) - 2, "failed": 1, "skipped": 1,
                                   "interrupted": 0, "not run": 0}
     assert all(list(row) == ["line", "command", "out", "status", "error", "seconds",
-                             "attempts", "notes"] for row in document["jobs"])
+                             "attempts", "notes", "node", "node_id"]
+               for row in document["jobs"])
 
 
 @pytest.mark.slow

@@ -202,7 +202,8 @@ def test_a_batch_writes_to_s3_names_each_node_and_skips_what_is_there(s3, tmp_pa
                   "depth": True, "out": f"s3://{bucket}/b/frames/"})
     (tmp_path / "m.jsonl").write_text("".join(json.dumps(line) + "\n" for line in lines))
     report = f"s3://{bucket}/reports/r.json"
-    args = ["batch", "m.jsonl", "--workers", "1", "--report", report, "-q"]
+    args = ["batch", "m.jsonl", "--workers", "1", "--report", report, "--report", "r.html",
+            "-q"]
     first = skinrender(*args, cwd=tmp_path, timeout=240)
     assert first.returncode == 0, first.stderr
     objects = s3.objects(bucket, "b/")
@@ -212,6 +213,9 @@ def test_a_batch_writes_to_s3_names_each_node_and_skips_what_is_there(s3, tmp_pa
     rows = json.loads(s3.objects(bucket, "reports/")["r.json"])["jobs"]
     assert [r["status"] for r in rows] == ["done"] * 3
     assert {r["node"] for r in rows} == {os.uname().nodename}
+    page = (tmp_path / "r.html").read_text()        # each output's picture, from the bucket
+    assert page.count('<img src="data:image/png;base64,') == 3, page
+    assert f'href="s3://{bucket}/b/w0.gif"' in page
     again = skinrender(*args, cwd=tmp_path, timeout=240)
     assert again.returncode == 0, again.stderr
     rows = json.loads(s3.objects(bucket, "reports/")["r.json"])["jobs"]

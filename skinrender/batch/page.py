@@ -137,7 +137,12 @@ def picture_html(picture: Picture, job: Job, folder: str) -> str:
 
 def href(path: str, folder: str) -> str:
     """``path`` as a URL relative to ``folder``: percent-encoded (a space, '#', '%', '?'
-    or a non-ASCII letter is an octet of its UTF-8), then escaped for an attribute."""
+    or a non-ASCII letter is an octet of its UTF-8), then escaped for an attribute (a
+    URL output as it is)."""
+    from ..output.stores import is_url
+
+    if is_url(path):
+        return escape(path, quote=True)
     relative = os.path.relpath(os.path.normpath(path), folder).replace(os.sep, "/")
     return escape(quote(relative, safe="/", errors="surrogateescape"), quote=True)
 
@@ -147,7 +152,12 @@ def data_uri(png: bytes) -> str:
 
 
 def shown_path(path: str, manifest_folder: str) -> str:
-    """A path as the manifest's folder sees it: relative inside it, else absolute."""
+    """A path as the manifest's folder sees it: relative inside it, else absolute (a URL
+    as it is)."""
+    from ..output.stores import is_url
+
+    if is_url(path):
+        return path
     normal = os.path.normpath(path)
     if os.path.commonpath([manifest_folder, normal]) == manifest_folder:
         shown = os.path.relpath(normal, manifest_folder)

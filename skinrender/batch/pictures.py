@@ -54,6 +54,10 @@ def job_picture(job: Job, result: Result, render=None) -> Picture:
     PNG of a rendered output (:func:`render_png`) where the worker did not."""
     if result.status not in (DONE, SKIPPED):
         return Picture(note=NO_OUTPUT[result.status])
+    from .remote import stored_first
+
+    if stored_first(job) is not None:
+        return stored_picture(job)
     path = Path(job.out)
     suffix = path.suffix.lower()
     try:
@@ -74,6 +78,22 @@ def job_picture(job: Job, result: Result, render=None) -> Picture:
         first = first_frame(job)
         return Picture(png=scaled_png(first)) if job.by_view else _existing(first)
     except Exception as e:          # a picture missing or unreadable: the card says so
+        return Picture(note=f"no picture: {error_line(e)}")
+
+
+def stored_picture(job: Job) -> Picture:
+    """A URL output's picture, from its store: a GIF or the first frame, scaled (no
+    picture of shards or a video there)."""
+    from ..api.stored import is_shards
+    from .remote import stored_bytes
+
+    if is_shards(job.out):
+        return Picture(note="no picture: the output is shards")
+    if Path(job.out).suffix.lower() in VIDEO_SUFFIXES:
+        return Picture(note="no picture: a video at a URL")
+    try:
+        return Picture(png=scaled_png(io.BytesIO(stored_bytes(job))))
+    except Exception as e:          # an object missing or unreadable: the card says so
         return Picture(note=f"no picture: {error_line(e)}")
 
 

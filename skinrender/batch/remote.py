@@ -33,27 +33,43 @@ def _exists(where: str, storage) -> bool:
     return open_store(folder, storage).exists(name)
 
 
-def stored_output_exists(job) -> bool | None:
-    """For a walk or play whose OUT is a URL or shards: is it there (its first frame, or
-    the shards' index, or the one object, and the annotations where it writes them)?
-    None for an output written in place."""
+def stored_first(job) -> str | None:
+    """Where the object is that says a walk's or play's URL or shard output is there: the
+    one object, the first frame (view 0's), or the shards' index; None for an output
+    written in place."""
     from ..api.stored import is_shards
     from ..output.shards import index_name
 
     if job.command not in ("walk", "play") or not (is_url(job.out) or is_shards(job.out)):
         return None
-    annotations = option_value(job, "annotations")
-    if annotations is not None and not _exists(annotations, job.storage):
-        return False
     folder, _, name = job.out.rpartition("/")
     if is_shards(job.out):
-        return _exists(f"{folder}/{index_name(name)}", job.storage)
+        return f"{folder}/{index_name(name)}"
     if os.path.splitext(name)[1].lower() in (".gif", ".mp4", ".webm"):
-        return _exists(job.out, job.storage)
+        return job.out
     if "%" not in name:
         folder, name = job.out.rstrip("/"), "frame_%04d.png"
     view = "/view0" if job.by_view else ""
-    return _exists(f"{folder}{view}/{name % 0}", job.storage)
+    return f"{folder}{view}/{name % 0}"
+
+
+def stored_bytes(job) -> bytes:
+    """The bytes of :func:`stored_first`'s object (for the HTML report's picture)."""
+    folder, name = parent_url(stored_first(job))
+    return open_store(folder, job.storage).read(name)
+
+
+def stored_output_exists(job) -> bool | None:
+    """For a walk or play whose OUT is a URL or shards: is it there (its first frame, or
+    the shards' index, or the one object, and the annotations where it writes them)?
+    None for an output written in place."""
+    first = stored_first(job)
+    if first is None:
+        return None
+    annotations = option_value(job, "annotations")
+    if annotations is not None and not _exists(annotations, job.storage):
+        return False
+    return _exists(first, job.storage)
 
 
 # ---- Ray nodes without a shared folder

@@ -112,6 +112,9 @@ class LocalStore:
     def exists(self, name: str) -> bool:
         return (self.folder / name).is_file()
 
+    def read(self, name: str) -> bytes:
+        return (self.folder / name).read_bytes()
+
     def names(self, prefix: str = "") -> list[str]:
         """The objects' names under ``prefix`` (a folder's, with a slash), sorted."""
         base = self.folder / prefix
@@ -204,6 +207,12 @@ class FsspecStore:
             return self.fs.isfile(self._key(name))
         except Exception:
             return False
+
+    def read(self, name: str) -> bytes:
+        try:
+            return self.fs.cat_file(self._key(name))
+        except Exception as e:
+            raise store_error(self.where(name), e, "cannot read") from None
 
     def names(self, prefix: str = "") -> list[str]:
         base = self._key(prefix.rstrip("/"))
