@@ -147,6 +147,9 @@ def test_a_node_without_the_drivers_folders_sends_its_outputs_back(tmp_path):
         (folder / "m.jsonl").write_text("".join(json.dumps(line) + "\n"
                                                 for line in lines + more))
     lines += stored
+    for folder in (private, reference):     # an earlier, longer run's frame: replaced
+        (folder / "out" / "set0" / "view1").mkdir(parents=True)
+        (folder / "out" / "set0" / "view1" / "frame_0005.png").write_bytes(b"earlier")
     dump = tmp_path / "s3"
     dump.mkdir()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -177,4 +180,5 @@ def test_a_node_without_the_drivers_folders_sends_its_outputs_back(tmp_path):
     assert all(row["node_id"] for row in report["jobs"])
     made = {**files_under(private / "out"), **files_under(dump)}
     assert made == files_under(reference / "out")
+    assert "set0/view1/frame_0005.png" not in made
     assert len(made) == 4 + 2 * (2 * 2 * 2) + 2 + 2 * 2 * 2

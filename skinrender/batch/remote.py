@@ -133,12 +133,34 @@ def write_back(job, files: list[tuple[str, bytes]]) -> None:
     json_files = {option_value(job, "annotations"), option_value(job, "coco")}
     first = _first_frames(job)
     order = sorted(files, key=lambda item: (item[0] in json_files, item[0] in first))
+    written = {path for path, _ in files}
+    removed = False
     with stopping.publishing():
         stopping.mark_written()
         for path, data in order:
+            if not removed and (path in first or path in json_files):
+                _remove_earlier(job, written)
+                removed = True
             os.makedirs(os.path.dirname(path), exist_ok=True)
             with atomic_path(path) as tmp:
                 tmp.write_bytes(data)
+        if not removed:
+            _remove_earlier(job, written)
+
+
+def _remove_earlier(job, written: set[str]) -> None:
+    """The files of an earlier, longer run under the job's frame patterns that this run
+    did not write (as a local sequence removes them)."""
+    from ..output.targets import Sequence, names_match
+
+    for entry in job.writes:
+        if not isinstance(entry, Sequence) or not os.path.isdir(entry.folder):
+            continue
+        for name in sorted(os.listdir(entry.folder)):
+            path = os.path.join(entry.folder, name)
+            if path not in written and names_match(entry.name, name) and \
+                    os.path.isfile(path) and not os.path.islink(path):
+                os.unlink(path)
 
 
 def _first_frames(job) -> set[str]:
