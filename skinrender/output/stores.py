@@ -109,6 +109,11 @@ class LocalStore:
         with atomic_path(path) as tmp:
             shutil.copyfile(local, tmp)
 
+    def put_many(self, items) -> None:
+        """``put`` each (local file, name), in order."""
+        for local, name in items:
+            self.put(local, name)
+
     def exists(self, name: str) -> bool:
         return (self.folder / name).is_file()
 
@@ -181,6 +186,27 @@ class FsspecStore:
             self._abort_uploads(key)
             if isinstance(e, Exception):
                 raise store_error(self.where(name), e) from None
+            raise
+
+    def put_many(self, items) -> None:
+        """``put`` each (local file, name), several at once (fsspec's batched upload: each
+        object still one piece); which of them lands first is not said."""
+        items = list(items)
+        if len(items) < 2:
+            for local, name in items:
+                self.put(local, name)
+            return
+        keys = [self._key(name) for _, name in items]
+        try:
+            if not self.s3:
+                for key in sorted({key.rpartition("/")[0] for key in keys}):
+                    self.fs.makedirs(key, exist_ok=True)
+            self.fs.put([os.fspath(local) for local, _ in items], keys)
+        except BaseException as e:
+            for key in keys:
+                self._abort_uploads(key)
+            if isinstance(e, Exception):
+                raise store_error(self.url, e) from None
             raise
 
     def put_bytes(self, data: bytes, name: str) -> None:

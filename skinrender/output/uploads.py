@@ -4,7 +4,7 @@ private local staging folder, and when it has closed there (every file finished)
 file becomes one object, uploaded whole from its finished file.
 
 The order is a local sequence's (:mod:`.sequence`): every file of OUT but the first
-frame, then the objects of an earlier, longer run under the same names are deleted,
+frame (several uploads at once, in no set order), then the objects of an earlier, longer run under the same names are deleted,
 then the first frame (view 0's), then the annotations and COCO files; so where the
 first frame and the annotations are there, the rest is (a batch's resume looks at
 them). The uploads are one output's publishing (:func:`..stopping.publishing`): a stop
@@ -95,14 +95,13 @@ def upload_all(uploads: list[Upload]) -> None:
             files = upload.files()
             first = upload.first()
             written = {name for _, name in files}
+            upload.store.put_many([(local, name) for local, name in files
+                                   if name not in first])
+            for stale in upload.stale(written):
+                upload.store.delete(stale)
             for local, name in files:
                 if name in first:
-                    for stale in upload.stale(written):
-                        upload.store.delete(stale)
-                    first = set()       # once
-                upload.store.put(local, name)
-            for stale in upload.stale(written) if first else ():
-                upload.store.delete(stale)
+                    upload.store.put(local, name)
 
 
 class UploadingWriter:
