@@ -259,7 +259,7 @@ def test_the_readmes_shards_command_works_against_moto(s3, tmp_path):
     assert index["frames"] > 1 and all(set(index["members"]) <= set(s) for s in samples)
 
 
-def test_the_api_writes_to_a_url_as_the_command_does(s3, tmp_path):
+def test_the_api_writes_to_a_url_as_the_command_does(s3, tmp_path, monkeypatch):
     import skinrender
 
     bucket = s3.bucket()
@@ -269,6 +269,12 @@ def test_the_api_writes_to_a_url_as_the_command_does(s3, tmp_path):
     assert made == f"s3://{bucket}/api/"
     skinrender.write(skinrender.render(model, **frames), tmp_path / "api")
     assert s3.objects(bucket, "api/") == files(tmp_path / "api")
+    # The endpoint as a storage option, shards of two samples.
+    monkeypatch.delenv("AWS_ENDPOINT_URL")
+    options = {"endpoint_url": s3.endpoint}
+    skinrender.write(skinrender.render(model, **frames), f"s3://{bucket}/sh/s-%03d.tar",
+                     storage_options=options, shard_size=1)
+    assert sorted(s3.objects(bucket, "sh/")) == ["s-000.tar", "s-001.tar", "s-index.json"]
 
 
 def test_a_url_only_where_walk_and_play_write(s3):

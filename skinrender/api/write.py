@@ -16,7 +16,7 @@ from .targets import FRAMES, GIF, IMAGE, VIDEO, Target, frames_target
 
 
 def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, coco=None,
-          progress=None) -> Path:
+          progress=None, storage_options=None, shard_size: int | None = None) -> Path:
     """Write ``frames`` to ``out``; returns the output's path.
 
     frames: what ``skinrender.render`` returns (a ``Render``), or any iterable
@@ -33,6 +33,10 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
     annotations: a ``.json`` path for the cameras and joints of every frame (a render
     with ``annotations=True``); coco: a ``.json`` path for the COCO keypoint file (a
     render with ``coco=True``); progress: called with 1 after each frame (all its views).
+    out, annotations and coco may be URLs (``s3://bucket/set/``, any protocol fsspec has;
+    ``storage_options``: a dict of the store's options), and out a shard pattern
+    (``shard-%06d.tar``: WebDataset shards of ``shard_size`` samples, default 1000); a
+    URL's return is the URL (see the manual's "Outputs at URLs, shards").
 
     Example:
 
@@ -56,7 +60,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
             # files needs PNG frames for them, and is told so).
             options = replace(options, depth=False, mask=False, annotations=False, views=None,
                               flow=False, normals=False, parts=None, coco=False)
-        out = frames_target(name, options, crf, annotations, still=still, coco=coco)
+        out = frames_target(name, options, crf, annotations, still=still, coco=coco,
+                            storage_options=tuple((storage_options or {}).items()),
+                            shard_size=shard_size)
     target = out
 
     write_target(items, target, progress)
