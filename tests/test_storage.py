@@ -216,6 +216,7 @@ def test_a_batch_writes_to_s3_names_each_node_and_skips_what_is_there(s3, tmp_pa
     page = (tmp_path / "r.html").read_text()        # each output's picture, from the bucket
     assert page.count('<img src="data:image/png;base64,') == 3, page
     assert f'href="s3://{bucket}/b/w0.gif"' in page
+    assert page.count(f"· on {os.uname().nodename}</span>") == 3      # each job's node
     again = skinrender(*args, cwd=tmp_path, timeout=240)
     assert again.returncode == 0, again.stderr
     rows = json.loads(s3.objects(bucket, "reports/")["r.json"])["jobs"]

@@ -103,12 +103,14 @@ def card(job: Job, result: Result, picture: Picture, folder: str, manifest_folde
     status = result.status
     seconds = "" if result.seconds is None else f"{result.seconds:.2f} s"
     attempts = f" · {result.attempts} attempts" if result.attempts > 1 else ""
+    node = f" · on {escape(result.node)}" if result.node else ""
     out = shown_path(job.out, manifest_folder)
     lines = [f'<article class="card {STATUS_CLASS[status]}" id="line-{job.line}">',
              picture_html(picture, job, folder),
              '<div class="info">',
              f'<div class="head"><span class="status">{escape(status)}</span>'
-             f'<span>line {job.line}{attempts}</span><span class="time">{seconds}</span></div>',
+             f'<span>line {job.line}{attempts}{node}</span><span class="time">{seconds}</span>'
+             '</div>',
              f'<div class="out"><a href="{href(job.out, folder)}">{escape(out)}</a></div>']
     if picture.video is not None:
         lines.append(f'<details><summary>play the video</summary><video src="'
