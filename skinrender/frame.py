@@ -79,7 +79,7 @@ class RenderInfo:
     joints the annotations list, in order, joint_parents: (J,) each joint's parent
     joint (-1 for a root); part_names: the parts' names (label i is part_names[i - 1])
     where parts are drawn, else None; seed: the seed of a run that draws at random, else
-    None."""
+    None; model_annotations: the model's own entries (:attr:`.model.Model.annotations`)."""
 
     fps: Fraction
     frames: int
@@ -91,11 +91,14 @@ class RenderInfo:
     joint_parents: tuple[int, ...]
     part_names: tuple[str, ...] | None = None
     seed: int | None = None
+    model_annotations: tuple = ()
 
     def header(self) -> dict:
         """What the annotations file gives at its top beside the image size and the
-        joint names: the seed and the part names, where the run has them."""
+        joint names: the seed and the part names, where the run has them, and the model's
+        own entries (a human's body)."""
         header = {} if self.seed is None else {"seed": self.seed}
+        header.update(dict(self.model_annotations))
         if self.part_names is not None:
             header["part_names"] = list(self.part_names)
         return header

@@ -54,6 +54,10 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
     A bare bundled name (``ogre``, ``fish``) means the bundled model even when the current
     folder holds a folder or file of that name; write ``./ogre`` for that one.
     """
+    from .people.spec import HUMAN, is_human
+
+    if is_human(name_or_path):      # built in code, no file: named by its name
+        return Path(HUMAN)
     text = os.fspath(name_or_path)
     path = Path(text)
     bundled = bundled_models()
@@ -71,12 +75,20 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
         raise SkinrenderError(f"{text}: no such model: {e.strerror or e}") from None
     names = ", ".join(bundled_model_names()) or "none"
     raise SkinrenderError(f"{text}: no such model folder or file, nor a bundled model "
-                          f"(bundled: {names})")
+                          f"(bundled: {names}; or human)")
 
 
 def load_model(name_or_path: str | os.PathLike) -> Model:
     """Load and cross-check a model folder, a glTF or BVH file, or a bundled model by name;
-    its ``inputs`` are the files the load read."""
+    its ``inputs`` are the files the load read. ``human`` (or a
+    :class:`.people.spec.HumanSpec`, which ``--body``, ``--rig`` and ``--seed`` make) is
+    the human body, built from Anny's data (:mod:`.people`)."""
+    from .people.spec import as_spec, is_human
+
+    if is_human(name_or_path):
+        from .people.model import build_human
+
+        return build_human(as_spec(name_or_path))
     path = resolve_model(name_or_path)
     with recording() as reads:
         if path.is_dir():
@@ -97,7 +109,12 @@ def model_files(name_or_path: str | os.PathLike) -> tuple[Path, ...]:
     jobs before any runs): a folder's model files that are there; a glTF file and each
     file that its buffers and images name by a relative URI. Only the JSON of a glTF file
     is read, through the bounded reader; () when there is no such model, and only the
-    file itself when its JSON cannot be read (loading it says why)."""
+    file itself when its JSON cannot be read (loading it says why); none for the human
+    body (its data is skinrender's own setup's, not a stranger's)."""
+    from .people.spec import is_human
+
+    if is_human(name_or_path):
+        return ()
     try:
         path = resolve_model(name_or_path)
         if path.is_dir():

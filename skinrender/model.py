@@ -218,6 +218,8 @@ class Model:
     as :class:`.files.FileRead` paths in the order read, filled by
     :func:`.loading.load_model` for any format whose reader reads through
     :func:`.files.read_bytes` (() for a model built in code). No output may overwrite one.
+    annotations: entries the model adds to the top of a dataset's annotations (a human's
+    ``body``: its shape parameters and measures), JSON values.
     """
 
     skeleton: Skeleton
@@ -232,6 +234,7 @@ class Model:
     notices: tuple[str, ...] = ()
     end_sites: tuple = ()
     inputs: tuple = ()
+    annotations: dict = field(default_factory=dict)
 
     @property
     def joints(self) -> np.ndarray:

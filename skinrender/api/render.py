@@ -61,7 +61,8 @@ class Render:
             joint_names=tuple(model.joint_names),
             joint_parents=tuple(int(p) for p in model.joint_parents),
             part_names=None if parts is None else tuple(parts.names),
-            seed=options.seed if options.varied else None)
+            seed=options.seed if options.varied else None,
+            model_annotations=tuple(model.annotations.items()))
         self._frames = None
         self._closed = False
 

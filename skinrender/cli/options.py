@@ -61,10 +61,13 @@ class FiniteFloat(click.FloatRange):
 
 
 def model_option(f):
+    from .human import human_options
+
     return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
                         metavar="NAME|DIR|FILE",
-                        help="A bundled model (ogre, capsule, fish), a model folder, a .glb "
-                             "or .gltf file, or a .bvh take (drawn as bones).")(f)
+                        help="A bundled model (ogre, capsule, fish), human (a person: see "
+                             "--body), a model folder, a .glb or .gltf file, or a .bvh take "
+                             "(drawn as bones).")(human_options(f))
 
 
 def clip_option(help_text: str = "A clip by name or by index as 'info' lists it "

@@ -11,6 +11,7 @@ import numpy as np
 # What is drawn: the second word of every SeedSequence (fixed forever: changing one
 # changes every dataset made with a seed).
 VIEWS, BACKGROUND, LIGHT = 1, 2, 3
+BODY, SKIN = 4, 5        # --model human --body random: the person, their skin tone
 SEED_LIMIT = 2 ** 53       # a drawn seed stays exact in every JSON reader
 
 
