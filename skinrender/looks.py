@@ -88,7 +88,8 @@ def draw_parts(model: Model, view: View) -> list[DrawPart]:
         elif material.texture is not None:
             texcoords = part.texcoords[material.texcoord]
         drawn.append(DrawPart(faces=part.faces, material=material, texcoords=texcoords,
-                              colors=vertex_colours, flat=part.normals is None,
+                              colors=vertex_colours,
+                              flat=part.normals is None and not part.smooth_normals,
                               cull=not material.double_sided))
     return drawn
 
