@@ -270,3 +270,22 @@ def test_missing_data_is_one_line(tmp_path, monkeypatch):
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and "the human body's data is not set up" in lines[0]
     assert str(tmp_path) in lines[0] and "make setup" in lines[0]
+
+
+@pytest.mark.slow
+def test_a_batch_of_people_is_each_its_own_and_as_the_command_makes_it(tmp_path):
+    """Each line's person, not the worker's last one (the model cache knows a person by
+    its spec), the bytes that the command line gives."""
+    lines = [{"command": "pose", "model": "human", "body": "random", "seed": s,
+              "size": "64x96", "out": f"p{s}.png"} for s in (1, 2)]
+    lines.append({"command": "pose", "model": "human", "body": "gender=1,age=0.3",
+                  "rig": "mixamo", "size": "64x96", "out": "p3.png"})
+    (tmp_path / "jobs.jsonl").write_text("\n".join(json.dumps(line) for line in lines))
+    result = run("batch", tmp_path / "jobs.jsonl", "--workers", "1")
+    assert result.exit_code == 0, result.output
+    images = [(tmp_path / f"p{k}.png").read_bytes() for k in (1, 2, 3)]
+    assert len(set(images)) == 3
+    alone = run("pose", "--model", "human", "--body", "random", "--seed", "2", "--size",
+                "64x96", tmp_path / "alone.png")
+    assert alone.exit_code == 0, alone.output
+    assert (tmp_path / "alone.png").read_bytes() == images[1]

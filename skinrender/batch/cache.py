@@ -32,7 +32,10 @@ class ModelCache:
 
     def load(self, name_or_path):
         from ..loading import load_model, resolve_model
+        from ..people.spec import as_spec, is_human
 
+        if is_human(name_or_path):      # a person: known by its spec, built from no file
+            return self._human(as_spec(name_or_path))
         path = resolve_model(name_or_path).resolve()
         key = str(path)
         kept = self._models.get(key)
@@ -47,6 +50,21 @@ class ModelCache:
         while len(self._models) > self.size:
             self._models.popitem(last=False)
         return model
+
+
+    def _human(self, spec):
+        """A person by its spec (its data is loaded once a process, :mod:`..people.data`)."""
+        from ..loading import load_model
+
+        kept = self._models.get(spec)
+        if kept is None:
+            kept = (load_model(spec), None)
+            self.loads += 1
+        self._models[spec] = kept
+        self._models.move_to_end(spec)
+        while len(self._models) > self.size:
+            self._models.popitem(last=False)
+        return kept[0]
 
 
 def read_signature(read) -> tuple:

@@ -214,11 +214,12 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
 
 
 def model_path(text: str, folder: Path) -> str:
-    """--model's value: a bundled model's bare name as it is (as the CLI reads it), a
-    relative path from the manifest's folder."""
+    """--model's value: a bundled model's bare name (or ``human``) as it is (as the CLI
+    reads it), a relative path from the manifest's folder."""
     from ..loading import bundled_models
+    from ..people.spec import is_human
 
-    if os.sep not in text and "/" not in text and text in bundled_models():
+    if is_human(text) or (os.sep not in text and "/" not in text and text in bundled_models()):
         return text
     return os.path.join(folder, text)
 
