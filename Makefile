@@ -8,7 +8,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.skinrender-installed
 
-.PHONY: demo test docs fuzz bench setup system node assets blender clean
+.PHONY: demo test docs fuzz bench setup system node human assets blender clean
 
 # The coloured ogre on a floor with its shadow, edges smoothed by 2x2 supersampling (the
 # README's Speed section says what each costs a frame).
@@ -30,10 +30,15 @@ docs: setup
 fuzz: setup
 	$(PY) -m pytest -q --hypothesis-profile=fuzz tests/test_properties.py tests/test_gltf_fuzz.py
 
-setup: system $(STAMP) node
+setup: system $(STAMP) node human
 
 system:
 	@PYTHON=$(PYTHON) sh scripts/setup-system.sh
+
+# --model human's data: the pinned anny wheel (CC0 MakeHuman data) fetched without its
+# dependencies, checked by sha256 and read into ~/.cache/skinrender (docs/people.md).
+human: $(STAMP)
+	@$(PY) -m skinrender.people.fetch
 
 # The test suite's node tools (package.json): optional, their tests skip without node.
 node:

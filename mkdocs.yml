@@ -65,6 +65,7 @@ nav:
   - Motion from another file: motion.md
   - Models:
       - The bundled models: models.md
+      - "People: --model human": people.md
       - The model folder: formats/folder.md
       - glTF: formats/gltf.md
       - BVH motion capture: formats/bvh.md
