@@ -14,10 +14,12 @@ costs a frame on EGL and OSMesa and how far the two backends differ
 adds to a PNG frame (scripts/bench_groundtruth.py, which also runs alone), `skinrender
 batch`: 8 ogre walks (30 frames at 400x300) as one batch with --workers 2, as 8 separate
 commands, and as a batch on a local Ray; and loading BVH motion (scripts/bench_bvh.py: a
-10,000-frame, 60-joint take). Also the time of `skinrender --help`. Writes
+10,000-frame, 60-joint take); people (scripts/bench_human.py: --model human's data
+load, a new person's build, and `pose --model human` against `pose --model ogre`). Also
+the time of `skinrender --help`. Writes
 out/bench.json and prints markdown tables.
 
-    python scripts/bench.py [--quick] [--only looks|batch|bvh|groundtruth] [--json out/bench.json]
+    python scripts/bench.py [--quick] [--only looks|batch|bvh|groundtruth|human] [--json out/bench.json]
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ import skinrender  # noqa: E402,F401  (sets one BLAS thread before numpy loads)
 import bench_bvh  # noqa: E402  (beside this script)
 import bench_gltf  # noqa: E402
 import bench_groundtruth  # noqa: E402
+import bench_human  # noqa: E402
 import bench_retarget  # noqa: E402
 from bench_batch import batch_runs, batch_table  # noqa: E402
 from bench_common import FPS, SIZE, best_time, machine, timed_process  # noqa: E402,F401
@@ -250,11 +253,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=str(ROOT / "out" / "bench.json"))
     parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
-    parser.add_argument("--only", choices=["looks", "batch", "bvh", "groundtruth"],
+    parser.add_argument("--only", choices=["looks", "batch", "bvh", "groundtruth", "human"],
                         help="only the looks' costs (scripts/bench_looks.py), only the "
                              "batch rows (skinrender batch against separate runs), only "
                              "BVH loading (scripts/bench_bvh.py), or only the ground "
-                             "truth's (scripts/bench_groundtruth.py)")
+                             "truth's (scripts/bench_groundtruth.py), or only the people's "
+                             "(scripts/bench_human.py)")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -279,6 +283,10 @@ def main() -> None:
     if args.only == "bvh":
         with tempfile.TemporaryDirectory() as tmp:
             print(bench_bvh.table(bench_bvh.numbers(Path(tmp), 3 if args.quick else 5)))
+        return
+    if args.only == "human":
+        with tempfile.TemporaryDirectory() as tmp:
+            print(bench_human.table(bench_human.numbers(Path(tmp), args.quick)))
         return
     if args.only == "groundtruth":
         print(bench_groundtruth.table(bench_groundtruth.numbers(15 if args.quick else 30)))
@@ -307,6 +315,8 @@ def main() -> None:
         results["gltf"] = bench_gltf.numbers(Path(tmp), repeat, timed_process, args.quick)
         print("benchmarking BVH loading ...", file=sys.stderr)
         results["bvh"] = bench_bvh.numbers(Path(tmp), 3 if args.quick else 5)
+        print("benchmarking people (--model human) ...", file=sys.stderr)
+        results["human"] = bench_human.numbers(Path(tmp), args.quick)
         print("benchmarking retargeting ...", file=sys.stderr)
         results["retarget"] = bench_retarget.numbers(args.quick)
         print("benchmarking many-colour GIFs ...", file=sys.stderr)
@@ -331,6 +341,8 @@ def main() -> None:
     print(colour_table(results["colour_gif"]))
     print()
     print(bench_bvh.table(results["bvh"]))
+    print()
+    print(bench_human.table(results["human"]))
     print()
     print(bench_groundtruth.table(results["groundtruth"]))
     if "looks" in results:

@@ -81,11 +81,16 @@ def coefficients(data: HumanData, body: dict) -> np.ndarray:
 
 def rest_vertices(data: HumanData, body: dict) -> np.ndarray:
     """(V, 3) the rest mesh: template + sum_k c_k T_k over the targets that weigh (at
-    most 92 of the 348: two anchors a variable)."""
+    most 92 of the 348: two anchors a variable). One target at a time, straight from the
+    memory-mapped rows (a loop over targets, not vertices: gathering the rows into one
+    array first would copy 40 MB a body)."""
     c = coefficients(data, body)
-    active = np.flatnonzero(c != 0)
-    offsets = np.tensordot(c[active], data.targets[active], axes=1)
-    return data.template + offsets
+    vertices = data.template.copy()
+    scaled = np.empty_like(vertices)
+    for k in np.flatnonzero(c):
+        np.multiply(data.targets[k], c[k], out=scaled)
+        vertices += scaled
+    return vertices
 
 
 def joint_heads(rig: RigData, vertices: np.ndarray) -> np.ndarray:
