@@ -289,3 +289,42 @@ def test_a_batch_of_people_is_each_its_own_and_as_the_command_makes_it(tmp_path)
                 "64x96", tmp_path / "alone.png")
     assert alone.exit_code == 0, alone.output
     assert (tmp_path / "alone.png").read_bytes() == images[1]
+
+
+@pytest.mark.slow
+def test_three_js_plays_the_exported_person_as_skinrender_does(tmp_path):
+    """The person with Bandai Namco's run baked in: three.js's GLTFLoader puts every
+    vertex of at most 4 influences where skinrender does (within 1e-5 of the body's
+    size), at rest and mid-run. three.js reads only JOINTS_0/WEIGHTS_0 (the specification
+    allows it), so a vertex with 5 to 8 loses its smallest there: within 1 cm."""
+    import shutil
+
+    from skinrender.loading import load_model
+
+    from .export_helpers import posed_frames
+
+    node, take = shutil.which("node"), CORPUS / "bvh" / "bandai1_run_normal_001.bvh"
+    if node is None or not (ROOT / "node_modules" / "three" / "package.json").exists():
+        pytest.skip("node or three.js is not installed (make setup)")
+    if not take.exists():
+        pytest.skip("../shared/corpus is not here")
+    out = tmp_path / "runner.glb"
+    result = run("export", "--model", "human", "--body", "random", "--seed", "3", "--rig",
+                 "mixamo", "--motion", take, out)
+    assert result.exit_code == 0, result.output
+    times = [0.0, 0.25, 0.5]
+    three = subprocess.run([node, str(ROOT / "scripts" / "threejs-pose.mjs"), "--unit-rotations",
+                            str(out), f"0:{','.join(map(str, times))}"],
+                           capture_output=True, text=True, timeout=300)
+    assert three.returncode == 0, three.stderr
+    poses = json.loads(three.stdout)["poses"]
+    back = load_model(out)
+    ours = posed_frames(back, back.clips[0], times)
+    size = float(np.ptp(ours[0], axis=0).max())
+    four = (back.parts[0].weights[:, 4:] == 0).all(axis=1)
+    assert 0.5 < four.mean() < 1
+    for k, pose in enumerate(poses):
+        theirs = np.concatenate([np.reshape(part, (-1, 3)) for part in pose["parts"]])
+        assert np.abs(theirs - ours[k])[four].max() < 1e-5 * size, pose["time"]
+        assert np.abs(theirs - ours[k]).max() < 0.01, pose["time"]
+    assert np.abs(ours[1] - ours[0]).max() > 0.05      # it moves
