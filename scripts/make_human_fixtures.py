@@ -7,7 +7,8 @@ Run it in an environment with torch and anny==0.6.2 (never skinrender's own):
 
 For each body (six phenotype sets) and each rig it keeps, in Anny's frame (z up,
 facing -y, metres): every 7th rest vertex of ``Anny(rig=..., topology="makehuman")``,
-every bone head (the rest joints) with the bone names, the skinning weights of the kept
+every bone head (the rest joints) with the bone names (default_no_toes: Anny has no
+preset for it, so its rig file is given to Anny as a RigConfig), the skinning weights of the kept
 vertices for the cmu_mb rig, and Anny's anthropometry (height, mass, bmi) of the same
 body on its triangulated ``anny`` topology, as ``anny.anthropometry.Anthropometry``
 measures it.
@@ -23,6 +24,7 @@ import torch
 
 import anny
 from anny.anthropometry import Anthropometry
+from anny.models.model_data import RigConfig
 
 OUT = Path(__file__).resolve().parent.parent / "tests" / "fixtures" / "anny_reference.npz"
 LABELS = ("gender", "age", "muscle", "weight", "height", "proportions")
@@ -34,9 +36,16 @@ BODIES = (
     (0.8, 1.0, 0.35, 0.05, 0.75, 0.5),
     (0.123, 0.456, 0.789, 0.321, 0.654, 0.987),
 )
-# skinrender's --rig -> the rig string Anny takes for the same MakeHuman rig
-RIGS = {"default": "makehuman", "default_no_toes": "makehuman-notoes", "cmu_mb": "cmu_mb",
-        "game_engine": "game_engine", "mixamo": "mixamo"}
+# skinrender's --rig -> the rig Anny takes for the same MakeHuman rig: a preset's name, or
+# for default_no_toes (no preset of Anny's) its rig file with the default weights, as a
+# RigConfig set up as Anny sets up its makehuman preset
+STANDARD = Path(anny.__file__).parent / "data" / "mpfb2" / "rigs" / "standard"
+RIGS = {"default": "makehuman",
+        "default_no_toes": RigConfig(base_rig=STANDARD / "rig.default_no_toes.json",
+                                     weights_filename=STANDARD / "weights.default.json",
+                                     bone_orientation="blender",
+                                     root_identity_orientation=True),
+        "cmu_mb": "cmu_mb", "game_engine": "game_engine", "mixamo": "mixamo"}
 STEP = 7
 
 

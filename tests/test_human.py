@@ -90,8 +90,8 @@ def test_the_model_mesh_is_annys_rest_mesh(reference):
 
 @pytest.mark.parametrize("rig", RIGS)
 def test_rest_joints_are_annys(reference, rig):
-    """Every bone's head, by name (default_no_toes against Anny's makehuman-notoes,
-    which lacks the toe bones it keeps)."""
+    """Every bone's head, in Anny's bone order (default_no_toes, for which Anny has no
+    preset, against Anny given its rig file)."""
     from skinrender.rig import forward_kinematics
 
     names = json.loads(str(reference["bone_names"]))[rig]
@@ -101,12 +101,9 @@ def test_rest_joints_are_annys(reference, rig):
         world = forward_kinematics(sk.parents, sk.translations, sk.rotations)[:, :3, 3]
         ours = dict(zip(sk.names, to_anny(world)))
         theirs = reference[f"joints_{rig}"][b]
-        common = [n for n in names if n in ours]
-        assert len(common) == len(names)
-        error = max(np.abs(ours[n] - theirs[names.index(n)]).max() for n in common)
+        assert list(sk.names) == names
+        error = max(np.abs(ours[n] - theirs[names.index(n)]).max() for n in names)
         assert error < 1e-9, (rig, body, error)
-        if rig != "default_no_toes":
-            assert list(sk.names) == names       # Anny's bone order too
 
 
 def test_cmu_weights_are_makehumans(reference):
