@@ -150,7 +150,9 @@ def test_a_bad_body_is_a_usage_error_listing_the_keys(value, phrase):
 
 def test_body_and_rig_apply_to_the_human_only():
     result = run("info", "--model", "ogre", "--body", "age=0.3")
-    assert result.exit_code == 2 and "--body apply to --model human only" in result.output
+    assert result.exit_code == 2 and "--body applies to --model human only" in result.output
+    result = run("export", "--model", "ogre", "--seed", "3", "o.glb")
+    assert result.exit_code == 2 and "--seed applies to --model human only" in result.output
     result = run("info", "--model", "human", "--rig", "biped")
     assert result.exit_code == 2 and "'biped' is not one of" in result.output
 

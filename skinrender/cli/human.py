@@ -22,9 +22,11 @@ def human_options(f):
         seed = kwargs.get("seed") if has_seed else kwargs.pop("seed")
         if is_human(kwargs["model_name"]):
             kwargs["model_name"] = human_spec(body, rig, seed)
-        elif body is not None or rig is not None:
-            given = " and ".join(n for n, v in (("--body", body), ("--rig", rig)) if v)
-            raise click.UsageError(f"{given} apply to --model human only")
+        elif body is not None or rig is not None or (not has_seed and seed is not None):
+            given = [n for n, v in (("--body", body), ("--rig", rig),
+                                    ("--seed", None if has_seed else seed)) if v is not None]
+            verb = "applies" if len(given) == 1 else "apply"
+            raise click.UsageError(f"{' and '.join(given)} {verb} to --model human only")
         return f(*args, **kwargs)
 
     from .options import ApiType

@@ -51,6 +51,8 @@ def describe(model, where: str) -> list[str]:
         vertices, faces = np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
     used = np.unique(faces)
     kind = "glTF 2.0" if model.kind == "gltf" else "model folder"
+    if "body" in model.annotations:
+        kind = "a person: MakeHuman's body shaped by Anny's phenotypes"
     lines = [f"model     {model.name} ({where}, {kind})",
              f"vertices  {len(vertices)} ({len(used)} used by faces)",
              f"faces     {len(faces)} triangles"]

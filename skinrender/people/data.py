@@ -98,7 +98,7 @@ def load_data() -> HumanData:
                          faces=np.asarray(z["faces"]),
                          face_texcoords=np.asarray(z["face_texcoords"]),
                          target_labels=tuple(str(s) for s in z["target_labels"]),
-                         targets=z["targets"],
+                         targets=np.asarray(z["targets"]),   # a plain view of the map
                          cubes=cubes, population=population, source=str(path))
     except (OSError, KeyError, ValueError) as e:
         raise SkinrenderError(f"{path}: unreadable human body data ({e}); run "
