@@ -327,3 +327,18 @@ def test_three_js_plays_the_exported_person_as_skinrender_does(tmp_path):
         assert np.abs(theirs - ours[k])[four].max() < 1e-5 * size, pose["time"]
         assert np.abs(theirs - ours[k]).max() < 0.01, pose["time"]
     assert np.abs(ours[1] - ours[0]).max() > 0.05      # it moves
+
+
+def test_a_cmu_take_matches_the_default_rig_by_name():
+    """cmu_mb has CMU's BVH names: every joint of a CMU take that the rig has pairs with
+    its namesake (the rests differ, so the take is retargeted)."""
+    take = CORPUS / "bvh" / "cmu_01_01_mb.bvh"
+    if not take.exists():
+        pytest.skip("../shared/corpus is not here")
+    result = run("info", "--model", "human", "--motion", take)
+    assert result.exit_code == 0, result.output
+    pairs = [line for line in result.output.splitlines() if line.startswith("  ") and " <- " in line]
+    assert len(pairs) == 29 and all("(exact" in line for line in pairs)
+    for line in pairs:
+        ours, theirs = line.split(" <- ")
+        assert ours.split()[0] == theirs.split()[0]
