@@ -29,12 +29,15 @@ def load(name_or_path: str | os.PathLike, *, body=None, rig: str | None = None,
         someone = skinrender.load("human", body="random", seed=3)
     """
     from ..loading import load_model
-    from ..people.spec import human_spec, is_human
+    from ..people import spec
+    from .errors import OptionError
 
-    if is_human(name_or_path) and (body is not None or rig is not None or seed is not None):
-        name_or_path = human_spec(body, rig, seed)
+    if spec.is_human(name_or_path) and (body is not None or rig is not None
+                                        or seed is not None):
+        try:
+            name_or_path = spec.human_spec(body, rig, seed)
+        except spec.OptionError as e:
+            raise OptionError(e.names, e.problem) from None
     elif body is not None or rig is not None:
-        from .errors import OptionError
-
         raise OptionError(("body", "rig"), "apply to the model 'human' only")
     return load_model(name_or_path)

@@ -8,7 +8,7 @@ import functools
 
 import click
 
-from ..people.spec import KEYS_HELP, RIGS, human_spec, is_human, parse_body
+from ..people.spec import KEYS_HELP, RIGS, OptionError, human_spec, is_human, parse_body
 
 
 def human_options(f):
@@ -29,8 +29,6 @@ def human_options(f):
             raise click.UsageError(f"{' and '.join(given)} {verb} to --model human only")
         return f(*args, **kwargs)
 
-    from .options import ApiType
-
     if not has_seed:
         command = click.option("--seed", type=click.IntRange(min=0), default=None,
                                metavar="S",
@@ -38,11 +36,19 @@ def human_options(f):
                                     "(same seed, same person).")(command)
     command = click.option("--rig", type=click.Choice(RIGS), default=None,
                            help="With --model human: MakeHuman's rig (default cmu_mb).")(command)
-    return click.option("--body", type=ApiType("KEY=VALUE,...|random", _body), default=None,
+    return click.option("--body", type=BodyType(), default=None,
                         help=f"With --model human: the person, as Anny's phenotypes {KEYS_HELP},"
                              " or 'random' (drawn with --seed).")(command)
 
 
-def _body(value):
-    parse_body(value)       # checked here, so that a bad value is a usage error at once
-    return value
+class BodyType(click.ParamType):
+    """--body's text, checked as it is read (a bad value is a usage error at once)."""
+
+    name = "KEY=VALUE,...|random"
+
+    def convert(self, value, param, ctx):
+        try:
+            parse_body(value)
+        except OptionError as e:
+            self.fail(e.problem, param, ctx)
+        return value

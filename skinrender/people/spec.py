@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..api.errors import OptionError
+from ..errors import SkinrenderError
 
 HUMAN = "human"
 PHENOTYPES = ("gender", "age", "muscle", "weight", "height", "proportions")
@@ -20,6 +20,16 @@ RIGS = ("default", "default_no_toes", "game_engine", "cmu_mb", "mixamo")
 DEFAULT_RIG = "cmu_mb"
 RANDOM = "random"
 KEYS_HELP = ", ".join(PHENOTYPES) + " (each 0 to 1, default 0.5)"
+
+
+class OptionError(SkinrenderError):
+    """A value --body, --rig or --seed does not take: ``names`` (the options at fault)
+    and ``problem``, as :class:`..api.errors.OptionError` has them (the API raises that
+    one with them, the CLI a usage error)."""
+
+    def __init__(self, names: str, problem: str):
+        self.names, self.problem = (names,), problem
+        super().__init__(f"{names}: {problem}")
 
 
 @dataclass(frozen=True)
