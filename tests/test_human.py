@@ -342,3 +342,19 @@ def test_a_cmu_take_matches_the_default_rig_by_name():
     for line in pairs:
         ours, theirs = line.split(" <- ")
         assert ours.split()[0] == theirs.split()[0]
+
+
+@pytest.mark.slow
+def test_jobs_2_gives_the_bytes_of_jobs_1(tmp_path):
+    take = CORPUS / "bvh" / "bandai1_run_normal_001.bvh"
+    if not take.exists():
+        pytest.skip("../shared/corpus is not here")
+    gifs = []
+    for jobs in (1, 2):
+        out = tmp_path / f"run{jobs}.gif"
+        result = run_process("play", "--model", "human", "--body", "random", "--seed", "5",
+                             "--motion", take, "--frames", "3", "--size", "64x64", "--jobs",
+                             jobs, out, cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+        gifs.append(out.read_bytes())
+    assert gifs[0] == gifs[1]
