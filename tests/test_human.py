@@ -358,3 +358,49 @@ def test_jobs_2_gives_the_bytes_of_jobs_1(tmp_path):
         assert result.returncode == 0, result.stderr
         gifs.append(out.read_bytes())
     assert gifs[0] == gifs[1]
+
+
+def test_makehuman_readers_name_the_file_and_the_place():
+    import gzip
+
+    from skinrender.errors import FormatError
+    from skinrender.formats import makehuman
+
+    index, offsets = makehuman.read_target(gzip.compress(b"3 0 .5 -.25\n7 1 2 3\n"), "t", 8)
+    assert index.tolist() == [3, 7] and offsets[0].tolist() == [0, 0.5, -0.25]
+    for data, where in ((b"3 0 .5\n", "t:1: expected 'index dx dy dz'"),
+                        (b"1 0 0 0\n9 0 0 0\n", "t:2: vertex 9 is not one of"),
+                        (b"1 0 x 0\n", "t: not a number")):
+        with pytest.raises(FormatError, match="^" + where):
+            makehuman.read_target(gzip.compress(data), "t", 8)
+    with pytest.raises(FormatError, match="^t: not a gzipped"):
+        makehuman.read_target(b"plain", "t", 8)
+    rig = b'{"a": {"parent": "", "head": {"strategy": "VERTEX", "vertex_index": 0}},' \
+          b' "b": {"parent": "a", "head": {"strategy": "SPIN"}}}'
+    with pytest.raises(FormatError, match="^r: /b/head: unknown head placement 'SPIN'"):
+        makehuman.read_rig(rig, "r")
+    with pytest.raises(FormatError, match="^r: /a/parent: parent 'z'"):
+        makehuman.read_rig(b'{"a": {"parent": "z"}}', "r")
+    with pytest.raises(FormatError, match="^w: /weights/a: a vertex index"):
+        makehuman.read_weights(b'{"weights": {"a": [[9, 1.0]]}}', "w", 8)
+    with pytest.raises(FormatError, match="^o:2: a face has 3 or 4 corners"):
+        makehuman.read_base_obj(b"v 0 0 0\nf 1/1 1/1\n", "o")
+
+
+def test_a_torch_zip_is_read_without_running_its_pickle():
+    import io
+    import pickle
+    import zipfile
+
+    from skinrender.errors import FormatError
+    from skinrender.people.torchzip import read_state_dict
+
+    class Evil:
+        def __reduce__(self):
+            return (os.system, ("echo pwned",))
+
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as z:
+        z.writestr("x/data.pkl", pickle.dumps({"m": {"k": Evil()}}))
+    with pytest.raises(FormatError, match="is not part of a state dict"):
+        read_state_dict(buffer.getvalue(), "evil.pth")
