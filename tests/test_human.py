@@ -132,8 +132,8 @@ def test_measures_are_annys(reference):
         entry = load_human(body).annotations["body"]
         height, mass, bmi = reference["anthropometry"][b]
         assert entry["stature"] == pytest.approx(height, abs=1e-5)
-        assert entry["mass"] == pytest.approx(mass, rel=2e-3)
-        assert entry["bmi"] == pytest.approx(bmi, rel=2e-3)
+        assert entry["mass"] == pytest.approx(mass, rel=1e-3)
+        assert entry["bmi"] == pytest.approx(bmi, rel=1e-3)
 
 
 @pytest.mark.parametrize("value, phrase", [
