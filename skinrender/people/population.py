@@ -7,8 +7,8 @@ linear table (0 years -> 0, 1 -> 0.05, 4 -> 0.215, 11 -> 0.415, 16 -> 0.67, 18 -
 64 -> 0.83, 110 -> 1); a gender uniform over 0 to 1; then height, weight, muscle and
 proportions each from a Beta distribution whose two parameters are interpolated over
 age anchors from the table of boys (gender <= 0.5) or girls. Every draw comes from a
-generator of its own (:mod:`..variation.seeds`), so a seed gives the same person in any
-process.
+generator of its own (numpy's SeedSequence of the seed and what is drawn, as
+:mod:`..variation.seeds` makes them), so a seed gives the same person in any process.
 """
 
 from __future__ import annotations
@@ -16,7 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..srgb import linear_rgba
-from ..variation.seeds import BODY, SKIN, generator
+
+# The second word of their SeedSequences, beside variation.seeds' 1 to 3 (fixed forever:
+# changing one changes every person a seed has drawn)
+BODY, SKIN = 4, 5
 
 AGE_YEARS = (0.0, 90.0)
 # The Monk Skin Tone Scale's ten tones (sRGB; Google, Ellis Monk, CC BY 4.0): a drawn
@@ -24,6 +27,12 @@ AGE_YEARS = (0.0, 90.0)
 SKIN_TONES = ("#f6ede4", "#f3e7db", "#f7ead0", "#eadaba", "#d7bd96",
               "#a07e56", "#825c43", "#604134", "#3a312a", "#292420")
 DEFAULT_TONE = 4.0      # the scale's fifth tone, the one skin of a body not drawn
+
+
+def generator(seed: int, what: int) -> np.random.Generator:
+    """The generator of one draw, as :func:`..variation.seeds.generator` makes them:
+    numpy's SeedSequence of (seed, what, 0, 0)."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence([int(seed), what, 0, 0])))
 
 
 def interpolate(x: float, anchors: np.ndarray, values: np.ndarray, extrapolate: bool) -> float:

@@ -109,9 +109,9 @@ def human_spec(body=None, rig=None, seed=None) -> HumanSpec:
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
         raise OptionError("seed", f"a seed is a whole number >= 0, not {seed!r}")
     if parsed == RANDOM:
-        if seed is None:
-            from ..variation.seeds import draw_seed
+        if seed is None:        # as variation.seeds.draw_seed: exact in every JSON reader
+            import secrets
 
-            seed = draw_seed()
+            seed = secrets.randbelow(2 ** 53)
         return HumanSpec(body=None, rig=rig, seed=seed)
     return HumanSpec(body=tuple(parsed.items()), rig=rig, seed=seed)

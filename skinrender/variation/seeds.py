@@ -11,7 +11,8 @@ import numpy as np
 # What is drawn: the second word of every SeedSequence (fixed forever: changing one
 # changes every dataset made with a seed).
 VIEWS, BACKGROUND, LIGHT = 1, 2, 3
-BODY, SKIN = 4, 5        # --model human --body random: the person, their skin tone
+# 4 and 5 are --model human's (the person, their skin tone: people/population.py, which
+# makes its generators as generator() does without importing this package's renderers)
 SEED_LIMIT = 2 ** 53       # a drawn seed stays exact in every JSON reader
 
 
