@@ -404,3 +404,18 @@ def test_a_torch_zip_is_read_without_running_its_pickle():
         z.writestr("x/data.pkl", pickle.dumps({"m": {"k": Evil()}}))
     with pytest.raises(FormatError, match="is not part of a state dict"):
         read_state_dict(buffer.getvalue(), "evil.pth")
+
+
+def test_makehumans_own_rig_takes_motion_through_its_convention():
+    """--rig default has MakeHuman's names (root, upperleg01.L, ...): the MakeHuman
+    convention gives them their roles, so a CMU take retargets onto it as onto cmu_mb."""
+    take = CORPUS / "bvh" / "cmu_01_01_mb.bvh"
+    if not take.exists():
+        pytest.skip("../shared/corpus is not here")
+    result = run("info", "--model", "human", "--rig", "default", "--motion", take)
+    assert result.exit_code == 0, result.output
+    assert "onto human (MakeHuman): retargeted" in result.output
+    pairs = {line.split(" <- ")[0].strip(): line.split(" <- ")[1].split()[0]
+             for line in result.output.splitlines() if line.startswith("  ") and " <- " in line}
+    assert pairs["root"] == "Hips" and pairs["upperleg01.L"] == "LeftUpLeg"
+    assert pairs["lowerarm01.R"] == "RightForeArm" and pairs["head"] == "Head"

@@ -10,7 +10,8 @@ Names are compared by :func:`.names.key` (case, separators, namespaces and tool 
 such as ``mixamorig:`` or ``DEF-`` ignored). Sources: the corpus files themselves (CMU's
 MotionBuilder, Daz and 3ds Max conversions by cgspeed, Bandai Namco's dataset, KayKit),
 the VRM 1.0 humanoid specification (VRMC_vrm humanoid.humanBones), SMPL's 24 joint names
-(both spellings in use), Mixamo's, Rigify's and Unreal Engine's mannequin skeletons.
+(both spellings in use), Mixamo's, Rigify's and Unreal Engine's mannequin skeletons, and
+MakeHuman's default rig (the wheel's rig.default.json, see docs/people.md).
 """
 
 # Central roles from the hips up, then the roles of each side, from the body outwards.
@@ -166,6 +167,23 @@ CONVENTIONS = {
                   "lowerarm_twist_01_{l}", "thigh_twist_01_{l}", "calf_twist_01_{l}",
                   "ik_foot_root", "ik_hand_root", "thumb_01_{l}", "index_01_{l}",
                   "ring_01_{l}", "pinky_01_{l}"],
+    },
+    "makehuman": {
+        # MakeHuman's default rig (--model human --rig default): five spine bones from the
+        # pelvis up, every limb bone split in two (the second of each not given a role).
+        "title": "MakeHuman",
+        "hips": ["root"], "spine": ["spine04"], "chest": ["spine02"],
+        "upper_chest": ["spine01"], "neck": ["neck01"], "upper_neck": ["neck02"],
+        "head": ["head"],
+        "shoulder": ["clavicle.{L}"], "upper_arm": ["upperarm01.{L}"],
+        "forearm": ["lowerarm01.{L}"], "hand": ["wrist.{L}"],
+        "thigh": ["upperleg01.{L}"], "shin": ["lowerleg01.{L}"], "foot": ["foot.{L}"],
+        "toe": ["toe1-1.{L}"], "fingers": ["finger3-1.{L}"],
+        "other": ["spine05", "spine03", "neck03", "pelvis.{L}", "shoulder01.{L}",
+                  "upperarm02.{L}", "lowerarm02.{L}", "upperleg02.{L}", "lowerleg02.{L}",
+                  "eye.{L}", "jaw", "metacarpal1.{L}", "metacarpal2.{L}", "metacarpal3.{L}",
+                  "metacarpal4.{L}", "finger1-1.{L}", "finger2-1.{L}", "finger4-1.{L}",
+                  "finger5-1.{L}"],
     },
     "biped": {
         "title": "3ds Max Biped",
