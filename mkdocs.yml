@@ -68,6 +68,7 @@ nav:
       - Cameras and crowds: scene-cameras-and-crowds.md
   - Models:
       - The bundled models: models.md
+      - "People: --model human": people.md
       - The model folder: formats/folder.md
       - glTF: formats/gltf.md
       - BVH motion capture: formats/bvh.md

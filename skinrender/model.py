@@ -235,6 +235,8 @@ class Model:
     :func:`.files.read_bytes` (() for a model built in code). No output may overwrite one.
     body: the parametric body it was built from (a :class:`.people.body.Body`), so that
     a motion's shape and gender can rebuild it; None for any other model.
+    annotations: entries the model adds to the top of a dataset's annotations (a human's
+    ``body``: its shape parameters and measures), JSON values.
     """
 
     skeleton: Skeleton
@@ -250,6 +252,7 @@ class Model:
     end_sites: tuple = ()
     inputs: tuple = ()
     body: object = None
+    annotations: dict = field(default_factory=dict)
 
     @property
     def joints(self) -> np.ndarray:

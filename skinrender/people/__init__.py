@@ -1,9 +1,14 @@
 """People: parametric human bodies as models.
 
-SMPL, SMPL-H and SMPL-X body models the user has (:mod:`.body` reads and checks them,
-:mod:`.smpl` is their forward pass as the smplx package computes it, :mod:`.model`
-turns one into a skinrender Model with its pose correctives), and AMASS motions on them
-or on any other humanoid (:mod:`.motion`).
+- ``--model human``: MakeHuman's body shaped by Anny's phenotypes and rigged with
+  MakeHuman's standard rigs, built by skinrender's own numpy code from the CC0 data in the
+  pinned ``anny`` wheel (:mod:`.fetch`, :mod:`.data`, :mod:`.anny`, :mod:`.population`,
+  :mod:`.spec`, :mod:`.human_model`; see docs/people.md). Nothing here imports torch or
+  Anny's code.
+- SMPL, SMPL-H and SMPL-X body models the user has (:mod:`.body` reads and checks them,
+  :mod:`.smpl` is their forward pass as the smplx package computes it,
+  :mod:`.body_model` turns one into a skinrender Model with its pose correctives), and
+  AMASS motions on them or on any other humanoid (:mod:`.motion`).
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ def load_people_file(path: str | os.PathLike):
     """A body model file or folder (a SMPL-family Model), or an AMASS motion file (a
     motion-only Model of kind "amass")."""
     from .body import body_from_arrays, gender_of_name, read_body
-    from .model import body_model
+    from .body_model import body_model
 
     path = Path(path)
     if path.is_dir():

@@ -141,7 +141,7 @@ def motion_on_body(model: Model, clip: AmassClip, amass_source: Model):
     and of its gender where the model came from a folder of genders, unless the user
     chose the betas; the source Model, that body with the clip on its nodes)."""
     from .body import read_body
-    from .model import body_model
+    from .body_model import body_model
 
     from ..files import recording
 
