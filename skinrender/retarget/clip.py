@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..animation import LocalPose
-from ..quaternions import matrix_to_quaternion, quaternion_to_matrix, slerp
+from ..quaternions import axis_angle_to_quaternion, matrix_to_quaternion, \
+    quaternion_to_matrix, slerp
 from ..rig import compose, local_transforms, world_transforms
 from .body import rotation_part, smallest_rotation, unit
 from .legs import FootLock, lock_feet
@@ -91,7 +92,42 @@ def driven_rotations(plan: Plan, world: np.ndarray) -> np.ndarray:
                     matrix_to_quaternion(delta[:, plan.chain_b]), plan.chain_w)
     chain = quaternion_to_matrix(between) @ plan.chain_aligned
     chain = straighten_torso(plan, world, direct[:, plan.hips_column], chain)
+    if len(plan.shoulders):
+        chain = twist_to_shoulders(plan, world, direct[:, plan.hips_column], chain)
+        chain = straighten_torso(plan, world, direct[:, plan.hips_column], chain)
     return np.concatenate([direct, chain], axis=1)
+
+
+def twist_to_shoulders(plan: Plan, world: np.ndarray, hips: np.ndarray,
+                       chain: np.ndarray) -> np.ndarray:
+    """The chain's (F, M2, 3, 3) rotations twisted about the source's hips-to-head line so
+    that, seen along it, the shoulder line each joint carries turns evenly from where the
+    hips (``hips``: (F, 3, 3) their world rotations) carry it to the source's own (its
+    upper arms' positions): joint i of M2 by (i + 1) / M2 of the way. A take may put the
+    torso's twist in its clavicles rather than its chest (Bandai Namco's do, by 90
+    degrees): the shoulders' positions say where the chest faces, whatever its joint
+    says."""
+    axis = unit(world[:, plan.head, :3, 3] - world[:, plan.hips, :3, 3])          # (F, 3)
+    wanted = world[:, plan.shoulders[0], :3, 3] - world[:, plan.shoulders[1], :3, 3]
+    base = hips @ plan.shoulder_vectors[0]                                       # (F, 3)
+    carried = np.einsum("fmij,mj->fmi", chain, plan.shoulder_vectors[1:])        # (F, M2, 3)
+    total = turn_about(axis, base, wanted)                                       # (F,)
+    now = turn_about(axis[:, None], base[:, None], carried)                      # (F, M2)
+    shares = np.arange(1, chain.shape[1] + 1) / chain.shape[1]
+    error = np.angle(np.exp(1j * (total[:, None] * shares - now)))               # (-pi, pi]
+    turns = quaternion_to_matrix(axis_angle_to_quaternion(
+        np.broadcast_to(axis[:, None], chain.shape[:2] + (3,)), error))
+    return turns @ chain
+
+
+def turn_about(axis: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(...) the signed angle (radians) from (..., 3) a to b about unit (..., 3) axis, both
+    seen along it (0 where either lies along the axis)."""
+    flat = [v - np.sum(v * axis, axis=-1, keepdims=True) * axis for v in (a, b)]
+    sine = np.sum(np.cross(flat[0], flat[1]) * axis, axis=-1)
+    cosine = np.sum(flat[0] * flat[1], axis=-1)
+    seen = np.minimum(*(np.linalg.norm(v, axis=-1) for v in flat)) > 1e-12
+    return np.where(seen, np.arctan2(sine, cosine), 0.0)
 
 
 def straighten_torso(plan: Plan, world: np.ndarray, hips: np.ndarray,
@@ -131,8 +167,11 @@ def retarget_pose(plan: Plan, skeleton, times: np.ndarray) -> LocalPose:
                                 (frames, len(level.nodes), 4, 4)).copy()
         if len(level.driven):
             nodes = level.nodes[level.driven]
-            turn = np.swapaxes(rotation_part(parent[:, level.driven, :3, :3]), -1, -2)
-            rotations[:, nodes] = matrix_to_quaternion(turn @ rotations_w[:, level.columns])
+            parent_rotation = rotation_part(parent[:, level.driven, :3, :3])
+            wanted = swing_only(plan, skeleton, rotations_w[:, level.columns], level.columns,
+                                nodes, parent_rotation)
+            turn = np.swapaxes(parent_rotation, -1, -2)
+            rotations[:, nodes] = matrix_to_quaternion(turn @ wanted)
             if level.hips >= 0:
                 back = np.linalg.inv(parent[:, level.hips])
                 translations[:, level.nodes[level.hips]] = \
@@ -144,6 +183,26 @@ def retarget_pose(plan: Plan, skeleton, times: np.ndarray) -> LocalPose:
     animated[plan.direct] = True
     animated[plan.chain] = True
     return LocalPose(translations, rotations, np.ascontiguousarray(scales), animated)
+
+
+def swing_only(plan: Plan, skeleton, wanted: np.ndarray, columns: np.ndarray,
+               nodes: np.ndarray, parent: np.ndarray) -> np.ndarray:
+    """(F, d, 3, 3) world rotations of a level's driven ``nodes``: ``wanted`` as it is,
+    but for the joints of plan.swing (a clavicle), which follow their parent's world
+    rotation (``parent``, (F, d, 3, 3)) from their rest and then turn by the smallest
+    rotation that points their bone where ``wanted`` points it: the same bone direction,
+    no twist of their own."""
+    picked = np.flatnonzero(np.isin(columns, plan.swing))
+    if not len(picked):
+        return wanted
+    bones = plan.swing_bones[np.searchsorted(plan.swing, columns[picked])]      # (w, 3)
+    rest = rotation_part(skeleton.rest_local[nodes[picked], :3, :3])            # (w, 3, 3)
+    follow = parent[:, picked] @ rest                                          # (F, w, 3, 3)
+    turn = smallest_rotation(np.einsum("fwij,wj->fwi", follow, bones),
+                             np.einsum("fwij,wj->fwi", wanted[:, picked], bones))
+    out = wanted.copy()
+    out[:, picked] = turn @ follow
+    return out
 
 
 def on_the_ground(plan: Plan, skeleton, joints: np.ndarray, feet: FootLock | None = None):

@@ -26,7 +26,7 @@ orientation from its rest, and A_j = Q_j · G · R_m0 the model's aligned rest:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,6 +38,11 @@ from .hinges import model_axes, source_axes
 from .matching import JointMatch, is_descendant
 
 GROUND_KEYS = 600        # the model's lowest point is looked for at this many instants
+# Joints that take only the swing of their source's turn (their bone's direction), not its
+# twist about the bone: a clavicle's twist carries no motion a skin shows, and a take may
+# put half a turn there that the upper arm undoes (Bandai Namco's runs do), which would
+# fold the skin of a shoulder that follows its bones.
+SWING_ROLES = ("left_shoulder", "right_shoulder")
 TIP_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot", "left_fingers",
              "right_fingers")
 
@@ -73,7 +78,13 @@ class Plan:
     the travel and the hips-to-head line); target_hips: the model's hips node, hips_column
     its column in direct. scale: the legs' length ratio, model over source; origin: (3,)
     the model's hips are at origin + scale · the source's hips (world). levels: the
-    model's hierarchy (see :class:`Level`).
+    model's hierarchy (see :class:`Level`). swing: (W,) positions in direct of the joints
+    that take their turn's swing alone (SWING_ROLES), swing_bones: (W, 3) their bones in
+    their rest frames (unit), the direction the swing turns. shoulders: (2,) the source's
+    left and right upper arms (empty where either is unmatched), shoulder_vectors: (M2 + 1,
+    3) the model's right-to-left upper arm line at rest in the rest frame of the hips and
+    of each chain joint: the torso's twist follows the source's shoulder line, not its
+    chest joint's turn.
     """
 
     source: Skeleton
@@ -97,6 +108,10 @@ class Plan:
     scale: float
     origin: np.ndarray
     levels: tuple[Level, ...]
+    swing: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    swing_bones: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    shoulders: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    shoulder_vectors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
@@ -131,6 +146,8 @@ def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
     drivers = np.array(drivers, dtype=np.int64)
     chain_nodes = np.array(chain_t[1:-1], dtype=np.int64)
     scale, origin = travel(match, t_pos, s_pos)
+    swing, swing_bones = swing_joints(match, direct, sources, target, source, t_pos, t_rot)
+    shoulders, shoulder_vectors = shoulder_line(match, hips.target, chain_nodes, t_pos, t_rot)
     return Plan(
         source=source, clip=clip, drivers=drivers,
         rest_inverse=np.swapaxes(s_rot[drivers], -1, -2),
@@ -147,7 +164,39 @@ def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
         hips=hips.source, head=head.source, target_hips=hips.target,
         hips_column=int(np.searchsorted(direct, hips.target)),
         scale=scale, origin=origin,
-        levels=levels(target, direct, chain_nodes, hips.target))
+        levels=levels(target, direct, chain_nodes, hips.target),
+        swing=swing, swing_bones=swing_bones, shoulders=shoulders,
+        shoulder_vectors=shoulder_vectors)
+
+
+def shoulder_line(match, hips: int, chain_nodes, t_pos, t_rot):
+    """(2,) the source's left and right upper arms and (M2 + 1, 3) the model's line
+    between its own at rest in the rest frames of the hips and of each chain joint;
+    empty where the arms or the chain are missing."""
+    left, right = match.role_pair("left_upper_arm"), match.role_pair("right_upper_arm")
+    if left is None or right is None or not len(chain_nodes):
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 3))
+    line = t_pos[left.target] - t_pos[right.target]
+    frames = t_rot[[hips, *chain_nodes.tolist()]]
+    return (np.array([left.source, right.source], dtype=np.int64),
+            np.einsum("nji,j->ni", frames, line))
+
+
+def swing_joints(match, direct, sources, target, source, t_pos, t_rot):
+    """(W,) the positions in ``direct`` of the joints of SWING_ROLES with a matched child,
+    and (W, 3) each one's bone to that child in its rest frame (unit)."""
+    roles = {p.target: p.role for p in match.pairs}
+    columns, bones = [], []
+    for k, node in enumerate(direct.tolist()):
+        child = matched_child(node, sources, target, source) \
+            if roles.get(node) in SWING_ROLES else None
+        if child is None:
+            continue
+        bone = t_rot[node].T @ (t_pos[child] - t_pos[node])
+        if np.linalg.norm(bone) > 1e-9 * extent(t_pos):
+            columns.append(k)
+            bones.append(unit(bone))
+    return np.array(columns, dtype=np.int64), np.array(bones, dtype=np.float64).reshape(-1, 3)
 
 
 LEFT_RIGHT = ("thigh", "upper_arm", "shin", "foot")    # what tells left from right
