@@ -117,7 +117,9 @@ class Frame:
     the next (previous) frame of the view, (du right, dv down) in pixels, 0 where no
     surface; normals: (H, W, 3) float32 unit shading normals in the camera's OpenCV axes,
     turned towards the camera, 0 where no surface; parts: (H, W) uint8 (uint16 above 255
-    parts) 0 where no surface, else 1 + the part. variation: in a run that draws at
+    parts) 0 where no surface, else 1 + the part; covered: (H, W) bool, the pixels where
+    the surface pass saw the model (the mask's), with a flow format that marks where the
+    flow is defined (``flow_format="kitti"`` or ``"flo"``). variation: in a run that draws at
     random, where this frame's camera looked from, its background image and its key
     light (``azimuth``, ``elevation``, ``background``, ``light``). info: what the
     render's frames share (``RenderInfo``).
@@ -138,6 +140,7 @@ class Frame:
     flow_backward: np.ndarray | None = None
     normals: np.ndarray | None = None
     parts: np.ndarray | None = None
+    covered: np.ndarray | None = None
     variation: dict | None = None
     info: RenderInfo | None = None
 

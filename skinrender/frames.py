@@ -36,7 +36,8 @@ class Extras:
     ``annotations``, the joints, whether each is visible, and the model's bounds;
     ``flow`` (forward and backward), ``normals`` and ``parts`` (a
     :class:`..groundtruth.parts.PartLabels`, or None), from the triangle pass
-    (:mod:`.groundtruth`)."""
+    (:mod:`.groundtruth`); ``covered``, where the surface pass saw the model (a flow file
+    format that marks the pixels where the flow is defined needs it)."""
 
     depth: bool = False
     mask: bool = False
@@ -44,6 +45,7 @@ class Extras:
     flow: bool = False
     normals: bool = False
     parts: object = None
+    covered: bool = False
 
     @property
     def ground_truth(self) -> bool:
@@ -169,7 +171,7 @@ def ground_truth(model, renderer, extras: Extras):
     from .groundtruth.files import GroundTruth
 
     return GroundTruth(model, renderer, flow=extras.flow, normals=extras.normals,
-                       parts=extras.parts)
+                       parts=extras.parts, covered=extras.covered)
 
 
 def vary(renderer, variation, frame: int, view: int, camera_pose, camera) -> dict | None:
@@ -205,7 +207,8 @@ def _with_truth(frame: Frame, truth, parts, window, camera) -> Frame:
     computed = truth.compute(parts, frame.camera.pose, previous, following)
     return dataclasses.replace(frame, flow_forward=computed.flow_forward,
                                flow_backward=computed.flow_backward,
-                               normals=computed.normals, parts=computed.parts)
+                               normals=computed.normals, parts=computed.parts,
+                               covered=computed.covered)
 
 
 def shot_floor(shot: Shot, poser: Poser, cameras: list[CameraPath]) -> Floor:

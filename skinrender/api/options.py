@@ -16,13 +16,15 @@ from dataclasses import dataclass, fields, replace
 from fractions import Fraction
 
 from .errors import OptionError
-from .values import (BACKENDS, CAMERAS, LIGHTS, MATERIALS, MAX_CYCLES, MAX_RENDER_SIZE,
-                     MAX_SIZE, MAX_VIDEO_FPS, MAX_VIEWS, METHODS, MIN_FPS, REST,
+from .values import (BACKENDS, CAMERAS, DEPTH_FORMATS, FLOW_FORMATS, LIGHTS, MATERIALS, MAX_CYCLES, MAX_RENDER_SIZE,
+                     MAX_SIZE, MAX_VIDEO_FPS, MAX_VIEWS, METHODS, MIN_FPS,
+                     NORMALS_FORMATS, REST,
                      SSAA_FACTORS, UP_AXES, _is_int, check_ssaa, fps_text, ntsc_rate,
                      parse_choice, parse_flag, parse_float, parse_fps, parse_int,
                      parse_size, parse_view, parse_views)
 
-__all__ = ["OptionError", "RenderOptions", "BACKENDS", "CAMERAS", "LIGHTS", "MATERIALS",
+__all__ = ["OptionError", "RenderOptions", "BACKENDS", "CAMERAS", "DEPTH_FORMATS",
+           "FLOW_FORMATS", "LIGHTS", "MATERIALS", "NORMALS_FORMATS",
            "MAX_CYCLES", "MAX_RENDER_SIZE", "MAX_SIZE", "MAX_VIDEO_FPS", "MAX_VIEWS",
            "METHODS", "MIN_FPS", "REST", "SSAA_FACTORS", "UP_AXES", "check_ssaa",
            "fps_text", "ntsc_rate", "parse_choice", "parse_flag", "parse_float",
@@ -67,6 +69,9 @@ class RenderOptions:
     seed: int | None = None
     background: object = None
     light: str = "default"
+    depth_format: str = "npy"
+    flow_format: str = "npy"
+    normals_format: str = "npy"
 
     @classmethod
     def checked(cls, **values) -> "RenderOptions":
@@ -79,6 +84,12 @@ class RenderOptions:
         given = {k: v for k, v in values.items() if v is not None}
         parsed = {name: PARSERS[name](value) for name, value in given.items()}
         options = replace(cls(), **parsed)
+        options._check_together()
+        return options
+
+    def with_values(self, **values) -> "RenderOptions":
+        """These options with ``values`` (option name -> value) parsed and put in."""
+        options = replace(self, **{name: PARSERS[name](value) for name, value in values.items()})
         options._check_together()
         return options
 
@@ -96,6 +107,11 @@ class RenderOptions:
                 raise OptionError(tuple(animated), "apply to animations, not to a still "
                                   f"({still[0] if still else 'clip'} = ...)")
         check_ssaa(self.size, self.ssaa)
+        for name in ("depth", "flow", "normals"):
+            given = getattr(self, f"{name}_format")
+            if given != "npy" and not getattr(self, name):
+                raise OptionError((f"{name}_format", name), f"{given!r} says how the "
+                                  f"{name} is written, and no {name} is asked for")
         if self.random_views and self.view is not None:
             raise OptionError(("view", "views"), "random views draw their own directions")
         from .motion import check_motion_options
@@ -167,6 +183,19 @@ def _background(value):
         raise OptionError("background", str(e)) from None
 
 
+def _depth_format(value):
+    """A depth format; ``exr`` only where the openexr package is installed (it is an
+    extra), told before anything renders."""
+    value = parse_choice(value, "depth_format", DEPTH_FORMATS)
+    if value == "exr":
+        import importlib.util
+
+        if importlib.util.find_spec("OpenEXR") is None:
+            raise OptionError("depth_format", "'exr' needs the openexr package (pip install "
+                              "skinrender[exr])")
+    return value
+
+
 def _pose(value):
     if value == REST:
         return REST
@@ -213,4 +242,7 @@ PARSERS = {
     "seed": lambda v: parse_int(v, "seed", low=0),
     "background": lambda v: _background(v),
     "light": lambda v: parse_choice(v, "light", LIGHTS),
+    "depth_format": lambda v: _depth_format(v),
+    "flow_format": lambda v: parse_choice(v, "flow_format", FLOW_FORMATS),
+    "normals_format": lambda v: parse_choice(v, "normals_format", NORMALS_FORMATS),
 }

@@ -53,7 +53,8 @@ class Render:
         # A COCO file needs the mask and the joints, asked for or not.
         self.extras = Extras(depth=options.depth, mask=options.mask or options.coco,
                              annotations=options.annotations or options.coco,
-                             flow=options.flow, normals=options.normals, parts=parts)
+                             flow=options.flow, normals=options.normals, parts=parts,
+                             covered=options.flow and options.flow_format != "npy")
         timeline, view = self.shot.timeline, self.shot.view
         self.info = RenderInfo(
             fps=options.fps, frames=timeline.frames, views=view.count,
@@ -271,7 +272,9 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            motion_clip: str | int | None = None, map: str | dict | None = None,
            flow: bool = False, normals: bool = False, parts: bool | str | dict | None = None,
            coco: bool = False, seed: int | None = None,
-           background: str | os.PathLike | None = None, light: str = "default") -> Render:
+           background: str | os.PathLike | None = None, light: str = "default",
+           depth_format: str = "npy", flow_format: str = "npy",
+           normals_format: str = "npy") -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
@@ -346,6 +349,13 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
     - in a run that draws at random, ``variation``: where the camera looked from, the
       background image and the key light of the frame.
 
+    How ``write`` saves them beside PNG frames (the datasets page says each format's
+    exact meaning): depth_format ``"npy"`` (float32), ``"png16"`` (16-bit millimetres)
+    or ``"exr"`` (float32 OpenEXR, channel Z; needs ``pip install skinrender[exr]``);
+    flow_format ``"npy"``, ``"kitti"`` (KITTI's 16-bit PNG) or ``"flo"`` (Middlebury's
+    .flo), where the frames also carry ``covered``, the pixels where the flow is
+    defined; normals_format ``"npy"`` or ``"png16"`` (16-bit RGB, (n + 1) / 2).
+
     A bad option raises ``skinrender.OptionError`` naming it, before anything is
     loaded or drawn. One renderer (one OpenGL context) serves the whole iterator and is
     released when it ends or is closed (``with skinrender.render(...) as frames:``).
@@ -362,5 +372,6 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
         ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
         motion_clip=motion_clip, map=map, flow=flow, normals=normals, parts=parts,
-        coco=coco, seed=seed, background=background, light=light)
+        coco=coco, seed=seed, background=background, light=light,
+        depth_format=depth_format, flow_format=flow_format, normals_format=normals_format)
     return Render(model_of(model), options)

@@ -28,7 +28,8 @@ GIF, VIDEO, FRAMES, IMAGE = "gif", "video", "frames", "image"
 class Dataset:
     """What a PNG-frame output writes besides the frames: by_view: each view in its own
     folder (views: how many); depth, mask, flow, normals, parts: the files beside each
-    frame; annotations, coco: the JSON files' paths, or None."""
+    frame; annotations, coco: the JSON files' paths, or None; depth_format, flow_format,
+    normals_format: how the depth, the flow and the normals are written."""
 
     by_view: bool = False
     views: int | None = None
@@ -39,6 +40,14 @@ class Dataset:
     normals: bool = False
     parts: bool = False
     coco: Path | None = None
+    depth_format: str = "npy"
+    flow_format: str = "npy"
+    normals_format: str = "npy"
+
+    @property
+    def formats(self) -> dict:
+        return {"depth_format": self.depth_format, "flow_format": self.flow_format,
+                "normals_format": self.normals_format}
 
     @property
     def companions(self) -> list[str]:
@@ -222,7 +231,8 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
                    depth=options.depth, mask=options.mask,
                    annotations=files.get("annotations"), flow=options.flow,
                    normals=options.normals, parts=options.parts is not None,
-                   coco=files.get("coco"))
+                   coco=files.get("coco"), depth_format=options.depth_format,
+                   flow_format=options.flow_format, normals_format=options.normals_format)
 
 
 def writes_of(target: Target) -> tuple:

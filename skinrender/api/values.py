@@ -29,6 +29,11 @@ SSAA_FACTORS = (1, 2, 3)
 UP_AXES = ("y", "z")       # a model's up axis: y (glTF's, the renderer's) or z
 REST = "rest"            # pose=REST: the rest (bind) pose
 LIGHTS = ("default", "random")   # --light: the rig as it is, or its key light varied
+# The files the ground truth is written as (output/truthfiles.py): float32 .npy, or what
+# the field's loaders read.
+DEPTH_FORMATS = ("npy", "png16", "exr")
+FLOW_FORMATS = ("npy", "kitti", "flo")
+NORMALS_FORMATS = ("npy", "png16")
 # The NTSC family N/1.001, which 29.97, 23.976 (or 23.98), 59.94 ... mean.
 NTSC_RATES = [Fraction(n * 1000, 1001) for n in (24, 30, 48, 60, 120, 240)]
 

@@ -16,7 +16,8 @@ from .targets import FRAMES, GIF, IMAGE, VIDEO, Target, frames_target
 
 
 def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, coco=None,
-          progress=None) -> Path:
+          progress=None, depth_format: str | None = None, flow_format: str | None = None,
+          normals_format: str | None = None) -> Path:
     """Write ``frames`` to ``out``; returns the output's path.
 
     frames: what ``skinrender.render`` returns (a ``Render``), or any iterable
@@ -32,7 +33,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
     video's quality (lower is better; H.264 0-51, default 20; VP9 0-63, default 32);
     annotations: a ``.json`` path for the cameras and joints of every frame (a render
     with ``annotations=True``); coco: a ``.json`` path for the COCO keypoint file (a
-    render with ``coco=True``); progress: called with 1 after each frame (all its views).
+    render with ``coco=True``); progress: called with 1 after each frame (all its views);
+    depth_format, flow_format, normals_format: how the dataset files are written, as
+    ``render`` takes them (default: the render's; ``"npy"`` for other frames).
 
     Example:
 
@@ -46,6 +49,12 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
     from .render import Render
 
     items, options, still = _frames_and_options(frames, fps)
+    formats = {name: value for name, value in (("depth_format", depth_format),
+                                               ("flow_format", flow_format),
+                                               ("normals_format", normals_format))
+               if value is not None}
+    if formats:
+        options = options.with_values(**formats)
     if not isinstance(out, Target):
         from .targets import FRAME_NUMBER
 
@@ -55,7 +64,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
             # One frame to one picture: its image alone (a render that asked for dataset
             # files needs PNG frames for them, and is told so).
             options = replace(options, depth=False, mask=False, annotations=False, views=None,
-                              flow=False, normals=False, parts=None, coco=False)
+                              flow=False, normals=False, parts=None, coco=False,
+                              depth_format="npy", flow_format="npy",
+                              normals_format="npy")
         out = frames_target(name, options, crf, annotations, still=still, coco=coco)
     target = out
 
@@ -184,7 +195,7 @@ def _open_writer(target: Target, frames):
                          mask=dataset.mask, annotations=dataset.annotations,
                          joint_names=None if info is None else info.joint_names,
                          flow=dataset.flow, normals=dataset.normals, parts=dataset.parts,
-                         coco=dataset.coco), True
+                         coco=dataset.coco, formats=dataset.formats), True
 
 
 def _image_or_frame(item, frames_wanted: bool):

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import click
 
-from ..api.options import LIGHTS, parse_views
+from ..api.options import DEPTH_FORMATS, FLOW_FORMATS, LIGHTS, NORMALS_FORMATS, parse_views
 from .options import (ApiType, ViewAngles, look_options, method_option, render_options,
                       up_option, view_options)
 
@@ -40,9 +40,17 @@ def dataset_options(f):
                      help="Write frame_0000_parts.png beside each frame: 0 where no "
                           "surface, else 1 + the part (a part per joint, or the parts a "
                           "map {\"part\": [joints]} groups; needs PNG frames).")(f)
+    f = click.option("--normals-format", type=click.Choice(NORMALS_FORMATS), default="npy",
+                     show_default=True,
+                     help="png16: frame_0000_normals.png, 16-bit RGB (n + 1) / 2 x "
+                          "65535.")(f)
     f = click.option("--normals", is_flag=True,
                      help="Write frame_0000_normals.npy beside each frame: float32 unit "
                           "normals in the camera's axes (needs PNG frames).")(f)
+    f = click.option("--flow-format", type=click.Choice(FLOW_FORMATS), default="npy",
+                     show_default=True,
+                     help="kitti: KITTI's 16-bit PNG (_flow_forward.png, B = 1 where "
+                          "defined); flo: Middlebury/Sintel .flo (undefined 1e10).")(f)
     f = click.option("--flow", is_flag=True,
                      help="Write frame_0000_flow_forward.npy and _flow_backward.npy beside "
                           "each frame: float32 optical flow in pixels (needs PNG "
@@ -53,6 +61,11 @@ def dataset_options(f):
     f = click.option("--mask", is_flag=True,
                      help="Write frame_0000_mask.png beside each frame: 255 where the model "
                           "is, else 0 (needs PNG frames).")(f)
+    f = click.option("--depth-format", type=click.Choice(DEPTH_FORMATS), default="npy",
+                     show_default=True,
+                     help="png16: frame_0000_depth.png, 16-bit millimetres (units read as "
+                          "metres, 0 no surface); exr: float32 OpenEXR, channel Z (pip "
+                          "install skinrender[exr]).")(f)
     f = click.option("--depth", is_flag=True,
                      help="Write frame_0000_depth.npy beside each frame: float32 distances "
                           "from the camera plane in the model's units, 0 where no surface "

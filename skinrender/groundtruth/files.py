@@ -22,6 +22,7 @@ class FrameTruth:
     flow_backward: np.ndarray | None = None
     normals: np.ndarray | None = None
     parts: np.ndarray | None = None
+    covered: np.ndarray | None = None     # (H, W) bool: where the surface pass saw the model
 
 
 class GroundTruth:
@@ -29,12 +30,14 @@ class GroundTruth:
 
     model: the Model the renderer draws (one DrawPart per MeshPart); flow, normals: whether
     to compute them; parts: the PartLabels to draw (:func:`.parts.default_parts`,
-    :func:`.parts.mapped_parts`), or None.
+    :func:`.parts.mapped_parts`), or None; covered: also where the model is seen (the
+    triangle pass's pixels; a flow file that marks its defined pixels needs them).
     """
 
     def __init__(self, model, renderer, *, flow: bool = False, normals: bool = False,
-                 parts: PartLabels | None = None):
+                 parts: PartLabels | None = None, covered: bool = False):
         self.renderer = renderer
+        self.covered = covered
         self.table = SurfaceTable.of(renderer.parts, model)
         self.flow, self.normals, self.parts = flow, normals, parts
         if parts is not None and len(parts.triangle_part) != len(self.table.faces):
@@ -56,11 +59,12 @@ class GroundTruth:
             raise ValueError("flow needs the previous and the following frame")
         read = self.renderer.surface(posed, previous if self.flow else None,
                                      following if self.flow else None, normals=self.normals,
-                                     triangles=self.parts is not None)
+                                     triangles=self.parts is not None or self.covered)
         return FrameTruth(
             flow_forward=read.get("forward"), flow_backward=read.get("backward"),
             normals=read.get("normals"),
-            parts=None if self.parts is None else self.parts.of_triangles(read["triangles"]))
+            parts=None if self.parts is None else self.parts.of_triangles(read["triangles"]),
+            covered=read["triangles"] > 0 if self.covered else None)
 
     def exact(self, posed, camera_pose: np.ndarray, previous=None, following=None) -> FrameTruth:
         """What :meth:`compute` gives, computed on the CPU in float64 from the triangle
@@ -68,7 +72,8 @@ class GroundTruth:
         GPU's is checked against."""
         if not self.wanted:
             return FrameTruth()
-        samples = sample_surface(self.renderer.triangles(), self.table, posed, camera_pose)
+        ids = self.renderer.triangles()
+        samples = sample_surface(ids, self.table, posed, camera_pose)
         forward = backward = None
         if self.flow:
             if previous is None or following is None:
@@ -78,4 +83,5 @@ class GroundTruth:
         return FrameTruth(
             flow_forward=forward, flow_backward=backward,
             normals=normals_image(samples, self.table, posed) if self.normals else None,
-            parts=self.parts.image(samples) if self.parts is not None else None)
+            parts=self.parts.image(samples) if self.parts is not None else None,
+            covered=ids > 0 if self.covered else None)

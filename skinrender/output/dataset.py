@@ -1,7 +1,9 @@
 """Dataset output: PNG frames with, beside each, what the frames carry and the dataset
 asks for (depth ``frame_0000_depth.npy``, silhouette mask ``frame_0000_mask.png``, flow
 ``frame_0000_flow_forward.npy`` and ``_flow_backward.npy``, normals ``_normals.npy``,
-part labels ``_parts.png``), in one folder or in ``view0/``, ``view1/``, ... for several
+part labels ``_parts.png``; the depth, the flow and the normals also in the formats the
+field's loaders read, encoded by :mod:`.flowfiles` and :mod:`.depthfiles`, chosen in
+:func:`companions`), in one folder or in ``view0/``, ``view1/``, ... for several
 views, and the annotations JSON (:mod:`.annotations`) and the COCO file
 (:mod:`..groundtruth.coco`), all published as one output: the frames and their files as
 a PNG sequence is (:mod:`.sequence`), the JSON files last. If a rename fails, every move
@@ -11,6 +13,7 @@ is undone: the earlier dataset, or the new one, never a mix.
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -50,21 +53,96 @@ def save_labels(path: Path, labels: np.ndarray) -> None:
     write_labels(path, labels)
 
 
-# What each companion file holds: (suffix, the Dataset flag, how it is written from a Frame).
-COMPANIONS = (
-    (DEPTH_SUFFIX, "depth", lambda path, frame: save_npy(path, frame.depth)),
-    (MASK_SUFFIX, "mask", lambda path, frame: save_png(path, mask_png(frame.mask))),
-    (FLOW_FORWARD_SUFFIX, "flow", lambda path, frame: save_npy(path, frame.flow_forward)),
-    (FLOW_BACKWARD_SUFFIX, "flow", lambda path, frame: save_npy(path, frame.flow_backward)),
-    (NORMALS_SUFFIX, "normals", lambda path, frame: save_npy(path, frame.normals)),
-    (PARTS_SUFFIX, "parts", lambda path, frame: save_labels(path, frame.parts)),
-)
+def save_array(path: Path, array: np.ndarray) -> dict:
+    save_npy(path, array)
+    return {}
+
+
+def _covered(frame) -> np.ndarray:
+    """Where a frame's flow is defined from: the surface pass's pixels, else the mask's
+    (the same pixels), else the depth's."""
+    for covered in (frame.covered, frame.mask,
+                    None if frame.depth is None else frame.depth > 0):
+        if covered is not None:
+            return covered
+    raise SkinrenderError("a flow format that marks where the flow is defined needs the "
+                          "frames rendered with it (render(..., flow_format=...))")
+
+
+def _flow_files(fmt: str) -> list:
+    """The forward and backward flow files of a flow format."""
+    from . import flowfiles
+
+    save, extension = {"npy": (None, ".npy"), "kitti": (flowfiles.save_kitti, ".png"),
+                       "flo": (flowfiles.save_flo, ".flo")}[fmt]
+    files = []
+    for way in ("forward", "backward"):
+        if save is None:
+            write = lambda path, frame, way=way: save_array(path, getattr(frame, f"flow_{way}"))
+        else:
+            write = lambda path, frame, way=way: save(path, getattr(frame, f"flow_{way}"),
+                                                       _covered(frame))
+        files.append((f"_flow_{way}{extension}", "flow", write))
+    return files
+
+
+def companions(formats: dict | None = None) -> list:
+    """What each companion file holds, in the order written: (suffix, the Dataset flag,
+    how it is written from a Frame: ``write(path, frame)`` returns {notice: pixels}).
+    ``formats``: the depth's, the flow's and the normals' (``depth_format``, ...:
+    ``npy`` by default)."""
+    from . import depthfiles
+
+    formats = {**DEFAULT_FORMATS, **(formats or {})}
+    depth = {"npy": (DEPTH_SUFFIX, lambda path, frame: save_array(path, frame.depth)),
+             "png16": ("_depth.png",
+                       lambda path, frame: depthfiles.save_depth_png16(path, frame.depth)),
+             "exr": ("_depth.exr",
+                     lambda path, frame: depthfiles.save_depth_exr(path, frame.depth)),
+             }[formats["depth_format"]]
+    normals = {"npy": (NORMALS_SUFFIX, lambda path, frame: save_array(path, frame.normals)),
+               "png16": ("_normals.png", lambda path, frame:
+                         depthfiles.save_normals_png16(path, frame.normals)),
+               }[formats["normals_format"]]
+    return [(depth[0], "depth", depth[1]),
+            (MASK_SUFFIX, "mask", lambda path, frame: _saved(save_png, path,
+                                                             mask_png(frame.mask))),
+            *_flow_files(formats["flow_format"]),
+            (normals[0], "normals", normals[1]),
+            (PARTS_SUFFIX, "parts", lambda path, frame: _saved(save_labels, path,
+                                                               frame.parts))]
+
+
+DEFAULT_FORMATS = {"depth_format": "npy", "flow_format": "npy", "normals_format": "npy"}
+
+
+def _saved(save, path, array) -> dict:
+    save(path, array)
+    return {}
+
+
+def formats_of(dataset) -> dict:
+    """The file formats a dataset (anything with ``depth_format``, ... or without them)
+    asks for."""
+    return {name: getattr(dataset, name, default) for name, default in DEFAULT_FORMATS.items()}
 
 
 def companion_suffixes(dataset) -> list[str]:
     """The suffixes of the files a dataset (anything with the flags ``depth``, ``mask``,
-    ``flow``, ``normals``, ``parts``) writes beside each frame, in order."""
-    return [suffix for suffix, flag, _ in COMPANIONS if getattr(dataset, flag, False)]
+    ``flow``, ``normals``, ``parts``, and the formats ``depth_format``, ...) writes beside
+    each frame, in order."""
+    return [suffix for suffix, flag, _ in companions(formats_of(dataset))
+            if getattr(dataset, flag, False)]
+
+
+# What each pixel count a writer returns means, for the notice at the end of the run.
+NOTICES = {
+    "flow clipped": "{n} pixels of flow past what KITTI's 16 bits hold (-512 to +511.98 "
+                    "px) were clipped and marked undefined (B = 0)",
+    "depth far": "{n} pixels of depth past 65.535 m were clipped to 65535 mm",
+    "depth near": "{n} pixels of depth nearer than 0.5 mm were written as 1 mm (0 is no "
+                  "surface)",
+}
 
 
 class DatasetWriter(StagedSequence):
@@ -80,9 +158,13 @@ class DatasetWriter(StagedSequence):
     def __init__(self, target: str | os.PathLike, *, by_view: bool, depth: bool, mask: bool,
                  annotations: str | os.PathLike | None, joint_names=None,
                  flow: bool = False, normals: bool = False, parts: bool = False,
-                 coco: str | os.PathLike | None = None):
+                 coco: str | os.PathLike | None = None, formats: dict | None = None):
         flags = dict(depth=depth, mask=mask, flow=flow, normals=normals, parts=parts)
-        self._writers = [write for _, flag, write in COMPANIONS if flags[flag]]
+        files = [(suffix, write) for suffix, flag, write in companions(formats)
+                 if flags[flag]]
+        self._writers = [write for _, write in files]
+        self._needs_covered = flow and (formats or {}).get("flow_format", "npy") != "npy"
+        self._counts: dict[str, list[int]] = {}     # notice -> [pixels, frames]
         self._paths = {"annotations": None if annotations is None else Path(annotations),
                        "coco": None if coco is None else Path(coco)}
         self._files: dict[str, object] = {}
@@ -90,13 +172,15 @@ class DatasetWriter(StagedSequence):
         for path in self._paths.values():
             if path is not None:
                 check_not_folder(path)
-        super().__init__(target, [suffix for suffix, flag, _ in COMPANIONS if flags[flag]],
-                         by_view)
+        super().__init__(target, [suffix for suffix, _ in files], by_view)
 
     def append(self, frame) -> None:
         """Stage one Frame's image and the files beside it, and add its records."""
+        if self._needs_covered:
+            _covered(frame)          # refused here, not in the writing thread
         writers = [lambda path: save_png(path, frame.image)]
-        writers += [lambda path, write=write: write(path, frame) for write in self._writers]
+        writers += [lambda path, write=write: self._count(write(path, frame))
+                    for write in self._writers]
         names = self.stage(frame.view, writers)
         if not any(self._paths.values()):
             return
@@ -109,6 +193,22 @@ class DatasetWriter(StagedSequence):
             final = self.folder / file
             self._files["coco"].add(final, frame.mask, frame.joints_pixel, frame.joints_visible,
                                     frame=frame.index, view=frame.view)
+
+    def _count(self, counts: dict) -> None:
+        """Add one file's pixel counts (called in the writing thread only)."""
+        for name, pixels in counts.items():
+            if pixels:
+                total = self._counts.setdefault(name, [0, 0])
+                total[0] += pixels
+                total[1] += 1
+
+    def close(self) -> None:
+        super().close()
+        where = self.folder if not self.by_view else self.folder / "view*"
+        for name, (pixels, files) in self._counts.items():
+            told = NOTICES[name].format(n=pixels)
+            print(f"skinrender: note: {where}: {told}, in {files} "
+                  f"file{'s' * (files > 1)}", file=sys.stderr)
 
     def _open(self, frame) -> None:
         """The JSON files, begun at the first frame (its size, the render's names)."""

@@ -1,0 +1,134 @@
+"""16-bit PNG files (grey or RGB), written here: Pillow cannot write 16-bit RGB, and a
+dataset's ground truth must be written fast (a frame's two KITTI flow files are 2.9 MB of
+pixels each at 800x600).
+
+Most of a ground-truth image is background: rows of one value. So the caller gives the
+band of rows the surface is in (``top``, ``band``) and the value of every other row
+(``fill``), and only the band is filtered and deflated; the rows above and below it are
+deflate segments made once per width, fill and power-of-two row count and kept (each
+segment ends with a full flush, byte-aligned and without references to the data before
+it, so segments follow each other as one valid stream; the zlib stream's Adler-32 is
+combined from the segments'). Every row is "Sub"-filtered (the difference to the pixel
+on the left, byte by byte, as PNG defines it). The bytes depend only on the pixels: a
+segment made afresh is the same as the kept one.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+import threading
+import zlib
+
+import numpy as np
+
+SIGNATURE = b"\x89PNG\r\n\x1a\n"
+COLOUR_TYPES = {1: 0, 3: 2}        # channels -> PNG colour type (grey, truecolour)
+LEVEL = 1                          # zlib's fastest matching: frames are many, and large
+STRATEGY = zlib.Z_RLE              # runs only: as small as level 1 on filtered rows, faster
+ADLER_BASE = 65521
+ZLIB_HEADER = b"\x78\x01"          # deflate, 32 KiB window, "fastest" (RFC 1950)
+SUB = 1                            # the PNG filter type of every row
+FINAL_BLOCK = b"\x03\x00"           # an empty fixed-Huffman block, marked last
+MAX_SEGMENTS = 512                 # the fill segments kept (widths x fills x row counts)
+
+_SEGMENTS: dict = {}               # (width, fill bytes, rows) -> (deflated, adler32)
+_LOCK = threading.Lock()
+
+
+def save_png16(path: str | os.PathLike, band: np.ndarray, height: int | None = None,
+               top: int = 0, fill=None) -> None:
+    """Write a 16-bit PNG: ``band``, (B, W) or (B, W, 3) uint16 rows, is rows ``top`` to
+    ``top + B`` of an image ``height`` rows high (default B) whose other rows are all
+    ``fill`` (a value per channel; needed when the band is not the whole image)."""
+    with open(path, "wb") as f:
+        f.write(png16_bytes(band, height, top, fill))
+
+
+def png16_bytes(band: np.ndarray, height: int | None = None, top: int = 0,
+                fill=None) -> bytes:
+    """The PNG file's bytes (see :func:`save_png16`)."""
+    band = np.asarray(band)
+    if band.dtype != np.uint16 or band.ndim not in (2, 3) or \
+            (band.ndim == 3 and band.shape[2] != 3):
+        raise ValueError(f"16-bit PNG pixels are (B, W) or (B, W, 3) uint16, not "
+                         f"{band.dtype} {band.shape}")
+    rows_in_band, width = band.shape[:2]
+    top = int(top)
+    channels = 1 if band.ndim == 2 else band.shape[2]
+    height = rows_in_band if height is None else int(height)
+    if not 0 <= top <= height - rows_in_band or (rows_in_band < height and fill is None):
+        raise ValueError("the band is not inside the image, or the other rows have no fill")
+    segments = []
+    if top:
+        segments += _fill_segments(width, channels, fill, top)
+    if rows_in_band:
+        segments.append(_segment(_scanlines(band.reshape(rows_in_band, width * channels),
+                                            channels)))
+    if height - top - rows_in_band:
+        segments += _fill_segments(width, channels, fill, height - top - rows_in_band)
+    adler = 1
+    for data, (checksum, length) in segments:
+        adler = adler32_combine(adler, checksum, length)
+    stream = (ZLIB_HEADER + b"".join(data for data, _ in segments)
+              + FINAL_BLOCK
+              + struct.pack(">I", adler))
+    header = struct.pack(">IIBBBBB", width, height, 16, COLOUR_TYPES[channels], 0, 0, 0)
+    return SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", stream) + _chunk(b"IEND", b"")
+
+
+def _scanlines(values: np.ndarray, channels: int) -> bytes:
+    """(B, W*C) uint16 samples -> B PNG scanlines: the filter byte (Sub), then each byte
+    of the big-endian samples less the byte one pixel (2C bytes) to its left."""
+    rows, samples = values.shape
+    bpp = 2 * channels
+    raw = values.astype(">u2").view(np.uint8).reshape(rows, 2 * samples)
+    lines = np.empty((rows, 1 + 2 * samples), np.uint8)
+    lines[:, 0] = SUB
+    lines[:, 1:1 + bpp] = raw[:, :bpp]
+    np.subtract(raw[:, bpp:], raw[:, :-bpp], out=lines[:, 1 + bpp:])   # wraps mod 256
+    return lines.tobytes()
+
+
+def _segment(data: bytes) -> tuple[bytes, tuple[int, int]]:
+    """Raw deflate of ``data`` ending in a sync flush (byte-aligned, not final, free of
+    references before it), with its (Adler-32, length)."""
+    compressor = zlib.compressobj(LEVEL, zlib.DEFLATED, -15, 9, STRATEGY)
+    deflated = compressor.compress(data) + compressor.flush(zlib.Z_SYNC_FLUSH)
+    return deflated, (zlib.adler32(data), len(data))
+
+
+def _fill_segments(width: int, channels: int, fill, rows: int) -> list:
+    """Segments for ``rows`` rows of ``fill``: one per power of two in ``rows``, kept."""
+    value = np.broadcast_to(np.asarray(fill, dtype=np.uint16).reshape(-1), (channels,))
+    line = _scanlines(np.tile(value, width)[None], channels)
+    segments = []
+    for bit in range(rows.bit_length()):
+        count = 1 << bit
+        if not rows & count:
+            continue
+        key = (width, channels, line[1:1 + 2 * channels], count)
+        segment = _SEGMENTS.get(key)
+        if segment is None:
+            segment = _segment(line * count)
+            with _LOCK:
+                if len(_SEGMENTS) > MAX_SEGMENTS:
+                    _SEGMENTS.clear()
+                _SEGMENTS[key] = segment
+        segments.append(segment)
+    return segments
+
+
+def adler32_combine(first: int, second: int, second_length: int) -> int:
+    """The Adler-32 of two pieces of data one after the other, from each one's
+    checksum and the second's length (zlib's adler32_combine)."""
+    a1, b1 = first & 0xFFFF, first >> 16
+    a2, b2 = second & 0xFFFF, second >> 16
+    a = (a1 + a2 - 1) % ADLER_BASE
+    b = (b1 + b2 + second_length * (a1 - 1)) % ADLER_BASE
+    return (b << 16) | a
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    return struct.pack(">I", len(data)) + kind + data + \
+        struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
