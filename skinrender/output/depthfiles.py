@@ -47,7 +47,7 @@ def depth_millimetres(depth: np.ndarray) -> tuple[np.ndarray, int, dict]:
     mm[~surface] = 0
     np.clip(mm, 0, MAX_MM, out=mm)
     mm[near] = 1
-    return mm.astype(np.uint16), top, {"depth far": int(np.count_nonzero(far)),
+    return mm.astype(">u2"), top, {"depth far": int(np.count_nonzero(far)),
                                        "depth near": int(np.count_nonzero(near))}
 
 
@@ -90,11 +90,13 @@ def save_depth_exr(path: str | os.PathLike, depth: np.ndarray) -> dict:
 def normals_band(normals: np.ndarray) -> tuple[np.ndarray, int]:
     """(H, W, 3) float32 normals -> (the rows with a surface, (B, W, 3) uint16
     round((n + 1) / 2 x 65535); the first such row). Other rows are all 32768."""
-    top, bottom = surface_rows((normals != 0).any(axis=-1))
-    band = normals[top:bottom].astype(np.float64)
-    scaled = np.rint((band + 1) * (MAX_MM / 2))
+    # Component by component: a reduction over an axis of three is several times slower.
+    top, bottom = surface_rows((normals[..., 0] != 0) | (normals[..., 1] != 0)
+                               | (normals[..., 2] != 0))
+    band = normals[top:bottom]
+    scaled = np.rint((band + np.float32(1)) * np.float32(MAX_MM / 2))
     np.clip(scaled, 0, MAX_MM, out=scaled)
-    return scaled.astype(np.uint16), top
+    return scaled.astype(">u2"), top
 
 
 def save_normals_png16(path: str | os.PathLike, normals: np.ndarray) -> dict:

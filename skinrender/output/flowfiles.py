@@ -32,7 +32,8 @@ FLO_UNKNOWN = np.float32(1e10)   # Middlebury's UNKNOWN_FLOW (readers: > 1e9 is 
 
 def defined(flow: np.ndarray, covered: np.ndarray) -> np.ndarray:
     """(H, W) bool: a surface at the pixel, and both components finite."""
-    return covered & np.isfinite(flow).all(axis=-1)
+    # Component by component: a reduction over an axis of two is several times slower.
+    return covered & np.isfinite(flow[..., 0]) & np.isfinite(flow[..., 1])
 
 
 def kitti_band(flow: np.ndarray, covered: np.ndarray) -> tuple[np.ndarray, int, int]:
@@ -41,20 +42,22 @@ def kitti_band(flow: np.ndarray, covered: np.ndarray) -> tuple[np.ndarray, int, 
     pixels were clipped). Every other row is :data:`KITTI_FILL`."""
     rows = np.flatnonzero(covered.any(axis=1))
     if rows.size == 0:
-        return np.empty((0, covered.shape[1], 3), np.uint16), 0, 0
+        return np.empty((0, covered.shape[1], 3), ">u2"), 0, 0
     top, bottom = int(rows[0]), int(rows[-1]) + 1
     flow, covered = flow[top:bottom], covered[top:bottom]
     known = defined(flow, covered)
+    pixels = np.empty(covered.shape + (3,), ">u2")        # PNG's byte order
+    fits = known.copy()
     with np.errstate(invalid="ignore", over="ignore"):
-        steps = np.rint(flow * np.float32(KITTI_SCALE))         # exact: a power of two
-        fits = ((steps >= -KITTI_ZERO) & (steps <= KITTI_ZERO - 1)).all(axis=-1)
-    clipped = known & ~fits
-    steps[~known] = 0
-    np.clip(steps, -KITTI_ZERO, KITTI_ZERO - 1, out=steps)
-    pixels = np.empty(steps.shape[:2] + (3,), np.uint16)
-    pixels[..., :2] = steps + KITTI_ZERO
-    pixels[..., 2] = known & fits
-    return pixels, top, int(np.count_nonzero(clipped))
+        for c in (0, 1):
+            steps = np.rint(flow[..., c] * np.float32(KITTI_SCALE))   # exact: a power of two
+            fits &= (steps >= -KITTI_ZERO) & (steps <= KITTI_ZERO - 1)
+            steps = np.where(known, steps, 0)
+            np.clip(steps, -KITTI_ZERO, KITTI_ZERO - 1, out=steps)
+            steps += KITTI_ZERO
+            pixels[..., c] = steps
+    pixels[..., 2] = fits
+    return pixels, top, int(np.count_nonzero(known)) - int(np.count_nonzero(fits))
 
 
 def save_kitti(path: str | os.PathLike, flow: np.ndarray, covered: np.ndarray) -> dict:

@@ -21,11 +21,14 @@ import threading
 import zlib
 
 import numpy as np
+from isal import isal_zlib
 
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 COLOUR_TYPES = {1: 0, 3: 2}        # channels -> PNG colour type (grey, truecolour)
-LEVEL = 1                          # zlib's fastest matching: frames are many, and large
-STRATEGY = zlib.Z_RLE              # runs only: as small as level 1 on filtered rows, faster
+# Deflated by ISA-L (isal), level 1: ten times as fast as zlib's level 1 on a frame's
+# flow (1.5 ms against 13 for the Fox's 1.2 MB band of rows), and as small; the output is
+# ordinary deflate, which every PNG reader inflates.
+LEVEL = 1
 ADLER_BASE = 65521
 ZLIB_HEADER = b"\x78\x01"          # deflate, 32 KiB window, "fastest" (RFC 1950)
 SUB = 1                            # the PNG filter type of every row
@@ -38,7 +41,8 @@ _LOCK = threading.Lock()
 
 def save_png16(path: str | os.PathLike, band: np.ndarray, height: int | None = None,
                top: int = 0, fill=None) -> None:
-    """Write a 16-bit PNG: ``band``, (B, W) or (B, W, 3) uint16 rows, is rows ``top`` to
+    """Write a 16-bit PNG: ``band``, (B, W) or (B, W, 3) uint16 rows (of either byte
+    order; big-endian, PNG's, is written without a copy), is rows ``top`` to
     ``top + B`` of an image ``height`` rows high (default B) whose other rows are all
     ``fill`` (a value per channel; needed when the band is not the whole image)."""
     with open(path, "wb") as f:
@@ -49,7 +53,7 @@ def png16_bytes(band: np.ndarray, height: int | None = None, top: int = 0,
                 fill=None) -> bytes:
     """The PNG file's bytes (see :func:`save_png16`)."""
     band = np.asarray(band)
-    if band.dtype != np.uint16 or band.ndim not in (2, 3) or \
+    if band.dtype not in (np.dtype("<u2"), np.dtype(">u2")) or band.ndim not in (2, 3) or \
             (band.ndim == 3 and band.shape[2] != 3):
         raise ValueError(f"16-bit PNG pixels are (B, W) or (B, W, 3) uint16, not "
                          f"{band.dtype} {band.shape}")
@@ -77,31 +81,32 @@ def png16_bytes(band: np.ndarray, height: int | None = None, top: int = 0,
     return SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", stream) + _chunk(b"IEND", b"")
 
 
-def _scanlines(values: np.ndarray, channels: int) -> bytes:
-    """(B, W*C) uint16 samples -> B PNG scanlines: the filter byte (Sub), then each byte
-    of the big-endian samples less the byte one pixel (2C bytes) to its left."""
+def _scanlines(values: np.ndarray, channels: int) -> np.ndarray:
+    """(B, W*C) uint16 samples -> B PNG scanlines, (B, 1 + 2 W C) uint8: the filter byte
+    (Sub), then each byte of the big-endian samples less the byte one pixel (2C bytes)
+    to its left. (Samples already big-endian, ``>u2``, are not copied.)"""
     rows, samples = values.shape
     bpp = 2 * channels
-    raw = values.astype(">u2").view(np.uint8).reshape(rows, 2 * samples)
+    raw = np.ascontiguousarray(values, dtype=">u2").view(np.uint8).reshape(rows, 2 * samples)
     lines = np.empty((rows, 1 + 2 * samples), np.uint8)
     lines[:, 0] = SUB
     lines[:, 1:1 + bpp] = raw[:, :bpp]
     np.subtract(raw[:, bpp:], raw[:, :-bpp], out=lines[:, 1 + bpp:])   # wraps mod 256
-    return lines.tobytes()
+    return lines
 
 
-def _segment(data: bytes) -> tuple[bytes, tuple[int, int]]:
-    """Raw deflate of ``data`` ending in a sync flush (byte-aligned, not final, free of
+def _segment(data) -> tuple[bytes, tuple[int, int]]:
+    """Raw deflate of ``data`` (bytes, or a contiguous uint8 array) ending in a sync flush (byte-aligned, not final, free of
     references before it), with its (Adler-32, length)."""
-    compressor = zlib.compressobj(LEVEL, zlib.DEFLATED, -15, 9, STRATEGY)
-    deflated = compressor.compress(data) + compressor.flush(zlib.Z_SYNC_FLUSH)
-    return deflated, (zlib.adler32(data), len(data))
+    compressor = isal_zlib.compressobj(LEVEL, isal_zlib.DEFLATED, -15)
+    deflated = compressor.compress(data) + compressor.flush(isal_zlib.Z_SYNC_FLUSH)
+    return deflated, (isal_zlib.adler32(data), memoryview(data).nbytes)
 
 
 def _fill_segments(width: int, channels: int, fill, rows: int) -> list:
     """Segments for ``rows`` rows of ``fill``: one per power of two in ``rows``, kept."""
     value = np.broadcast_to(np.asarray(fill, dtype=np.uint16).reshape(-1), (channels,))
-    line = _scanlines(np.tile(value, width)[None], channels)
+    line = _scanlines(np.tile(value, width)[None], channels).tobytes()
     segments = []
     for bit in range(rows.bit_length()):
         count = 1 << bit
