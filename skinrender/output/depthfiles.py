@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-import io
 import os
 
 import numpy as np
@@ -67,23 +66,20 @@ def exr_module():
     return OpenEXR
 
 
-def depth_exr_bytes(depth: np.ndarray) -> bytes:
-    """(H, W) float32 depth -> an OpenEXR file: one FLOAT channel Z, ZIP-compressed."""
+def save_depth_exr(path: str | os.PathLike, depth: np.ndarray) -> dict:
+    """Write (H, W) float32 depth as an OpenEXR file: one FLOAT channel Z,
+    ZIP-compressed, 0 where no surface is."""
     exr = exr_module()
     header = {"compression": exr.ZIP_COMPRESSION, "type": exr.scanlineimage}
-    stream = io.BytesIO()
-    # Written to memory, then to the file by Python: OpenEXR's own file errors are a
-    # RuntimeError with the (staged) path in its text, Python's an OSError with errno.
-    with exr.File(header, {"Z": np.ascontiguousarray(depth, dtype=np.float32)},
-                  num_threads=1) as file:
-        file.write(stream)
-    return stream.getvalue()
-
-
-def save_depth_exr(path: str | os.PathLike, depth: np.ndarray) -> dict:
-    data = depth_exr_bytes(depth)
-    with open(path, "wb") as f:
-        f.write(data)
+    try:
+        with exr.File(header, {"Z": np.ascontiguousarray(depth, dtype=np.float32)},
+                      num_threads=1) as file:
+            file.write(os.fspath(path))
+    except RuntimeError as e:
+        # OpenEXR's file errors are RuntimeErrors quoting the (staged) path: an OSError
+        # here, which the writer names at the final path.
+        text = str(e).replace(f'"{os.fspath(path)}"', "the file").strip().rstrip(".")
+        raise OSError(0, f"OpenEXR: {text}") from None
     return {}
 
 
@@ -93,8 +89,8 @@ def normals_band(normals: np.ndarray) -> tuple[np.ndarray, int]:
     # Component by component: a reduction over an axis of three is several times slower.
     top, bottom = surface_rows((normals[..., 0] != 0) | (normals[..., 1] != 0)
                                | (normals[..., 2] != 0))
-    band = normals[top:bottom]
-    scaled = np.rint((band + np.float32(1)) * np.float32(MAX_MM / 2))
+    band = normals[top:bottom].astype(np.float64)     # float32 would round past half a step
+    scaled = np.rint((band + 1) * (MAX_MM / 2))
     np.clip(scaled, 0, MAX_MM, out=scaled)
     return scaled.astype(">u2"), top
 
