@@ -325,3 +325,29 @@ def test_a_batch_line_takes_the_formats(tmp_path):
                                  "_flow_forward.flo")]
     with open(tmp_path / "out" / "frame_0000_flow_forward.flo", "rb") as f:
         assert f.read(4) == b"PIEH" and struct.unpack("<ii", f.read(8)) == (48, 36)
+
+
+def test_the_datasets_pages_reading_snippets_read_the_files(tmp_path, monkeypatch):
+    from .conftest import ROOT
+
+    page = (ROOT / "docs" / "datasets.md").read_text()
+    section = page.split("## File formats for the field's loaders")[1].split("\n## ")[0]
+    snippets = section.split("```python\n")[1:]
+    assert len(snippets) == 2
+    first, second = (snippet.split("```")[0] for snippet in snippets)
+    for folder, args in (("a", ["--flow-format", "kitti", "--depth-format", "png16",
+                                "--normals", "--normals-format", "png16"]),
+                         ("b", ["--flow-format", "flo", "--depth-format", "exr"])):
+        (tmp_path / folder).mkdir()
+        monkeypatch.chdir(tmp_path / folder)
+        result = run("walk", "--frames", "2", "--size", "48x36", "--backend", "osmesa",
+                     "--flow", "--depth", "-q", *args, "frames/")
+        assert result.exit_code == 0, result.output
+    monkeypatch.chdir(tmp_path / "a")
+    names: dict = {}
+    exec(first, names)
+    assert np.array_equal(names["valid"] == 1, names["depth"] > 0) and names["valid"].any()
+    assert np.abs(np.linalg.norm(names["normals"][names["depth"] > 0], axis=-1) - 1).max() < 1e-4
+    monkeypatch.chdir(tmp_path / "b")
+    exec(second, names)
+    assert np.array_equal(names["known"], names["z"] > 0) and names["known"].any()

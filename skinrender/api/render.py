@@ -350,11 +350,14 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
       background image and the key light of the frame.
 
     How ``write`` saves them beside PNG frames (the datasets page says each format's
-    exact meaning): depth_format ``"npy"`` (float32), ``"png16"`` (16-bit millimetres)
-    or ``"exr"`` (float32 OpenEXR, channel Z; needs ``pip install skinrender[exr]``);
-    flow_format ``"npy"``, ``"kitti"`` (KITTI's 16-bit PNG) or ``"flo"`` (Middlebury's
-    .flo), where the frames also carry ``covered``, the pixels where the flow is
-    defined; normals_format ``"npy"`` or ``"png16"`` (16-bit RGB, (n + 1) / 2).
+    exact meaning):
+
+    - depth_format: ``"npy"`` (float32), ``"png16"`` (16-bit millimetres) or ``"exr"``
+      (float32 OpenEXR, channel Z; needs ``pip install skinrender[exr]``);
+    - flow_format: ``"npy"``, ``"kitti"`` (KITTI's 16-bit PNG) or ``"flo"``
+      (Middlebury's .flo), where the frames also carry ``covered``, the pixels where
+      the flow is defined;
+    - normals_format: ``"npy"`` or ``"png16"`` (16-bit RGB, (n + 1) / 2).
 
     A bad option raises ``skinrender.OptionError`` naming it, before anything is
     loaded or drawn. One renderer (one OpenGL context) serves the whole iterator and is
