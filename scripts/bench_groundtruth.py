@@ -28,7 +28,14 @@ from bench_common import SIZE, machine, timed_process  # noqa: E402
 FOX = ROOT.parent / "shared" / "corpus" / "gltf" / "Fox.glb"
 OPTIONS = {"plain": {}, "flow": {"flow": True}, "normals": {"normals": True},
            "parts": {"parts": True},
-           "all three": {"flow": True, "normals": True, "parts": True}}
+           "all three": {"flow": True, "normals": True, "parts": True},
+           # The loaders' formats (issue 26): the 16-bit PNGs that the 25 % budget is for.
+           "flow kitti": {"flow": True, "flow_format": "kitti"},
+           "normals png16": {"normals": True, "normals_format": "png16"},
+           "depth png16": {"depth": True, "depth_format": "png16"}}
+LABELS = {"flow kitti": "--flow --flow-format kitti",
+          "normals png16": "--normals --normals-format png16",
+          "depth png16": "--depth --depth-format png16"}
 
 
 def shots() -> dict:
@@ -140,6 +147,29 @@ def array_write_ms(files: int = 60) -> float:
     return float(np.median(times)) * 1e3
 
 
+def kitti_write_ms(model, shot: dict, files: int = 30) -> dict:
+    """Median ms (wall, and the thread's CPU) to encode and write one of the shot's
+    forward flows as a KITTI PNG, alone, and its size in kB."""
+    import numpy as np
+
+    from skinrender.output.flowfiles import save_kitti
+
+    frames = list(skinrender.render(model, size=SIZE, frames=4, flow=True,
+                                    flow_format="kitti", **shot))
+    wall, cpu, size = [], [], 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(files):
+            frame = frames[i % len(frames)]
+            path = Path(tmp) / f"{i}.png"
+            start, thread = time.perf_counter(), time.thread_time()
+            save_kitti(path, frame.flow_forward, frame.covered)
+            wall.append(time.perf_counter() - start)
+            cpu.append(time.thread_time() - thread)
+            size = max(size, path.stat().st_size)
+    return {"ms": float(np.median(wall)) * 1e3, "cpu_ms": float(np.median(cpu)) * 1e3,
+            "kb": size / 1024}
+
+
 def numbers(frames: int = 30) -> dict:
     out = {}
     write = array_write_ms()
@@ -147,6 +177,7 @@ def numbers(frames: int = 30) -> dict:
         out[name] = added(model, shot, frames)
         out[name]["surface_pass_ms"] = surface_pass_ms(model, shot, frames)
         out[name]["array_write_ms"] = write
+        out[name]["kitti_write"] = kitti_write_ms(model, shot)
     if "ogre" in out:
         out["ogre"]["memory"] = memory(ROOT / "assets" / "ogre")
     return out
@@ -171,8 +202,10 @@ def memory(folder: Path) -> dict:
 def table(results: dict) -> str:
     names = list(results)
     rows = [("PNG frames, plain, ms a frame", lambda r: f"{r['frame_ms']['plain']:.1f}")]
-    for what in ("flow", "normals", "parts", "all three"):
-        label = f"with --{what}" if what != "all three" else "with all three"
+    for what in ("flow", "normals", "parts", "all three", "flow kitti", "normals png16",
+                 "depth png16"):
+        label = (f"with {LABELS[what]}" if what in LABELS else f"with --{what}"
+                 if what != "all three" else "with all three")
         rows.append((f"{label}, ms a frame (added)",
                      lambda r, w=what: f"{r['frame_ms'][w]:.1f} "
                                        f"(+{100 * r['added_share'][w]:.0f} %)"))
@@ -188,6 +221,9 @@ def table(results: dict) -> str:
                      lambda r, w=what: f"{r['surface_pass_ms'][w]:.1f}"))
     rows.append(("one flow array (3.84 MB) written alone, no rendering beside it, ms",
                  lambda r: f"{r['array_write_ms']:.1f}"))
+    rows.append(("one KITTI flow PNG encoded and written alone, ms wall (CPU), largest kB",
+                 lambda r: f"{r['kitti_write']['ms']:.1f} ({r['kitti_write']['cpu_ms']:.1f}), "
+                           f"{r['kitti_write']['kb']:.0f}"))
     lines = ["| ground truth, 800x600 | " + " | ".join(names) + " |",
              "|---|" + "---|" * len(names)]
     lines += [f"| {label} | " + " | ".join(cell(results[n]) for n in names) + " |"

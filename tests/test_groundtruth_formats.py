@@ -261,6 +261,9 @@ def test_rows_outside_the_band_are_the_fill(tmp_path):
     assert np.array_equal(image[517:520], band)
     rest = np.delete(image, range(517, 520), axis=0)
     assert np.all(rest == np.array(fill, np.uint16))
+    png16.save_png16(tmp_path / "b.png", band[:0], height=9, top=0, fill=fill)   # no band
+    assert np.array_equal(read_png16(tmp_path / "b.png"),
+                          np.broadcast_to(np.array(fill, np.uint16), (9, 600, 3)))
 
 
 # --- The options -------------------------------------------------------------------
@@ -351,3 +354,15 @@ def test_the_datasets_pages_reading_snippets_read_the_files(tmp_path, monkeypatc
     monkeypatch.chdir(tmp_path / "b")
     exec(second, names)
     assert np.array_equal(names["known"], names["z"] > 0) and names["known"].any()
+
+
+@pytest.mark.slow
+def test_jobs_write_the_same_bytes_as_one_process(tmp_path):
+    args = ["walk", "--frames", "4", "--size", "48x36", "--backend", "osmesa", "--flow",
+            "--flow-format", "kitti", "--normals", "--normals-format", "png16", "-q"]
+    for jobs in (1, 2):
+        result = run(*args, "--jobs", jobs, f"{tmp_path}/j{jobs}/")
+        assert result.exit_code == 0, result.output
+    one = {p.name: p.read_bytes() for p in (tmp_path / "j1").iterdir()}
+    two = {p.name: p.read_bytes() for p in (tmp_path / "j2").iterdir()}
+    assert len(one) == 12 and one == two

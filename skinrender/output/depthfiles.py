@@ -18,7 +18,8 @@ import os
 
 import numpy as np
 
-from .png16 import save_png16
+from .png16 import fill_outside, save_png16, surface_box
+from .scratch import scratch
 
 MM_PER_UNIT = 1000            # the model's units read as metres
 MAX_MM = 65535
@@ -27,27 +28,30 @@ EXR_PACKAGE = "openexr"
 EXR_INSTALL = "pip install skinrender[exr]"
 
 
-def surface_rows(present: np.ndarray) -> tuple[int, int]:
-    """The first and past-the-last row in which ``present`` (H, W) has a pixel."""
-    rows = np.flatnonzero(present.any(axis=1))
-    return (0, 0) if rows.size == 0 else (int(rows[0]), int(rows[-1]) + 1)
-
-
 def depth_millimetres(depth: np.ndarray) -> tuple[np.ndarray, int, dict]:
-    """(H, W) float32 depth -> (the rows with a surface in millimetres, (B, W) uint16;
-    the first such row; {"depth far": pixels clipped to 65535, "depth near": surface
-    pixels nearer than 0.5 mm written as 1})."""
-    top, bottom = surface_rows(depth > 0)
-    band = depth[top:bottom]
+    """(H, W) float32 depth -> (the rows with a surface in millimetres, (B, W) big-endian
+    uint16, this thread's scratch memory; the first such row; {"depth far": pixels
+    clipped to 65535, "depth near": surface pixels nearer than 0.5 mm written as 1})."""
+    height, width = depth.shape
+    box = surface_box(depth > 0)
+    if box is None:
+        return np.empty((0, width), ">u2"), 0, {}
+    top, bottom, left, right = box
+    band = depth[top:bottom, left:right]
     surface = band > 0
-    mm = np.rint(band.astype(np.float64) * MM_PER_UNIT)
+    mm = scratch("depth mm", band.shape, np.float64)
+    np.multiply(band, MM_PER_UNIT, out=mm, dtype=np.float64)
+    np.rint(mm, out=mm)
     far = surface & (mm > MAX_MM)
     near = surface & (mm < 1)
-    mm[~surface] = 0
+    np.copyto(mm, 0, where=~surface)           # 0 where no surface (a NaN is none either)
     np.clip(mm, 0, MAX_MM, out=mm)
     mm[near] = 1
-    return mm.astype(">u2"), top, {"depth far": int(np.count_nonzero(far)),
-                                       "depth near": int(np.count_nonzero(near))}
+    pixels = scratch("depth pixels", (bottom - top, width), ">u2")
+    fill_outside(pixels, left, right, 0)
+    pixels[:, left:right] = mm
+    return pixels, top, {"depth far": int(np.count_nonzero(far)),
+                         "depth near": int(np.count_nonzero(near))}
 
 
 def save_depth_png16(path: str | os.PathLike, depth: np.ndarray) -> dict:
@@ -84,15 +88,26 @@ def save_depth_exr(path: str | os.PathLike, depth: np.ndarray) -> dict:
 
 
 def normals_band(normals: np.ndarray) -> tuple[np.ndarray, int]:
-    """(H, W, 3) float32 normals -> (the rows with a surface, (B, W, 3) uint16
-    round((n + 1) / 2 x 65535); the first such row). Other rows are all 32768."""
+    """(H, W, 3) float32 normals -> (the rows with a surface, (B, W, 3) big-endian uint16
+    round((n + 1) / 2 x 65535), this thread's scratch memory; the first such row). Other
+    rows are all 32768."""
+    width = normals.shape[1]
     # Component by component: a reduction over an axis of three is several times slower.
-    top, bottom = surface_rows((normals[..., 0] != 0) | (normals[..., 1] != 0)
-                               | (normals[..., 2] != 0))
-    band = normals[top:bottom].astype(np.float64)     # float32 would round past half a step
-    scaled = np.rint((band + 1) * (MAX_MM / 2))
+    box = surface_box((normals[..., 0] != 0) | (normals[..., 1] != 0) | (normals[..., 2] != 0))
+    if box is None:
+        return np.empty((0, width, 3), ">u2"), 0
+    top, bottom, left, right = box
+    band = normals[top:bottom, left:right]
+    # In float64, where (n + 1) x 32767.5 is exact: float32 would round past half a step.
+    scaled = scratch("normals scaled", band.shape, np.float64)
+    np.add(band, 1, out=scaled, dtype=np.float64)
+    scaled *= MAX_MM / 2
+    np.rint(scaled, out=scaled)
     np.clip(scaled, 0, MAX_MM, out=scaled)
-    return scaled.astype(">u2"), top
+    pixels = scratch("normals pixels", (bottom - top, width, 3), ">u2")
+    fill_outside(pixels, left, right, (NORMAL_ZERO,) * 3)
+    pixels[:, left:right] = scaled
+    return pixels, top
 
 
 def save_normals_png16(path: str | os.PathLike, normals: np.ndarray) -> dict:

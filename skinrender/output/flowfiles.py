@@ -21,13 +21,18 @@ import struct
 
 import numpy as np
 
-from .png16 import save_png16
+from .png16 import fill_outside, save_png16, surface_box
+from .scratch import scratch
 
 KITTI_SCALE = 64              # 1/64 px steps
 KITTI_ZERO = 1 << 15          # the value of no motion
 KITTI_FILL = (KITTI_ZERO, KITTI_ZERO, 0)    # a pixel without a flow
 FLO_MAGIC = b"PIEH"           # 202021.25 as a little-endian float32
 FLO_UNKNOWN = np.float32(1e10)   # Middlebury's UNKNOWN_FLOW (readers: > 1e9 is unknown)
+
+
+# A KITTI pixel as PNG stores it: R and G (big-endian, one 32-bit word), then B.
+PIXEL = np.dtype([("rg", ">u4"), ("b", ">u2")])
 
 
 def defined(flow: np.ndarray, covered: np.ndarray) -> np.ndarray:
@@ -38,26 +43,38 @@ def defined(flow: np.ndarray, covered: np.ndarray) -> np.ndarray:
 
 def kitti_band(flow: np.ndarray, covered: np.ndarray) -> tuple[np.ndarray, int, int]:
     """(H, W, 2) float32 flow and (H, W) bool ``covered`` -> (the KITTI pixels of the rows
-    that hold a surface, (B, W, 3) uint16 RGB; the first such row; how many defined
-    pixels were clipped). Every other row is :data:`KITTI_FILL`."""
-    rows = np.flatnonzero(covered.any(axis=1))
-    if rows.size == 0:
-        return np.empty((0, covered.shape[1], 3), ">u2"), 0, 0
-    top, bottom = int(rows[0]), int(rows[-1]) + 1
-    flow, covered = flow[top:bottom], covered[top:bottom]
+    that hold a surface, (B, W, 3) big-endian uint16 RGB; the first such row; how many
+    defined pixels were clipped). Every other row is :data:`KITTI_FILL`. The pixels are
+    this thread's scratch memory (:mod:`.scratch`): valid until its next call."""
+    width = covered.shape[1]
+    box = surface_box(covered)
+    if box is None:
+        return np.empty((0, width, 3), ">u2"), 0, 0
+    top, bottom, left, right = box
+    flow, covered = flow[top:bottom, left:right], covered[top:bottom, left:right]
     known = defined(flow, covered)
-    pixels = np.empty(covered.shape + (3,), ">u2")        # PNG's byte order
-    fits = known.copy()
+    steps = scratch("kitti steps", flow.shape, np.float32)
     with np.errstate(invalid="ignore", over="ignore"):
-        for c in (0, 1):
-            steps = np.rint(flow[..., c] * np.float32(KITTI_SCALE))   # exact: a power of two
-            fits &= (steps >= -KITTI_ZERO) & (steps <= KITTI_ZERO - 1)
-            steps = np.where(known, steps, 0)
-            np.clip(steps, -KITTI_ZERO, KITTI_ZERO - 1, out=steps)
-            steps += KITTI_ZERO
-            pixels[..., c] = steps
-    pixels[..., 2] = fits
-    return pixels, top, int(np.count_nonzero(known)) - int(np.count_nonzero(fits))
+        np.multiply(flow, np.float32(KITTI_SCALE), out=steps)     # exact: a power of two
+        np.rint(steps, out=steps)
+    # Both components of an undefined pixel to +0.0 at once (its bits are all zero).
+    both = steps.view(np.uint64)[..., 0]
+    np.multiply(both, known, out=both)
+    fits = known
+    if steps.min() < -KITTI_ZERO or steps.max() > KITTI_ZERO - 1:
+        u, v = steps[..., 0], steps[..., 1]
+        fits = known & (u >= -KITTI_ZERO) & (u <= KITTI_ZERO - 1) \
+            & (v >= -KITTI_ZERO) & (v <= KITTI_ZERO - 1)
+        np.clip(steps, -KITTI_ZERO, KITTI_ZERO - 1, out=steps)
+    steps += np.float32(KITTI_ZERO)
+    rg = scratch("kitti rg", steps.shape, ">u2")
+    rg[...] = steps
+    pixels = scratch("kitti pixels", (bottom - top, width), PIXEL)
+    fill_outside(pixels.view(">u2").reshape(bottom - top, width, 3), left, right, KITTI_FILL)
+    pixels["rg"][:, left:right] = rg.view(">u4")[..., 0]
+    pixels["b"][:, left:right] = fits
+    clipped = int(np.count_nonzero(known)) - int(np.count_nonzero(fits))
+    return pixels.view(">u2").reshape(bottom - top, width, 3), top, clipped
 
 
 def save_kitti(path: str | os.PathLike, flow: np.ndarray, covered: np.ndarray) -> dict:

@@ -1,16 +1,17 @@
 """16-bit PNG files (grey or RGB), written here: Pillow cannot write 16-bit RGB, and a
-dataset's ground truth must be written fast (a frame's two KITTI flow files are 2.9 MB of
-pixels each at 800x600).
+dataset's ground truth must be written fast (a frame's KITTI flow file is 2.9 MB of
+pixels at 800x600, and there are two a frame).
 
 Most of a ground-truth image is background: rows of one value. So the caller gives the
 band of rows the surface is in (``top``, ``band``) and the value of every other row
 (``fill``), and only the band is filtered and deflated; the rows above and below it are
-deflate segments made once per width, fill and power-of-two row count and kept (each
-segment ends with a full flush, byte-aligned and without references to the data before
-it, so segments follow each other as one valid stream; the zlib stream's Adler-32 is
-combined from the segments'). Every row is "Sub"-filtered (the difference to the pixel
-on the left, byte by byte, as PNG defines it). The bytes depend only on the pixels: a
-segment made afresh is the same as the kept one.
+deflate segments made once per width, fill and power-of-two row count and kept. Each
+segment ends with a sync flush (byte-aligned, not final, without references to the data
+before it), so segments follow each other as one valid deflate stream, closed by an
+empty final block; the zlib stream's Adler-32 is combined from the segments'. Every row
+is "Sub"-filtered (each byte less the byte one pixel to its left, as PNG defines it).
+The bytes depend only on the pixels and the band: a segment made afresh is the same as
+the kept one.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ import zlib
 
 import numpy as np
 from isal import isal_zlib
+
+from .scratch import scratch
 
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 COLOUR_TYPES = {1: 0, 3: 2}        # channels -> PNG colour type (grey, truecolour)
@@ -45,13 +48,20 @@ def save_png16(path: str | os.PathLike, band: np.ndarray, height: int | None = N
     order; big-endian, PNG's, is written without a copy), is rows ``top`` to
     ``top + B`` of an image ``height`` rows high (default B) whose other rows are all
     ``fill`` (a value per channel; needed when the band is not the whole image)."""
+    pieces = _pieces(band, height, top, fill)
     with open(path, "wb") as f:
-        f.write(png16_bytes(band, height, top, fill))
+        for piece in pieces:
+            f.write(piece)
 
 
 def png16_bytes(band: np.ndarray, height: int | None = None, top: int = 0,
                 fill=None) -> bytes:
     """The PNG file's bytes (see :func:`save_png16`)."""
+    return b"".join(_pieces(band, height, top, fill))
+
+
+def _pieces(band, height, top, fill) -> list[bytes]:
+    """The file in pieces, in order (written one by one: no copy of the whole)."""
     band = np.asarray(band)
     if band.dtype not in (np.dtype("<u2"), np.dtype(">u2")) or band.ndim not in (2, 3) or \
             (band.ndim == 3 and band.shape[2] != 3):
@@ -72,23 +82,28 @@ def png16_bytes(band: np.ndarray, height: int | None = None, top: int = 0,
     if height - top - rows_in_band:
         segments += _fill_segments(width, channels, fill, height - top - rows_in_band)
     adler = 1
-    for data, (checksum, length) in segments:
+    for _, (checksum, length) in segments:
         adler = adler32_combine(adler, checksum, length)
-    stream = (ZLIB_HEADER + b"".join(data for data, _ in segments)
-              + FINAL_BLOCK
-              + struct.pack(">I", adler))
+    stream = [ZLIB_HEADER, *(data for data, _ in segments), FINAL_BLOCK,
+              struct.pack(">I", adler)]
+    crc = zlib.crc32(b"IDAT")
+    for piece in stream:
+        crc = zlib.crc32(piece, crc)
     header = struct.pack(">IIBBBBB", width, height, 16, COLOUR_TYPES[channels], 0, 0, 0)
-    return SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", stream) + _chunk(b"IEND", b"")
+    return [SIGNATURE, _chunk(b"IHDR", header),
+            struct.pack(">I", sum(len(piece) for piece in stream)) + b"IDAT", *stream,
+            struct.pack(">I", crc & 0xFFFFFFFF), _chunk(b"IEND", b"")]
 
 
 def _scanlines(values: np.ndarray, channels: int) -> np.ndarray:
     """(B, W*C) uint16 samples -> B PNG scanlines, (B, 1 + 2 W C) uint8: the filter byte
     (Sub), then each byte of the big-endian samples less the byte one pixel (2C bytes)
-    to its left. (Samples already big-endian, ``>u2``, are not copied.)"""
+    to its left, in this thread's scratch memory. (Samples already big-endian, ``>u2``,
+    are not copied.)"""
     rows, samples = values.shape
     bpp = 2 * channels
     raw = np.ascontiguousarray(values, dtype=">u2").view(np.uint8).reshape(rows, 2 * samples)
-    lines = np.empty((rows, 1 + 2 * samples), np.uint8)
+    lines = scratch("png16 lines", (rows, 1 + 2 * samples), np.uint8)
     lines[:, 0] = SUB
     lines[:, 1:1 + bpp] = raw[:, :bpp]
     np.subtract(raw[:, bpp:], raw[:, :-bpp], out=lines[:, 1 + bpp:])   # wraps mod 256
@@ -122,6 +137,29 @@ def _fill_segments(width: int, channels: int, fill, rows: int) -> list:
                 _SEGMENTS[key] = segment
         segments.append(segment)
     return segments
+
+
+def surface_box(present: np.ndarray) -> tuple[int, int, int, int] | None:
+    """(top, bottom, left, right), the rows and columns in which ``present`` (H, W) has
+    a pixel, or None when it has none."""
+    rows = np.flatnonzero(present.any(axis=1))
+    if rows.size == 0:
+        return None
+    columns = np.flatnonzero(present[rows[0]:rows[-1] + 1].any(axis=0))
+    return int(rows[0]), int(rows[-1]) + 1, int(columns[0]), int(columns[-1]) + 1
+
+
+def fill_outside(pixels: np.ndarray, left: int, right: int, fill) -> None:
+    """Set every pixel of ``pixels`` (B, W, ...) left of column ``left`` and from column
+    ``right`` on to ``fill`` (one pixel's values, ``pixels.dtype``), as bytes copied
+    from a row of fill (strided writes of a few bytes each are several times slower)."""
+    rows, width = pixels.shape[:2]
+    as_bytes = pixels.reshape(rows, -1).view(np.uint8)
+    size = as_bytes.shape[1] // width
+    row = np.frombuffer(np.full(pixels.shape[2:], fill, pixels.dtype).tobytes() * width,
+                        np.uint8)
+    as_bytes[:, :left * size] = row[:left * size]
+    as_bytes[:, right * size:] = row[right * size:]
 
 
 def adler32_combine(first: int, second: int, second_length: int) -> int:
