@@ -365,4 +365,4 @@ def test_jobs_write_the_same_bytes_as_one_process(tmp_path):
         assert result.exit_code == 0, result.output
     one = {p.name: p.read_bytes() for p in (tmp_path / "j1").iterdir()}
     two = {p.name: p.read_bytes() for p in (tmp_path / "j2").iterdir()}
-    assert len(one) == 12 and one == two
+    assert len(one) == 16 and one == two       # 4 frames: the PNG, two flows, the normals

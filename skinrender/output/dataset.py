@@ -53,11 +53,6 @@ def save_labels(path: Path, labels: np.ndarray) -> None:
     write_labels(path, labels)
 
 
-def save_array(path: Path, array: np.ndarray) -> dict:
-    save_npy(path, array)
-    return {}
-
-
 def _covered(frame) -> np.ndarray:
     """Where a frame's flow is defined from: the surface pass's pixels, else the mask's
     (the same pixels), else the depth's."""
@@ -78,7 +73,8 @@ def _flow_files(fmt: str) -> list:
     files = []
     for way in ("forward", "backward"):
         if save is None:
-            write = lambda path, frame, way=way: save_array(path, getattr(frame, f"flow_{way}"))
+            write = lambda path, frame, way=way: _saved(save_npy, path,
+                                                        getattr(frame, f"flow_{way}"))
         else:
             write = lambda path, frame, way=way: save(path, getattr(frame, f"flow_{way}"),
                                                        _covered(frame))
@@ -94,13 +90,14 @@ def companions(formats: dict | None = None) -> list:
     from . import depthfiles
 
     formats = {**DEFAULT_FORMATS, **(formats or {})}
-    depth = {"npy": (DEPTH_SUFFIX, lambda path, frame: save_array(path, frame.depth)),
+    depth = {"npy": (DEPTH_SUFFIX, lambda path, frame: _saved(save_npy, path, frame.depth)),
              "png16": ("_depth.png",
                        lambda path, frame: depthfiles.save_depth_png16(path, frame.depth)),
              "exr": ("_depth.exr",
                      lambda path, frame: depthfiles.save_depth_exr(path, frame.depth)),
              }[formats["depth_format"]]
-    normals = {"npy": (NORMALS_SUFFIX, lambda path, frame: save_array(path, frame.normals)),
+    normals = {"npy": (NORMALS_SUFFIX, lambda path, frame: _saved(save_npy, path,
+                                                                       frame.normals)),
                "png16": ("_normals.png", lambda path, frame:
                          depthfiles.save_normals_png16(path, frame.normals)),
                }[formats["normals_format"]]
@@ -117,6 +114,7 @@ DEFAULT_FORMATS = {"depth_format": "npy", "flow_format": "npy", "normals_format"
 
 
 def _saved(save, path, array) -> dict:
+    """Write a file that holds its array whole (no pixel counts to tell)."""
     save(path, array)
     return {}
 
