@@ -7,7 +7,7 @@ only computed (iterated, nothing written), which separates the passes' cost from
 files'; what the surface pass itself costs (the GPU pass and its readback, for each
 output alone); and the peak memory of 20 and 100 frames. Also runs alone:
 
-    python scripts/bench_groundtruth.py [--frames 30]
+    python scripts/bench_groundtruth.py [--frames 30] [--models fox]
 """
 
 from __future__ import annotations
@@ -54,16 +54,21 @@ def shots() -> dict:
 COMPUTED = ("plain", "flow", "normals")
 
 
-def run_ms(model, shot: dict, options: dict, frames: int, folder: Path | None) -> float:
+def run_ms(model, shot: dict, options: dict, frames: int, folder: Path | None,
+           cpu: dict | None = None) -> float:
     """Wall ms per frame of one PNG-frames run into ``folder`` (None: the frames only
-    iterated, nothing written)."""
-    start = time.perf_counter()
+    iterated, nothing written); ``cpu``, when given, gets "ms": the process's CPU ms per
+    frame, every thread (llvmpipe's, the writing thread's), which other work on the
+    machine moves far less than the wall time."""
+    start, used = time.perf_counter(), time.process_time()
     render = skinrender.render(model, size=SIZE, frames=frames, **shot, **options)
     if folder is None:
         for _ in render:
             pass
     else:
         skinrender.write(render, folder)
+    if cpu is not None:
+        cpu["ms"] = (time.process_time() - used) * 1e3 / frames
     return (time.perf_counter() - start) * 1e3 / frames
 
 
@@ -73,12 +78,16 @@ def added(model, shot: dict, frames: int, repeat: int = 5) -> dict:
     option's share of the plain run."""
     runs = [(name, True) for name in OPTIONS] + [(name, False) for name in COMPUTED]
     best = {run: float("inf") for run in runs}
+    best_cpu = {name: float("inf") for name in OPTIONS}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
             for name, written in runs:
                 folder = Path(tmp) / f"{name}{i}" if written else None
-                ms = run_ms(model, shot, OPTIONS[name], frames, folder)
+                cpu: dict = {}
+                ms = run_ms(model, shot, OPTIONS[name], frames, folder, cpu)
                 best[name, written] = min(best[name, written], ms)
+                if written:
+                    best_cpu[name] = min(best_cpu[name], cpu["ms"])
                 if folder is not None:
                     # Gone before the next run, as a dataset is moved or read and deleted:
                     # kept, the runs' files would pile up gigabytes of page cache, and each
@@ -93,6 +102,9 @@ def added(model, shot: dict, frames: int, repeat: int = 5) -> dict:
 
     return {"frame_ms": {name: ms for (name, w), ms in best.items() if w},
             "added_share": shares(True),
+            "cpu_ms": best_cpu,
+            "cpu_share": {name: (ms - best_cpu["plain"]) / best_cpu["plain"]
+                          for name, ms in best_cpu.items() if name != "plain"},
             "computed_ms": {name: ms for (name, w), ms in best.items() if not w},
             "computed_share": shares(False)}
 
@@ -170,15 +182,17 @@ def kitti_write_ms(model, shot: dict, files: int = 30) -> dict:
             "kb": size / 1024}
 
 
-def numbers(frames: int = 30) -> dict:
+def numbers(frames: int = 30, models=None) -> dict:
     out = {}
     write = array_write_ms()
     for name, (model, shot) in shots().items():
+        if models is not None and name not in models:
+            continue
         out[name] = added(model, shot, frames)
         out[name]["surface_pass_ms"] = surface_pass_ms(model, shot, frames)
         out[name]["array_write_ms"] = write
         out[name]["kitti_write"] = kitti_write_ms(model, shot)
-    if "ogre" in out:
+    if "ogre" in out and models is None:
         out["ogre"]["memory"] = memory(ROOT / "assets" / "ogre")
     return out
 
@@ -209,6 +223,13 @@ def table(results: dict) -> str:
         rows.append((f"{label}, ms a frame (added)",
                      lambda r, w=what: f"{r['frame_ms'][w]:.1f} "
                                        f"(+{100 * r['added_share'][w]:.0f} %)"))
+    rows.append(("PNG frames, plain, CPU ms a frame (all threads)",
+                 lambda r: f"{r['cpu_ms']['plain']:.1f}"))
+    for what in ("flow", "normals", "flow kitti", "normals png16", "depth png16"):
+        label = f"with {LABELS[what]}" if what in LABELS else f"with --{what}"
+        rows.append((f"{label}, CPU ms a frame (added)",
+                     lambda r, w=what: f"{r['cpu_ms'][w]:.1f} "
+                                       f"(+{100 * r['cpu_share'][w]:.0f} %)"))
     rows.append(("frames only computed (not written), plain, ms a frame",
                  lambda r: f"{r['computed_ms']['plain']:.1f}"))
     for what in ("flow", "normals"):
@@ -239,13 +260,15 @@ def table(results: dict) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--models", nargs="+", choices=["ogre", "fox"], default=None,
+                        help="only these shots (default: both)")
     parser.add_argument("--loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.loop:
         loop(args.loop[0], int(args.loop[1]), args.loop[2])
         return
-    print(table(numbers(args.frames)))
+    print(table(numbers(args.frames, args.models)))
     print(f"\nMachine: {machine()}.")
 
 
