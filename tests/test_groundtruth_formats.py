@@ -20,6 +20,8 @@ from skinrender.cli import main
 from skinrender.frame import Frame
 from skinrender.output import png16
 
+from .test_full_disk import tmpfs  # noqa: F401  (the fixture: a real 3 MB tmpfs)
+
 cv2 = pytest.importorskip("cv2")
 OpenEXR = pytest.importorskip("OpenEXR")
 
@@ -366,3 +368,46 @@ def test_jobs_write_the_same_bytes_as_one_process(tmp_path):
     one = {p.name: p.read_bytes() for p in (tmp_path / "j1").iterdir()}
     two = {p.name: p.read_bytes() for p in (tmp_path / "j2").iterdir()}
     assert len(one) == 16 and one == two       # 4 frames: the PNG, two flows, the normals
+
+
+def test_each_format_on_a_full_disk_says_one_line_and_leaves_nothing(tmpfs):
+    """As tests/test_full_disk.py's sweep, for the formats' files: freed page by page,
+    every run fails in one line naming its file, or writes everything."""
+    import os
+
+    from .test_full_disk import FILLER, PAGE, leave_free
+
+    args = ["walk", "--model", "capsule", "--frames", "2", "--size", "32x24", "--backend",
+            "osmesa", "-q", "--flow", "--flow-format", "kitti", "--depth", "--depth-format",
+            "exr", "--normals", "--normals-format", "png16"]
+    failed_at = set()
+    for pages in range(0, 40):
+        leave_free(tmpfs, pages * PAGE)
+        result = run(*args, f"{tmpfs}/ds/")
+        left = sorted(os.listdir(tmpfs))
+        if result.exit_code == 0:
+            assert left == ["ds", FILLER]
+            assert len(os.listdir(tmpfs / "ds")) == 10
+            break
+        assert result.exit_code == 1, result.output
+        line = result.stderr.strip()
+        assert len(line.splitlines()) == 1 and line.startswith(f"skinrender: error: {tmpfs}/")
+        assert line.endswith("No space left on device"), line
+        assert left == [FILLER], left
+        failed_at.add(os.path.basename(line.split(": ")[2]))
+    else:
+        pytest.fail("never written")
+    assert {"frame_0000_flow_forward.png", "frame_0000_normals.png"} <= failed_at, failed_at
+
+
+def test_an_exr_on_a_full_disk_is_an_oserror_with_its_reason(tmpfs):
+    from skinrender.output.depthfiles import save_depth_exr
+
+    from .test_full_disk import leave_free
+
+    leave_free(tmpfs, 0)
+    depth = np.random.default_rng(0).random((64, 64), dtype=np.float32)
+    with pytest.raises(OSError) as caught:
+        save_depth_exr(tmpfs / "d.exr", depth)
+    assert "No space left on device" in caught.value.strerror, caught.value.strerror
+    assert str(tmpfs) not in caught.value.strerror          # named by the writer, not here
