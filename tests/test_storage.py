@@ -247,10 +247,15 @@ def test_the_readmes_shards_command_works_against_moto(s3, tmp_path):
     proc = skinrender(*argv[:-1], "--size", "48x32", "--fps", "8", "-q", argv[-1],
                       timeout=300)
     assert proc.returncode == 0, proc.stderr
+    # The Fox is modelled in centimetres: its millimetre depth is clipped, and the note
+    # names the output as given, not the folder it was staged in.
+    assert "skinrender: note: s3://bucket/fox/shard-%06d.tar: " in proc.stderr, proc.stderr
+    assert "staging" not in proc.stderr
     objects = s3.objects("bucket", "fox/")
     index = json.loads(objects["shard-index.json"])
-    assert index["members"][:2] == ["png", "depth.npy"] and "flow_forward.npy" in \
-        index["members"] and "mask.png" in index["members"]
+    assert index["members"][:2] == ["png", "depth.png"] and "flow_forward.png" in \
+        index["members"] and "flow_backward.png" in index["members"] \
+        and "mask.png" in index["members"]
     for shard in index["shards"]:
         (tmp_path / shard["name"]).write_bytes(objects[shard["name"]])
     samples = list(wds.WebDataset([str(tmp_path / s["name"]) for s in index["shards"]],

@@ -220,7 +220,8 @@ def open_stored_writer(target, open_local):
             from ..output.shards import ShardWriter
 
             local_dataset = replace(changes["dataset"], by_view=True)
-            inner, _ = open_local(replace(target, stored=None, dataset=local_dataset,
+            inner, _ = open_local(replace(target, stored=None, shown=stored.out,
+                                          dataset=local_dataset,
                                           path=staging / "frames"))
             store = open_store(out_folder if is_url(out_folder) else
                                os.path.abspath(out_folder), stored.options)
@@ -230,13 +231,15 @@ def open_stored_writer(target, open_local):
                 out_folder, name = stored.out.rstrip("/"), ""
             local = staging / "out"
             local_path_ = local / name if name else local
-            inner, frames_wanted = open_local(replace(target, stored=None, path=local_path_,
+            inner, frames_wanted = open_local(replace(target, stored=None, shown=stored.out,
+                                                      path=local_path_,
                                                       **changes))
             patterns = tuple(getattr(inner, "patterns", ()))
             uploads.append(Upload(local, open_store(out_folder, stored.options), "", patterns))
         else:
             local = staging / name
-            inner, frames_wanted = open_local(replace(target, stored=None, path=local,
+            inner, frames_wanted = open_local(replace(target, stored=None, shown=stored.out,
+                                                      path=local,
                                                       **changes))
             uploads.append(Upload(local, open_store(out_folder, stored.options), name))
         return UploadingWriter(inner, staging, uploads + after), frames_wanted

@@ -61,7 +61,9 @@ class Dataset:
 class Target:
     """A checked output: kind (GIF, VIDEO, FRAMES or IMAGE), path, fps, crf (a video's;
     None for the default), dataset (None: the frames alone) and stored (where OUT, its
-    annotations or its COCO file is a URL, or OUT shards: :mod:`.stored`)."""
+    annotations or its COCO file is a URL, or OUT shards: :mod:`.stored`); shown: what
+    messages call the output where it is written elsewhere first (a URL's staging
+    folder), else None (its path)."""
 
     kind: str
     path: Path
@@ -69,6 +71,7 @@ class Target:
     crf: int | None = None
     dataset: Dataset | None = None
     stored: object = None      # a .stored.Stored: a URL or shards, not written in place
+    shown: str | None = None
 
 
 def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | None = None,

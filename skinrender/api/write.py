@@ -214,7 +214,8 @@ def _open_writer(target: Target, frames):
                          mask=dataset.mask, annotations=dataset.annotations,
                          joint_names=None if info is None else info.joint_names,
                          flow=dataset.flow, normals=dataset.normals, parts=dataset.parts,
-                         coco=dataset.coco, formats=dataset.formats), True
+                         coco=dataset.coco, formats=dataset.formats,
+                         shown=target.shown), True
 
 
 def _size_of(item) -> tuple[int, int]:

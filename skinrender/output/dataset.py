@@ -156,7 +156,8 @@ class DatasetWriter(StagedSequence):
     def __init__(self, target: str | os.PathLike, *, by_view: bool, depth: bool, mask: bool,
                  annotations: str | os.PathLike | None, joint_names=None,
                  flow: bool = False, normals: bool = False, parts: bool = False,
-                 coco: str | os.PathLike | None = None, formats: dict | None = None):
+                 coco: str | os.PathLike | None = None, formats: dict | None = None,
+                 shown: str | None = None):
         flags = dict(depth=depth, mask=mask, flow=flow, normals=normals, parts=parts)
         files = [(suffix, write) for suffix, flag, write in companions(formats)
                  if flags[flag]]
@@ -167,6 +168,7 @@ class DatasetWriter(StagedSequence):
                        "coco": None if coco is None else Path(coco)}
         self._files: dict[str, object] = {}
         self._joint_names = joint_names
+        self._shown = shown
         for path in self._paths.values():
             if path is not None:
                 check_not_folder(path)
@@ -202,7 +204,8 @@ class DatasetWriter(StagedSequence):
 
     def close(self) -> None:
         super().close()
-        where = self.folder if not self.by_view else self.folder / "view*"
+        where = os.fspath(self.folder) if self._shown is None else self._shown.rstrip("/")
+        where = where if not self.by_view or self._shown is not None else f"{where}/view*"
         for name, (pixels, files) in self._counts.items():
             told = NOTICES[name].format(n=pixels)
             print(f"skinrender: note: {where}: {told}, in {files} "
