@@ -1,5 +1,5 @@
 """A model's clip and joint chosen by name or by index (as ``info`` lists them), with an
-error that lists the choices."""
+error that lists the choices; what a clip played whole allows of the options."""
 
 from __future__ import annotations
 
@@ -31,3 +31,17 @@ def joint_index(model, key, name: str = "weights") -> int:
         raise SkinrenderError(f"{model.name} has no joints")
     raise OptionError(name, f"{text!r} is not a joint of {model.name}; give a name or an "
                       f"index 0..{model.joint_count - 1}: {', '.join(names)}")
+
+
+def check_playable(clip, options) -> None:
+    """Refuse a clip too long to play from its start to its end (MAX_PLAY_FRAMES)."""
+    from ..animation.timeline import MAX_PLAY_FRAMES, Timeline
+    from .values import fps_text
+
+    frames = Timeline.play_frames(clip, float(options.fps))
+    if options.frames is None and frames > MAX_PLAY_FRAMES:
+        raise OptionError("frames", f"the clip {clip.name!r} lasts {clip.duration:g} s: "
+                          f"{frames} frames at {fps_text(options.fps)} fps, more than the "
+                          f"{MAX_PLAY_FRAMES} a render plays; give the frames to spread over "
+                          "it (--frames N) or a lower --fps")
+

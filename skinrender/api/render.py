@@ -12,9 +12,9 @@ import os
 from fractions import Fraction
 
 from ..errors import SkinrenderError
-from .choices import joint_index, pick_clip
+from .choices import check_playable, joint_index, pick_clip
 from .motion import options_motion
-from .options import REST, OptionError, RenderOptions, fps_text
+from .options import REST, OptionError, RenderOptions
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:     # the annotations' names, for type checkers
@@ -182,7 +182,7 @@ def shot_for(model, options: RenderOptions, motion=None):
         return pipeline.clip_instant_shot(model, clip, options.at, view, float(options.fps))
     if clip is not None:
         _no_cycles(options)
-        _playable(clip, options)
+        check_playable(clip, options)
         return pipeline.play_shot(model, clip, view, float(options.fps), options.frames)
     if pipeline.key_pose_walk(model) is not None:
         return pipeline.walk_shot(model, options.frames or WALK_FRAMES, options.cycles, view,
@@ -191,20 +191,8 @@ def shot_for(model, options: RenderOptions, motion=None):
         raise OptionError("clip", f"{model.name} has no key poses to walk between and no "
                           "animation clips")
     _no_cycles(options)
-    _playable(model.clips[0], options)
+    check_playable(model.clips[0], options)
     return pipeline.play_shot(model, model.clips[0], view, float(options.fps), options.frames)
-
-
-def _playable(clip, options: RenderOptions) -> None:
-    """Refuse a clip too long to play from its start to its end (MAX_PLAY_FRAMES)."""
-    from ..animation.timeline import MAX_PLAY_FRAMES, Timeline
-
-    frames = Timeline.play_frames(clip, float(options.fps))
-    if options.frames is None and frames > MAX_PLAY_FRAMES:
-        raise OptionError("frames", f"the clip {clip.name!r} lasts {clip.duration:g} s: "
-                          f"{frames} frames at {fps_text(options.fps)} fps, more than the "
-                          f"{MAX_PLAY_FRAMES} a render plays; give the frames to spread over "
-                          "it (--frames N) or a lower --fps")
 
 
 def _no_cycles(options: RenderOptions) -> None:
