@@ -15,14 +15,23 @@ else a pickle names is refused, so that a stranger's file runs no code.
 from __future__ import annotations
 
 import io
+import lzma
+import math
 import os
 import pickle
 import zipfile
+import zlib
 
 import numpy as np
 
 from ..errors import FormatError
-from ..files import read_bytes
+from ..files import MAX_FILE_BYTES, read_bytes
+
+# What reading an archive's member can raise, beyond its own format's errors: zipfile's
+# own (an encrypted member is a RuntimeError, an unknown compression method a
+# NotImplementedError) and its decompressors'.
+ZIP_ERRORS = (OSError, EOFError, zipfile.BadZipFile, KeyError, RuntimeError,
+              NotImplementedError, zlib.error, lzma.LZMAError)
 
 # The keys a body model needs, and those a family adds.
 REQUIRED = ("v_template", "shapedirs", "posedirs", "J_regressor", "weights",
@@ -64,22 +73,60 @@ def _numpy_global(module: str, name: str):
     raise pickle.UnpicklingError(f"{module}.{name} is not in this numpy")
 
 
+class _NdarrayName:
+    """What a pickle's ``numpy.ndarray`` becomes: the type that numpy's own pickles pass
+    to ``_reconstruct``, never a callable (``ndarray((10**9, 3))`` would allocate 24 GB
+    from a few bytes)."""
+
+
+_NDARRAY = _NdarrayName()
+
+
+def _reconstruct(subtype, shape, dtype):
+    """numpy's ``_reconstruct`` as its pickles call it: an empty ndarray, whose data then
+    comes with its state (so no array is bigger than the pickle that holds it)."""
+    if subtype is not _NDARRAY:
+        raise pickle.UnpicklingError("_reconstruct of something other than numpy.ndarray")
+    if not isinstance(shape, tuple) or math.prod(int(n) for n in shape) != 0:
+        raise pickle.UnpicklingError(f"an array of shape {shape!r} made before its data")
+    return _numpy_global("numpy.core.multiarray", "_reconstruct")(np.ndarray, shape, dtype)
+
+
+def _bytearray(*args):
+    """``bytearray`` of bytes or text only: ``bytearray(2**34)`` is 16 GB of zeros."""
+    if args and not isinstance(args[0], (bytes, bytearray, str)):
+        raise pickle.UnpicklingError("a bytearray of a size, not of data")
+    return bytearray(*args)
+
+
+def _reconstructor(cls, base, state):
+    """copyreg's ``_reconstructor`` of a plain object only (what Python 2 pickled a
+    chumpy or scipy object with): another base runs its ``__init__`` on ``state``."""
+    import copyreg
+
+    if base is not object:
+        raise pickle.UnpicklingError("_reconstructor of a base other than object")
+    return copyreg._reconstructor(cls, base, state)
+
+
 NUMPY_GLOBALS = {("numpy.core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "scalar"),
                  ("numpy._core.multiarray", "_reconstruct"),
                  ("numpy._core.multiarray", "scalar"), ("numpy", "ndarray"), ("numpy", "dtype"),
                  ("numpy.core.numeric", "_frombuffer"), ("numpy._core.numeric", "_frombuffer")}
 BUILTINS = {"object": object, "tuple": tuple, "list": list, "dict": dict, "set": set,
-            "frozenset": frozenset, "bytearray": bytearray, "complex": complex}
+            "frozenset": frozenset, "bytearray": _bytearray, "complex": complex}
 
 
 class _RestrictedUnpickler(pickle.Unpickler):
     def find_class(self, module, name):
         if (module, name) in NUMPY_GLOBALS:
+            if name == "ndarray":
+                return _NDARRAY
+            if name == "_reconstruct":
+                return _reconstruct
             return _numpy_global(module, name)
         if module in ("copyreg", "copy_reg") and name == "_reconstructor":
-            import copyreg
-
-            return copyreg._reconstructor
+            return _reconstructor
         if module in ("builtins", "__builtin__") and name in BUILTINS:
             return BUILTINS[name]
         if module == "chumpy" or module.startswith("chumpy."):
@@ -110,22 +157,55 @@ def npz_keys(path: str | os.PathLike, data: bytes) -> list[str]:
     """The array names of an .npz archive's bytes (FormatError when it is no archive)."""
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as archive:
-            return [name[:-4] if name.endswith(".npy") else name for name in archive.namelist()]
+            members = archive.infolist()
     except (zipfile.BadZipFile, ValueError, OSError) as e:
         raise FormatError(path, f"not a readable .npz archive ({e})") from None
+    # A zip bomb (a few MB that inflate to GBs) is refused from its directory, before
+    # anything inflates: the archive may hold what a plain file may.
+    inflated = sum(member.file_size for member in members)
+    if inflated > MAX_FILE_BYTES:
+        biggest = max(members, key=lambda member: member.file_size)
+        raise FormatError(path, f"inflates to {inflated} bytes ({biggest.filename!r} "
+                          f"{biggest.file_size}), beyond the limit of {MAX_FILE_BYTES}")
+    return [m.filename[:-4] if m.filename.endswith(".npy") else m.filename for m in members]
 
 
 def npz_array(path, archive, key: str) -> np.ndarray:
     """One array of an open np.load archive. An object array (some files keep a string
     so, as a pickle) goes through the restricted unpickler, never pickle's own."""
+    _check_size(path, archive, key)
     try:
         return np.asarray(archive[key])
     except ValueError as e:
         if "pickle" in str(e):
             return _object_array(path, archive, key)
         raise FormatError(path, f"unreadable array ({e})", field=key) from None
-    except (OSError, EOFError, zipfile.BadZipFile, KeyError) as e:
+    except ZIP_ERRORS as e:
         raise FormatError(path, f"unreadable array ({e})", field=key) from None
+
+
+def _check_size(path, archive, key: str) -> None:
+    """Refuse a member whose .npy header declares more (or fewer) numbers than the
+    member holds, before numpy allocates what the header says."""
+    try:
+        info = archive.zip.getinfo(f"{key}.npy")
+        with archive.zip.open(info) as member:
+            version = np.lib.format.read_magic(member)
+            read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                    else np.lib.format.read_array_header_2_0)
+            shape, _, dtype = read(member)
+            start = member.tell()
+    except ValueError as e:
+        raise FormatError(path, f"unreadable array ({e})", field=key) from None
+    except ZIP_ERRORS as e:
+        raise FormatError(path, f"unreadable array ({e})", field=key) from None
+    if dtype.hasobject:
+        return      # a pickle: read by the restricted unpickler, which makes no more
+    declared = math.prod(shape) * dtype.itemsize
+    if start + declared != info.file_size:
+        raise FormatError(path, f"its header declares {' x '.join(map(str, shape))} {dtype} "
+                          f"values ({declared} bytes), but the archive holds "
+                          f"{info.file_size - start}", field=key)
 
 
 def _object_array(path, archive, key: str) -> np.ndarray:
@@ -139,9 +219,8 @@ def _object_array(path, archive, key: str) -> np.ndarray:
             else:
                 np.lib.format.read_array_header_2_0(member)
             value = _RestrictedUnpickler(member, encoding="latin1").load()
-    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError,
-            IndexError, KeyError, MemoryError, RecursionError, UnicodeDecodeError,
-            OSError, zipfile.BadZipFile) as e:
+    except (pickle.UnpicklingError, ValueError, TypeError, AttributeError, IndexError,
+            MemoryError, RecursionError, UnicodeDecodeError) + ZIP_ERRORS as e:
         raise FormatError(path, f"an object array that is not readable ({e})",
                           field=key) from None
     return np.asarray(value)
@@ -179,6 +258,9 @@ def plain_array(path, key: str, value) -> np.ndarray:
         if "x" not in state:
             raise FormatError(path, "a chumpy expression, not a chumpy array (no 'x' in its "
                               "state): re-save the model without chumpy", field=key)
+        if isinstance(state["x"], _Stand_in):      # a chumpy array wraps an array
+            raise FormatError(path, "a chumpy array that wraps an object, not an array",
+                              field=key)
         return plain_array(path, key, state["x"])
     if isinstance(value, _Sparse):
         return sparse_to_dense(path, key, value.state)

@@ -1,0 +1,221 @@
+"""Round 5 of the promises under attack (issue 23, item 4): SMPL-family body files,
+AMASS motions and foot locking as a hostile user would feed them, each defect found
+reproduced as the report gives it (small synthetic bodies: scripts/synthetic_smpl.py
+with a few hundred vertices)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import pickle
+import struct
+import subprocess
+import sys
+import time
+import tracemalloc
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from skinrender.cli import main
+
+from .conftest import CORPUS
+from .retarget_rigs import MIXAMO, humanoid
+from .smpl_helpers import synthetic
+
+CMU = CORPUS / "bvh" / "cmu_01_01_mb.bvh"
+needs_corpus = pytest.mark.skipif(not CMU.is_file(), reason="../shared/corpus is absent")
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args], prog_name="skinrender")
+
+
+def one_line_error(result, *words, code=1):
+    """The result is one line of error naming ``words``, exit ``code``, no traceback."""
+    assert result.exit_code == code, result.output
+    assert "Traceback" not in result.output and result.exception is None or \
+        isinstance(result.exception, SystemExit), result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("skinrender: error: "), result.output
+    for word in words:
+        assert word in lines[0], lines[0]
+    return lines[0]
+
+
+@contextlib.contextmanager
+def small_sizes():
+    """scripts/synthetic_smpl.py's bodies with a few hundred vertices (quick tests)."""
+    module = synthetic()
+    saved = dict(module.VERTICES), dict(module.FACES)
+    module.VERTICES.update(smpl=240, smplh=520, smplx=560)
+    module.FACES.update(smpl=400, smplh=800, smplx=900)
+    try:
+        yield module
+    finally:
+        module.VERTICES.update(saved[0])
+        module.FACES.update(saved[1])
+
+
+def small_body(family: str = "smpl", seed: int | None = None) -> dict:
+    with small_sizes() as module:
+        return module.synthetic_body(family, seed)
+
+
+def npy_bytes(array: np.ndarray) -> bytes:
+    out = io.BytesIO()
+    np.save(out, array)
+    return out.getvalue()
+
+
+def zipped(members: dict[str, bytes], compression=zipfile.ZIP_STORED) -> bytes:
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", compression=compression) as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+    return out.getvalue()
+
+
+def body_npz(**replaced: bytes) -> bytes:
+    """A small SMPL body's .npz bytes, with some members' .npy bytes replaced."""
+    members = {f"{k}.npy": npy_bytes(v) for k, v in small_body().items()}
+    members.update({f"{k}.npy": v for k, v in replaced.items()})
+    return zipped(members)
+
+
+def patch_headers(data: bytes, local: tuple[int, bytes], central: tuple[int, bytes]) -> bytes:
+    """Every zip member's local and central header with bytes written at an offset."""
+    data = bytearray(data)
+    for signature, (offset, value) in ((b"PK\x03\x04", local), (b"PK\x01\x02", central)):
+        at = data.find(signature)
+        while at >= 0:
+            data[at + offset:at + offset + len(value)] = value
+            at = data.find(signature, at + 4)
+    return bytes(data)
+
+
+# -- 1. .npz archives that zipfile cannot open ---------------------------------------------
+
+@pytest.mark.parametrize("local, central, words", [
+    ((6, b"\x01"), (8, b"\x01"), "encrypted"),                       # the encryption flag
+    ((8, struct.pack("<H", 99)), (10, struct.pack("<H", 99)), "compression method"),
+], ids=["encrypted", "unknown-compression"])
+def test_an_npz_zipfile_cannot_open_is_one_line(tmp_path, local, central, words):
+    """Was a traceback (RuntimeError, NotImplementedError from zipfile)."""
+    path = tmp_path / "SMPL_NEUTRAL.npz"
+    path.write_bytes(patch_headers(body_npz(), local, central))
+    for command in (("info", "--model", path), ("info", "--model", "ogre", "--motion", path)):
+        one_line_error(run(*command), "SMPL_NEUTRAL.npz", words)
+
+
+def test_a_damaged_deflate_stream_is_one_line(tmp_path):
+    data = bytearray(zipped({f"{k}.npy": npy_bytes(v) for k, v in small_body().items()},
+                            zipfile.ZIP_DEFLATED))
+    first = data.find(b"PK\x03\x04")
+    name_length, extra_length = struct.unpack("<HH", data[first + 26:first + 30])
+    start = first + 30 + name_length + extra_length
+    data[start:start + 64] = b"\xff" * 64                 # the first member's stream
+    path = tmp_path / "SMPL_NEUTRAL.npz"
+    path.write_bytes(bytes(data))
+    one_line_error(run("info", "--model", path), "SMPL_NEUTRAL.npz")
+
+
+# -- 2. an archive that inflates to far more than its size --------------------------------
+
+def lying_header(shape: tuple, tail: bytes) -> bytes:
+    header = f"{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}".ljust(117)
+    return b"\x93NUMPY\x01\x00" + struct.pack("<H", 118) + header.encode() + b"\n" + tail
+
+
+def test_an_array_header_that_claims_more_than_its_member_holds_is_refused(tmp_path):
+    """A 1.5 MB file whose v_template claims 10^12 x 3 numbers: 'out of memory', as if
+    the machine were short of memory, where the file is wrong."""
+    path = tmp_path / "SMPL_NEUTRAL.npz"
+    path.write_bytes(body_npz(v_template=lying_header((10 ** 12, 3), bytes(240 * 24))))
+    line = one_line_error(run("info", "--model", path), "SMPL_NEUTRAL.npz", "v_template")
+    assert "out of memory" not in line and "holds" in line
+
+
+def test_a_zip_bomb_is_refused_before_it_is_inflated(tmp_path):
+    """A member whose zip directory says it inflates to 3 GB is refused from the
+    directory: a 3.5 MB archive of 2.4 GB of zeros took 5 GB of memory and 26 s."""
+    data = body_npz()
+    at = data.find(b"PK\x01\x02")       # the first member's central uncompressed size
+    data = data[:at + 24] + struct.pack("<I", 3_000_000_000) + data[at + 28:]
+    path = tmp_path / "SMPL_NEUTRAL.npz"
+    path.write_bytes(data)
+    tracemalloc.start()
+    try:
+        result = run("info", "--model", path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    one_line_error(result, "SMPL_NEUTRAL.npz", "inflates")
+    assert peak < 200e6
+
+
+# -- 3. pickles that name only allowed things, and still harm -----------------------------
+
+def raw_pickle(*parts: bytes) -> bytes:
+    return pickle.PROTO + b"\x02" + b"".join(parts) + pickle.STOP
+
+
+def global_(module: str, name: str) -> bytes:
+    return pickle.GLOBAL + module.encode() + b"\n" + name.encode() + b"\n"
+
+
+def long8(n: int) -> bytes:
+    return pickle.LONG1 + b"\x08" + n.to_bytes(8, "little")
+
+
+BOMBS = {
+    # bytearray(2**29): 512 MB of zeros from 40 bytes (any size: 2**34 takes 16 GB)
+    "bytearray": raw_pickle(global_("__builtin__", "bytearray"), long8(2 ** 29),
+                            pickle.TUPLE1, pickle.REDUCE),
+    # numpy.ndarray((2 10**7, 3)): 480 MB (10**9: 24 GB), touched by the checks
+    "ndarray": raw_pickle(pickle.EMPTY_DICT, pickle.SHORT_BINUNICODE, b"\x0av_template",
+                          global_("numpy", "ndarray"), pickle.MARK, long8(2 * 10 ** 7),
+                          pickle.BININT1, b"\x03", pickle.TUPLE, pickle.TUPLE1, pickle.REDUCE,
+                          pickle.SETITEM),
+    # copy_reg._reconstructor(bytearray, bytearray, 2**29): bytearray's __init__ again
+    "reconstructor": raw_pickle(global_("copy_reg", "_reconstructor"),
+                                global_("__builtin__", "bytearray"),
+                                global_("__builtin__", "bytearray"), long8(2 ** 29),
+                                pickle.TUPLE3, pickle.REDUCE),
+    # numpy's _reconstruct(ndarray, (2 10**7, 3), b'b'), an array of 480 MB
+    "reconstruct": raw_pickle(global_("numpy.core.multiarray", "_reconstruct"),
+                              global_("numpy", "ndarray"), pickle.MARK, long8(2 * 10 ** 7),
+                              pickle.BININT1, b"\x03", pickle.TUPLE, pickle.SHORT_BINBYTES,
+                              b"\x01d", pickle.TUPLE3, pickle.REDUCE),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BOMBS))
+def test_a_pickle_cannot_make_skinrender_allocate_what_it_does_not_hold(tmp_path, name):
+    path = tmp_path / "SMPL_NEUTRAL.pkl"
+    path.write_bytes(BOMBS[name])
+    tracemalloc.start()
+    try:
+        result = run("info", "--model", path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    line = one_line_error(result, "SMPL_NEUTRAL.pkl")
+    assert "out of memory" not in line and "Unable to allocate" not in line
+    assert peak < 100e6
+
+
+def test_a_chumpy_array_that_wraps_itself_is_one_line(tmp_path):
+    """A Ch whose 'x' is itself (the pickle's memo): a RecursionError traceback."""
+    data = raw_pickle(global_("chumpy.ch", "Ch"), pickle.EMPTY_TUPLE, pickle.NEWOBJ,
+                      pickle.BINPUT, b"\x01", pickle.EMPTY_DICT, pickle.SHORT_BINUNICODE,
+                      b"\x01x", pickle.BINGET, b"\x01", pickle.SETITEM, pickle.BUILD,
+                      pickle.BINPUT, b"\x02", pickle.EMPTY_DICT, pickle.SHORT_BINUNICODE,
+                      b"\x0av_template", pickle.BINGET, b"\x02", pickle.SETITEM)
+    path = tmp_path / "SMPL_NEUTRAL.pkl"
+    path.write_bytes(data)
+    one_line_error(run("info", "--model", path), "SMPL_NEUTRAL.pkl", "v_template")
