@@ -219,3 +219,25 @@ def test_a_chumpy_array_that_wraps_itself_is_one_line(tmp_path):
     path = tmp_path / "SMPL_NEUTRAL.pkl"
     path.write_bytes(data)
     one_line_error(run("info", "--model", path), "SMPL_NEUTRAL.pkl", "v_template")
+
+
+def test_a_sparse_regressor_of_a_huge_shape_is_refused_before_it_is_made_dense(tmp_path):
+    """A csr_matrix of shape 24 x 2,000,000 and no entries (a few hundred bytes) was
+    made dense (384 MB, twice) before its shape was compared with the vertices."""
+    module = synthetic()
+    arrays = small_body()
+    arrays["J_regressor"] = module._Named("scipy.sparse.csr", "csr_matrix", {
+        "_shape": (24, 2_000_000), "format": "csr", "data": np.zeros(0),
+        "indices": np.zeros(0, np.int32), "indptr": np.zeros(25, np.int32)})
+    out = io.BytesIO()
+    module.Python2Pickler(out, protocol=2).dump(arrays)
+    path = tmp_path / "SMPL_NEUTRAL.pkl"
+    path.write_bytes(out.getvalue())
+    tracemalloc.start()
+    try:
+        result = run("info", "--model", path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    one_line_error(result, "SMPL_NEUTRAL.pkl", "J_regressor", "240")
+    assert peak < 100e6

@@ -37,6 +37,7 @@ ZIP_ERRORS = (OSError, EOFError, zipfile.BadZipFile, KeyError, RuntimeError,
 REQUIRED = ("v_template", "shapedirs", "posedirs", "J_regressor", "weights",
             "kintree_table", "f")
 OPTIONAL = ("hands_componentsl", "hands_componentsr", "hands_meanl", "hands_meanr")
+JOINT_COUNTS = (24, 52, 55)      # SMPL, SMPL-H, SMPL-X
 
 
 class _Stand_in:  # noqa: N801  (what a pickled class becomes)
@@ -242,12 +243,33 @@ def _read_pickle(path, data: bytes) -> dict[str, np.ndarray]:
     if not isinstance(loaded, dict):
         raise FormatError(path, f"a pickle of a {type(loaded).__name__}, not of a body "
                           "model's dict of arrays")
-    arrays = {}
+    arrays, sparse = {}, {}
     for key, value in loaded.items():
         if isinstance(key, bytes):
             key = key.decode("latin1")
         if isinstance(key, str) and (key in REQUIRED + OPTIONAL or key.startswith("lmk_")):
-            arrays[key] = plain_array(path, key, value)
+            if isinstance(value, _Sparse):
+                sparse[key] = value
+            else:
+                arrays[key] = plain_array(path, key, value)
+    # A sparse matrix is made dense only once its columns are known to be the vertices:
+    # a few bytes can declare any shape.
+    vertices = arrays.get("v_template")
+    for key, value in sparse.items():
+        shape = value.state.get("_shape", value.state.get("shape")) \
+            if isinstance(value.state, dict) else None
+        count = len(vertices) if vertices is not None and vertices.ndim else None
+        if count is None:
+            continue          # no v_template: the file is refused for that
+        try:
+            rows, cols = (int(n) for n in shape)
+        except (TypeError, ValueError):
+            rows = cols = None
+        if cols is not None and (cols != count or rows > max(JOINT_COUNTS)):
+            raise FormatError(path, f"a sparse matrix of shape {rows} x {cols}, expected "
+                              f"at most {max(JOINT_COUNTS)} x {count} (one column a vertex "
+                              "of v_template)", field=key)
+        arrays[key] = sparse_to_dense(path, key, value.state)
     return arrays
 
 
