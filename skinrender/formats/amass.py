@@ -27,6 +27,7 @@ from ..files import read_bytes
 from .smpl_files import npz_array, npz_keys
 
 SMPLH_WIDTH = 156
+MAX_FRAME_SECONDS = 86400.0       # a frame's longest time, as a BVH's Frame Time
 SMPLX_PARTS = (("root_orient", 3), ("pose_body", 63), ("pose_jaw", 3), ("pose_eye", 6),
                ("pose_hand", 90))           # BodyModel's order for SMPL-X
 SMPLX_WIDTH = sum(width for _, width in SMPLX_PARTS)
@@ -97,8 +98,10 @@ def read_amass(path: str | os.PathLike, data: bytes | None = None) -> AmassMotio
             raise FormatError(path, "no 'mocap_framerate' or 'mocap_frame_rate': the frame "
                               "rate is not given", field="mocap_framerate")
         fps = _numbers(path, rate_key, get(rate_key), ())
-        if not fps > 0:
-            raise FormatError(path, f"{float(fps):g} frames per second", field=rate_key)
+        if not fps > 0 or 1 / fps > MAX_FRAME_SECONDS:
+            raise FormatError(path, f"{float(fps):g} frames per second: it must be above 0, "
+                              f"a frame lasting at most {MAX_FRAME_SECONDS:g} s (as a BVH's "
+                              "Frame Time)", field=rate_key)
         dmpls = None
         if "dmpls" in keys:
             dmpls = _numbers(path, "dmpls", get("dmpls"), (frames, None))
