@@ -241,3 +241,81 @@ def test_a_sparse_regressor_of_a_huge_shape_is_refused_before_it_is_made_dense(t
         tracemalloc.stop()
     one_line_error(result, "SMPL_NEUTRAL.pkl", "J_regressor", "240")
     assert peak < 100e6
+
+
+# -- 4. foot locking on takes of an odd length -------------------------------------------
+
+def amass_file(path: Path, rate: float, frames: int = 4) -> Path:
+    arrays = synthetic().synthetic_amass("smplh", frames=frames)
+    arrays["mocap_framerate"] = np.array(rate)
+    np.savez(path, **arrays)
+    return path
+
+
+def test_an_amass_frame_rate_of_a_frame_a_lifetime_is_one_line(tmp_path):
+    """mocap_framerate 1e-300: 4 frames spread over 3e300 s; foot locking then failed
+    with numpy's 'Maximum allowed size exceeded' (a traceback). The rate is bounded as a
+    BVH's Frame Time is (at most 86400 s a frame)."""
+    path = amass_file(tmp_path / "slow.npz", 1e-300)
+    one_line_error(run("info", "--model", path), "slow.npz", "mocap_framerate", "86400")
+    assert run("info", "--model", amass_file(tmp_path / "day.npz", 1 / 86400)).exit_code == 0
+
+
+FOOT_PLAN = """
+import sys, time, numpy as np
+sys.path.insert(0, {root!r})
+import skinrender
+from skinrender.retarget import motion_clip
+from tests.retarget_rigs import MIXAMO, humanoid
+target = humanoid(MIXAMO, arms="A", name="mixamo.glb").model
+clip, match = motion_clip(target, skinrender.load({motion!r}))
+print(len(clip.feet.legs), clip.duration)
+"""
+
+
+def test_foot_locking_reads_a_sparse_take_at_its_keys_not_at_60_a_second(tmp_path):
+    """4 AMASS frames a day apart: the feet were read 60 times a second over 3 days
+    (15 million instants, hours). Now at most 8 instants between two keys."""
+    from skinrender.retarget.footlock import DETECT_PER_KEY, detect_times
+
+    keys = np.arange(4) * 86400.0
+    assert len(detect_times(3 * 86400.0, keys)) <= DETECT_PER_KEY * 3 + 1
+    np.testing.assert_array_equal(detect_times(1.0, np.arange(121) / 120.0),
+                                  np.linspace(0.0, 1.0, 61))        # 60 a second as before
+    motion = amass_file(tmp_path / "sparse.npz", 1 / 86400)
+    code = FOOT_PLAN.format(root=str(Path(__file__).resolve().parent.parent),
+                            motion=str(motion))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert float(done.stdout.split()[1]) == 3 * 86400.0
+
+
+def long_daz_take(path: Path, frame_time: str, copies: int) -> Path:
+    """The CMU take of the DAZ rig, its rows repeated ``copies`` times, at ``frame_time``."""
+    head, motion = (CORPUS / "bvh" / "cmu_05_20_daz.bvh").read_text().split("MOTION", 1)
+    rows = motion.strip().splitlines()[2:] * copies
+    path.write_text(f"{head}MOTION\nFrames: {len(rows)}\nFrame Time: {frame_time}\n"
+                    + "\n".join(rows) + "\n")
+    return path
+
+
+@needs_corpus
+@pytest.mark.slow
+def test_sigterm_stops_a_long_takes_foot_lock_plan(tmp_path):
+    """A take of 19,728 keys a second apart (8 instants a key: 158,000), retargeted: a
+    SIGTERM while its feet are read ended the command only 35 s later (the signal landed
+    in numpy, only recorded, and the plan had no safe point). Exit 130, nothing left."""
+    take = long_daz_take(tmp_path / "long.bvh", "1", 18)
+    proc = subprocess.Popen([sys.executable, "-m", "skinrender", "play", "--model", str(CMU),
+                             "--motion", str(take), "--frames", "3", "--size", "32x24",
+                             "long.gif"], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(8)
+    assert proc.poll() is None, proc.communicate()
+    sent = time.monotonic()
+    proc.send_signal(__import__("signal").SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert time.monotonic() - sent < 1.5, err
+    assert proc.returncode == 130, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long.bvh"]

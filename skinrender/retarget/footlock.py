@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import stopping
 from ..rig import local_transforms, rest_world, world_transforms
 from .body import rotation_part
 from .clip import CHUNK, retarget_pose, source_world
@@ -18,16 +19,20 @@ from .contacts import contacts, planted
 from .hinges import rest_axis
 from .legs import FootLock, LockedLeg
 from .matching import JointMatch, is_descendant
-from .plan import Plan, body_frames, leg_length
+from .plan import Plan, body_frames, key_times, leg_length
 
 DETECT_RATE = 60.0          # instants a second at which the source's feet are read
+DETECT_PER_KEY = 8          # but at most so many between two of the source's keys
 
 
-def detect_times(duration: float) -> np.ndarray:
-    """(T,) the instants contacts are read at: DETECT_RATE a second from 0, and the end."""
+def detect_times(duration: float, keys: np.ndarray) -> np.ndarray:
+    """(T,) the instants contacts are read at, for a clip of ``duration`` seconds and
+    (K,) key times: DETECT_RATE a second from 0, and the end, but no more than
+    DETECT_PER_KEY for each interval between keys (a take of 24 keys 100 s apart is read
+    184 times, not 138,000: between keys the pose only interpolates)."""
     if duration <= 0:
         return np.zeros(1)
-    count = int(np.ceil(duration * DETECT_RATE))
+    count = min(int(np.ceil(duration * DETECT_RATE)), DETECT_PER_KEY * max(len(keys) - 1, 1))
     return np.linspace(0.0, duration, count + 1)
 
 
@@ -41,7 +46,7 @@ def plan_foot_lock(plan: Plan, model, match: JointMatch) -> FootLock:
     Model ``model``: a leg for each side whose thigh, shin and foot are matched and
     chained in both rigs and whose source foot plants at least once."""
     skeleton = model.skeleton
-    times = detect_times(float(plan.clip.duration))
+    times = detect_times(float(plan.clip.duration), key_times(plan.clip))
     sides = []
     for side in ("left", "right"):
         pairs = [match.role_pair(f"{side}_{bone}") for bone in ("thigh", "shin", "foot")]
@@ -53,8 +58,8 @@ def plan_foot_lock(plan: Plan, model, match: JointMatch) -> FootLock:
     s_rest = rest_world(plan.source)[:, :3, 3]
     legs = np.mean([leg_length(s_rest, match, side, "source") for side, _ in sides])
     feet = [pairs[2].source for _, pairs in sides]
-    ankles = np.concatenate([source_world(plan, times[k:k + CHUNK])[:, feet][..., :3, 3]
-                             for k in range(0, len(times), CHUNK)])          # (T, L, 3)
+    ankles = np.concatenate([_checked(source_world(plan, times[k:k + CHUNK]))[:, feet]
+                             [..., :3, 3] for k in range(0, len(times), CHUNK)])  # (T, L, 3)
     floor = float(ankles[..., 1].min())
     masks = np.stack([planted(ankles[:, k], times, legs, floor) for k in range(len(sides))],
                      axis=1)                                                  # (T, L)
@@ -69,10 +74,18 @@ def plan_foot_lock(plan: Plan, model, match: JointMatch) -> FootLock:
     return FootLock(tuple(out))
 
 
+def _checked(world: np.ndarray) -> np.ndarray:
+    """``world``, after honouring a stop asked for meanwhile: a long take's plan takes a
+    while, mostly in numpy, where a signal is only recorded."""
+    stopping.check()
+    return world
+
+
 def character_feet(plan: Plan, skeleton, times: np.ndarray, feet: list[int]) -> np.ndarray:
     """(T, L, 3) the model's ``feet`` as retargeting places them (unlocked) at (T,) times."""
     out = [np.zeros((0, len(feet), 3))]
     for k in range(0, len(times), CHUNK):
+        stopping.check()
         pose = retarget_pose(plan, skeleton, times[k:k + CHUNK])
         world = world_transforms(skeleton, local_transforms(skeleton, pose))
         out.append(world[:, feet][..., :3, 3])
