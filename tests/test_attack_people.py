@@ -319,3 +319,40 @@ def test_sigterm_stops_a_long_takes_foot_lock_plan(tmp_path):
     assert time.monotonic() - sent < 1.5, err
     assert proc.returncode == 130, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["long.bvh"]
+
+
+# -- 5. outputs that are inputs -------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def genders(tmp_path_factory) -> Path:
+    """A folder of a small SMPL-H female and male body, and a male AMASS motion."""
+    folder = tmp_path_factory.mktemp("genders")
+    (folder / "smplh").mkdir()
+    with small_sizes() as module:
+        for gender, seed in (("FEMALE", 2), ("MALE", 12)):
+            np.savez(folder / "smplh" / f"SMPLH_{gender}.npz",
+                     **module.synthetic_body("smplh", seed))
+    arrays = synthetic().synthetic_amass("smplh")
+    arrays["gender"] = np.array("male")
+    np.savez(folder / "walk_male.npz", **arrays)
+    return folder
+
+
+@pytest.mark.parametrize("command, out", [
+    (("pose", "--size", "32x24"), "still.png"),
+    (("play", "--size", "32x24", "--frames", "2"), "clip.gif"),
+    (("export",), "body.glb"),
+])
+def test_an_output_linked_to_the_body_a_motions_gender_picked_is_refused(
+        genders, tmp_path, command, out):
+    """The folder's neutral (here female) body is the model's input, and the male one
+    that the male motion picks was read too, but only the first was checked: a link to
+    SMPLH_MALE.npz was written over (the link replaced, exit 0)."""
+    male = genders / "smplh" / "SMPLH_MALE.npz"
+    before = male.read_bytes()
+    link = tmp_path / out
+    link.symlink_to(male)
+    result = run(command[0], "--model", genders / "smplh", "--motion",
+                 genders / "walk_male.npz", *command[1:], link)
+    one_line_error(result, "SMPLH_MALE.npz", "is an input of", code=2)
+    assert link.is_symlink() and male.read_bytes() == before

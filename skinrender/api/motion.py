@@ -41,9 +41,11 @@ class Motion:
 
     def read_from(self) -> tuple:
         """(what, files) the motion was read from, for the check that no output writes
-        over them (``api.targets.refuse_inputs``)."""
+        over them (``api.targets.refuse_inputs``): the motion's files, and those of the
+        body it picked (an AMASS file's gender chooses one of a folder's bodies)."""
+        picked = () if self.model is None else tuple(self.model.inputs)
         return (f"the motion {self.source.source or self.source.name}",
-                tuple(self.source.inputs))
+                tuple(self.source.inputs) + picked)
 
     def key_times(self):
         """(K,) the source clip's key times (a BVH's k x Frame Time)."""
