@@ -356,3 +356,29 @@ def test_an_output_linked_to_the_body_a_motions_gender_picked_is_refused(
                  genders / "walk_male.npz", *command[1:], link)
     one_line_error(result, "SMPLH_MALE.npz", "is an input of", code=2)
     assert link.is_symlink() and male.read_bytes() == before
+
+
+# -- 6. a folder of bodies whose files lead out of it -----------------------------------------
+
+@pytest.mark.parametrize("layout", ["smplx", "amass"])
+def test_a_body_folder_does_not_lead_out_of_itself(genders, tmp_path, layout):
+    """A stranger's folder of bodies whose SMPLH_NEUTRAL.npz (or neutral/model.npz) is a
+    link to a file elsewhere was read through it; a model folder refuses such links."""
+    folder = tmp_path / "bodies"
+    folder.mkdir()
+    elsewhere = genders / "smplh" / "SMPLH_MALE.npz"
+    if layout == "smplx":
+        (folder / "SMPLH_NEUTRAL.npz").symlink_to(elsewhere)
+    else:
+        outside = tmp_path / "outside"
+        outside.mkdir()
+        (outside / "model.npz").write_bytes(elsewhere.read_bytes())
+        (folder / "neutral").symlink_to(outside, target_is_directory=True)
+    result = run("info", "--model", folder)
+    one_line_error(result, "outside the model folder")
+    # A link that stays inside the folder is read.
+    inside = tmp_path / "inside"
+    inside.mkdir()
+    (inside / "SMPLH_MALE.npz").write_bytes(elsewhere.read_bytes())
+    (inside / "SMPLH_FEMALE.npz").symlink_to("SMPLH_MALE.npz")
+    assert run("info", "--model", inside).exit_code == 0

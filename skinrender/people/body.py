@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FormatError, SkinrenderError
+from ..formats.folder import inside
 from ..formats.smpl_files import read_body_file
 from .smpl import blend_shapes
 
@@ -113,7 +114,8 @@ def read_body(path: str | os.PathLike, gender: str | None = None) -> Body:
             raise SkinrenderError(f"{path}: no body model files (SMPL_NEUTRAL.pkl, "
                                   "SMPLH_MALE.npz, SMPLX_FEMALE.npz, male/model.npz, ...)")
         pick = gender if gender in choices else next(g for g in GENDERS if g in choices)
-        body = body_from_arrays(choices[pick], read_body_file(choices[pick]), pick)
+        chosen = inside(path, os.path.relpath(choices[pick], path))   # no link out of it
+        body = body_from_arrays(chosen, read_body_file(chosen), pick)
         return dataclasses.replace(body, folder=str(path))
     return body_from_arrays(path, read_body_file(path), gender_of_name(path.name))
 
