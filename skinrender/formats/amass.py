@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import FormatError
 from ..files import read_bytes
+from ._text import MAX_COORDINATE
 from .smpl_files import npz_array, npz_keys
 
 SMPLH_WIDTH = 156
@@ -112,7 +113,8 @@ def read_amass(path: str | os.PathLike, data: bytes | None = None) -> AmassMotio
 
 
 def _numbers(path, key: str, array: np.ndarray, shape: tuple) -> np.ndarray:
-    """float64 of ``shape`` (None: any length), finite; FormatError naming the key."""
+    """float64 of ``shape`` (None: any length), finite and at most MAX_COORDINATE in
+    magnitude (metres, radians); FormatError naming the key."""
     if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
         raise FormatError(path, f"{array.dtype} values, not numbers", field=key)
     if array.ndim != len(shape) or any(s is not None and n != s
@@ -120,9 +122,15 @@ def _numbers(path, key: str, array: np.ndarray, shape: tuple) -> np.ndarray:
         wanted = " x ".join("N" if s is None else str(s) for s in shape) or "one number"
         got = " x ".join(map(str, array.shape)) or "one number"
         raise FormatError(path, f"shape {got}, expected {wanted}", field=key)
+    if np.iscomplexobj(array):
+        raise FormatError(path, f"{array.dtype} values: complex, not real numbers", field=key)
     array = array.astype(np.float64)
     if not np.isfinite(array).all():
         raise FormatError(path, "holds a value that is not finite", field=key)
+    beyond = np.abs(array) > MAX_COORDINATE
+    if beyond.any():
+        raise FormatError(path, f"{array[beyond][0]:g} is beyond the limit of "
+                          f"{MAX_COORDINATE:g} in magnitude", field=key)
     return array
 
 
