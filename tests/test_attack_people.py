@@ -382,3 +382,64 @@ def test_a_body_folder_does_not_lead_out_of_itself(genders, tmp_path, layout):
     (inside / "SMPLH_MALE.npz").write_bytes(elsewhere.read_bytes())
     (inside / "SMPLH_FEMALE.npz").symlink_to("SMPLH_MALE.npz")
     assert run("info", "--model", inside).exit_code == 0
+
+
+# -- 7. numbers beyond what can be drawn --------------------------------------------------
+
+def small_npz(path: Path, **changes) -> Path:
+    arrays = small_body()
+    arrays.update({key: change(arrays[key]) for key, change in changes.items()})
+    np.savez(path, **arrays)
+    return path
+
+
+@pytest.mark.parametrize("key, change, words", [
+    ("v_template", lambda a: a * 1e300, "beyond the limit of 1e+12"),
+    ("shapedirs", lambda a: a * 1e300, "beyond the limit of 1e+12"),
+    ("posedirs", lambda a: a * 1e300, "beyond the limit of 1e+12"),
+    ("J_regressor", lambda a: a * 1e300, "beyond the limit of 1e+12"),
+    ("weights", lambda a: -a, "negative weight"),
+    ("weights", lambda a: a * 3, "sum to 3"),
+    ("weights", lambda a: a * 0, "sum to 0"),
+    ("v_template", lambda a: a + 1j, "complex"),
+    ("f", lambda a: a + 0.5, "not whole numbers"),
+], ids=["v_template", "shapedirs", "posedirs", "J_regressor", "negative-weights",
+        "weights-sum-3", "weights-sum-0", "complex", "fractional-faces"])
+def test_a_body_whose_numbers_cannot_be_drawn_is_one_line_naming_the_key(
+        tmp_path, key, change, words):
+    """Was accepted (weights summing to 3 or 0, complex numbers, faces at 0.5) or a
+    'numerical failure' naming no file (1e300)."""
+    path = small_npz(tmp_path / "SMPL_NEUTRAL.npz", **{key: change})
+    one_line_error(run("info", "--model", path), "SMPL_NEUTRAL.npz", key, words)
+
+
+@pytest.mark.parametrize("betas", ["1e308", "1e308,1e308", "1e14"])
+def test_betas_that_shape_the_body_beyond_the_limit_are_a_usage_error(tmp_path, betas):
+    """--betas 1e308 was 'numerical failure ... the model's numbers', exit 1."""
+    path = small_npz(tmp_path / "SMPL_NEUTRAL.npz")
+    one_line_error(run("info", "--model", path, "--betas", betas), "'--betas'", "1e+12",
+                   code=2)
+    assert run("info", "--model", path, "--betas", "3,-3").exit_code == 0
+
+
+def amass_with(path: Path, **arrays) -> Path:
+    data = synthetic().synthetic_amass("smplh")
+    data.update(arrays)
+    np.savez(path, **data)
+    return path
+
+
+@pytest.mark.parametrize("key, value", [
+    ("betas", np.full(16, 1e300)), ("trans", np.full((4, 3), 1e300)),
+    ("poses", np.full((4, 156), 1e300)),
+])
+def test_an_amass_file_of_numbers_beyond_the_limit_is_one_line_naming_the_key(
+        tmp_path, key, value):
+    """Each was 'numerical failure' naming no file, exit 1, once played on a body."""
+    motion = amass_with(tmp_path / "walk.npz", **{key: value})
+    with small_sizes() as module:
+        np.savez(tmp_path / "SMPLH_FEMALE.npz", **module.synthetic_body("smplh"))
+    result = run("pose", "--model", tmp_path / "SMPLH_FEMALE.npz", "--motion", motion,
+                 "--size", "32x24", tmp_path / "x.png")
+    one_line_error(result, "walk.npz", key, "1e+12")
+    assert not (tmp_path / "x.png").exists()

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FormatError, SkinrenderError
-from ..formats.folder import inside
+from ..formats._text import MAX_COORDINATE
+from ..formats.folder import NEGATIVE_WEIGHT_TOLERANCE, WEIGHT_SUM_TOLERANCE, inside
 from ..formats.smpl_files import read_body_file
 from .smpl import blend_shapes
 
@@ -101,6 +102,11 @@ class Body:
         if len(betas) > self.shapedirs.shape[-1]:
             raise SkinrenderError(f"{what}: {len(betas)} coefficients, but {self.source} has "
                                   f"{self.shapedirs.shape[-1]} shape directions")
+        with np.errstate(all="ignore"):     # an overflow is what is reported
+            reach = np.abs(self.shaped(betas)).max(initial=0.0)
+        if not reach <= MAX_COORDINATE:
+            raise SkinrenderError(f"{what}: they shape the body beyond the limit of "
+                                  f"{MAX_COORDINATE:g} in magnitude (a vertex at {reach:.3g})")
         return dataclasses.replace(self, betas=betas, betas_given=given)
 
 
@@ -161,12 +167,38 @@ def _check(path, key: str, array: np.ndarray, shape: tuple, what: str) -> np.nda
                           f"expected {wanted}", field=key)
     if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
         raise FormatError(path, f"{array.dtype} values, not numbers", field=key)
+    if np.iscomplexobj(array):
+        raise FormatError(path, f"{array.dtype} values: complex, not real numbers", field=key)
     if what == "index":
+        if np.issubdtype(array.dtype, np.floating):
+            if not (np.isfinite(array).all() and (np.abs(array) < 2 ** 62).all()
+                    and (array == np.round(array)).all()):
+                raise FormatError(path, "indices that are not whole numbers", field=key)
         return array.astype(np.int64)
     array = array.astype(np.float64)
     if not np.isfinite(array).all():
         raise FormatError(path, "holds a value that is not finite", field=key)
+    beyond = np.abs(array) > MAX_COORDINATE
+    if beyond.any():
+        raise FormatError(path, f"{array[beyond][0]:g} is beyond the limit of "
+                          f"{MAX_COORDINATE:g} in magnitude", field=key)
     return array
+
+
+def _check_weights(path, weights: np.ndarray) -> np.ndarray:
+    """(V, J) weights, each at least 0 and each vertex's summing to 1 (within
+    tolerance, as a model folder's): others skin a vertex off its joints."""
+    negative = np.argwhere(weights < -NEGATIVE_WEIGHT_TOLERANCE)
+    if negative.size:
+        v, j = (int(i) for i in negative[0])
+        raise FormatError(path, f"vertex {v}, joint {j}: negative weight {weights[v, j]:.6g}",
+                          field="weights")
+    sums = weights.sum(axis=1)
+    off = np.flatnonzero(np.abs(sums - 1.0) > WEIGHT_SUM_TOLERANCE)
+    if off.size:
+        raise FormatError(path, f"vertex {off[0]}: weights sum to {sums[off[0]]:.6g}, not 1 "
+                          f"(tolerance {WEIGHT_SUM_TOLERANCE:g})", field="weights")
+    return weights
 
 
 def body_from_arrays(path, arrays: dict, gender: str = "") -> Body:
@@ -179,6 +211,7 @@ def body_from_arrays(path, arrays: dict, gender: str = "") -> Body:
     if joints not in FAMILIES:
         raise FormatError(path, f"{joints} joints: not SMPL's 24, SMPL-H's 52 or SMPL-X's 55",
                           field="weights")
+    weights = _check_weights(path, weights)
     family = FAMILIES[joints]
     shapedirs = arrays["shapedirs"]
     if shapedirs.ndim == 2:

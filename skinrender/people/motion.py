@@ -157,7 +157,8 @@ def motion_on_body(model: Model, clip: AmassClip, amass_source: Model):
         body = dataclasses.replace(chosen, betas=body.betas, betas_given=body.betas_given)
     if not body.betas_given and len(motion.betas):
         count = min(len(motion.betas), body.shapedirs.shape[-1])
-        body = body.with_shape(motion.betas[:count], given=False)
+        body = body.with_shape(motion.betas[:count], given=False,
+                               what=f"{motion.source}: betas")
     if body is not model.body:
         model = dataclasses.replace(body_model(body, tuple(notices)), inputs=inputs)
     source = dataclasses.replace(model, clips=(amass_clip(motion, model.skeleton, clip.name),),
