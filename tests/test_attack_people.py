@@ -443,3 +443,14 @@ def test_an_amass_file_of_numbers_beyond_the_limit_is_one_line_naming_the_key(
                  "--size", "32x24", tmp_path / "x.png")
     one_line_error(result, "walk.npz", key, "1e+12")
     assert not (tmp_path / "x.png").exists()
+
+
+def test_a_gender_of_control_characters_is_one_line(tmp_path):
+    """A gender of 'male\\x1b[31m...\\nsecond line' went to the terminal as it was (its
+    escape sequence and a line of its own) in info's listing and the notes."""
+    motion = amass_with(tmp_path / "walk.npz", gender=np.array("male\x1b[31mRED\nline"))
+    line = one_line_error(run("info", "--model", motion), "walk.npz", "gender")
+    assert "\x1b" not in line
+    for gender in (b"male", "Female ", "robot"):      # bytes, spaces, an odd word: read
+        assert run("info", "--model", amass_with(tmp_path / "g.npz",
+                                                 gender=np.array(gender))).exit_code == 0

@@ -176,4 +176,7 @@ def _text(path, key: str, get, keys) -> str:
         raise FormatError(path, f"{value.dtype} of shape {value.shape}, not a word", field=key)
     if isinstance(text, bytes):
         text = text.decode("latin1")
+    if not text.isprintable():     # it is shown in info and notes: no terminal escapes
+        raise FormatError(path, f"{text!r}: not a word (it holds control characters)",
+                          field=key)
     return text.strip().lower()
