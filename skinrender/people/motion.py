@@ -151,15 +151,19 @@ def motion_on_body(model: Model, clip: AmassClip, amass_source: Model):
         with recording() as reads:
             chosen = read_body(body.folder, motion.gender)
         inputs += tuple(reads)
-        if chosen.gender != motion.gender:
-            notices.append(f"no {motion.gender} body model in the folder; the "
-                           f"{chosen.gender} one poses the motion")
-        body = dataclasses.replace(chosen, betas=body.betas, betas_given=body.betas_given)
+        if chosen.family != body.family:     # the shape space, the joints: another body
+            notices.append(f"the folder's {chosen.gender} body is {chosen.title}, not "
+                           f"{body.title}; the {body.gender or 'drawn'} one poses the motion")
+        else:
+            if chosen.gender != motion.gender:
+                notices.append(f"no {motion.gender} body model in the folder; the "
+                               f"{chosen.gender} one poses the motion")
+            body = dataclasses.replace(chosen, betas=body.betas, betas_given=body.betas_given)
     if not body.betas_given and len(motion.betas):
         count = min(len(motion.betas), body.shapedirs.shape[-1])
         body = body.with_shape(motion.betas[:count], given=False,
                                what=f"{motion.source}: betas")
-    if body is not model.body:
+    if body is not model.body or notices:
         model = dataclasses.replace(body_model(body, tuple(notices)), inputs=inputs)
     source = dataclasses.replace(model, clips=(amass_clip(motion, model.skeleton, clip.name),),
                                  name=amass_source.name, source=amass_source.source,
