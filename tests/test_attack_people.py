@@ -454,3 +454,41 @@ def test_a_gender_of_control_characters_is_one_line(tmp_path):
     for gender in (b"male", "Female ", "robot"):      # bytes, spaces, an odd word: read
         assert run("info", "--model", amass_with(tmp_path / "g.npz",
                                                  gender=np.array(gender))).exit_code == 0
+
+
+# -- 8. a folder of bodies of two families ----------------------------------------------------
+
+def test_a_motions_gender_never_picks_a_body_of_another_family(genders, tmp_path):
+    """A folder of SMPLX_NEUTRAL.npz and SMPLH_FEMALE.npz, a female motion: the SMPL-H
+    body took the SMPL-X body's place, and --betas of 20 (fine for SMPL-X's 300 shape
+    directions, not SMPL-H's 16) failed in numpy's einsum (a traceback)."""
+    folder = tmp_path / "mixed"
+    folder.mkdir()
+    with small_sizes() as module:
+        np.savez(folder / "SMPLX_NEUTRAL.npz", **module.synthetic_body("smplx"))
+    (folder / "SMPLH_FEMALE.npz").write_bytes((genders / "smplh" / "SMPLH_FEMALE.npz")
+                                              .read_bytes())
+    motion = amass_with(tmp_path / "walk.npz", gender=np.array("female"))
+    betas = ",".join(["0.1"] * 20)
+    result = run("pose", "--model", folder, "--motion", motion, "--betas", betas,
+                 "--size", "32x24", tmp_path / "x.png")
+    assert result.exit_code == 0, result.output
+    assert "SMPL-X" in result.output and "female" in result.output      # the note
+    info = run("info", "--model", folder, "--motion", motion)
+    assert info.exit_code == 0 and "SMPL-X neutral" in info.output
+
+
+@pytest.mark.parametrize("command", [
+    ("pose", "--size", "32x24", "x.png"), ("pose", "x.obj"), ("export", "x.glb"),
+    ("play", "--size", "32x24", "--frames", "2", "--jobs", "2", "x.gif"), ("info",),
+], ids=["pose-png", "pose-obj", "export", "play-jobs", "info"])
+def test_the_note_of_a_folder_without_the_motions_gender_is_told_once(
+        genders, tmp_path, command):
+    """docs/formats/smpl.md: 'a motion's gender picks its own (with a note when the
+    folder has none of that gender)'; the note was made, and never told."""
+    motion = amass_with(tmp_path / "walk.npz", gender=np.array("neutral"))
+    args = [str(tmp_path / a) if a.startswith("x.") else a for a in command]
+    result = run(args[0], "--model", genders / "smplh", "--motion", motion, *args[1:])
+    assert result.exit_code == 0, result.output
+    assert result.output.count("no neutral body model in the folder; the female one "
+                               "poses the motion") == 1, result.output

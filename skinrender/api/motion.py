@@ -67,7 +67,9 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None,
     clip of ``model``: its clip ``motion_clip`` (a name or an index; the first by default),
     joints matched by name and through ``mapping`` (a MAP.json's path, or a dict
     {source joint: model joint}); ``foot_lock``: hold the model's feet where the source's
-    are planted (retargeted motion only; False: the retargeted pose as it is)."""
+    are planted (retargeted motion only; False: the retargeted pose as it is). A loader
+    with a ``tell(source, notice)`` method is told the notices of a body the motion
+    reshaped (a folder without the motion's gender)."""
     from ..retarget import motion_clip as retargeted, read_map
     from ..retarget.mapfile import check_map
 
@@ -89,6 +91,9 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None,
 
         model, source = motion_on_body(model, chosen, source)
         reshaped, chosen = model, source.clips[0]
+        tell = getattr(loader, "tell", None)        # the CLI's: a note on stderr
+        for notice in reshaped.notices if tell is not None else ():
+            tell(model.source, notice)
     if isinstance(mapping, (str, os.PathLike)):
         mapping = read_map(mapping, source, model)
     elif mapping is not None:

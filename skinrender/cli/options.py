@@ -232,7 +232,20 @@ def load(model_name: str, writes: tuple = (), motion: bool = False):
     return model
 
 
-def motion_loader(writes: tuple = ()):
+class MotionLoader:
     """A loader of --motion files, as :func:`load` loads a model (``writes`` refused over
-    its files too)."""
-    return lambda name: load(name, writes, motion=True)
+    its files too), which tells the notices of a body the motion reshaped."""
+
+    def __init__(self, writes: tuple = ()):
+        self.writes = writes
+
+    def __call__(self, name):
+        return load(name, self.writes, motion=True)
+
+    @staticmethod
+    def tell(source, notice: str) -> None:
+        click.echo(f"skinrender: note: {source}: {notice}", err=True)
+
+
+def motion_loader(writes: tuple = ()) -> MotionLoader:
+    return MotionLoader(writes)
