@@ -492,3 +492,21 @@ def test_the_note_of_a_folder_without_the_motions_gender_is_told_once(
     assert result.exit_code == 0, result.output
     assert result.output.count("no neutral body model in the folder; the female one "
                                "poses the motion") == 1, result.output
+
+
+# -- 9. the API's betas -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("betas", [b"1,2", bytearray(b"1"), [1, "2"], [True, 1.0],
+                                   [np.bool_(True)], ["1"]],
+                         ids=["bytes", "bytearray", "a-str-in-a-list", "a-bool", "numpy-bool",
+                              "strs"])
+def test_betas_given_to_load_are_numbers(tmp_path, betas):
+    """load(betas=b"1,2") shaped the body by the bytes' codes, 49, 44 and 50."""
+    import skinrender
+    from skinrender.api.errors import OptionError
+
+    path = small_npz(tmp_path / "SMPL_NEUTRAL.npz")
+    with pytest.raises(OptionError, match="betas"):
+        skinrender.load(path, betas=betas)
+    for good in ([1, 2.5], np.array([1.0, -2.0]), (np.float32(0.5), np.int64(1)), "1, 2"):
+        assert len(skinrender.load(path, betas=good).body.betas) == 2

@@ -47,13 +47,27 @@ def parse_betas(value) -> tuple[float, ...]:
             raise OptionError("betas", f"{value!r} is not numbers separated by commas "
                               "(b0,b1,...)") from None
     else:
+        # Numbers only: bytes iterate as their codes, and a bool or a word is no beta.
+        if isinstance(value, (bytes, bytearray, memoryview)):
+            raise OptionError("betas", f"{value!r} is not a sequence of numbers")
         try:
-            numbers = [float(v) for v in value]
+            numbers = [float(_real(v)) for v in value]
         except (TypeError, ValueError):
             raise OptionError("betas", f"{value!r} is not a sequence of numbers") from None
     if not numbers or not all(math.isfinite(n) for n in numbers):
         raise OptionError("betas", f"{value!r}: give one or more finite numbers")
     return tuple(numbers)
+
+
+def _real(value):
+    """``value`` where it is a real number (not a bool, nor text); else TypeError."""
+    import numbers
+
+    import numpy as np
+
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{value!r} is not a number")
+    return value
 
 
 def shaped(model, betas):
