@@ -510,3 +510,77 @@ def test_betas_given_to_load_are_numbers(tmp_path, betas):
         skinrender.load(path, betas=betas)
     for good in ([1, 2.5], np.array([1.0, -2.0]), (np.float32(0.5), np.int64(1)), "1, 2"):
         assert len(skinrender.load(path, betas=good).body.betas) == 2
+
+
+# -- 10. the same bytes: --jobs 2 and --jobs 1, and two fresh processes ---------------------
+
+def cli(*args, cwd) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "skinrender", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def same_bytes_three_ways(tmp_path, *args) -> None:
+    """``play *args OUT`` with --jobs 1, --jobs 2, and --jobs 1 again in a fresh process:
+    every file of OUT (PNG frames, depth, masks) the same bytes."""
+    outs = []
+    for k, jobs in enumerate((1, 2, 1)):
+        out = tmp_path / f"run{k}"
+        done = cli("play", *args, "--jobs", jobs, "--depth", "--mask", f"{out}/", cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+        outs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
+    assert len(outs[0]) == 12 and outs[0] == outs[1] == outs[2]
+
+
+def test_a_body_with_its_amass_motion_gives_the_same_bytes_with_jobs(genders, tmp_path):
+    same_bytes_three_ways(tmp_path, "--model", genders / "smplh", "--motion",
+                          genders / "walk_male.npz", "--size", "48x36", "--frames", "4")
+
+
+@needs_corpus
+@pytest.mark.slow
+def test_a_foot_locked_retarget_gives_the_same_bytes_with_jobs(tmp_path):
+    take = CORPUS / "bvh" / "cmu_05_20_daz.bvh"
+    info = cli("info", "--model", CMU, "--motion", take, cwd=tmp_path)
+    assert "feet: locked where the source's are planted: left" in info.stdout
+    same_bytes_three_ways(tmp_path, "--model", CMU, "--motion", take, "--size", "48x36",
+                          "--frames", "4")
+
+
+# -- 11. foot locking on degenerate takes (these held: kept as tests) -------------------------
+
+def daz_take(path: Path, frame_time: float, rows) -> Path:
+    head, motion = (CORPUS / "bvh" / "cmu_05_20_daz.bvh").read_text().split("MOTION", 1)
+    path.write_text(f"{head}MOTION\nFrames: {len(rows)}\nFrame Time: {frame_time}\n"
+                    + "\n".join(rows) + "\n")
+    return path
+
+
+def flying(rows):
+    """The root 500 units further along x each frame: feet never still."""
+    out = []
+    for k, row in enumerate(rows):
+        values = row.split()
+        values[0] = str(float(values[0]) + 500 * k)
+        out.append(" ".join(values))
+    return out
+
+
+@needs_corpus
+@pytest.mark.parametrize("name, frame_time, make, feet", [
+    ("still", 1 / 30, lambda rows: [rows[0]] * 30, "left 1 contact (0.967 s of 0.967 s)"),
+    ("one-frame", 1 / 30, lambda rows: rows[:1], "left 1 contact (0 s of 0 s)"),
+    ("frame-time-1e-6", 1e-6, lambda rows: rows[:60], "they never are"),
+    ("never-touch", 1 / 30, lambda rows: flying(rows[:60]), "they never are"),
+])
+def test_foot_locking_on_a_degenerate_take(tmp_path, name, frame_time, make, feet):
+    rows = (CORPUS / "bvh" / "cmu_05_20_daz.bvh").read_text().split("MOTION", 1)[1] \
+        .strip().splitlines()[2:]
+    take = daz_take(tmp_path / f"{name}.bvh", frame_time, make(rows))
+    info = run("info", "--model", CMU, "--motion", take)
+    assert info.exit_code == 0, info.output
+    assert feet in info.output
+    out = tmp_path / "out.gif"
+    result = run("play", "--model", CMU, "--motion", take, "--size", "32x24", "--frames",
+                 "3", out)
+    assert result.exit_code == 0, result.output
+    assert out.stat().st_size > 0
