@@ -584,3 +584,19 @@ def test_foot_locking_on_a_degenerate_take(tmp_path, name, frame_time, make, fee
                  "3", out)
     assert result.exit_code == 0, result.output
     assert out.stat().st_size > 0
+
+
+@pytest.mark.parametrize("target", ["model", "motion"])
+def test_an_output_linked_to_the_body_file_or_the_amass_file_is_refused(
+        genders, tmp_path, target):
+    """These held (kept as tests): the model's .npz and the motion's .npz, through a link."""
+    body, motion = genders / "smplh" / "SMPLH_FEMALE.npz", genders / "walk_male.npz"
+    aimed = body if target == "model" else motion
+    before = aimed.read_bytes()
+    for out in ("x.png", "x.glb"):
+        link = tmp_path / out
+        link.symlink_to(aimed)
+        command = ("pose", "--size", "32x24") if out.endswith(".png") else ("export",)
+        result = run(command[0], "--model", body, "--motion", motion, *command[1:], link)
+        one_line_error(result, aimed.name, "is an input of", code=2)
+        assert link.is_symlink() and aimed.read_bytes() == before
