@@ -188,8 +188,9 @@ def npz_array(path, archive, key: str) -> np.ndarray:
 def _check_size(path, archive, key: str) -> None:
     """Refuse a member whose .npy header declares more (or fewer) numbers than the
     member holds, before numpy allocates what the header says."""
-    try:
-        info = archive.zip.getinfo(f"{key}.npy")
+    names = set(archive.zip.namelist())
+    try:      # np.load's names: "KEY.npy" is KEY, and a member without the suffix its name
+        info = archive.zip.getinfo(f"{key}.npy" if f"{key}.npy" in names else key)
         with archive.zip.open(info) as member:
             version = np.lib.format.read_magic(member)
             read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
