@@ -600,3 +600,36 @@ def test_an_output_linked_to_the_body_file_or_the_amass_file_is_refused(
         result = run(command[0], "--model", body, "--motion", motion, *command[1:], link)
         one_line_error(result, aimed.name, "is an input of", code=2)
         assert link.is_symlink() and aimed.read_bytes() == before
+
+
+def test_foot_locking_a_take_of_frame_time_1e_300(tmp_path):
+    """A BVH may have any Frame Time above 0: at 1e-300 the feet's speeds overflowed
+    ('numerical failure', exit 1) where --no-foot-lock played it. A still foot is still
+    (speed 0), a moving one beyond any threshold."""
+    from skinrender.retarget.contacts import speeds
+
+    times = np.arange(5) * 1e-300
+    still = np.zeros((5, 3))
+    moving = np.stack([np.arange(5.0), np.zeros(5), np.zeros(5)], axis=1)
+    with np.errstate(all="raise"):
+        assert speeds(still, times).tolist() == [0.0] * 5
+        assert (speeds(moving, times) > 1e299).all()          # 1 unit in 1e-300 s
+        np.testing.assert_allclose(speeds(moving, np.arange(5) / 60.0), 60.0, rtol=1e-12)
+
+
+@needs_corpus
+def test_a_retarget_at_frame_time_1e_300_plays_foot_locked(tmp_path):
+    rows = (CORPUS / "bvh" / "cmu_05_20_daz.bvh").read_text().split("MOTION", 1)[1] \
+        .strip().splitlines()[2:62]
+    take = daz_take(tmp_path / "fast.bvh", 1e-300, rows)
+    result = run("play", "--model", CMU, "--motion", take, "--size", "32x24", "--frames",
+                 "2", tmp_path / "out.gif")
+    assert result.exit_code == 0, result.output
+
+
+def test_an_npz_member_without_the_npy_suffix_is_read_as_np_load_reads_it(tmp_path):
+    members = {(k if k == "v_template" else f"{k}.npy"): npy_bytes(v)
+               for k, v in small_body().items()}
+    path = tmp_path / "SMPL_NEUTRAL.npz"
+    path.write_bytes(zipped(members))
+    assert run("info", "--model", path).exit_code == 0

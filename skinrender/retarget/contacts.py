@@ -53,7 +53,16 @@ def speeds(positions: np.ndarray, times: np.ndarray) -> np.ndarray:
     differences, one-sided at the ends)."""
     if len(times) < 2:
         return np.zeros(len(times))
-    return np.linalg.norm(np.gradient(positions, times, axis=0), axis=-1)
+    with np.errstate(all="ignore"):
+        speed = np.linalg.norm(np.gradient(positions, times, axis=0), axis=-1)
+        if np.isfinite(speed).all():
+            return speed
+        # Instants too close for float64 (a BVH at Frame Time 1e-300): differences over
+        # the clip's span, then per second, so that a still foot is 0 and a moving one
+        # beyond every threshold (inf), never NaN.
+        span = times[-1] - times[0]
+        return np.linalg.norm(np.gradient(positions, (times - times[0]) / span, axis=0),
+                              axis=-1) / span
 
 
 def hysteresis(enter: np.ndarray, stay: np.ndarray) -> np.ndarray:
