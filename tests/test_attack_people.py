@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import contextlib
 import io
-import os
 import pickle
+import signal
 import struct
 import subprocess
 import sys
@@ -24,7 +24,6 @@ from click.testing import CliRunner
 from skinrender.cli import main
 
 from .conftest import CORPUS
-from .retarget_rigs import MIXAMO, humanoid
 from .smpl_helpers import synthetic
 
 CMU = CORPUS / "bvh" / "cmu_01_01_mb.bvh"
@@ -314,7 +313,7 @@ def test_sigterm_stops_a_long_takes_foot_lock_plan(tmp_path):
     time.sleep(8)
     assert proc.poll() is None, proc.communicate()
     sent = time.monotonic()
-    proc.send_signal(__import__("signal").SIGTERM)
+    proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
     assert time.monotonic() - sent < 1.5, err
     assert proc.returncode == 130, err
@@ -531,6 +530,7 @@ def same_bytes_three_ways(tmp_path, *args) -> None:
     assert len(outs[0]) == 12 and outs[0] == outs[1] == outs[2]
 
 
+@pytest.mark.slow
 def test_a_body_with_its_amass_motion_gives_the_same_bytes_with_jobs(genders, tmp_path):
     same_bytes_three_ways(tmp_path, "--model", genders / "smplh", "--motion",
                           genders / "walk_male.npz", "--size", "48x36", "--frames", "4")
