@@ -37,8 +37,9 @@ def run(*args):
 def one_line_error(result, *words, code=1):
     """The result is one line of error naming ``words``, exit ``code``, no traceback."""
     assert result.exit_code == code, result.output
-    assert "Traceback" not in result.output and result.exception is None or \
-        isinstance(result.exception, SystemExit), result.output
+    assert "Traceback" not in result.output, result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit), \
+        repr(result.exception)
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("skinrender: error: "), result.output
     for word in words:
