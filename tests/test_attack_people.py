@@ -634,3 +634,25 @@ def test_an_npz_member_without_the_npy_suffix_is_read_as_np_load_reads_it(tmp_pa
     path = tmp_path / "SMPL_NEUTRAL.npz"
     path.write_bytes(zipped(members))
     assert run("info", "--model", path).exit_code == 0
+
+
+@pytest.mark.parametrize("kind", ["body", "motion"])
+def test_long_doubles_beyond_float64_and_bools_are_one_line_naming_the_key(tmp_path, kind):
+    """A float128 of 1e400 was a 'numerical failure (overflow encountered in cast)'
+    naming no file; a bool frame rate (True) was read as 1 frame a second."""
+    big = np.longdouble("1e400")
+    if kind == "body":
+        path = small_npz(tmp_path / "SMPL_NEUTRAL.npz",
+                         v_template=lambda a: np.where(np.arange(len(a))[:, None] == 0, big,
+                                                       a.astype(np.longdouble)))
+        one_line_error(run("info", "--model", path), "SMPL_NEUTRAL.npz", "v_template",
+                       "not finite")
+        path = small_npz(tmp_path / "SMPL_NEUTRAL.npz", weights=lambda a: a > 0.5)
+        one_line_error(run("info", "--model", path), "SMPL_NEUTRAL.npz", "weights", "bool")
+    else:
+        trans = synthetic().synthetic_amass("smplh")["trans"].astype(np.longdouble)
+        trans[0, 0] = big
+        path = amass_with(tmp_path / "walk.npz", trans=trans)
+        one_line_error(run("info", "--model", path), "walk.npz", "trans", "not finite")
+        path = amass_with(tmp_path / "walk.npz", mocap_framerate=np.array(True))
+        one_line_error(run("info", "--model", path), "walk.npz", "mocap_framerate", "bool")

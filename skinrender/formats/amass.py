@@ -115,7 +115,7 @@ def read_amass(path: str | os.PathLike, data: bytes | None = None) -> AmassMotio
 def _numbers(path, key: str, array: np.ndarray, shape: tuple) -> np.ndarray:
     """float64 of ``shape`` (None: any length), finite and at most MAX_COORDINATE in
     magnitude (metres, radians); FormatError naming the key."""
-    if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+    if not np.issubdtype(array.dtype, np.number):    # a bool is no number here
         raise FormatError(path, f"{array.dtype} values, not numbers", field=key)
     if array.ndim != len(shape) or any(s is not None and n != s
                                        for n, s in zip(array.shape, shape)):
@@ -124,7 +124,8 @@ def _numbers(path, key: str, array: np.ndarray, shape: tuple) -> np.ndarray:
         raise FormatError(path, f"shape {got}, expected {wanted}", field=key)
     if np.iscomplexobj(array):
         raise FormatError(path, f"{array.dtype} values: complex, not real numbers", field=key)
-    array = array.astype(np.float64)
+    with np.errstate(over="ignore"):   # a long double beyond float64: inf, refused below
+        array = array.astype(np.float64)
     if not np.isfinite(array).all():
         raise FormatError(path, "holds a value that is not finite", field=key)
     beyond = np.abs(array) > MAX_COORDINATE

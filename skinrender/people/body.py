@@ -165,7 +165,7 @@ def _check(path, key: str, array: np.ndarray, shape: tuple, what: str) -> np.nda
         wanted = " x ".join("N" if s is None else str(s) for s in shape)
         raise FormatError(path, f"shape {' x '.join(map(str, array.shape)) or 'scalar'}, "
                           f"expected {wanted}", field=key)
-    if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+    if not np.issubdtype(array.dtype, np.number):    # a bool is no number here
         raise FormatError(path, f"{array.dtype} values, not numbers", field=key)
     if np.iscomplexobj(array):
         raise FormatError(path, f"{array.dtype} values: complex, not real numbers", field=key)
@@ -175,7 +175,8 @@ def _check(path, key: str, array: np.ndarray, shape: tuple, what: str) -> np.nda
                     and (array == np.round(array)).all()):
                 raise FormatError(path, "indices that are not whole numbers", field=key)
         return array.astype(np.int64)
-    array = array.astype(np.float64)
+    with np.errstate(over="ignore"):   # a long double beyond float64: inf, refused below
+        array = array.astype(np.float64)
     if not np.isfinite(array).all():
         raise FormatError(path, "holds a value that is not finite", field=key)
     beyond = np.abs(array) > MAX_COORDINATE
