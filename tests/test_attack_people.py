@@ -656,3 +656,12 @@ def test_long_doubles_beyond_float64_and_bools_are_one_line_naming_the_key(tmp_p
         one_line_error(run("info", "--model", path), "walk.npz", "trans", "not finite")
         path = amass_with(tmp_path / "walk.npz", mocap_framerate=np.array(True))
         one_line_error(run("info", "--model", path), "walk.npz", "mocap_framerate", "bool")
+
+
+def test_a_body_without_faces_is_one_line(tmp_path):
+    """f of shape 0 x 3: pose failed in the camera's framing (a traceback); an OBJ
+    without faces is refused as it loads."""
+    path = small_npz(tmp_path / "SMPL_NEUTRAL.npz", f=lambda a: a[:0])
+    one_line_error(run("pose", "--model", path, "--size", "32x24", tmp_path / "x.png"),
+                   "SMPL_NEUTRAL.npz", "f", "no faces")
+    assert not (tmp_path / "x.png").exists()

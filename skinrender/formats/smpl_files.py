@@ -76,8 +76,11 @@ def _numpy_global(module: str, name: str):
 
 class _NdarrayName:
     """What a pickle's ``numpy.ndarray`` becomes: the type that numpy's own pickles pass
-    to ``_reconstruct``, never a callable (``ndarray((10**9, 3))`` would allocate 24 GB
+    to ``_reconstruct``, never called (``ndarray((10**9, 3))`` would allocate 24 GB
     from a few bytes)."""
+
+    def __call__(self, *args):
+        raise pickle.UnpicklingError("numpy.ndarray called: an array made before its data")
 
 
 _NDARRAY = _NdarrayName()

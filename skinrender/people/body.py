@@ -173,7 +173,8 @@ def _check(path, key: str, array: np.ndarray, shape: tuple, what: str) -> np.nda
         if np.issubdtype(array.dtype, np.floating):
             if not (np.isfinite(array).all() and (np.abs(array) < 2 ** 62).all()
                     and (array == np.round(array)).all()):
-                raise FormatError(path, "indices that are not whole numbers", field=key)
+                raise FormatError(path, "indices that are not whole numbers (within "
+                                  "int64's range)", field=key)
         return array.astype(np.int64)
     with np.errstate(over="ignore"):   # a long double beyond float64: inf, refused below
         array = array.astype(np.float64)
@@ -222,7 +223,9 @@ def body_from_arrays(path, arrays: dict, gender: str = "") -> Body:
     regressor = _check(path, "J_regressor", arrays["J_regressor"], (joints, count), "float")
     tree = _check(path, "kintree_table", arrays["kintree_table"], (2, joints), "index")
     faces = _check(path, "f", arrays["f"], (None, 3), "index")
-    if len(faces) and (faces.min() < 0 or faces.max() >= count):
+    if not len(faces):
+        raise FormatError(path, "no faces: a body with nothing to draw", field="f")
+    if faces.min() < 0 or faces.max() >= count:
         raise FormatError(path, f"a face index outside the {count} vertices", field="f")
     parents = np.where((tree[0] < 0) | (tree[0] >= joints), -1, tree[0])
     parents[0] = -1
