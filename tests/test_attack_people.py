@@ -665,3 +665,25 @@ def test_a_body_without_faces_is_one_line(tmp_path):
     one_line_error(run("pose", "--model", path, "--size", "32x24", tmp_path / "x.png"),
                    "SMPL_NEUTRAL.npz", "f", "no faces")
     assert not (tmp_path / "x.png").exists()
+
+
+def test_betas_on_a_body_the_motions_gender_picked_with_fewer_shape_directions(tmp_path):
+    """SMPLX_NEUTRAL.npz of 300 shape directions and SMPLX_MALE.npz of 10, a male motion:
+    --betas of 20 (fine for the neutral body) failed in numpy's einsum (a traceback); and
+    without --betas the neutral body's 10 default betas went to a body of 5."""
+    folder = tmp_path / "smplx"
+    folder.mkdir()
+    with small_sizes() as module:
+        arrays = module.synthetic_body("smplx")
+    np.savez(folder / "SMPLX_NEUTRAL.npz", **arrays)
+    np.savez(folder / "SMPLX_MALE.npz", **{**arrays, "shapedirs": arrays["shapedirs"][..., :10]})
+    motion = amass_with(tmp_path / "walk.npz", gender=np.array("male"))
+    out = tmp_path / "x.png"
+    result = run("pose", "--model", folder, "--motion", motion, "--betas",
+                 ",".join(["0.1"] * 20), "--size", "32x24", out)
+    one_line_error(result, "--betas", "20 coefficients", "SMPLX_MALE.npz", "10 shape")
+    assert not out.exists()
+    np.savez(folder / "SMPLX_MALE.npz", **{**arrays, "shapedirs": arrays["shapedirs"][..., :5]})
+    bare = amass_with(tmp_path / "bare.npz", gender=np.array("male"), betas=np.zeros(0))
+    result = run("pose", "--model", folder, "--motion", bare, "--size", "32x24", out)
+    assert result.exit_code == 0, result.output

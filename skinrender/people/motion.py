@@ -158,7 +158,9 @@ def motion_on_body(model: Model, clip: AmassClip, amass_source: Model):
             if chosen.gender != motion.gender:
                 notices.append(f"no {motion.gender} body model in the folder; the "
                                f"{chosen.gender} one poses the motion")
-            body = dataclasses.replace(chosen, betas=body.betas, betas_given=body.betas_given)
+            # The user's betas, checked against this body's shape space; else its own.
+            body = chosen.with_shape(body.betas, what="--betas") if body.betas_given \
+                else chosen
     if not body.betas_given and len(motion.betas):
         count = min(len(motion.betas), body.shapedirs.shape[-1])
         body = body.with_shape(motion.betas[:count], given=False,
