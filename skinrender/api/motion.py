@@ -41,9 +41,11 @@ class Motion:
 
     def read_from(self) -> tuple:
         """(what, files) the motion was read from, for the check that no output writes
-        over them (``api.targets.refuse_inputs``)."""
+        over them (``api.targets.refuse_inputs``): the motion's files, and those of the
+        body it picked (an AMASS file's gender chooses one of a folder's bodies)."""
+        picked = () if self.model is None else tuple(self.model.inputs)
         return (f"the motion {self.source.source or self.source.name}",
-                tuple(self.source.inputs))
+                tuple(self.source.inputs) + picked)
 
     def key_times(self):
         """(K,) the source clip's key times (a BVH's k x Frame Time)."""
@@ -65,7 +67,9 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None,
     clip of ``model``: its clip ``motion_clip`` (a name or an index; the first by default),
     joints matched by name and through ``mapping`` (a MAP.json's path, or a dict
     {source joint: model joint}); ``foot_lock``: hold the model's feet where the source's
-    are planted (retargeted motion only; False: the retargeted pose as it is)."""
+    are planted (retargeted motion only; False: the retargeted pose as it is). A loader
+    with a ``tell(source, notice)`` method is told the notices of a body the motion
+    reshaped (a folder without the motion's gender)."""
     from ..retarget import motion_clip as retargeted, read_map
     from ..retarget.mapfile import check_map
 
@@ -87,6 +91,9 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None,
 
         model, source = motion_on_body(model, chosen, source)
         reshaped, chosen = model, source.clips[0]
+        tell = getattr(loader, "tell", None)        # the CLI's: a note on stderr
+        for notice in reshaped.notices if tell is not None else ():
+            tell(model.source, notice)
     if isinstance(mapping, (str, os.PathLike)):
         mapping = read_map(mapping, source, model)
     elif mapping is not None:

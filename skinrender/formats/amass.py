@@ -24,9 +24,11 @@ import numpy as np
 
 from ..errors import FormatError
 from ..files import read_bytes
+from ._text import MAX_COORDINATE
 from .smpl_files import npz_array, npz_keys
 
 SMPLH_WIDTH = 156
+MAX_FRAME_SECONDS = 86400.0       # a frame's longest time, as a BVH's Frame Time
 SMPLX_PARTS = (("root_orient", 3), ("pose_body", 63), ("pose_jaw", 3), ("pose_eye", 6),
                ("pose_hand", 90))           # BodyModel's order for SMPL-X
 SMPLX_WIDTH = sum(width for _, width in SMPLX_PARTS)
@@ -97,8 +99,10 @@ def read_amass(path: str | os.PathLike, data: bytes | None = None) -> AmassMotio
             raise FormatError(path, "no 'mocap_framerate' or 'mocap_frame_rate': the frame "
                               "rate is not given", field="mocap_framerate")
         fps = _numbers(path, rate_key, get(rate_key), ())
-        if not fps > 0:
-            raise FormatError(path, f"{float(fps):g} frames per second", field=rate_key)
+        if not fps > 0 or 1 / fps > MAX_FRAME_SECONDS:
+            raise FormatError(path, f"{float(fps):g} frames per second: it must be above 0, "
+                              f"a frame lasting at most {MAX_FRAME_SECONDS:g} s (as a BVH's "
+                              "Frame Time)", field=rate_key)
         dmpls = None
         if "dmpls" in keys:
             dmpls = _numbers(path, "dmpls", get("dmpls"), (frames, None))
@@ -109,17 +113,25 @@ def read_amass(path: str | os.PathLike, data: bytes | None = None) -> AmassMotio
 
 
 def _numbers(path, key: str, array: np.ndarray, shape: tuple) -> np.ndarray:
-    """float64 of ``shape`` (None: any length), finite; FormatError naming the key."""
-    if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+    """float64 of ``shape`` (None: any length), finite and at most MAX_COORDINATE in
+    magnitude (metres, radians); FormatError naming the key."""
+    if not np.issubdtype(array.dtype, np.number):    # a bool is no number here
         raise FormatError(path, f"{array.dtype} values, not numbers", field=key)
     if array.ndim != len(shape) or any(s is not None and n != s
                                        for n, s in zip(array.shape, shape)):
         wanted = " x ".join("N" if s is None else str(s) for s in shape) or "one number"
         got = " x ".join(map(str, array.shape)) or "one number"
         raise FormatError(path, f"shape {got}, expected {wanted}", field=key)
-    array = array.astype(np.float64)
+    if np.iscomplexobj(array):
+        raise FormatError(path, f"{array.dtype} values: complex, not real numbers", field=key)
+    with np.errstate(over="ignore"):   # a long double beyond float64: inf, refused below
+        array = array.astype(np.float64)
     if not np.isfinite(array).all():
         raise FormatError(path, "holds a value that is not finite", field=key)
+    beyond = np.abs(array) > MAX_COORDINATE
+    if beyond.any():
+        raise FormatError(path, f"{array[beyond][0]:g} is beyond the limit of "
+                          f"{MAX_COORDINATE:g} in magnitude", field=key)
     return array
 
 
@@ -165,4 +177,7 @@ def _text(path, key: str, get, keys) -> str:
         raise FormatError(path, f"{value.dtype} of shape {value.shape}, not a word", field=key)
     if isinstance(text, bytes):
         text = text.decode("latin1")
+    if not text.isprintable():     # it is shown in info and notes: no terminal escapes
+        raise FormatError(path, f"{text!r}: not a word (it holds control characters)",
+                          field=key)
     return text.strip().lower()
