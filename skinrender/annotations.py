@@ -58,7 +58,7 @@ def project(camera_points: np.ndarray, size: tuple[int, int], yfov: float = YFOV
 
 
 def joints_visible(camera_points: np.ndarray, back_depth: np.ndarray,
-                   tolerance: float = VISIBLE_TOLERANCE) -> np.ndarray:
+                   tolerance: float = VISIBLE_TOLERANCE, yfov: float = YFOV) -> np.ndarray:
     """(J,) bool: is each joint ((J, 3) camera coordinates) seen in the image?
 
     A joint sits inside its body part, behind the surface the camera sees. Along the ray
@@ -66,17 +66,33 @@ def joints_visible(camera_points: np.ndarray, back_depth: np.ndarray,
     the joint is in the first part the ray enters (not hidden by another) exactly when
     the nearest back-facing surface at its pixel (``back_depth``, (H, W) camera-plane
     distances, 0 where none) is no nearer than the joint, less ``tolerance`` of its depth.
-    A joint outside the image or behind the camera is not visible.
+    A joint outside the image or behind the camera is not visible. ``yfov``: the
+    camera's vertical field of view (radians).
     """
-    height, width = back_depth.shape
-    pixels = project(camera_points, (width, height))
+    inside, behind = depth_at_points(camera_points, back_depth, yfov)
+    z = camera_points[:, 2]
+    return inside & ((behind == 0) | (behind >= (1.0 - tolerance) * z))
+
+
+def hidden_in_front(camera_points: np.ndarray, front_depth: np.ndarray,
+                    tolerance: float = VISIBLE_TOLERANCE, yfov: float = YFOV) -> np.ndarray:
+    """(J,) bool: is a surface of ``front_depth`` ((H, W) camera-plane distances of
+    what could hide the joints, say a scene's set, 0 where none) in front of each joint
+    ((J, 3) camera coordinates) at its pixel, by more than ``tolerance`` of its depth?"""
+    inside, front = depth_at_points(camera_points, front_depth, yfov)
+    return inside & (front > 0) & (front < (1.0 - tolerance) * camera_points[:, 2])
+
+
+def depth_at_points(camera_points: np.ndarray, depth: np.ndarray, yfov: float = YFOV):
+    """((J,) bool whether each point projects into the (H, W) image, (J,) the depth
+    image at its pixel, 0 outside)."""
+    height, width = depth.shape
+    pixels = project(camera_points, (width, height), yfov)
     inside = np.isfinite(pixels).all(axis=1)
     inside[inside] = ((pixels[inside] >= 0) & (pixels[inside] < (width, height))).all(axis=1)
     columns = np.where(inside, np.floor(np.nan_to_num(pixels[:, 0])), 0).astype(np.int64)
     rows = np.where(inside, np.floor(np.nan_to_num(pixels[:, 1])), 0).astype(np.int64)
-    behind = back_depth[rows, columns]
-    z = camera_points[:, 2]
-    return inside & ((behind == 0) | (behind >= (1.0 - tolerance) * z))
+    return inside, np.where(inside, depth[rows, columns], 0.0)
 
 
 def drawn_bounds(parts, drawn: list[np.ndarray]) -> np.ndarray:

@@ -71,6 +71,34 @@ class Camera:
 
 
 @dataclass(frozen=True)
+class CharacterFrame:
+    """One character of a scene in one frame and view.
+
+    index: its place in the scene; joints_world: (J, 3); joints_visible: (J,) bool, seen
+    (not hidden by itself, another character or the set); bbox_world: (2, 3) min and
+    max corner of its posed drawn vertices; pixels: how many pixels show it (its
+    instance's), or None without instances; amodal: (H, W) bool, its whole silhouette as
+    if nothing covered it, or None without ``amodal``.
+    """
+
+    index: int
+    joints_world: np.ndarray
+    joints_visible: np.ndarray
+    bbox_world: np.ndarray
+    pixels: int | None = None
+    amodal: np.ndarray | None = None
+
+    @property
+    def visible_fraction(self) -> float | None:
+        """Visible pixels / amodal pixels (AGORA's occlusion: 1 unhidden, 0 hidden);
+        None without both, or where the character is nowhere in the frame."""
+        if self.pixels is None or self.amodal is None:
+            return None
+        whole = int(self.amodal.sum())
+        return None if whole == 0 else min(1.0, self.pixels / whole)
+
+
+@dataclass(frozen=True)
 class RenderInfo:
     """What every frame of one render shares: fps (a Fraction; frame k is shown at
     k / fps), frames: how many frames, views: how many views each frame is drawn in
@@ -79,7 +107,9 @@ class RenderInfo:
     joints the annotations list, in order, joint_parents: (J,) each joint's parent
     joint (-1 for a root); part_names: the parts' names (label i is part_names[i - 1])
     where parts are drawn, else None; seed: the seed of a run that draws at random, else
-    None."""
+    None; characters: a scene's characters in scene order, each a dict (``model``,
+    ``joint_names``, ``joint_parents``, and more as the scene has them), or None for a
+    render of one model."""
 
     fps: Fraction
     frames: int
@@ -91,6 +121,7 @@ class RenderInfo:
     joint_parents: tuple[int, ...]
     part_names: tuple[str, ...] | None = None
     seed: int | None = None
+    characters: tuple | None = None
 
     def header(self) -> dict:
         """What the annotations file gives at its top beside the image size and the
@@ -98,6 +129,8 @@ class RenderInfo:
         header = {} if self.seed is None else {"seed": self.seed}
         if self.part_names is not None:
             header["part_names"] = list(self.part_names)
+        if self.characters is not None:
+            header["characters"] = [dict(c) for c in self.characters]
         return header
 
 
@@ -120,7 +153,11 @@ class Frame:
     parts) 0 where no surface, else 1 + the part. variation: in a run that draws at
     random, where this frame's camera looked from, its background image and its key
     light (``azimuth``, ``elevation``, ``background``, ``light``). info: what the
-    render's frames share (``RenderInfo``).
+    render's frames share (``RenderInfo``). instances: (H, W) uint16, 0 where no
+    character is, else 1 + the character's index in the scene. characters: in a scene
+    (also a scene of one) with annotations, one :class:`CharacterFrame` per character
+    in scene order; joints_world and the other frame-level joint fields are those of a
+    scene of one only.
     """
 
     index: int
@@ -140,6 +177,8 @@ class Frame:
     parts: np.ndarray | None = None
     variation: dict | None = None
     info: RenderInfo | None = None
+    instances: np.ndarray | None = None
+    characters: tuple | None = None
 
     @property
     def joints_camera(self) -> np.ndarray | None:

@@ -14,15 +14,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .animation import Timeline
-from .annotations import drawn_bounds, joints_visible
 from .frame import Camera, Frame, RenderInfo
-from .framing import frame_cameras, lowest_point
+from .framing import cast_cameras, cast_lowest_point, frame_cameras, lowest_point
+from .groundtruth.flow import PoseWindow
 from .looks import View, make_renderer
 from .model import Model
-from .overlays import draw_skeleton
 from .posing import Poser
-from .rendering import CameraPath, Renderer
+from .rendering import CameraPath
+from .rendering.camera import YFOV
 from .rendering.floor import Floor
+from .scene.cast import Cast, Character
+from .scene.truth import SceneTruth
 
 # The floor's radius, in camera distances: its fade ends past the picture's sides, and
 # its near edge stays in front of the camera (which is 0.94 distances away horizontally).
@@ -36,7 +38,9 @@ class Extras:
     ``annotations``, the joints, whether each is visible, and the model's bounds;
     ``flow`` (forward and backward), ``normals`` and ``parts`` (a
     :class:`..groundtruth.parts.PartLabels`, or None), from the triangle pass
-    (:mod:`.groundtruth`)."""
+    (:mod:`.groundtruth`); ``instances``, whose character each pixel shows (from the
+    triangle pass); ``amodal``, each character's whole silhouette (a depth pass of it
+    alone)."""
 
     depth: bool = False
     mask: bool = False
@@ -44,6 +48,8 @@ class Extras:
     flow: bool = False
     normals: bool = False
     parts: object = None
+    instances: bool = False
+    amodal: bool = False
 
     @property
     def ground_truth(self) -> bool:
@@ -62,27 +68,50 @@ NO_EXTRAS = Extras()
 class Shot:
     """What to render: ``clip`` (anything with ``sample`` and ``framing``, see
     ``.animation``) of ``model`` at the frames of ``timeline``, seen as ``view``;
-    ``camera``: a CameraPath to use instead of framing the clip; ``variation``: the
-    run's random backgrounds and light (a :class:`..variation.run.RunVariation`)."""
+    ``camera``: a CameraPath to use instead of framing the clip (or a scene's camera
+    track, :class:`.scene.tracks.TrackCamera`); ``variation``: the run's random
+    backgrounds and light (a :class:`..variation.run.RunVariation`). ``characters``: a
+    scene's :class:`.scene.cast.Character` list (``model`` and ``clip`` are then the
+    first one's), or None: the model and clip alone, a scene of one; ``set``: a
+    scene's static environment, a Character drawn with them (no instance, no joints)."""
 
     model: Model
     clip: object
     timeline: Timeline
     view: View
-    camera: CameraPath | None = None
+    camera: object = None
     variation: object = None
+    characters: tuple | None = None
+    set: object = None
+
+    def cast(self) -> Cast:
+        """The characters posed together (a scene of one without ``characters``)."""
+        characters = self.characters or (Character(self.model, self.clip),)
+        return Cast(characters, self.view.method, self.view.up, self.set)
 
     def framed_camera(self, poser: Poser) -> CameraPath:
         """The camera of the first view."""
         return self.framed_cameras(poser)[0]
 
-    def framed_cameras(self, poser: Poser) -> list[CameraPath]:
-        """One camera per view: ``camera``, or framed to the clip from each direction."""
+    def framed_cameras(self, poser: Poser | Cast) -> list[CameraPath]:
+        """One camera per view: ``camera``, or framed to the characters from each
+        direction (``poser``: the shot's Cast, or for a shot of one its Poser)."""
         if self.camera is not None:
             return [self.camera]
-        return frame_cameras([poser], self.clip, self.timeline,
-                             self.view.size[0] / self.view.size[1], self.view.orbit,
-                             self.view.directions)
+        if isinstance(poser, Poser):
+            return frame_cameras([poser], self.clip, self.timeline,
+                                 self.view.size[0] / self.view.size[1], self.view.orbit,
+                                 self.view.directions)
+        return cast_cameras(poser, self.timeline, self.view.size[0] / self.view.size[1],
+                            self.view.orbit, self.view.directions)
+
+
+def camera_at(camera, timeline: Timeline, k: int, phase: float) -> tuple[np.ndarray, float]:
+    """(4, 4) pose and vertical field of view (radians) of ``camera`` at frame ``k``
+    (its phase ``phase``): a CameraPath's, or a scene's camera track's."""
+    if hasattr(camera, "frame_pose"):
+        return camera.frame_pose(k), camera.frame_yfov(k)
+    return camera.pose(phase), YFOV
 
 
 def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
@@ -90,52 +119,48 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
     """Yield the shot's Frames in order, each frame in every view before the next
     frame; ``only``: just these frame numbers; ``extras``: what to compute besides the
     images; ``info``: handed to every frame. Each frame is posed once for all its views
-    (and, for flow, its neighbours in the timeline once more)."""
-    model, view, timeline = shot.model, shot.view, shot.timeline
-    poser = Poser(model, view.method, view.up)
-    cameras = shot.framed_cameras(poser)
+    (and, for flow, its neighbours in the timeline once more). Every render goes this
+    way: a scene's characters (and its set) are drawn together, a single model is a
+    scene of one."""
+    view, timeline = shot.view, shot.timeline
+    cast = shot.cast()
+    cameras = shot.framed_cameras(cast)
     numbers = range(timeline.frames) if only is None else only
     if not len(numbers):
         return
     renderer = truth = None
-    joint_parents = model.joint_parents
-    parameters = getattr(shot.clip, "parameters", None)      # the walk's t
-    drawn = [part.drawn for part in model.parts] if extras.annotations else None
-    window = None
-    if extras.flow:
-        from .groundtruth.flow import PoseWindow
-
-        window = PoseWindow(poser, shot.clip, timeline)
+    parameters = getattr(shot.clip, "parameters", None) if cast.single else None  # walk t
+    window = PoseWindow.of_cast(cast, timeline) if extras.flow else None
+    looks = SceneTruth(cast, extras, view.skeleton)
     try:
         for chunk in timeline.chunks(numbers):
             times = timeline.times(chunk)
-            pose = shot.clip.sample(model.skeleton, times)
-            world = poser.world(pose)
+            state = cast.sample(times)
             phases = timeline.phases(chunk)
             walk = None if parameters is None else parameters(times)
             for i in range(len(chunk)):
                 k = int(chunk[i])
                 # With flow, the window poses each frame once: as the last one's
                 # neighbour, then as this one (the same vertices as the batch's).
-                parts = poser.pose_frame(world, pose, i) if window is None else window.posed(k)
+                parts = cast.posed(state, i) if window is None else window.posed(k)
                 if renderer is None:
-                    floor = shot_floor(shot, poser, cameras) if view.floor else None
-                    renderer = make_renderer(model, view, floor)
-                    truth = ground_truth(model, renderer, extras)
-                joints = poser.joint_positions(world[i]) \
-                    if view.skeleton or extras.annotations else None
-                bounds = drawn_bounds(parts, drawn) if extras.annotations else None
+                    floor = shot_floor(shot, cast, cameras) \
+                        if view.floor and cast.set is None else None
+                    renderer = make_renderer(cast.draw_models(), view, floor,
+                                             shadows=cast.set is not None)
+                    truth = ground_truth(cast, renderer, extras)
+                posed = looks.pose(state, i, parts)
                 for v, camera in enumerate(cameras):
-                    camera_pose = camera.pose(phases[i])
+                    camera_pose, yfov = camera_at(camera, timeline, k, phases[i])
                     varied = vary(renderer, shot.variation, k, v, camera_pose, camera)
-                    renderer.set_camera(camera_pose)
+                    renderer.set_camera(camera_pose, yfov)
                     image = renderer.render(parts)
-                    if view.skeleton:
-                        image = draw_skeleton(image, joints, joint_parents, camera_pose)
+                    drawn_camera = Camera(camera_pose, view.size, yfov)
+                    image = looks.overlay(image, posed, drawn_camera)
                     frame = Frame(k, v, float(times[i]),
                                   None if walk is None else float(walk[i]), image,
-                                  Camera(camera_pose, view.size), variation=varied, info=info)
-                    frame = _with_extras(frame, renderer, extras, joints, bounds)
+                                  drawn_camera, variation=varied, info=info)
+                    frame = looks.read(frame, renderer, posed)
                     if truth is not None:
                         frame = _with_truth(frame, truth, parts, window, camera)
                     yield frame
@@ -144,32 +169,15 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
             renderer.close()
 
 
-def _with_extras(frame: Frame, renderer: Renderer, extras: Extras, joints, bounds) -> Frame:
-    """The frame with the depth, mask and annotations that ``extras`` asks for, read from
-    what the renderer drew last."""
-    if not (extras.depth_pass or extras.annotations):
-        return frame
-    depth = renderer.depth() if extras.depth_pass else None
-    visible = None
-    if extras.annotations:
-        camera_points = frame.camera.to_camera(joints)
-        visible = joints_visible(camera_points, renderer.depth(back=True))
-    return dataclasses.replace(
-        frame, depth=depth if extras.depth else None,
-        mask=None if not extras.mask else depth > 0,
-        joints_world=joints if extras.annotations else None, joints_visible=visible,
-        bbox_world=bounds)
-
-
-def ground_truth(model, renderer, extras: Extras):
+def ground_truth(cast: Cast, renderer, extras: Extras):
     """What computes the frames' flow, normals and parts from the renderer's triangle
     pass (:class:`.groundtruth.files.GroundTruth`), or None when none is asked for."""
     if not extras.ground_truth:
         return None
     from .groundtruth.files import GroundTruth
 
-    return GroundTruth(model, renderer, flow=extras.flow, normals=extras.normals,
-                       parts=extras.parts)
+    return GroundTruth(cast.draw_models(), renderer, flow=extras.flow,
+                       normals=extras.normals, parts=extras.parts)
 
 
 def vary(renderer, variation, frame: int, view: int, camera_pose, camera) -> dict | None:
@@ -208,10 +216,12 @@ def _with_truth(frame: Frame, truth, parts, window, camera) -> Frame:
                                normals=computed.normals, parts=computed.parts)
 
 
-def shot_floor(shot: Shot, poser: Poser, cameras: list[CameraPath]) -> Floor:
-    """The floor at the lowest point that any frame of the shot reaches (so that the
-    model never sinks into it), under the cameras' centre, wide enough for every view."""
-    height = lowest_point(poser, shot.clip, shot.timeline)
+def shot_floor(shot: Shot, cast: Cast | Poser, cameras: list) -> Floor:
+    """The floor at the lowest point that any frame of the shot reaches (so that no
+    character ever sinks into it), under the cameras' centre, wide enough for every
+    view (``cast``: the shot's Cast, or for a shot of one its Poser)."""
+    height = lowest_point(cast, shot.clip, shot.timeline) if isinstance(cast, Poser) \
+        else cast_lowest_point(cast, shot.timeline)
     centre = cameras[0].centre
     return Floor(np.array([centre[0], height, centre[2]]),
                  FLOOR_RADIUS * max(camera.distance for camera in cameras))

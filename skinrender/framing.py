@@ -64,6 +64,50 @@ def frame_cameras(posers: list[Poser], clip, timeline, aspect: float, orbit: boo
         for poser in posers:
             yield from framed_points(poser, clip, timeline)
 
+    centre_pose = getattr(clip, "centre_pose", lambda skeleton: None)(posers[0].model.skeleton)
+    centre_points = None if centre_pose is None else \
+        np.concatenate(list(framed_points(posers[0], clip, timeline, [centre_pose])))
+    return fitted_cameras(every_point, centre_points, aspect, orbit, directions)
+
+
+def cast_points(cast, timeline):
+    """Yield (n, 3) drawn vertices of every character of a scene (a
+    :class:`.scene.cast.Cast`) in each frame of ``timeline``, placed, in world space."""
+    drawn = cast.drawn()
+    for chunk in timeline.chunks(range(timeline.frames)):
+        stopping.check()
+        state = cast.sample(timeline.times(chunk))
+        cast.check_rigid(state)
+        for i in range(len(chunk)):
+            parts = cast.posed(state, i)
+            yield np.concatenate([p.vertices[u] for p, u in zip(parts, drawn)])
+
+
+def cast_cameras(cast, timeline, aspect: float, orbit: bool = False,
+                 directions=()) -> list[CameraPath]:
+    """One camera per view framing every character of the scene in every frame (a
+    scene of one: exactly :func:`frame_cameras` of its model and clip)."""
+    if cast.single:
+        return frame_cameras(cast.posers[:1], cast.characters[0].clip, timeline, aspect,
+                             orbit, directions)
+    return fitted_cameras(lambda: cast_points(cast, timeline), None, aspect, orbit,
+                          directions)
+
+
+def cast_lowest_point(cast, timeline) -> float:
+    """The lowest height any character's drawn vertex reaches in any frame."""
+    if cast.single:
+        return lowest_point(cast.posers[0], cast.characters[0].clip, timeline)
+    lowest = min((float(points[:, 1].min()) for points in cast_points(cast, timeline)
+                  if len(points)), default=np.inf)
+    return lowest if np.isfinite(lowest) else 0.0
+
+
+def fitted_cameras(every_point, centre_points, aspect: float, orbit: bool = False,
+                   directions=()) -> list[CameraPath]:
+    """The cameras of :func:`frame_cameras`: ``every_point()`` yields (n, 3) arrays of
+    what they frame; ``centre_points`` (m, 3) the points whose bounds' centre they look
+    at instead of all points' (or None)."""
     cache, kept = [], 0
     low, high = np.full(3, np.inf), np.full(3, -np.inf)
     for points in every_point():
@@ -71,10 +115,8 @@ def frame_cameras(posers: list[Poser], clip, timeline, aspect: float, orbit: boo
         kept += len(points)
         if cache is not None:
             cache = cache + [points] if kept <= CACHE_POINTS else None
-    centre_pose = getattr(clip, "centre_pose", lambda skeleton: None)(posers[0].model.skeleton)
-    if centre_pose is not None:
-        points = np.concatenate(list(framed_points(posers[0], clip, timeline, [centre_pose])))
-        low, high = points.min(axis=0), points.max(axis=0)
+    if centre_points is not None:
+        low, high = centre_points.min(axis=0), centre_points.max(axis=0)
     centre = 0.5 * (low + high)
     views = [None] if not len(directions) else [np.asarray(d, dtype=np.float64)
                                                 for d in directions]

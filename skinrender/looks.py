@@ -100,18 +100,22 @@ def in_colour(part: DrawPart) -> bool:
             or tuple(part.material.base_color[:3]) != tuple(GREY.base_color[:3]))
 
 
-def lighting(parts: list[DrawPart], view: View) -> Lighting:
-    """The three-point rig with the floor or where a part is drawn in colours of its own;
-    the homework's headlight for the homework's grey and the weights view."""
-    if view.floor:
+def lighting(parts: list[DrawPart], view: View, shadows: bool = False) -> Lighting:
+    """The three-point rig with the floor (or a set) or where a part is drawn in colours
+    of its own; the homework's headlight for the homework's grey and the weights view."""
+    if view.floor or shadows:
         return THREE_POINT
     if view.weights is not None or not any(in_colour(part) for part in parts):
         return HEADLIGHT
     return THREE_POINT
 
 
-def make_renderer(model: Model, view: View, floor: Floor | None = None) -> Renderer:
-    """The renderer of a view of the model: its parts, lights, floor and supersampling."""
-    parts = draw_parts(model, view)
+def make_renderer(models, view: View, floor: Floor | None = None,
+                  shadows: bool = False) -> Renderer:
+    """The renderer of a view of a model, or of a scene's models (a list, in draw
+    order): their parts, lights, floor and supersampling; ``shadows``: the key light's
+    shadow on everything drawn (a scene's set), not only on the floor."""
+    models = models if isinstance(models, (list, tuple)) else [models]
+    parts = [part for model in models for part in draw_parts(model, view)]
     return Renderer(parts, view.size, view.backend, ssaa=view.ssaa,
-                    lighting=lighting(parts, view), floor=floor)
+                    lighting=lighting(parts, view, shadows), floor=floor, shadows=shadows)

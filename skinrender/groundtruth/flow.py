@@ -70,8 +70,22 @@ class PoseWindow:
 
     BLOCK = 16
 
+    @classmethod
+    def of_cast(cls, cast, timeline, keep: int = 4) -> "PoseWindow":
+        """The window of a scene's characters (a :class:`..scene.cast.Cast`): each
+        frame's posed parts are every character's, placed, in scene order."""
+        window = cls.__new__(cls)
+        window.poser, window.clip, window.timeline, window.keep = None, None, timeline, keep
+        window._posed, window._blocks = OrderedDict(), OrderedDict()
+        window._sample = cast.sample
+        window._pose = cast.posed
+        return window
+
     def __init__(self, poser, clip, timeline, keep: int = 4):
         self.poser, self.clip, self.timeline, self.keep = poser, clip, timeline, keep
+        self._sample = lambda times: (lambda pose: (poser.world(pose), pose))(
+            clip.sample(poser.model.skeleton, times))
+        self._pose = lambda state, row: poser.pose_frame(*state, row)
         self._posed: OrderedDict[int, list] = OrderedDict()
         self._blocks: OrderedDict[int, tuple] = OrderedDict()   # block -> (world, pose)
 
@@ -81,25 +95,27 @@ class PoseWindow:
             self._posed.move_to_end(frame)
             return self._posed[frame]
         block, row = divmod(frame, self.BLOCK)
-        world, pose = self._block(block)
-        parts = self.poser.pose_frame(world, pose, row)
+        parts = self._pose(self._block(block), row)
         self._posed[frame] = parts
         while len(self._posed) > self.keep:
             self._posed.popitem(last=False)
         return parts
 
     def _block(self, block: int) -> tuple:
-        """(world (BLOCK, N, 4, 4), LocalPose) of frames block · BLOCK onwards; the last
-        two blocks kept (a frame's neighbours straddle at most two)."""
+        """The sampled state (for a poser: world (BLOCK, N, 4, 4) and the LocalPose) of
+        frames block · BLOCK onwards; the last two blocks kept (a frame's neighbours
+        straddle at most two)."""
         if block not in self._blocks:
             frames = np.arange(block * self.BLOCK, (block + 1) * self.BLOCK)
-            pose = self.clip.sample(self.poser.model.skeleton, self.timeline.times(frames))
-            self._blocks[block] = (self.poser.world(pose), pose)
+            self._blocks[block] = self._sample(self.timeline.times(frames))
             while len(self._blocks) > 2:
                 self._blocks.popitem(last=False)
         self._blocks.move_to_end(block)
         return self._blocks[block]
 
     def camera(self, path, frame: int) -> np.ndarray:
-        """(4, 4) the pose of camera ``path`` (a CameraPath) at frame ``frame``'s phase."""
+        """(4, 4) the pose of camera ``path`` at frame ``frame``: a CameraPath at the
+        frame's phase, or a scene's camera track (anything with ``frame_pose``) at it."""
+        if hasattr(path, "frame_pose"):
+            return path.frame_pose(frame)
         return path.pose(float(self.timeline.phases([frame])[0]))

@@ -60,8 +60,10 @@ class SurfaceTable:
 
     @classmethod
     def of(cls, parts, model) -> "SurfaceTable":
-        """The table of a renderer's DrawParts for ``model`` (one DrawPart per MeshPart)."""
-        return cls(parts, [len(p.vertices) for p in model.parts])
+        """The table of a renderer's DrawParts for ``model`` (one DrawPart per MeshPart),
+        or for a scene's models (a list, in draw order)."""
+        models = model if isinstance(model, (list, tuple)) else [model]
+        return cls(parts, [len(p.vertices) for m in models for p in m.parts])
 
     @staticmethod
     def vertices(posed) -> np.ndarray:

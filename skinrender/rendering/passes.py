@@ -19,11 +19,12 @@ class ModelPasses:
     _triangle_pass = None
     _surface_passes: dict | None = None
 
-    def depth(self, back: bool = False) -> np.ndarray:
+    def depth(self, back: bool = False, parts=None) -> np.ndarray:
         """The camera-plane distance (z in camera coordinates, scene units) of the model's
         nearest surface at each pixel centre, as uploaded last: (H, W) float32 at the
         output size, 0 where no part is. ``back``: the nearest back-facing surface instead
-        (see :mod:`.depth`). Only the model's parts are drawn, nothing else in the scene."""
+        (see :mod:`.depth`). Only the model's parts are drawn, nothing else in the scene;
+        ``parts``: only these of them (indices in the draw order)."""
         with stopping.deferred(), self._memory_errors():
             from OpenGL import GL
 
@@ -33,8 +34,9 @@ class ModelPasses:
             if self._depth_pass is None:
                 self._depth_pass = DepthPass(GL, (self.width, self.height))
             frame = self._frame
-            buffer = self._depth_pass.draw([b.primitive for b in self._buffers],
-                                           [p.cull for p in self.parts],
+            chosen = range(len(self.parts)) if parts is None else parts
+            buffer = self._depth_pass.draw([self._buffers[i].primitive for i in chosen],
+                                           [self.parts[i].cull for i in chosen],
                                            self._clip_from_draw(), back)
         return linear_depth(buffer, frame.near, frame.far, frame.unit)
 
@@ -95,7 +97,7 @@ class ModelPasses:
             if outputs not in passes:
                 passes[outputs] = SurfacePass(GL, (self.width, self.height), outputs)
             return passes[outputs].draw(parts, self._clip_from_draw(),
-                                        intrinsics((self.width, self.height)))
+                                        intrinsics((self.width, self.height), self._yfov))
 
     def _clip_from_draw(self) -> np.ndarray:
         """(4, 4) the projection times the view matrix of the last upload, in draw

@@ -56,7 +56,8 @@ class Renderer(ModelPasses):
     _background = None          # (H, W, 3) uint8 at render_size, or None: white
 
     def __init__(self, parts: list[DrawPart], size: tuple[int, int], backend: str = "auto",
-                 ssaa: int = 1, lighting: Lighting = HEADLIGHT, floor: Floor | None = None):
+                 ssaa: int = 1, lighting: Lighting = HEADLIGHT, floor: Floor | None = None,
+                 shadows: bool = False):
         self.backend = choose_backend(backend)
         self.width, self.height = size
         self.parts = list(parts)
@@ -64,6 +65,8 @@ class Renderer(ModelPasses):
         self._downsample = Downsampler(self.ssaa)
         self.lighting = lighting
         self.floor = floor
+        self.shadows = bool(shadows)
+        self._yfov = YFOV
         with stopping.deferred():
             self._setup()
 
@@ -115,12 +118,14 @@ class Renderer(ModelPasses):
             self._shadows.install(inner)
 
     def _key_shadow(self, pyrender) -> KeyShadow | None:
-        """With a floor, the key light casts shadows on it (see :mod:`.shadows`)."""
+        """With a floor, the key light casts shadows on it (see :mod:`.shadows`); with
+        ``shadows`` (a scene's set), on everything drawn."""
         key = self.lighting.key
-        if self.floor is None or key is None:
+        if (self.floor is None and not self.shadows) or key is None:
             return None
         node = next(node for light, node in self._lights if light is key)
-        return KeyShadow(pyrender, key, node, hidden=[self._floor_node.mesh],
+        return KeyShadow(pyrender, key, node,
+                         hidden=[] if self._floor_node is None else [self._floor_node.mesh],
                          far_sides=self.culls_back_faces)
 
     @property
@@ -148,9 +153,14 @@ class Renderer(ModelPasses):
         """Whether every part is drawn with back faces culled."""
         return all(p.cull for p in self.parts)
 
-    def set_camera(self, pose: np.ndarray) -> None:
-        """Move the camera, and the lights with it, to a (4, 4) camera-to-world pose."""
+    def set_camera(self, pose: np.ndarray, yfov: float | None = None) -> None:
+        """Move the camera, and the lights with it, to a (4, 4) camera-to-world pose;
+        ``yfov``: its vertical field of view in radians (default: as it was, at first
+        YFOV)."""
         self._pose = np.array(pose, dtype=np.float64)
+        if yfov is not None:
+            self._yfov = float(yfov)
+            self._camera.camera.yfov = self._yfov
 
     def set_lighting(self, lighting: Lighting) -> None:
         """Light the next frames with ``lighting``: the renderer's own lights, by name and

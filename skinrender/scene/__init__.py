@@ -1,0 +1,8 @@
+"""Scenes: several characters in one shot, a set around them, a camera that moves.
+
+:mod:`.cast` poses the characters together (a single-character render is a cast of
+one), :mod:`.truth` reads each character's ground truth from the renderer's passes,
+:mod:`.spec` checks a scene file, :mod:`.build` resolves it into the Shot that the one
+frame loop (:mod:`..frames`) renders, :mod:`.tracks` turns a scene camera's track into
+the loop's camera.
+"""
