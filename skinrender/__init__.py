@@ -35,20 +35,20 @@ __version__ = "0.1.0"
 # `python -m skinrender` imports this package before it can arm its handling of Ctrl-C
 # (see __main__), and `skinrender --help` stays quick.
 _LAZY = {"load": "api", "render": "api", "write": "api", "mesh": "api", "export": "api",
-         "Render": "api", "RenderOptions": "api", "PosedMesh": "api", "OptionError": "api",
+         "Render": "api", "RenderOptions": "api", "Scene": "api", "PosedMesh": "api", "OptionError": "api",
          "SkinrenderError": "errors", "FormatError": "errors", "Frame": "frames",
          "Camera": "frames", "RenderInfo": "frames", "Model": "model"}
 
 __all__ = ["load", "render", "write", "mesh", "export", "Model", "Frame", "Camera",
-           "RenderInfo", "Render", "RenderOptions", "PosedMesh", "SkinrenderError",
+           "RenderInfo", "Render", "RenderOptions", "Scene", "PosedMesh", "SkinrenderError",
            "FormatError", "OptionError", "__version__"]
 
 # For type checkers and editors, which do not run __getattr__ (and take any name
 # TYPE_CHECKING as true); not typing's, whose import costs 20 ms.
 TYPE_CHECKING = False
 if TYPE_CHECKING:
-    from .api import (OptionError, PosedMesh, Render, RenderOptions, export, load, mesh,
-                      render, write)
+    from .api import (OptionError, PosedMesh, Render, RenderOptions, Scene, export, load,
+                      mesh, render, write)
     from .errors import FormatError, SkinrenderError
     from .frames import Camera, Frame, RenderInfo
     from .model import Model

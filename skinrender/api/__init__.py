@@ -7,7 +7,8 @@ from .load import load
 from .mesh import PosedMesh, mesh
 from .options import OptionError, RenderOptions
 from .render import Render, render
+from .scene import Scene
 from .write import write
 
-__all__ = ["OptionError", "PosedMesh", "Render", "RenderOptions", "export", "load", "mesh",
-           "render", "write"]
+__all__ = ["OptionError", "PosedMesh", "Render", "RenderOptions", "Scene", "export", "load",
+           "mesh", "render", "write"]

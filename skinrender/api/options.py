@@ -68,6 +68,8 @@ class RenderOptions:
     seed: int | None = None
     background: object = None
     light: str = "default"
+    instances: bool = False
+    amodal: bool = False
 
     @classmethod
     def checked(cls, **values) -> "RenderOptions":
@@ -216,4 +218,6 @@ PARSERS = {
     "seed": lambda v: parse_int(v, "seed", low=0),
     "background": lambda v: _background(v),
     "light": lambda v: parse_choice(v, "light", LIGHTS),
+    "instances": lambda v: parse_flag(v, "instances"),
+    "amodal": lambda v: parse_flag(v, "amodal"),
 }

@@ -39,30 +39,51 @@ class Render:
 
         from ..frames import Extras, RenderInfo
 
+        from ..scene.build import ResolvedScene
+
         if options.varied and options.seed is None:       # drawn once, and recorded
             from ..variation import draw_seed
 
             options = dataclasses.replace(options, seed=draw_seed())
         self.options = options
-        self.motion = options_motion(model, options, loader)
-        if self.motion is not None:
-            model = self.motion.model_for(model)
+        self.scene = model if isinstance(model, ResolvedScene) else None
+        characters = None
+        if self.scene is not None:       # a scene: resolved once, handed down as it is
+            from .scene import scene_parts, scene_shot_for
+
+            self.motion = None
+            shot = scene_shot_for(self.scene, options)
+            model = shot.model
+            parts = scene_parts(self.scene, options.parts)
+            from ..scene.build import character_header
+
+            characters = character_header(self.scene)
+        else:
+            self.motion = options_motion(model, options, loader)
+            if self.motion is not None:
+                model = self.motion.model_for(model)
+            shot = shot_for(model, options, self.motion)
+            parts = part_labels(model, options.parts)
         self.model = model
-        shot = shot_for(model, options, self.motion)
         self.shot = dataclasses.replace(shot, variation=run_variation(options))
-        parts = part_labels(model, options.parts)
-        # A COCO file needs the mask and the joints, asked for or not.
+        # A COCO file needs the mask and the joints, asked for or not; a scene's
+        # per-character records need whose pixels are whose.
+        scene = self.scene is not None
+        annotations = options.annotations or options.coco or (scene and options.amodal)
         self.extras = Extras(depth=options.depth, mask=options.mask or options.coco,
-                             annotations=options.annotations or options.coco,
-                             flow=options.flow, normals=options.normals, parts=parts)
+                             annotations=annotations,
+                             flow=options.flow, normals=options.normals, parts=parts,
+                             instances=options.instances or (scene and annotations),
+                             amodal=options.amodal)
         timeline, view = self.shot.timeline, self.shot.view
         self.info = RenderInfo(
             fps=options.fps, frames=timeline.frames, views=view.count,
-            by_view=options.views is not None, size=view.size, model=model.name,
+            by_view=options.views is not None, size=view.size,
+            model="scene" if scene else model.name,
             joint_names=tuple(model.joint_names),
             joint_parents=tuple(int(p) for p in model.joint_parents),
             part_names=None if parts is None else tuple(parts.names),
-            seed=options.seed if options.varied else None)
+            seed=options.seed if options.varied else None, characters=characters)
         self._frames = None
         self._closed = False
 
@@ -72,7 +93,9 @@ class Render:
         model, the motion's model, and the files options name (a joint map, a parts map,
         the background images), as ``api.targets.refuse_inputs`` takes them."""
         options = self.options
-        sources = [self.model]
+        sources = [self.model] if self.scene is None else list(self.scene.inputs)
+        if self.scene is not None and self.scene.set is not None:
+            sources.append(self.scene.set.model)
         if self.motion is not None:
             sources.append(self.motion.read_from())
         sources += option_files(("the joint map", options.map), ("the parts map", options.parts))
@@ -277,7 +300,8 @@ def part_labels(model, parts):
         raise OptionError("parts", str(e)) from None
 
 
-def render(model, *, clip: str | int | None = None, fps: int | float | str | Fraction = 30,
+def render(model, *, clip: str | int | None = None,
+           fps: int | float | str | Fraction | None = None,
            frames: int | None = None, cycles: float = 1.0,
            size: tuple[int, int] | str = (800, 600), method: str = "lbs",
            skeleton: bool = False, weights: bool | str | int | None = None,
@@ -291,7 +315,8 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            foot_lock: bool = True, flow: bool = False, normals: bool = False,
            parts: bool | str | dict | None = None,
            coco: bool = False, seed: int | None = None,
-           background: str | os.PathLike | None = None, light: str = "default") -> Render:
+           background: str | os.PathLike | None = None, light: str = "default",
+           instances: bool = False, amodal: bool = False) -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
@@ -368,6 +393,15 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
     - in a run that draws at random, ``variation``: where the camera looked from, the
       background image and the key light of the frame.
 
+    A scene (``skinrender.Scene``) in place of the model renders all its characters
+    (see the docs' Scenes page); each frame then carries:
+
+    - ``characters``: one ``CharacterFrame`` per character in scene order (with
+      annotations): ``joints_world``, ``joints_visible`` (hidden by another character or
+      the set: False), ``bbox_world``, ``pixels``, ``amodal``, ``visible_fraction``;
+    - instances: (H, W) uint16, 0 where no character is, else 1 + its index;
+    - amodal: each character's whole silhouette as if nothing covered it.
+
     A bad option raises ``skinrender.OptionError`` naming it, before anything is
     loaded or drawn. One renderer (one OpenGL context) serves the whole iterator and is
     released when it ends or is closed (``with skinrender.render(...) as frames:``).
@@ -385,5 +419,17 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
         motion_clip=motion_clip, map=map, foot_lock=foot_lock, flow=flow, normals=normals,
         parts=parts,
-        coco=coco, seed=seed, background=background, light=light)
+        coco=coco, seed=seed, background=background, light=light, instances=instances,
+        amodal=amodal)
+    from .scene import Scene
+
+    if isinstance(model, Scene):
+        import dataclasses
+
+        from .values import parse_fps
+
+        scene = model.resolved()
+        if fps is None and scene.fps is not None:
+            options = dataclasses.replace(options, fps=parse_fps(scene.fps))
+        return Render(scene, options)
     return Render(model_of(model), options)

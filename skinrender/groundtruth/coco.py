@@ -58,13 +58,28 @@ def annotation(image_id: int, annotation_id: int, mask: np.ndarray, points: list
             "segmentation": rle.encode(mask), "iscrowd": 0}
 
 
+def scene_categories(characters) -> tuple[list, list]:
+    """A scene's categories, one per model its characters show (by model and joints), and
+    each character's category id."""
+    categories, ids, seen = [], [], {}
+    for c in characters:
+        key = (c["model"], tuple(c["joint_names"]))
+        if key not in seen:
+            seen[key] = len(categories) + 1
+            entry = category(c["name"], c["joint_names"], c["joint_parents"])
+            entry["id"] = seen[key]
+            categories.append(entry)
+        ids.append(seen[key])
+    return categories, ids
+
+
 class CocoFile:
     """The COCO document being written beside ``path`` (a .json); ``publish`` renames
     it into place. size: (width, height); name: the model's (the category's name);
     joint_names, joint_parents: the model's (J,) joints and (J,) parents."""
 
     def __init__(self, path: str | os.PathLike, size: tuple[int, int], name: str,
-                 joint_names, joint_parents):
+                 joint_names, joint_parents, characters=None):
         from ..output.atomic import cannot_write, check_not_folder, temporary_beside
 
         self.path, self.size = Path(path), size
@@ -72,9 +87,14 @@ class CocoFile:
         self.tmp = temporary_beside(self.path)
         self.tmp_annotations = None
         self._images = self._annotations = None
-        self._count = 0
+        self._count = self._annotation_count = 0
+        self._categories = None
+        if characters is None:
+            categories = [category(name, joint_names, joint_parents)]
+        else:      # a scene: a category per model, its characters' annotations in it
+            categories, self._categories = scene_categories(characters)
         head = {"info": {"description": f"skinrender: {name}"}, "licenses": [],
-                "categories": [category(name, joint_names, joint_parents)]}
+                "categories": categories}
         try:
             self.tmp_annotations = temporary_beside(self.path)
             self._images = open(self.tmp, "w", encoding="utf-8")
@@ -103,6 +123,39 @@ class CocoFile:
             self._images.write(separator + json.dumps(image, ensure_ascii=False,
                                                       allow_nan=False))
             self._annotations.write(separator + json.dumps(record, allow_nan=False))
+        except OSError as e:
+            raise cannot_write(self.path, e) from None
+
+    def add_characters(self, file: str | os.PathLike, frame, **extra) -> None:
+        """One image of a scene: ``frame`` (a Frame with ``instances`` and
+        ``characters``); one annotation per character that shows any pixel, its mask
+        exactly its instance's pixels, ``track_id`` its index in the scene."""
+        from ..output.atomic import cannot_write
+
+        self._count += 1
+        width, height = self.size
+        name = os.path.relpath(os.path.abspath(file), os.path.abspath(self.path.parent))
+        image = {"id": self._count, "file_name": Path(name).as_posix(), "width": width,
+                 "height": height, **extra}
+        records = []
+        for character in frame.characters:
+            mask = frame.instances == character.index + 1
+            if not mask.any():
+                continue
+            self._annotation_count += 1
+            points = keypoints(frame.camera.project(character.joints_world),
+                               character.joints_visible, self.size)
+            record = annotation(self._count, self._annotation_count, mask, points)
+            record["category_id"] = self._categories[character.index]
+            record["track_id"] = character.index
+            records.append(record)
+        try:
+            self._images.write((",\n" if self._count > 1 else "")
+                               + json.dumps(image, ensure_ascii=False, allow_nan=False))
+            first = self._annotation_count - len(records) == 0
+            for i, record in enumerate(records):
+                self._annotations.write(("" if first and i == 0 else ",\n")
+                                        + json.dumps(record, allow_nan=False))
         except OSError as e:
             raise cannot_write(self.path, e) from None
 

@@ -23,20 +23,48 @@ def record(frame, size: tuple[int, int], file: str) -> dict:
     """The annotations of one Frame (with its joints, their visibility and the bounds) of
     an image of ``size`` (width, height) saved as ``file``: plain lists and numbers."""
     to_cam = world_to_camera(frame.camera.pose)
-    fx, fy, cx, cy = intrinsics(size)
-    camera_points = to_camera(frame.joints_world, to_cam)
-    pixels = project(camera_points, size)
-    return {"index": frame.index, "view": frame.view, "file": file, "time": frame.time,
-            "t": frame.t,
-            "camera": {"fx": fx, "fy": fy, "cx": cx, "cy": cy,
-                       "world_to_camera": to_cam.tolist()},
-            "joints_world": np.asarray(frame.joints_world, dtype=np.float64).tolist(),
+    yfov = frame.camera.yfov
+    fx, fy, cx, cy = intrinsics(size, yfov)
+    entry = {"index": frame.index, "view": frame.view, "file": file, "time": frame.time,
+             "t": frame.t,
+             "camera": {"fx": fx, "fy": fy, "cx": cx, "cy": cy,
+                        "world_to_camera": to_cam.tolist()}}
+    if frame.joints_world is not None:
+        entry.update(_joints(frame.joints_world, frame.joints_visible, to_cam, size, yfov))
+        entry["bbox_world"] = np.asarray(frame.bbox_world, dtype=np.float64).tolist()
+    scene = frame.info is not None and frame.info.characters is not None
+    if scene and frame.characters is not None:
+        entry["characters"] = [_character(c, frame, to_cam, size, yfov)
+                               for c in frame.characters]
+    entry.update(frame.variation or {})
+    return entry
+
+
+def _joints(joints_world, joints_visible, to_cam, size, yfov) -> dict:
+    camera_points = to_camera(joints_world, to_cam)
+    pixels = project(camera_points, size, yfov)
+    return {"joints_world": np.asarray(joints_world, dtype=np.float64).tolist(),
             "joints_camera": camera_points.tolist(),
             # null for a joint behind the camera, which has no pixel
             "joints_pixel": [p.tolist() if np.isfinite(p).all() else None for p in pixels],
-            "joints_visible": [bool(v) for v in frame.joints_visible],
-            "bbox_world": np.asarray(frame.bbox_world, dtype=np.float64).tolist(),
-            **(frame.variation or {})}
+            "joints_visible": [bool(v) for v in joints_visible]}
+
+
+def _character(character, frame, to_cam, size, yfov) -> dict:
+    """One character's record in a scene's frame: its joints, bounds, its pixels' box
+    [x, y, w, h] (None where none shows) and its visible fraction."""
+    from ..groundtruth import rle
+
+    entry = {"index": character.index,
+             **_joints(character.joints_world, character.joints_visible, to_cam, size, yfov),
+             "bbox_world": np.asarray(character.bbox_world, dtype=np.float64).tolist()}
+    if frame.instances is not None:
+        mask = frame.instances == character.index + 1
+        entry["bbox"] = rle.box(mask) if mask.any() else None
+        entry["pixels"] = int(mask.sum())
+    if character.amodal is not None:
+        entry["visible_fraction"] = character.visible_fraction
+    return entry
 
 
 class AnnotationFile:

@@ -27,6 +27,8 @@ FLOW_FORWARD_SUFFIX = "_flow_forward.npy"
 FLOW_BACKWARD_SUFFIX = "_flow_backward.npy"
 NORMALS_SUFFIX = "_normals.npy"
 PARTS_SUFFIX = "_parts.png"
+INSTANCES_SUFFIX = "_instances.png"
+AMODAL_SUFFIX = "_amodal_{}.png"
 
 
 def mask_png(mask: np.ndarray) -> np.ndarray:
@@ -58,13 +60,26 @@ COMPANIONS = (
     (FLOW_BACKWARD_SUFFIX, "flow", lambda path, frame: save_npy(path, frame.flow_backward)),
     (NORMALS_SUFFIX, "normals", lambda path, frame: save_npy(path, frame.normals)),
     (PARTS_SUFFIX, "parts", lambda path, frame: save_labels(path, frame.parts)),
+    (INSTANCES_SUFFIX, "instances", lambda path, frame: save_instances(path, frame.instances)),
 )
+
+
+def save_instances(path: Path, instances: np.ndarray) -> None:
+    """(H, W) uint16 instance ids as a 16-bit greyscale PNG."""
+    save_labels(path, np.asarray(instances, dtype=np.uint16))
+
+
+def save_amodal(k: int):
+    """The writer of character k's amodal silhouette (a mask PNG)."""
+    return lambda path, frame: save_png(path, mask_png(frame.characters[k].amodal))
 
 
 def companion_suffixes(dataset) -> list[str]:
     """The suffixes of the files a dataset (anything with the flags ``depth``, ``mask``,
-    ``flow``, ``normals``, ``parts``) writes beside each frame, in order."""
-    return [suffix for suffix, flag, _ in COMPANIONS if getattr(dataset, flag, False)]
+    ``flow``, ``normals``, ``parts``, ``instances``, and ``amodal``: how many characters'
+    amodal silhouettes) writes beside each frame, in order."""
+    return [suffix for suffix, flag, _ in COMPANIONS if getattr(dataset, flag, False)] + \
+        [AMODAL_SUFFIX.format(k) for k in range(int(getattr(dataset, "amodal", 0) or 0))]
 
 
 class DatasetWriter(StagedSequence):
@@ -80,18 +95,22 @@ class DatasetWriter(StagedSequence):
     def __init__(self, target: str | os.PathLike, *, by_view: bool, depth: bool, mask: bool,
                  annotations: str | os.PathLike | None, joint_names=None,
                  flow: bool = False, normals: bool = False, parts: bool = False,
-                 coco: str | os.PathLike | None = None):
-        flags = dict(depth=depth, mask=mask, flow=flow, normals=normals, parts=parts)
-        self._writers = [write for _, flag, write in COMPANIONS if flags[flag]]
+                 coco: str | os.PathLike | None = None, instances: bool = False,
+                 amodal: int = 0):
+        flags = dict(depth=depth, mask=mask, flow=flow, normals=normals, parts=parts,
+                     instances=instances)
+        self._writers = [write for _, flag, write in COMPANIONS if flags[flag]] + \
+            [save_amodal(k) for k in range(amodal)]
         self._paths = {"annotations": None if annotations is None else Path(annotations),
                        "coco": None if coco is None else Path(coco)}
         self._files: dict[str, object] = {}
         self._joint_names = joint_names
+        self._scene = False
         for path in self._paths.values():
             if path is not None:
                 check_not_folder(path)
-        super().__init__(target, [suffix for suffix, flag, _ in COMPANIONS if flags[flag]],
-                         by_view)
+        super().__init__(target, [suffix for suffix, flag, _ in COMPANIONS if flags[flag]]
+                         + [AMODAL_SUFFIX.format(k) for k in range(amodal)], by_view)
 
     def append(self, frame) -> None:
         """Stage one Frame's image and the files beside it, and add its records."""
@@ -107,13 +126,19 @@ class DatasetWriter(StagedSequence):
             self._files["annotations"].add(frame, file)
         if "coco" in self._files:
             final = self.folder / file
-            self._files["coco"].add(final, frame.mask, frame.joints_pixel, frame.joints_visible,
-                                    frame=frame.index, view=frame.view)
+            if self._scene:
+                self._files["coco"].add_characters(final, frame, frame=frame.index,
+                                                   view=frame.view)
+            else:
+                self._files["coco"].add(final, frame.mask, frame.joints_pixel,
+                                        frame.joints_visible, frame=frame.index,
+                                        view=frame.view)
 
     def _open(self, frame) -> None:
         """The JSON files, begun at the first frame (its size, the render's names)."""
         height, width = frame.image.shape[:2]
         info = frame.info
+        self._scene = info is not None and info.characters is not None
         names = self._joint_names
         if names is None:
             names = () if info is None else info.joint_names
@@ -127,7 +152,8 @@ class DatasetWriter(StagedSequence):
 
                 self._files["coco"] = CocoFile(
                     self._paths["coco"], (width, height), "model" if info is None
-                    else info.model, names, () if info is None else info.joint_parents)
+                    else info.model, names, () if info is None else info.joint_parents,
+                    characters=info.characters if self._scene else None)
         except BaseException:
             self._discard_last()
             raise
