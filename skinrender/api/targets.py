@@ -28,7 +28,8 @@ GIF, VIDEO, FRAMES, IMAGE = "gif", "video", "frames", "image"
 class Dataset:
     """What a PNG-frame output writes besides the frames: by_view: each view in its own
     folder (views: how many); depth, mask, flow, normals, parts: the files beside each
-    frame; annotations, coco: the JSON files' paths, or None."""
+    frame; annotations, coco: the JSON files' paths, or None; instances: a scene's
+    instance image beside each frame; amodal: how many characters' amodal silhouettes."""
 
     by_view: bool = False
     views: int | None = None
@@ -39,6 +40,8 @@ class Dataset:
     normals: bool = False
     parts: bool = False
     coco: Path | None = None
+    instances: bool = False
+    amodal: int = 0
 
     @property
     def companions(self) -> list[str]:
@@ -62,12 +65,13 @@ class Target:
 
 def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | None = None,
                   annotations: str | os.PathLike | None = None,
-                  still: bool | None = None, coco: str | os.PathLike | None = None) -> Target:
+                  still: bool | None = None, coco: str | os.PathLike | None = None,
+                  characters: int = 0) -> Target:
     """The output ``out`` for a render with ``options``, checked (see the module
     docstring); ``annotations``, ``coco``: where the annotations JSON and the COCO file
     go (with ``options.annotations``, ``options.coco``); ``still``: whether one frame
     comes (default: whether the options ask for a still), which may go to a ``.png`` of
-    its own."""
+    its own; ``characters``: how many a scene has (its amodal files)."""
     text = os.fspath(out)
     path = Path(text)
     still = options.is_still if still is None else still
@@ -80,7 +84,7 @@ def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | Non
         suffix = path.suffix.lower()
         kind = GIF if suffix == ".gif" else VIDEO if suffix in FILE_SUFFIXES else FRAMES
     check_settings(path, kind, options, crf)
-    dataset = check_dataset(path, kind, options, annotations, coco)
+    dataset = check_dataset(path, kind, options, annotations, coco, characters)
     return Target(kind, path, options.fps, crf, dataset)
 
 
@@ -190,7 +194,8 @@ def check_settings(path: Path, kind: str, options: RenderOptions, crf: int | Non
 
 def check_dataset(path: Path, kind: str, options: RenderOptions,
                   annotations: str | os.PathLike | None,
-                  coco: str | os.PathLike | None = None) -> Dataset | None:
+                  coco: str | os.PathLike | None = None,
+                  characters: int = 0) -> Dataset | None:
     """The dataset outputs asked for, checked against the output (they need PNG frames),
     or None when none is."""
     for name, given, asked in (("annotations", annotations, options.annotations),
@@ -202,7 +207,9 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
                                       ("annotations", options.annotations),
                                       ("flow", options.flow), ("normals", options.normals),
                                       ("parts", options.parts is not None),
-                                      ("coco", options.coco)) if given]
+                                      ("coco", options.coco),
+                                      ("instances", options.instances),
+                                      ("amodal", options.amodal)) if given]
     if not asked:
         return None
     if kind in (GIF, VIDEO, IMAGE):
@@ -222,7 +229,8 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
                    depth=options.depth, mask=options.mask,
                    annotations=files.get("annotations"), flow=options.flow,
                    normals=options.normals, parts=options.parts is not None,
-                   coco=files.get("coco"))
+                   coco=files.get("coco"), instances=options.instances,
+                   amodal=characters if options.amodal else 0)
 
 
 def writes_of(target: Target) -> tuple:

@@ -59,7 +59,9 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
             # files needs PNG frames for them, and is told so).
             options = replace(options, depth=False, mask=False, annotations=False, views=None,
                               flow=False, normals=False, parts=None, coco=False)
-        out = frames_target(name, options, crf, annotations, still=still, coco=coco)
+        scene = getattr(frames, "scene", None)
+        out = frames_target(name, options, crf, annotations, still=still, coco=coco,
+                            characters=0 if scene is None else len(scene.characters))
     target = out
 
     write_target(items, target, progress)
@@ -191,7 +193,8 @@ def _open_writer(target: Target, frames):
                          mask=dataset.mask, annotations=dataset.annotations,
                          joint_names=None if info is None else info.joint_names,
                          flow=dataset.flow, normals=dataset.normals, parts=dataset.parts,
-                         coco=dataset.coco), True
+                         coco=dataset.coco, instances=dataset.instances,
+                         amodal=dataset.amodal), True
 
 
 def _size_of(item) -> tuple[int, int]:

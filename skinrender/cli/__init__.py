@@ -5,7 +5,7 @@ Heavy modules (numpy's users, pyrender) are imported inside the commands, so tha
 """
 
 # Each module registers its command with the group.
-from . import assets, batch, compare, export, info, play, pose, walk  # noqa: F401
+from . import assets, batch, compare, export, info, play, pose, scene, walk  # noqa: F401
 from .main import main
 
 __all__ = ["main"]

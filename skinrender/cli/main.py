@@ -80,8 +80,9 @@ class Main(click.Group):
             ctx.exit(interrupted())
         except MemoryError as e:
             ctx.exit(interrupted() if stopping.requested() else out_of_memory(e))
-        except SkinrenderError as e:
-            ctx.exit(interrupted() if stopping.requested() else error(str(e), 1))
+        except SkinrenderError as e:      # a scene file's bad value is a usage error
+            ctx.exit(interrupted() if stopping.requested()
+                     else error(str(e), getattr(e, "exit_code", 1)))
         except Exception:
             if stopping.requested():  # say, a module left half imported by a swallowed stop
                 ctx.exit(interrupted())

@@ -126,8 +126,8 @@ class CocoFile:
         except OSError as e:
             raise cannot_write(self.path, e) from None
 
-    def add_characters(self, file: str | os.PathLike, frame, **extra) -> None:
-        """One image of a scene: ``frame`` (a Frame with ``instances`` and
+    def add_characters(self, file: str | os.PathLike, shown, **extra) -> None:
+        """One image of a scene: ``shown`` (a Frame with ``instances`` and
         ``characters``); one annotation per character that shows any pixel, its mask
         exactly its instance's pixels, ``track_id`` its index in the scene."""
         from ..output.atomic import cannot_write
@@ -138,12 +138,12 @@ class CocoFile:
         image = {"id": self._count, "file_name": Path(name).as_posix(), "width": width,
                  "height": height, **extra}
         records = []
-        for character in frame.characters:
-            mask = frame.instances == character.index + 1
+        for character in shown.characters:
+            mask = shown.instances == character.index + 1
             if not mask.any():
                 continue
             self._annotation_count += 1
-            points = keypoints(frame.camera.project(character.joints_world),
+            points = keypoints(shown.camera.project(character.joints_world),
                                character.joints_visible, self.size)
             record = annotation(self._count, self._annotation_count, mask, points)
             record["category_id"] = self._categories[character.index]

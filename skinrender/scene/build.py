@@ -46,7 +46,7 @@ class Loader:
         self._models: dict = {}
 
     def model(self, name: str, **options):
-        key = (name, tuple(sorted(options.items())))
+        key = (name, repr(sorted(options.items())))
         if key not in self._models:
             given = {k: v for k, v in options.items() if v is not None}
             accepted = inspect.signature(self._load).parameters
@@ -80,7 +80,7 @@ def _character(spec: CharacterSpec, loader: Loader) -> Character:
     from ..api.choices import pick_clip
     from ..api.motion import resolve_motion
 
-    model = loader.model(spec.model, body=spec.body, rig=spec.rig,
+    model = loader.model(spec.model, body=spec.body, rig=spec.rig, seed=spec.seed,
                          betas=None if spec.betas is None else list(spec.betas))
     if spec.motion is not None:
         motion = resolve_motion(model, spec.motion, spec.motion_clip, spec.map,
@@ -202,6 +202,9 @@ def character_header(scene: ResolvedScene) -> tuple:
                  "joint_parents": [int(p) for p in c.model.joint_parents],
                  "position": list(c.position), "heading": c.heading, "scale": c.scale,
                  "start": c.start, "speed": c.speed, "clip": getattr(c.clip, "name", None)}
+        described = (getattr(c.model, "annotations", None) or {}).get("body")
+        if described is not None:        # a person built by --model human
+            entry["body"] = described
         body = getattr(c.model, "body", None)
         betas = getattr(body, "betas", None)
         if betas is not None:

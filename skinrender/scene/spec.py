@@ -18,7 +18,7 @@ from ..errors import FormatError
 TOP_FIELDS = ("$schema", "characters", "set", "camera", "duration", "fps", "crowd")
 CHARACTER_FIELDS = ("model", "clip", "motion", "motion_clip", "map", "foot_lock",
                     "position", "heading", "start", "speed", "scale", "body", "rig",
-                    "betas", "name")
+                    "seed", "betas", "name")
 SET_FIELDS = ("file", "position", "heading", "scale")
 CROWD_FIELDS = ("count", "models", "motions", "seed", "body")
 CAMERA_TYPES = ("fixed", "orbit", "follow", "path")
@@ -53,6 +53,7 @@ class CharacterSpec:
     scale: float = 1.0
     body: str | None = None
     rig: str | None = None
+    seed: int | None = None
     betas: tuple[float, ...] | None = None
     name: str | None = None
 
@@ -241,9 +242,16 @@ def _character(check: _Checker, value, pointer: str) -> CharacterSpec:
                                    ("speed", None, None, 0.0), ("scale", None, None, 0.0)):
         if name in value:
             fields[name] = check.number(value[name], f"{pointer}/{name}", low, high, above)
-    for name in ("body", "rig", "name"):
+    for name in ("rig", "name"):
         if get(name) is not None:
             fields[name] = check.text(get(name), f"{pointer}/{name}")
+    if get("body") is not None:     # "random", "gender=0.2,...", or {"gender": 0.2, ...}
+        body = get("body")
+        if not isinstance(body, (str, dict)) or not body:
+            check.fail(f"{pointer}/body", f"must be a string or an object, not {_type(body)}")
+        fields["body"] = body
+    if get("seed") is not None:
+        fields["seed"] = check.integer(get("seed"), f"{pointer}/seed", 0, 2 ** 63 - 1)
     if get("betas") is not None:
         betas = get("betas")
         if not isinstance(betas, list) or not betas:
