@@ -6,9 +6,10 @@ last (:mod:`..rendering.passes`).
 Whose pixel is whose comes from the triangle pass: the characters' triangles are drawn
 in scene order, so the triangle a pixel shows names its character (and a set's
 triangles, drawn after them, name none). A joint is seen when no back-facing surface is
-in front of it (its own body closes around it; another character's body that covers it
-has its far side nearer, see :func:`..annotations.joints_visible`) and no surface of the
-set is in front of it (a wall need not be closed).
+in front of it (its own body closes around it, see :func:`..annotations.joints_visible`)
+and the surface seen at its pixel is its own body's or lies behind it: where another
+character or the set shows there, nearer than the joint, it hides the joint (a wall need
+not be closed, and another body may cover only the near side of this one).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..annotations import drawn_bounds, hidden_in_front, joints_visible
+from ..annotations import depth_at_points, drawn_bounds, hidden_in_front, joints_visible
 from ..frame import CharacterFrame
 from ..overlays import draw_skeleton
 
@@ -80,9 +81,12 @@ class SceneTruth:
         if not (extras.depth_pass or extras.annotations or extras.instances or extras.amodal):
             return frame
         has_set = cast.set is not None
-        depth = renderer.depth() if extras.depth_pass else None
+        crowded = len(cast) > 1 or has_set     # something else may hide a joint
+        depth = renderer.depth() if extras.depth_pass or (extras.annotations and crowded) \
+            else None
         instances = None
-        if extras.instances or extras.amodal or (extras.mask and has_set):
+        if extras.instances or extras.amodal or (extras.mask and has_set) \
+                or (extras.annotations and crowded):
             instances = instance_image(renderer.triangles(), self.starts)
         mask = None
         if extras.mask:
@@ -93,7 +97,8 @@ class SceneTruth:
         fields = dict(depth=depth if extras.depth else None, mask=mask,
                       instances=instances if extras.instances else None)
         if extras.annotations:
-            visible = self._visible(frame.camera, renderer, posed.joints)
+            visible = self._visible(frame.camera, renderer, posed.joints,
+                                    (depth, instances) if crowded else None)
             counts = None if instances is None else \
                 np.bincount(instances.reshape(-1), minlength=len(cast) + 1)[1:]
             characters = tuple(
@@ -106,12 +111,17 @@ class SceneTruth:
                               bbox_world=posed.bounds[0])
         return dataclasses.replace(frame, **fields)
 
-    def _visible(self, camera, renderer, joints: list) -> list[np.ndarray]:
-        """Per character (J_k,) bool: whether each joint is seen (the module's rule)."""
+    def _visible(self, camera, renderer, joints: list, seen=None) -> list[np.ndarray]:
+        """Per character (J_k,) bool: whether each joint is seen (the module's rule);
+        ``seen``: (the depth, the instances) of the frame where something besides a
+        character's own body may hide its joints."""
         points = camera.to_camera(np.concatenate(joints))
         visible = joints_visible(points, renderer.depth(back=True), yfov=camera.yfov)
-        if self.cast.set is not None:
-            front = renderer.depth(parts=self.cast.set_part_indices())
-            visible &= ~hidden_in_front(points, front, yfov=camera.yfov)
+        if seen is not None:
+            depth, instances = seen
+            owner = np.repeat(np.arange(1, len(joints) + 1), [len(j) for j in joints])
+            inside, whose = depth_at_points(points, instances.astype(np.float64), camera.yfov)
+            in_front = hidden_in_front(points, depth, yfov=camera.yfov)
+            visible &= ~(in_front & inside & (whose != owner))
         ends = np.cumsum([len(j) for j in joints])[:-1]
         return np.split(visible, ends)
