@@ -21,6 +21,18 @@ MODEL_SUFFIXES = (".glb", ".gltf")
 MOTION_SUFFIXES = (".bvh", ".glb", ".gltf")
 FOOTPRINT_SHARE = 0.25      # a footprint's radius, in standing heights (BEDLAM's 50 cm)
 PATH_FPS = 30.0
+# A file with clips whose meshes are all smaller than this is an animation library (its
+# mesh, if any, a rig's bone display), not a character.
+MIN_CHARACTER_VERTICES = 500
+
+
+def is_character(model) -> bool:
+    """Whether a model file in a --models folder is a character to draw: it has a mesh,
+    and is not an animation library (clips, and only a bone display's few vertices)."""
+    if not model.parts:
+        return False
+    return not (model.clips and all(len(p.vertices) < MIN_CHARACTER_VERTICES
+                                    for p in model.parts))
 
 
 def model_choices(names, loader) -> list[str]:
@@ -36,7 +48,7 @@ def model_choices(names, loader) -> list[str]:
         for entry in sorted(path.iterdir()):
             if entry.suffix.lower() in MODEL_SUFFIXES or (entry / "mesh.obj").is_file():
                 try:
-                    if loader.model(str(entry)).parts:
+                    if is_character(loader.model(str(entry))):
                         chosen.append(str(entry))
                 except SkinrenderError:
                     continue          # not a model: passed over as animation-only files are
