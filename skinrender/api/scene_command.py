@@ -5,6 +5,7 @@ then the scene resolved once and its frames written (:func:`.write.write_target`
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 
 def crowd_spec(count: int, models: str, motions: str | None, seed: int | None):
@@ -19,16 +20,43 @@ def crowd_spec(count: int, models: str, motions: str | None, seed: int | None):
     return SceneSpec(crowd=CrowdSpec(count, names, motions, 0 if seed is None else seed))
 
 
-def scene_command(scene_file, out, *, crowd=None, models=None, motions=None,
-                  write_scene=None, crf=None, annotations=None, coco=None, fps=None,
-                  **values):
-    """The scene (``scene_file``'s, or the crowd the options draw) ready to render into
-    ``out``: (its Render, the checked Target, and a function that saves the scene as
-    drawn to ``write_scene``, to call once the frames are written; None without it).
-    ``values``: the render's options by the API's names."""
+@dataclass(frozen=True)
+class SceneJob:
+    """A ``skinrender scene`` checked before anything loads: ``spec`` (a SceneSpec),
+    ``options`` (RenderOptions), ``target`` (the output), ``writes`` (what it writes, as
+    :mod:`..output.targets` entries) and ``write_scene`` (where to save the scene as
+    drawn, or None)."""
+
+    spec: object
+    options: object
+    target: object
+    writes: tuple
+    write_scene: str | None = None
+
+    def render(self, load=None):
+        """(the Render of the scene, resolved with ``load`` in place of
+        ``skinrender.load``, and a function that saves the scene as drawn to
+        ``write_scene``, to call once the frames are written; None without it)."""
+        from ..scene.build import Loader, resolve
+        from .render import Render
+
+        scene = resolve(self.spec, Loader(load))
+        save = None
+        if self.write_scene is not None:
+            from ..scene.write import write_scene_file
+
+            save = lambda: write_scene_file(scene, self.write_scene)  # noqa: E731
+        return Render(scene, self.options), save
+
+
+def scene_job(scene_file, out, *, crowd=None, models=None, motions=None,
+              write_scene=None, crf=None, annotations=None, coco=None, fps=None,
+              **values) -> SceneJob:
+    """The scene (``scene_file``'s, or the crowd the options draw) and its output,
+    checked (nothing loaded, nothing written). ``values``: the render's options by the
+    API's names."""
     from ..scene.spec import read_scene
     from .options import RenderOptions
-    from .render import Render
     from .targets import frames_target, refuse_inputs, writes_of
     from .values import parse_fps
 
@@ -43,14 +71,8 @@ def scene_command(scene_file, out, *, crowd=None, models=None, motions=None,
     writes = writes_of(target)
     if scene_file is not None:
         refuse_inputs(writes, ("the scene file", [os.fspath(scene_file)]))
-    from ..scene.build import resolve
-
-    save = None
     if write_scene is not None:
-        from ..scene.write import check_scene_file, write_scene_file
+        from ..scene.write import check_scene_file
 
         check_scene_file(write_scene, writes)
-    scene = resolve(spec)
-    if write_scene is not None:
-        save = lambda: write_scene_file(scene, write_scene)  # noqa: E731
-    return Render(scene, options), target, save
+    return SceneJob(spec, options, target, writes, write_scene)

@@ -9,7 +9,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-COMMANDS = ("walk", "play", "pose", "export", "compare")
+COMMANDS = ("walk", "play", "pose", "export", "compare", "scene")
 # statuses in a report
 DONE, FAILED, SKIPPED, INTERRUPTED, NOT_RUN = "done", "failed", "skipped", "interrupted", "not run"
 
@@ -122,7 +122,7 @@ def output_exists(job: Job) -> bool:
     PNG frames (published whole) by their first frame (view 0's, with --views), and with
     their annotations where the job writes them (published last)."""
     path = Path(job.out)
-    if job.command in ("walk", "play"):
+    if job.command in ("walk", "play", "scene"):
         from ..output.sequence import sequence_pattern
 
         if path.suffix.lower() not in (".gif", ".mp4", ".webm"):

@@ -210,7 +210,15 @@ def parse_line(text: str, number: int, folder: Path) -> Job:
     reads = tuple(options[key] for key in MODEL_PATHS[1:] + READ_PATHS
                   if isinstance(options.get(key), str))
     out = os.path.join(folder, out)
-    args = [*option_args(name, options), "--", out]
+    scene = None
+    if name == "scene":          # the scene file, as its first argument
+        scene = options.pop("scene", None)
+        if scene is not None and not isinstance(scene, str):
+            raise _LineError(f"'scene' takes a scene file's path, not {json.dumps(scene)}")
+        if scene is not None:
+            scene = os.path.join(folder, scene)
+            reads = reads + (scene,)
+    args = [*option_args(name, options), *([] if scene is None else [scene]), "--", out]
     return Job(line=number, command=name, args=tuple(args), out=out,
                model=str(options.get("model", NO_MODEL_DEFAULT)),
                annotations=annotations if isinstance(annotations, str) else None,

@@ -43,8 +43,9 @@ from .options import weights_and_out, weights_value
 def scene(scene_file, out, crowd, models, motions, write_scene, **values):
     """Render a scene (SCENE.json, or a --crowd) to OUT: a looping .gif, an .mp4 or .webm
     video, a folder of PNGs, or scene_%03d.png."""
-    from ..api.scene_command import scene_command
+    from ..api.scene_command import scene_job
     from ..api.write import write_target
+    from .options import LOADER, WRITES
 
     if out is None and crowd is not None:       # `scene --crowd N ... OUT`
         scene_file, out = None, scene_file
@@ -60,8 +61,12 @@ def scene(scene_file, out, crowd, models, motions, write_scene, **values):
     names = {API_NAMES.get(name, name): value for name, value in values.items()}
     names["weights"] = weights_value(names.pop("weights_joint"))
     names["parts"] = parts_value(names.pop("parts_map"))
-    frames, target, save = scene_command(scene_file, out, crowd=crowd, models=models,
-                                         motions=motions, write_scene=write_scene, **names)
+    job = scene_job(scene_file, out, crowd=crowd, models=models, motions=motions,
+                    write_scene=write_scene, **names)
+    ctx = click.get_current_context()
+    ctx.meta[WRITES] = job.writes           # what a batch line writes, told before loading
+    frames, save = job.render(ctx.meta.get(LOADER))
+    target = job.target
     show = not quiet and sys.stderr.isatty()
     with click.progressbar(length=frames.frames, label="rendering", file=sys.stderr,
                            hidden=not show) as bar:
