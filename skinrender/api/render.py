@@ -428,7 +428,7 @@ def render(model, *, clip: str | int | None = None,
 
         from .values import parse_fps
 
-        scene = model.resolved()
+        scene = model.resolved(options.fps if fps is not None else None, options.frames)
         if fps is None and scene.fps is not None:
             options = dataclasses.replace(options, fps=parse_fps(scene.fps))
         return Render(scene, options)

@@ -75,9 +75,10 @@ class Scene:
             character["model"] = key
         return character
 
-    def resolved(self):
+    def resolved(self, fps=None, frames: int | None = None):
         """The scene with its models loaded and clips resolved (a
-        :class:`..scene.build.ResolvedScene`), made once."""
+        :class:`..scene.build.ResolvedScene`), made once (a crowd placed over the frames
+        that ``fps`` and ``frames`` make)."""
         if self._resolved is None:
             from ..scene.build import Loader, resolve
             from .load import load
@@ -88,7 +89,7 @@ class Scene:
                 return given[name] if name in given else load(name, **options)
 
             loading.__signature__ = __import__("inspect").signature(load)
-            self._resolved = resolve(self.spec, Loader(loading))
+            self._resolved = resolve(self.spec, Loader(loading), fps, frames)
         return self._resolved
 
     def __len__(self) -> int:

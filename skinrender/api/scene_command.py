@@ -40,7 +40,7 @@ class SceneJob:
         from ..scene.build import Loader, resolve
         from .render import Render
 
-        scene = resolve(self.spec, Loader(load))
+        scene = resolve(self.spec, Loader(load), self.options.fps, self.options.frames)
         save = None
         if self.write_scene is not None:
             from ..scene.write import write_scene_file

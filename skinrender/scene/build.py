@@ -44,6 +44,7 @@ class Loader:
             from ..api.load import load
         self._load = load
         self._models: dict = {}
+        self.motions: dict = {}         # (model, motion, options) -> its Motion
 
     def model(self, name: str, **options):
         key = (name, repr(sorted(options.items())))
@@ -62,14 +63,17 @@ class Loader:
         return list(self._models.values())
 
 
-def resolve(spec: SceneSpec, loader: Loader | None = None) -> ResolvedScene:
+def resolve(spec: SceneSpec, loader: Loader | None = None, fps=None,
+            frames: int | None = None) -> ResolvedScene:
     """Load what ``spec`` names and resolve each character's clip (its motion
-    retargeted onto its model); a crowd must be drawn first (:mod:`.crowds`)."""
+    retargeted onto its model); a crowd is drawn first (:mod:`.crowds`), placed over the
+    frames of the shot that ``fps`` and ``frames`` (the options', None: the file's)
+    make."""
     loader = loader or Loader()
     if spec.crowd is not None and not spec.characters:
         from .crowds import draw_crowd
 
-        spec = draw_crowd(spec, loader)
+        spec = draw_crowd(spec, loader, fps, frames)
     characters = tuple(_character(c, loader) for c in spec.characters)
     set_character = None if spec.set is None else _set(spec.set)
     return ResolvedScene(characters, set_character, spec.camera, spec.duration, spec.fps,
@@ -82,10 +86,13 @@ def _character(spec: CharacterSpec, loader: Loader) -> Character:
 
     model = loader.model(spec.model, body=spec.body, rig=spec.rig, seed=spec.seed,
                          betas=None if spec.betas is None else list(spec.betas))
-    if spec.motion is not None:
-        motion = resolve_motion(model, spec.motion, spec.motion_clip, spec.map,
-                                lambda path: loader.model(os.fspath(path)),
-                                foot_lock=spec.foot_lock)
+    if spec.motion is not None:       # retargeted once per model and motion
+        key = (id(model), spec.motion, spec.motion_clip, spec.map, spec.foot_lock)
+        if key not in loader.motions:
+            loader.motions[key] = resolve_motion(
+                model, spec.motion, spec.motion_clip, spec.map,
+                lambda path: loader.model(os.fspath(path)), foot_lock=spec.foot_lock)
+        motion = loader.motions[key]
         model, clip = motion.model_for(model), motion.clip
     elif spec.clip is not None:
         clip = pick_clip(model, spec.clip)

@@ -20,7 +20,6 @@ from .spec import CharacterSpec, SceneSpec
 MODEL_SUFFIXES = (".glb", ".gltf")
 MOTION_SUFFIXES = (".bvh", ".glb", ".gltf")
 FOOTPRINT_SHARE = 0.25      # a footprint's radius, in standing heights (BEDLAM's 50 cm)
-PATH_FPS = 30.0
 # A file with clips whose meshes are all smaller than this is an animation library (its
 # mesh, if any, a rig's bone display), not a character.
 MIN_CHARACTER_VERTICES = 500
@@ -70,9 +69,11 @@ def motion_choices(folder: str | None) -> list[str | None]:
     return found
 
 
-def draw_crowd(spec: SceneSpec, loader) -> SceneSpec:
-    """``spec`` with its crowd drawn into characters (positions and headings placed)."""
-    from .build import _character
+def draw_crowd(spec: SceneSpec, loader, fps=None, frames: int | None = None) -> SceneSpec:
+    """``spec`` with its crowd drawn into characters (positions and headings placed so
+    that no footprints meet in any frame of the shot that ``fps`` and ``frames`` make,
+    see :func:`.build.scene_timeline`)."""
+    from .build import ResolvedScene, _character, scene_timeline
 
     crowd = spec.crowd
     rng = np.random.default_rng(crowd.seed)
@@ -88,13 +89,15 @@ def draw_crowd(spec: SceneSpec, loader) -> SceneSpec:
         drawn.append(CharacterSpec(model=model, motion=motion, body=body, seed=seed))
     characters = [_character(c, loader) for c in drawn]
     radii = np.array([FOOTPRINT_SHARE * standing_height(c.model) for c in characters])
-    paths = [root_path(c) for c in characters]
+    timeline = scene_timeline(ResolvedScene(tuple(characters), duration=spec.duration,
+                                            fps=spec.fps), fps, frames)
+    tracks = [hips_track(c, timeline.times()) for c in characters]
     from .crowd import place_crowd
 
-    positions, headings = place_crowd(radii, paths, rng, None)
-    placed = tuple(dataclasses.replace(c, position=(float(p[0]), float(p[1])),
-                                       heading=float(h))
-                   for c, p, h in zip(drawn, np.asarray(positions), np.asarray(headings)))
+    positions, headings = place_crowd(radii, [t - t[0] for t in tracks], rng, None)
+    placed = tuple(dataclasses.replace(c, position=origin_for(p, h, t[0]), heading=float(h))
+                   for c, p, h, t in zip(drawn, np.asarray(positions), np.asarray(headings),
+                                         tracks))
     return dataclasses.replace(spec, characters=placed, crowd=None)
 
 
@@ -110,18 +113,23 @@ def standing_height(model) -> float:
     return float(np.ptp(points[:, 1])) if len(points) else 0.0
 
 
-def root_path(character) -> np.ndarray:
-    """(F, 2) the character's hips' xz over its whole clip at PATH_FPS, relative to
-    where they start, heading 0 (as :func:`.crowd.place_crowd` takes paths)."""
+def origin_for(start: np.ndarray, heading: float, hips: np.ndarray) -> tuple[float, float]:
+    """Where the model's origin goes so that its hips, at ``hips`` (2,) xz in its own
+    frame at the first frame, start at ``start`` (2,) turned by ``heading`` degrees."""
+    from .cast import placement_matrix
+
+    turned = placement_matrix((0.0, 0.0), heading, 1.0)[:3, :3] @ [hips[0], 0.0, hips[1]]
+    return float(start[0] - turned[0]), float(start[1] - turned[2])
+
+
+def hips_track(character, times: np.ndarray) -> np.ndarray:
+    """(F, 2) the character's hips' xz at the shot's (F,) ``times`` in its own frame,
+    heading 0 (less its first row: the path :func:`.crowd.place_crowd` takes)."""
     from .build import hips_joint
 
     from ..posing import Poser
 
-    duration = float(getattr(character.clip, "duration", 0.0))
-    times = np.arange(max(1, int(np.ceil(duration * PATH_FPS)) + 1)) / PATH_FPS
     poser = Poser(character.model)
-    pose = character.clip.sample(character.model.skeleton,
-                                 character.clip_times(np.minimum(times, duration)))
-    hips = poser.joint_positions(poser.world(pose))[:, hips_joint(character.model)]
-    path = character.scale * hips[:, [0, 2]]
-    return path - path[0]
+    pose = character.clip.sample(character.model.skeleton, character.clip_times(times))
+    node = character.model.joints[hips_joint(character.model)]
+    return character.scale * poser.world(pose)[:, node, :, 3][:, [0, 2]]     # (F, 2)
