@@ -15,10 +15,11 @@ costs a frame on EGL and OSMesa and how far the two backends differ
 adds to a PNG frame (scripts/bench_groundtruth.py, which also runs alone), `skinrender
 batch`: 8 ogre walks (30 frames at 400x300) as one batch with --workers 2, as 8 separate
 commands, and as a batch on a local Ray; and loading BVH motion (scripts/bench_bvh.py: a
-10,000-frame, 60-joint take). Also the time of `skinrender --help`. Writes
+10,000-frame, 60-joint take); a frame of a scene of 1, 2, 5 and 10 ogres and the
+placement of a crowd of 15 (scripts/bench_scene.py). Also the time of `skinrender --help`. Writes
 out/bench.json and prints markdown tables.
 
-    python scripts/bench.py [--quick] [--only looks|batch|bvh|groundtruth] [--json out/bench.json]
+    python scripts/bench.py [--quick] [--only looks|batch|bvh|groundtruth|scene] [--json out/bench.json]
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ import bench_feet  # noqa: E402
 import bench_gltf  # noqa: E402
 import bench_groundtruth  # noqa: E402
 import bench_retarget  # noqa: E402
+import bench_scene  # noqa: E402
 from bench_batch import batch_runs, batch_table  # noqa: E402
 from bench_common import FPS, SIZE, best_time, machine, timed_process  # noqa: E402,F401
 from bench_frames import dataset_cost, frame_split  # noqa: E402
@@ -252,11 +254,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=str(ROOT / "out" / "bench.json"))
     parser.add_argument("--quick", action="store_true", help="fewer repeats and frames")
-    parser.add_argument("--only", choices=["looks", "batch", "bvh", "groundtruth"],
+    parser.add_argument("--only", choices=["looks", "batch", "bvh", "groundtruth", "scene"],
                         help="only the looks' costs (scripts/bench_looks.py), only the "
                              "batch rows (skinrender batch against separate runs), only "
-                             "BVH loading (scripts/bench_bvh.py), or only the ground "
-                             "truth's (scripts/bench_groundtruth.py)")
+                             "BVH loading (scripts/bench_bvh.py), only the ground "
+                             "truth's (scripts/bench_groundtruth.py), or only the scenes' "
+                             "(scripts/bench_scene.py)")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -284,6 +287,9 @@ def main() -> None:
         return
     if args.only == "groundtruth":
         print(bench_groundtruth.table(bench_groundtruth.numbers(15 if args.quick else 30)))
+        return
+    if args.only == "scene":
+        print(bench_scene.table(bench_scene.numbers(5 if args.quick else 10)))
         return
     if args.only == "batch":
         with tempfile.TemporaryDirectory() as tmp:
@@ -321,6 +327,8 @@ def main() -> None:
                                           Path(tmp), repeat)
     print("benchmarking the ground truth ...", file=sys.stderr)
     results["groundtruth"] = bench_groundtruth.numbers(15 if args.quick else 30)
+    print("benchmarking scenes ...", file=sys.stderr)
+    results["scene"] = bench_scene.numbers(5 if args.quick else 10)
     if "ogre" in folders:
         print("benchmarking the looks (ogre) ...", file=sys.stderr)
         results["looks"] = look_numbers(folders["ogre"], 5 if args.quick else 10)
@@ -339,6 +347,8 @@ def main() -> None:
     print(bench_bvh.table(results["bvh"]))
     print()
     print(bench_groundtruth.table(results["groundtruth"]))
+    print()
+    print(bench_scene.table(results["scene"]))
     if "looks" in results:
         print("\n" + look_table(results["looks"]))
     if "batch" in results:
