@@ -197,3 +197,29 @@ def test_a_models_folder_passes_over_animation_only_files(tmp_path):
 
     chosen = model_choices([str(CORPUS / "gltf-motion")], Loader())
     assert chosen == [str(CORPUS / "gltf-motion" / "manny_med_mod.gltf")]
+
+
+def test_the_schema_and_the_checks_agree():
+    """The schema lists exactly the fields the checks take, and the example scene and
+    every scene these tests write pass both."""
+    jsonschema = pytest.importorskip("jsonschema")
+    from skinrender.scene import spec
+
+    root = Path(__file__).resolve().parents[1]
+    schema = json.loads((root / "skinrender" / "scene" / "scene.schema.json").read_text())
+    defs = schema["$defs"]
+    assert set(schema["properties"]) == set(spec.TOP_FIELDS)
+    assert set(defs["character"]["properties"]) == set(spec.CHARACTER_FIELDS)
+    assert set(defs["set"]["properties"]) == set(spec.SET_FIELDS)
+    assert set(defs["crowd"]["properties"]) == set(spec.CROWD_FIELDS)
+    example = json.loads((root / "examples" / "scene.json").read_text())
+    for document in (example, TWO):
+        jsonschema.validate(document, schema)
+        spec.check_scene(document)
+    for bad in ({"characters": [{"model": "ogre", "speed": 0}]},
+                {"characters": [{"model": "ogre", "clip": 0, "motion": "a.bvh"}]},
+                {"characters": [{"model": "ogre"}], "set": {"file": "room.fbx"}}):
+        with pytest.raises(jsonschema.ValidationError):
+            jsonschema.validate(bad, schema)
+        with pytest.raises(spec.SceneFileError):
+            spec.check_scene(bad)
