@@ -63,6 +63,7 @@ nav:
       - Depth, masks, joints, flow, normals, parts: datasets.md
       - The COCO keypoint file: formats/coco.md
   - Motion from another file: motion.md
+  - Scenes and crowds: scenes.md
   - Models:
       - The bundled models: models.md
       - The model folder: formats/folder.md

@@ -21,7 +21,7 @@ from skinrender.cli import main
 
 from .conftest import CORPUS, ROOT
 
-CHECKED = ("walk", "play", "pose", "export", "compare")
+CHECKED = ("walk", "play", "pose", "export", "compare", "scene")
 # The corpus files the pages' examples name, as a user would have them beside them:
 # {name: the files to copy, from ../shared/corpus}.
 CORPUS_FILES = {
@@ -75,6 +75,7 @@ def fresh_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "examples").mkdir()
     shutil.copy(ROOT / "examples" / "batch.jsonl", tmp_path / "examples" / "batch.jsonl")
+    shutil.copy(ROOT / "examples" / "scene.json", tmp_path / "examples" / "scene.json")
     (tmp_path / "examples" / "out").mkdir()
     shutil.copy(ROOT / "examples" / "batch.jsonl", tmp_path / "jobs.jsonl")   # "your manifest"
     (tmp_path / "out").mkdir()                                 # where its lines write

@@ -65,7 +65,7 @@ def scene(scene_file, out, crowd, models, motions, write_scene, **values):
                     write_scene=write_scene, **names)
     ctx = click.get_current_context()
     ctx.meta[WRITES] = job.writes           # what a batch line writes, told before loading
-    frames, save = job.render(ctx.meta.get(LOADER))
+    frames, save = job.render(batch_loader(ctx.meta.get(LOADER)))
     target = job.target
     show = not quiet and sys.stderr.isatty()
     with click.progressbar(length=frames.frames, label="rendering", file=sys.stderr,
@@ -73,3 +73,20 @@ def scene(scene_file, out, crowd, models, motions, write_scene, **values):
         write_target(frames, target, progress=bar.update)
     if save is not None:
         save()
+
+
+def batch_loader(hook):
+    """A batch's model loader (its check's, or its workers' model cache) for the plain
+    model names, ``skinrender.load`` for a model with options (a ``human`` with its
+    body); None outside a batch."""
+    if hook is None:
+        return None
+    import inspect
+
+    from ..api.load import load
+
+    def loading(name, **options):
+        return load(name, **options) if options else hook(name)
+
+    loading.__signature__ = inspect.signature(load)
+    return loading

@@ -47,9 +47,9 @@ class Loader:
         self.motions: dict = {}         # (model, motion, options) -> its Motion
 
     def model(self, name: str, **options):
-        key = (name, repr(sorted(options.items())))
+        given = {k: v for k, v in options.items() if v is not None}
+        key = (name, repr(sorted(given.items())))
         if key not in self._models:
-            given = {k: v for k, v in options.items() if v is not None}
             accepted = inspect.signature(self._load).parameters
             missing = [k for k in given if k not in accepted]
             if missing or (name == "human" and "body" not in accepted):

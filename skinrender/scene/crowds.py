@@ -78,15 +78,15 @@ def draw_crowd(spec: SceneSpec, loader, fps=None, frames: int | None = None) -> 
     crowd = spec.crowd
     rng = np.random.default_rng(crowd.seed)
     models = model_choices(crowd.models, loader)
+    picked = [models[int(rng.integers(len(models)))] for _ in range(crowd.count)]
+    bodies = [(crowd.body or "random", int(rng.integers(2 ** 31))) if model == "human"
+              else (None, None) for model in picked]       # a different person each
+    for model, (body, seed) in zip(picked, bodies):        # loaded before any motion is read
+        loader.model(model, body=body, seed=seed)
     motions = motion_choices(crowd.motions)
-    drawn = []
-    for k in range(crowd.count):
-        model = models[int(rng.integers(len(models)))]
-        motion = motions[int(rng.integers(len(motions)))]
-        body = seed = None
-        if model == "human":          # a different person each, drawn from the seed
-            body, seed = crowd.body or "random", int(rng.integers(2 ** 31))
-        drawn.append(CharacterSpec(model=model, motion=motion, body=body, seed=seed))
+    drawn = [CharacterSpec(model=model, motion=motions[int(rng.integers(len(motions)))],
+                           body=body, seed=seed)
+             for model, (body, seed) in zip(picked, bodies)]
     characters = [_character(c, loader) for c in drawn]
     radii = np.array([FOOTPRINT_SHARE * standing_height(c.model) for c in characters])
     timeline = scene_timeline(ResolvedScene(tuple(characters), duration=spec.duration,
