@@ -53,11 +53,11 @@ def placement_ms() -> float | None:
         from skinrender.scene import crowd  # noqa: F401
     except ImportError:
         return None
-    from skinrender.scene.build import Loader
+    from skinrender.api.scene import scene_loader
     from skinrender.scene.crowds import draw_crowd
     from skinrender.scene.spec import CrowdSpec, SceneSpec
 
-    loader = Loader()
+    loader = scene_loader()
     spec = SceneSpec(crowd=CrowdSpec(15, (str(manny),), str(CORPUS / "bvh"), 2))
     draw_crowd(spec, loader)                   # loads and retargets, once
     start = time.perf_counter()
@@ -65,13 +65,17 @@ def placement_ms() -> float | None:
     return 1000.0 * (time.perf_counter() - start)
 
 
-def numbers(frames: int = 10) -> dict:
+def numbers(frames: int = 10, repeat: int = 3) -> dict:
+    """The rows: each the best of ``repeat`` runs of ``frames`` frames, the scene sizes
+    interleaved (so that a busy moment of the machine spoils one run, not one row)."""
     results = {"size": list(SIZE), "frames": frames, "machine": machine(), "frame_ms": {},
                "frame_ms_truth": {}}
     truth = {"instances": True, "annotations": True}
-    for count in COUNTS:
-        results["frame_ms"][count] = frame_ms(count, frames, {})
-        results["frame_ms_truth"][count] = frame_ms(count, frames, truth)
+    for _ in range(repeat):
+        for count in COUNTS:
+            for key, extras in (("frame_ms", {}), ("frame_ms_truth", truth)):
+                ms = frame_ms(count, frames, extras)
+                results[key][count] = min(results[key].get(count, ms), ms)
     results["crowd_15_placement_ms"] = placement_ms()
     return results
 

@@ -113,14 +113,15 @@ def test_a_path_cameras_frames_pass_through_its_keys():
 @pytest.mark.skipif(not (CORPUS / "bvh").is_dir(), reason="no corpus")
 def test_a_crowd_of_fifteen_never_overlaps_its_footprints():
     real("crowd")
-    from skinrender.scene.build import Loader, resolve, scene_timeline
+    from skinrender.api.scene import scene_loader
+    from skinrender.scene.build import resolve, scene_timeline
     from skinrender.scene.cast import Cast
     from skinrender.scene.crowds import FOOTPRINT_SHARE, standing_height
     from skinrender.scene.spec import CrowdSpec, SceneSpec
 
     manny = str(CORPUS / "gltf-motion" / "manny_med_mod.gltf")
     spec = SceneSpec(crowd=CrowdSpec(15, (manny,), str(CORPUS / "bvh"), 4))
-    scene = resolve(spec, Loader())
+    scene = resolve(spec, scene_loader())
     timeline = scene_timeline(scene)
     cast = Cast(scene.characters)
     from skinrender.scene.build import cast_joints, hips_joint

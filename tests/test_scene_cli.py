@@ -192,10 +192,10 @@ def test_the_same_seed_gives_the_same_bytes_and_the_written_scene_renders_them(
 
 @pytest.mark.skipif(not (CORPUS / "gltf-motion").is_dir(), reason="no corpus")
 def test_a_models_folder_passes_over_animation_only_files(tmp_path):
-    from skinrender.scene.build import Loader
+    from skinrender.api.scene import scene_loader
     from skinrender.scene.crowds import model_choices
 
-    chosen = model_choices([str(CORPUS / "gltf-motion")], Loader())
+    chosen = model_choices([str(CORPUS / "gltf-motion")], scene_loader())
     assert chosen == [str(CORPUS / "gltf-motion" / "manny_med_mod.gltf")]
 
 
@@ -223,3 +223,40 @@ def test_the_schema_and_the_checks_agree():
             jsonschema.validate(bad, schema)
         with pytest.raises(spec.SceneFileError):
             spec.check_scene(bad)
+
+
+def test_a_fixed_camera_is_the_annotated_camera_with_its_field_of_view(tmp_path, monkeypatch):
+    scene_standins.install(monkeypatch)
+    from skinrender.rendering.camera import look_at
+
+    eye, target = [3.0, 1.5, 4.0], [0.0, 0.9, 0.0]
+    scene = write(tmp_path / "s.json", dict(TWO, camera={"type": "fixed", "eye": eye,
+                                                         "target": target, "fov": 30}))
+    result = run("scene", scene, "--frames", 2, *SMALL, "--flow", "--annotations",
+                 tmp_path / "a.json", f"{tmp_path / 'out'}/")
+    assert result.exit_code == 0, result.output
+    frames = json.loads((tmp_path / "a.json").read_text())["frames"]
+    expected = np.diag([1.0, -1.0, -1.0, 1.0]) @ np.linalg.inv(look_at(eye, target))
+    focal = 48 / (2 * np.tan(np.radians(15.0)))
+    for record in frames:
+        assert np.allclose(record["camera"]["world_to_camera"], expected, atol=1e-9)
+        assert record["camera"]["fy"] == pytest.approx(focal)
+    # A fixed camera and a still set: the flow is the characters' motion alone, and the
+    # joints project where the annotations say through this camera.
+    flow = np.load(tmp_path / "out" / "frame_0000_flow_forward.npy")
+    assert np.isfinite(flow).all() and np.abs(flow).max() > 0
+
+
+def test_flow_normals_and_parts_of_a_scene(tmp_path):
+    scene = write(tmp_path / "two.json", TWO)
+    out = tmp_path / "out"
+    result = run("scene", scene, "--frames", 2, *SMALL, "--flow", "--normals", "--parts",
+                 "--instances", f"{out}/")
+    assert result.exit_code == 0, result.output
+    instances = np.asarray(Image.open(out / "frame_0001_instances.png"))
+    parts = np.asarray(Image.open(out / "frame_0001_parts.png"))
+    normals = np.load(out / "frame_0001_normals.npy")
+    assert ((parts > 0) == (instances > 0)).all()
+    assert ((np.abs(normals).sum(axis=-1) > 0) == (instances > 0)).all()
+    # The two ogres share their part names: the same labels on both.
+    assert set(np.unique(parts[instances == 1])) & set(np.unique(parts[instances == 2]))

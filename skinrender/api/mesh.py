@@ -137,7 +137,7 @@ def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
     from ..posing import Poser
     from ..quaternions import matrix_to_quaternion
     from .motion import options_motion
-    from .render import shot_for
+    from .shots import shot_for
 
     motion = options_motion(model, options, loader)
     if motion is not None:

@@ -12,15 +12,14 @@ import os
 from fractions import Fraction
 
 from ..errors import SkinrenderError
-from .choices import joint_index, pick_clip
 from .motion import options_motion
-from .options import REST, OptionError, RenderOptions, fps_text
+from .options import OptionError, RenderOptions
+from .shots import shot_for
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:     # the annotations' names, for type checkers
     from ..model import Model
 
-WALK_FRAMES = 60        # the walk's frames when none are asked for
 
 
 class Render:
@@ -172,97 +171,6 @@ def model_of(model):
 
         return load(model)
     return model
-
-
-def shot_for(model, options: RenderOptions, motion=None):
-    """The Shot that ``options`` describe for ``model``: a still (a key pose, a point of
-    the walk, an instant of a clip or of the motion, the rest pose), a clip or the motion
-    from its start to its end, or, with neither, the walk of a model with key poses (else
-    its first clip). ``motion``: the options' motion resolved for the model (a
-    :class:`.motion.Motion`)."""
-    from .. import pipeline
-
-    if options.motion is not None and motion is None:
-        motion = options_motion(model, options)
-    if motion is not None:
-        model = motion.model_for(model)
-    view = view_for(model, options)
-    if options.pose == REST:
-        return pipeline.bind_pose_shot(model, view)
-    if options.pose is not None:
-        if options.pose > model.pose_count:
-            have = f"poses 1..{model.pose_count}" if model.pose_count else "no key poses"
-            raise OptionError("pose", f"{model.name} has {have}, not {options.pose}")
-        return pipeline.key_pose_shot(model, options.pose, view)
-    if options.t is not None:
-        return pipeline.walk_point_shot(model, options.t, view)
-    clip = motion.clip if motion is not None else \
-        None if options.clip is None else pick_clip(model, options.clip)
-    if options.at is not None:       # a still of the clip, the motion, or the first clip
-        clip = clip or pick_clip(model, 0)
-        return pipeline.clip_instant_shot(model, clip, options.at, view, float(options.fps))
-    if clip is not None:
-        _no_cycles(options)
-        _playable(clip, options)
-        return pipeline.play_shot(model, clip, view, float(options.fps), options.frames)
-    if pipeline.key_pose_walk(model) is not None:
-        return pipeline.walk_shot(model, options.frames or WALK_FRAMES, options.cycles, view,
-                                  float(options.fps))
-    if not model.clips:
-        raise OptionError("clip", f"{model.name} has no key poses to walk between and no "
-                          "animation clips")
-    _no_cycles(options)
-    _playable(model.clips[0], options)
-    return pipeline.play_shot(model, model.clips[0], view, float(options.fps), options.frames)
-
-
-def _playable(clip, options: RenderOptions) -> None:
-    """Refuse a clip too long to play from its start to its end (MAX_PLAY_FRAMES)."""
-    from ..animation.timeline import MAX_PLAY_FRAMES, Timeline
-
-    frames = Timeline.play_frames(clip, float(options.fps))
-    if options.frames is None and frames > MAX_PLAY_FRAMES:
-        raise OptionError("frames", f"the clip {clip.name!r} lasts {clip.duration:g} s: "
-                          f"{frames} frames at {fps_text(options.fps)} fps, more than the "
-                          f"{MAX_PLAY_FRAMES} a render plays; give the frames to spread over "
-                          "it (--frames N) or a lower --fps")
-
-
-def _no_cycles(options: RenderOptions) -> None:
-    if options.cycles != RenderOptions.cycles:
-        raise OptionError("cycles", "applies to the walk between key poses; a clip plays "
-                          "from its start to its end (frames and fps set how many frames)")
-
-
-def view_for(model, options: RenderOptions):
-    """The ``..looks.View`` of the options, checked against the model."""
-    from ..looks import ALL_JOINTS, View
-
-    weights = options.weights
-    if weights is True:
-        weights = ALL_JOINTS
-    elif weights is not None:
-        weights = joint_index(model, weights)
-    return View(size=options.size, backend=options.backend, method=options.method,
-                orbit=options.camera == "orbit", skeleton=options.skeleton, weights=weights,
-                directions=view_directions(options.view, options.views, options.seed),
-                material=options.material, floor=options.floor, ssaa=options.ssaa,
-                up=options.up)
-
-
-def view_directions(view, views: int | str | None, seed: int | None = None) -> tuple:
-    """The unit directions of ``view`` and ``views`` (K evenly around, or ``"random:K"``
-    drawn with ``seed``): () for the homework's one view."""
-    if view is None and views is None:
-        return ()
-    if isinstance(views, str):
-        from ..variation.views import directions, random_views
-
-        return directions(random_views(seed, int(views.split(":")[1])))
-    from ..rendering.camera import VIEW_DIRECTION, view_direction, views_around
-
-    base = VIEW_DIRECTION if view is None else view_direction(*view)
-    return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
 
 
 def option_files(*named) -> list:

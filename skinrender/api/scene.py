@@ -80,7 +80,7 @@ class Scene:
         :class:`..scene.build.ResolvedScene`), made once (a crowd placed over the frames
         that ``fps`` and ``frames`` make)."""
         if self._resolved is None:
-            from ..scene.build import Loader, resolve
+            from ..scene.build import resolve
             from .load import load
 
             given = self._models
@@ -89,18 +89,30 @@ class Scene:
                 return given[name] if name in given else load(name, **options)
 
             loading.__signature__ = __import__("inspect").signature(load)
-            self._resolved = resolve(self.spec, Loader(loading), fps, frames)
+            self._resolved = resolve(self.spec, scene_loader(loading), fps, frames)
         return self._resolved
 
     def __len__(self) -> int:
         return len(self.resolved().characters)
 
 
+def scene_loader(load=None):
+    """The scene layer's Loader, with this layer's loading, motions and clips (``load``:
+    in place of ``skinrender.load``, say a batch's model cache)."""
+    from ..scene.build import Loader
+    from .choices import pick_clip
+    from .motion import resolve_motion
+
+    if load is None:
+        from .load import load
+    return Loader(load, resolve_motion, pick_clip)
+
+
 def scene_shot_for(scene, options):
     """The Shot of a resolved scene that checked RenderOptions describe (the size, the
     look, the frame rate and count; a scene has no key poses, walks or stills)."""
     from ..scene.build import scene_shot
-    from .render import view_for
+    from .shots import view_for
 
     used = [name for name in ("pose", "t", "at", "clip", "motion", "cycles")
             if getattr(options, name) != getattr(type(options), name)]

@@ -37,10 +37,11 @@ class SceneJob:
         """(the Render of the scene, resolved with ``load`` in place of
         ``skinrender.load``, and a function that saves the scene as drawn to
         ``write_scene``, to call once the frames are written; None without it)."""
-        from ..scene.build import Loader, resolve
+        from ..scene.build import resolve
         from .render import Render
+        from .scene import scene_loader
 
-        scene = resolve(self.spec, Loader(load), self.options.fps, self.options.frames)
+        scene = resolve(self.spec, scene_loader(load), self.options.fps, self.options.frames)
         save = None
         if self.write_scene is not None:
             from ..scene.write import write_scene_file
@@ -72,7 +73,19 @@ def scene_job(scene_file, out, *, crowd=None, models=None, motions=None,
     if scene_file is not None:
         refuse_inputs(writes, ("the scene file", [os.fspath(scene_file)]))
     if write_scene is not None:
-        from ..scene.write import check_scene_file
-
         check_scene_file(write_scene, writes)
     return SceneJob(spec, options, target, writes, write_scene)
+
+
+def check_scene_file(path, writes) -> None:
+    """Refuse a --write-scene that is no .json name, or that the render writes too."""
+    from pathlib import Path
+
+    from ..output.targets import input_clash
+    from .errors import OptionError
+
+    if Path(path).suffix.lower() != ".json":
+        raise OptionError("write_scene", f"{os.fspath(path)!r} is not a .json file name")
+    if input_clash(writes, [os.fspath(path)]) is not None:
+        raise OptionError("write_scene", f"{os.fspath(path)!r} is also an output of the "
+                          "render; choose another name")

@@ -37,12 +37,13 @@ class ResolvedScene:
 
 
 class Loader:
-    """Loads each model, motion and set once (by what names it and its options)."""
+    """Loads each model and motion once (by what names it and its options), with the
+    functions the API layer hands down: ``load`` (``skinrender.load``'s signature),
+    ``motion`` (:func:`..api.motion.resolve_motion`'s) and ``clip``
+    (:func:`..api.choices.pick_clip`'s), so that scenes never reach up into the API."""
 
-    def __init__(self, load=None):
-        if load is None:
-            from ..api.load import load
-        self._load = load
+    def __init__(self, load, motion=None, clip=None):
+        self._load, self._motion, self._clip = load, motion, clip
         self._models: dict = {}
         self.motions: dict = {}         # (model, motion, options) -> its Motion
 
@@ -63,13 +64,12 @@ class Loader:
         return list(self._models.values())
 
 
-def resolve(spec: SceneSpec, loader: Loader | None = None, fps=None,
+def resolve(spec: SceneSpec, loader: Loader, fps=None,
             frames: int | None = None) -> ResolvedScene:
     """Load what ``spec`` names and resolve each character's clip (its motion
     retargeted onto its model); a crowd is drawn first (:mod:`.crowds`), placed over the
     frames of the shot that ``fps`` and ``frames`` (the options', None: the file's)
     make."""
-    loader = loader or Loader()
     if spec.crowd is not None and not spec.characters:
         from .crowds import draw_crowd
 
@@ -81,21 +81,18 @@ def resolve(spec: SceneSpec, loader: Loader | None = None, fps=None,
 
 
 def _character(spec: CharacterSpec, loader: Loader) -> Character:
-    from ..api.choices import pick_clip
-    from ..api.motion import resolve_motion
-
     model = loader.model(spec.model, body=spec.body, rig=spec.rig, seed=spec.seed,
                          betas=None if spec.betas is None else list(spec.betas))
     if spec.motion is not None:       # retargeted once per model and motion
         key = (id(model), spec.motion, spec.motion_clip, spec.map, spec.foot_lock)
         if key not in loader.motions:
-            loader.motions[key] = resolve_motion(
+            loader.motions[key] = loader._motion(
                 model, spec.motion, spec.motion_clip, spec.map,
                 lambda path: loader.model(os.fspath(path)), foot_lock=spec.foot_lock)
         motion = loader.motions[key]
         model, clip = motion.model_for(model), motion.clip
     elif spec.clip is not None:
-        clip = pick_clip(model, spec.clip)
+        clip = loader._clip(model, spec.clip)
     else:
         clip = default_clip(model)
     return Character(model, clip, spec.start, spec.speed, tuple(spec.position),

@@ -9,7 +9,6 @@ The same seed draws the same crowd: every draw comes from one generator, in orde
 from __future__ import annotations
 
 import dataclasses
-import os
 from pathlib import Path
 
 import numpy as np

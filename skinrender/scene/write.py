@@ -12,18 +12,6 @@ from pathlib import Path
 from .spec import CharacterSpec, SetSpec
 
 
-def check_scene_file(path, writes) -> None:
-    """Refuse a --write-scene that is no .json name, or that the render writes too."""
-    from ..api.errors import OptionError
-    from ..output.targets import input_clash
-
-    if Path(path).suffix.lower() != ".json":
-        raise OptionError("write_scene", f"{os.fspath(path)!r} is not a .json file name")
-    if input_clash(writes, [os.fspath(path)]) is not None:
-        raise OptionError("write_scene", f"{os.fspath(path)!r} is also an output of the "
-                          "render; choose another name")
-
-
 def scene_document(spec, folder: Path) -> dict:
     """The scene file's document of a SceneSpec, paths relative to ``folder``."""
     def place(value: str) -> str:
