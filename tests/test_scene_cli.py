@@ -260,3 +260,28 @@ def test_flow_normals_and_parts_of_a_scene(tmp_path):
     assert ((np.abs(normals).sum(axis=-1) > 0) == (instances > 0)).all()
     # The two ogres share their part names: the same labels on both.
     assert set(np.unique(parts[instances == 1])) & set(np.unique(parts[instances == 2]))
+
+
+def test_a_set_receives_the_key_lights_shadow(tmp_path, monkeypatch):
+    """The ogre's shadow on a ground quad: the set's pixels darker where the ogre stands
+    than in the same shot with the ogre shrunk to nothing (one fixed camera for both)."""
+    scene_standins.install(monkeypatch)
+    (tmp_path / "ground.obj").write_text(
+        "v -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\nf 1 3 2\nf 1 4 3\n")
+    camera = {"type": "fixed", "eye": [3.5, 2.5, 4.5], "target": [0, 0.6, 0], "fov": 50}
+    pictures = {}
+    for name, scale in (("ogre", 1.0), ("none", 0.001)):
+        scene = write(tmp_path / f"{name}.json", {
+            "characters": [{"model": "ogre", "scale": scale}], "set": "ground.obj",
+            "camera": camera})
+        result = run("scene", scene, "--frames", 1, "--size", "96x72", "--backend", "osmesa",
+                     "--quiet", "--instances", f"{tmp_path / name}/")
+        assert result.exit_code == 0, result.output
+        folder = tmp_path / name
+        pictures[name] = (np.asarray(Image.open(folder / "frame_0000.png")).astype(float),
+                          np.asarray(Image.open(folder / "frame_0000_instances.png")))
+    (lit, lit_ids), (bare, bare_ids) = pictures["ogre"], pictures["none"]
+    ground = (lit_ids == 0) & (bare_ids == 0) & (bare.sum(axis=-1) < 3 * 250)
+    darker = (bare - lit).sum(axis=-1)[ground]
+    assert (darker > 30).sum() > 20             # a shadow of some size
+    assert (darker > -3).all()                  # and nothing lighter

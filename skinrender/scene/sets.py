@@ -1,6 +1,7 @@
 """A scene's set: a static glTF or OBJ environment (a room, a street), loaded as a model
 that never moves: a glTF file's meshes at their rest pose, an OBJ file's mesh as one
-rigid part in grey, smooth-shaded."""
+rigid part in grey, smooth-shaded, its back faces culled (faces counter-clockwise seen
+from the side that shows)."""
 
 from __future__ import annotations
 
@@ -28,12 +29,11 @@ def load_set(path: str | os.PathLike):
 
 def obj_set(path: Path):
     """An OBJ file's mesh as a Model: one node, one rigid part."""
-    import dataclasses
-
     from ..files import recording
     from ..formats.obj import read_obj
     from ..model import GREY, MeshPart, Model, Skeleton
     from ..rig import compose
+    from ..skinning import vertex_normals
 
     with recording() as reads:
         vertices, faces = read_obj(path)
@@ -42,8 +42,12 @@ def obj_set(path: Path):
     skeleton = Skeleton(names=("set",), parents=np.array([-1]), translations=zero,
                         rotations=rotation, scales=one,
                         rest_local=compose(zero, rotation, one))
-    part = MeshPart(vertices=vertices, faces=faces, material=dataclasses.replace(
-        GREY, double_sided=True), smooth_normals=True, node=0, name="set",
-        source=path.name)
+    # One-sided, as glTF's default: the key light's shadow map then holds the set's
+    # sides away from the light (see ..rendering.shadows), so it casts without shadowing
+    # its own lit faces.
+    # Vertex normals of its own (a part without them is drawn flat, as glTF says).
+    part = MeshPart(vertices=vertices, faces=faces, material=GREY,
+                    normals=vertex_normals(vertices, faces), smooth_normals=True, node=0,
+                    name="set", source=path.name)
     return Model(skeleton=skeleton, skins=(), parts=(part,), name=path.stem,
                  source=str(path), kind="gltf", inputs=tuple(reads))
