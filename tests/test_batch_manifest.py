@@ -73,7 +73,7 @@ def test_every_bad_line_is_named_with_the_clis_words_and_nothing_runs(tmp_path):
     expected = [
         (2, "Invalid value for '--fps': 'abc' is not a frame rate"),
         (3, "No such option '--fpss'"),
-        (4, "unknown command 'dance' (one of walk, play, pose, export, compare)"),
+        (4, "unknown command 'dance' (one of walk, play, pose, export, compare, scene)"),
         (5, "give at most one of --pose K, --t T and --clip C"),
         (6, "'skeleton' is a flag: true or false, not \"yes\""),
         (7, "'jobs' is not for a batch job"),
