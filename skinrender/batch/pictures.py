@@ -67,9 +67,9 @@ def job_picture(job: Job, result: Result, render=None) -> Picture:
         if suffix in VIDEO_SUFFIXES:
             return Picture(png=video_first_frame(path), video=str(path))
         if suffix in (".gif", ".png") and (suffix == ".gif" or job.command not in
-                                            ("walk", "play")):
+                                            ("walk", "play", "scene")):
             return _existing(path)         # a GIF, a pose's or a compare sheet's PNG
-        if job.command not in ("walk", "play"):
+        if job.command not in ("walk", "play", "scene"):
             return Picture(note=f"no picture: {path.name} is not an image")  # a pose's JSON
         first = first_frame(job)
         return Picture(png=scaled_png(first)) if job.by_view else _existing(first)
