@@ -206,9 +206,10 @@ def character_header(scene: ResolvedScene) -> tuple:
                  "joint_parents": [int(p) for p in c.model.joint_parents],
                  "position": list(c.position), "heading": c.heading, "scale": c.scale,
                  "start": c.start, "speed": c.speed, "clip": getattr(c.clip, "name", None)}
-        described = (getattr(c.model, "annotations", None) or {}).get("body")
-        if described is not None:        # a person built by --model human
-            entry["body"] = described
+        # What the model adds to a dataset's annotations (a person's body parameters and
+        # measures, for --model human).
+        for key, value in (getattr(c.model, "annotations", None) or {}).items():
+            entry.setdefault(key, value)
         body = getattr(c.model, "body", None)
         betas = getattr(body, "betas", None)
         if betas is not None:
