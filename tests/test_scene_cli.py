@@ -285,3 +285,18 @@ def test_a_set_receives_the_key_lights_shadow(tmp_path, monkeypatch):
     darker = (bare - lit).sum(axis=-1)[ground]
     assert (darker > 30).sum() > 20             # a shadow of some size
     assert (darker > -3).all()                  # and nothing lighter
+
+
+def test_a_written_scene_names_the_same_files_from_another_folder(tmp_path, monkeypatch):
+    scene_standins.install(monkeypatch)
+    capsule = Path(__file__).resolve().parents[1] / "assets" / "capsule"
+    monkeypatch.chdir(capsule.parent)
+    (tmp_path / "elsewhere").mkdir()
+    drawn = tmp_path / "elsewhere" / "drawn.json"
+    result = run("scene", "--crowd", 2, "--models", "capsule,./capsule", "--seed", 1,
+                 "--frames", 1, *SMALL, "--write-scene", drawn, f"{tmp_path / 'a'}/")
+    assert result.exit_code == 0, result.output
+    monkeypatch.chdir(tmp_path)
+    replay = run("scene", drawn, "--frames", 1, *SMALL, f"{tmp_path / 'b'}/")
+    assert replay.exit_code == 0, replay.output
+    assert files(tmp_path / "a") == files(tmp_path / "b")

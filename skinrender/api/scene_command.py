@@ -12,11 +12,18 @@ def crowd_spec(count: int, models: str, motions: str | None, seed: int | None):
     """The SceneSpec of ``--crowd N --models ... --motions DIR --seed S``."""
     from ..scene.spec import CrowdSpec, SceneSpec
 
+    from ..loading import bundled_model_names
+
+    bundled = (*bundled_model_names(), "human")
     names = tuple(m.strip() for m in models.split(",") if m.strip())
     if not names:
         from .errors import OptionError
 
         raise OptionError("models", f"{models!r} names no models")
+    # Paths made absolute, so that --write-scene's file names the same files wherever
+    # it is written (it writes them relative to its own folder).
+    names = tuple(n if n in bundled else os.path.abspath(n) for n in names)
+    motions = None if motions is None else os.path.abspath(motions)
     return SceneSpec(crowd=CrowdSpec(count, names, motions, 0 if seed is None else seed))
 
 
