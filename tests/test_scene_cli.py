@@ -106,7 +106,12 @@ def test_jobs_two_write_the_bytes_of_one(tmp_path):
     ({"characters": [{"model": "ogre"}], "camera": {"type": "zoom"}}, "/camera/type"),
     ({"characters": [{"model": "ogre"}], "fps": 0}, "/fps"),
     ({"characters": [{"model": "ogre"}], "set": "room.fbx"}, "/set/file"),
+    ({"characters": [{"model": "ogre"}], "set": "room.obj"}, "/set/file"),
     ({"characters": [{"model": "ogre", "motion_clip": 1}]}, "/characters/0/motion_clip"),
+    ({"characters": [{"model": "nowhere.glb"}]}, "/characters/0/model"),
+    ({"characters": [{"model": "ogre", "motion": "none.bvh"}]}, "/characters/0/motion"),
+    ({"characters": [{"model": "ogre"}], "camera": {"type": "follow", "character": 3}},
+     "/camera/character"),
 ])
 def test_a_bad_scene_file_is_one_line_with_its_pointer(tmp_path, document, pointer):
     scene = write(tmp_path / "bad.json", document)

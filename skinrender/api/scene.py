@@ -42,7 +42,7 @@ class Scene:
             if value is not None:
                 document[name] = os.fspath(value) if name == "set" else value
         try:
-            self.spec = check_scene(document, "Scene")
+            self.spec = check_scene(document, "Scene", known=tuple(self._models))
         except Exception as e:       # one line naming the field, as OptionError does
             from ..errors import FormatError
 

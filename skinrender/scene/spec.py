@@ -126,8 +126,8 @@ def _no_repeats(path: str):
 class _Checker:
     """Checks values, each by its JSON pointer, against the file's rules."""
 
-    def __init__(self, path: str, folder: Path | None):
-        self.path, self.folder = path, folder
+    def __init__(self, path: str, folder: Path | None, known=()):
+        self.path, self.folder, self.known = path, folder, tuple(known)
 
     def fail(self, pointer: str, problem: str):
         raise SceneFileError(self.path, pointer, problem)
@@ -177,17 +177,23 @@ class _Checker:
         return tuple(self.number(v, f"{pointer}/{i}") for i, v in enumerate(value))
 
     def file(self, value, pointer: str, bundled=()) -> str:
-        """A path resolved against the scene file's folder (a bundled name as it is)."""
+        """A path resolved against the scene file's folder (a bundled name as it is),
+        that must be there."""
         value = self.text(value, pointer)
-        if value in bundled or self.folder is None or os.path.isabs(value):
+        if value in bundled or value in self.known:
             return value
-        return str(self.folder / value)
+        path = value if self.folder is None or os.path.isabs(value) else str(self.folder / value)
+        if not os.path.exists(path):
+            self.fail(pointer, f"no such file or folder: {path}")
+        return path
 
 
-def check_scene(document, path: str = "scene", folder: Path | None = None) -> SceneSpec:
+def check_scene(document, path: str = "scene", folder: Path | None = None,
+                known=()) -> SceneSpec:
     """A parsed scene document checked into a :class:`SceneSpec` (``path`` names it in
-    errors; ``folder`` is what relative paths resolve against, None: as given)."""
-    check = _Checker(path, folder)
+    errors; ``folder`` is what relative paths resolve against, None: as given;
+    ``known``: names that stand for models given in code, taken as they are)."""
+    check = _Checker(path, folder, known)
     check.object(document, "", TOP_FIELDS)
     characters = document.get("characters", [])
     if not isinstance(characters, list):
