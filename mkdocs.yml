@@ -55,6 +55,7 @@ nav:
       - info: commands/info.md
       - compare: commands/compare.md
       - batch: batch.md
+      - Outputs at URLs, shards, Ray without a shared disk: storage.md
       - build-assets: commands/build-assets.md
   - Pictures:
       - Colours, floor, light, smooth edges: looks.md
@@ -63,9 +64,12 @@ nav:
       - Depth, masks, joints, flow, normals, parts: datasets.md
       - The COCO keypoint file: formats/coco.md
   - Motion from another file: motion.md
-  - Scenes and crowds: scenes.md
+  - Scenes:
+      - Several characters in one shot: scenes.md
+      - Cameras and crowds: scene-cameras-and-crowds.md
   - Models:
       - The bundled models: models.md
+      - "People: --model human": people.md
       - The model folder: formats/folder.md
       - glTF: formats/gltf.md
       - BVH motion capture: formats/bvh.md

@@ -107,7 +107,8 @@ class RenderInfo:
     joints the annotations list, in order, joint_parents: (J,) each joint's parent
     joint (-1 for a root); part_names: the parts' names (label i is part_names[i - 1])
     where parts are drawn, else None; seed: the seed of a run that draws at random, else
-    None; characters: a scene's characters in scene order, each a dict (``model``,
+    None; model_annotations: the model's own entries (:attr:`.model.Model.annotations`);
+    characters: a scene's characters in scene order, each a dict (``model``,
     ``joint_names``, ``joint_parents``, and more as the scene has them), or None for a
     render of one model."""
 
@@ -121,12 +122,15 @@ class RenderInfo:
     joint_parents: tuple[int, ...]
     part_names: tuple[str, ...] | None = None
     seed: int | None = None
+    model_annotations: tuple = ()
     characters: tuple | None = None
 
     def header(self) -> dict:
         """What the annotations file gives at its top beside the image size and the
-        joint names: the seed and the part names, where the run has them."""
+        joint names: the seed and the part names, where the run has them, and the model's
+        own entries (a human's body)."""
         header = {} if self.seed is None else {"seed": self.seed}
+        header.update(dict(self.model_annotations))
         if self.part_names is not None:
             header["part_names"] = list(self.part_names)
         if self.characters is not None:
@@ -150,7 +154,9 @@ class Frame:
     the next (previous) frame of the view, (du right, dv down) in pixels, 0 where no
     surface; normals: (H, W, 3) float32 unit shading normals in the camera's OpenCV axes,
     turned towards the camera, 0 where no surface; parts: (H, W) uint8 (uint16 above 255
-    parts) 0 where no surface, else 1 + the part. variation: in a run that draws at
+    parts) 0 where no surface, else 1 + the part; covered: (H, W) bool, the pixels where
+    the surface pass saw the model (the mask's), with a flow format that marks where the
+    flow is defined (``flow_format="kitti"`` or ``"flo"``). variation: in a run that draws at
     random, where this frame's camera looked from, its background image and its key
     light (``azimuth``, ``elevation``, ``background``, ``light``). info: what the
     render's frames share (``RenderInfo``). instances: (H, W) uint16, 0 where no
@@ -175,6 +181,7 @@ class Frame:
     flow_backward: np.ndarray | None = None
     normals: np.ndarray | None = None
     parts: np.ndarray | None = None
+    covered: np.ndarray | None = None
     variation: dict | None = None
     info: RenderInfo | None = None
     instances: np.ndarray | None = None

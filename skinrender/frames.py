@@ -38,9 +38,10 @@ class Extras:
     ``annotations``, the joints, whether each is visible, and the model's bounds;
     ``flow`` (forward and backward), ``normals`` and ``parts`` (a
     :class:`..groundtruth.parts.PartLabels`, or None), from the triangle pass
-    (:mod:`.groundtruth`); ``instances``, whose character each pixel shows (from the
-    triangle pass); ``amodal``, each character's whole silhouette (a depth pass of it
-    alone)."""
+    (:mod:`.groundtruth`); ``covered``, where the surface pass saw the model (a flow file
+    format that marks the pixels where the flow is defined needs it); ``instances``, whose
+    character each pixel shows (from the triangle pass); ``amodal``, each character's
+    whole silhouette (a depth pass of it alone)."""
 
     depth: bool = False
     mask: bool = False
@@ -50,6 +51,7 @@ class Extras:
     parts: object = None
     instances: bool = False
     amodal: bool = False
+    covered: bool = False
 
     @property
     def ground_truth(self) -> bool:
@@ -177,7 +179,7 @@ def ground_truth(cast: Cast, renderer, extras: Extras):
     from .groundtruth.files import GroundTruth
 
     return GroundTruth(cast.draw_models(), renderer, flow=extras.flow,
-                       normals=extras.normals, parts=extras.parts)
+                       normals=extras.normals, parts=extras.parts, covered=extras.covered)
 
 
 def vary(renderer, variation, frame: int, view: int, camera_pose, camera) -> dict | None:
@@ -213,7 +215,8 @@ def _with_truth(frame: Frame, truth, parts, window, camera) -> Frame:
     computed = truth.compute(parts, frame.camera.pose, previous, following)
     return dataclasses.replace(frame, flow_forward=computed.flow_forward,
                                flow_backward=computed.flow_backward,
-                               normals=computed.normals, parts=computed.parts)
+                               normals=computed.normals, parts=computed.parts,
+                               covered=computed.covered)
 
 
 def shot_floor(shot: Shot, cast: Cast | Poser, cameras: list) -> Floor:

@@ -1,11 +1,12 @@
-"""``skinrender.load``: a model by a bundled name or a path."""
+"""``skinrender.load``: a model by a bundled name or a path, or a person."""
 
 from __future__ import annotations
 
 import os
 
 
-def load(name_or_path: str | os.PathLike, betas=None):
+def load(name_or_path: str | os.PathLike, betas=None, *, body=None, rig: str | None = None,
+         seed: int | None = None):
     """Load a model: a bundled model's name (``"ogre"``, ``"capsule"``, ``"fish"``), a
     model folder, a ``.glb`` / ``.gltf`` file, a ``.bvh`` take, a SMPL, SMPL-H or SMPL-X
     body model (``.npz`` or ``.pkl``, or a folder of them, one per gender) or an AMASS
@@ -13,6 +14,13 @@ def load(name_or_path: str | os.PathLike, betas=None):
 
     betas: a SMPL-family body's shape coefficients (a sequence of numbers, or the text
     ``"b0,b1,..."``); they win over a motion file's own betas.
+
+    ``"human"`` is a person built from Anny's MakeHuman data (see the manual's People
+    page): ``body`` the six phenotypes as ``{"gender": 0.2, "age": 0.7, ...}`` or
+    ``"gender=0.2,age=0.7"`` (each 0 to 1, 0.5 where not given), or ``"random"`` (drawn
+    with ``seed``); ``rig`` one of MakeHuman's rigs (``"cmu_mb"``, the default,
+    ``"default"``, ``"default_no_toes"``, ``"game_engine"``, ``"mixamo"``). The model's
+    ``annotations["body"]`` gives the body's parameters and measures.
 
     Everything is read and checked here; a file that breaks its format raises
     ``skinrender.FormatError`` naming the file and the place (a line, a field, a
@@ -24,12 +32,25 @@ def load(name_or_path: str | os.PathLike, betas=None):
         fox = skinrender.load("Fox.glb")
         print(fox.name, fox.vertex_count, [clip.name for clip in fox.clips])
         body = skinrender.load("models/smplx", betas=[0.5, -1.0])
+        someone = skinrender.load("human", body="random", seed=3)
     """
     from ..loading import load_model
+    from ..people import spec
     from .arguments import path_argument
+    from .errors import OptionError
 
-    model = load_model(path_argument(name_or_path, "name_or_path",
-                                     "a bundled model's name or a path"))
+    if not isinstance(name_or_path, spec.HumanSpec):      # the CLI's --model human
+        name_or_path = path_argument(name_or_path, "name_or_path",
+                                     "a bundled model's name or a path")
+    if spec.is_human(name_or_path) and (body is not None or rig is not None
+                                        or seed is not None):
+        try:
+            name_or_path = spec.human_spec(body, rig, seed)
+        except spec.OptionError as e:
+            raise OptionError(e.names, e.problem) from None
+    elif body is not None or rig is not None:
+        raise OptionError(("body", "rig"), "apply to the model 'human' only")
+    model = load_model(name_or_path)
     return model if betas is None else shaped(model, parse_betas(betas))
 
 
@@ -62,7 +83,7 @@ def shaped(model, betas):
     import dataclasses
 
     from ..errors import SkinrenderError
-    from ..people.model import body_model
+    from ..people.body_model import body_model
     from .errors import OptionError
 
     if getattr(model, "body", None) is None:

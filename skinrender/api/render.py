@@ -73,7 +73,8 @@ class Render:
                              annotations=annotations,
                              flow=options.flow, normals=options.normals, parts=parts,
                              instances=options.instances or (scene and annotations),
-                             amodal=options.amodal)
+                             amodal=options.amodal,
+                             covered=options.flow and options.flow_format != "npy")
         timeline, view = self.shot.timeline, self.shot.view
         self.info = RenderInfo(
             fps=options.fps, frames=timeline.frames, views=view.count,
@@ -82,7 +83,10 @@ class Render:
             joint_names=tuple(model.joint_names),
             joint_parents=tuple(int(p) for p in model.joint_parents),
             part_names=None if parts is None else tuple(parts.names),
-            seed=options.seed if options.varied else None, characters=characters)
+            seed=options.seed if options.varied else None,
+            # a scene's characters carry their own models' entries
+            model_annotations=() if scene and len(self.scene.characters) > 1
+            else tuple(model.annotations.items()), characters=characters)
         self._frames = None
         self._closed = False
 
@@ -224,7 +228,9 @@ def render(model, *, clip: str | int | None = None,
            parts: bool | str | dict | None = None,
            coco: bool = False, seed: int | None = None,
            background: str | os.PathLike | None = None, light: str = "default",
-           instances: bool = False, amodal: bool = False) -> Render:
+           depth_format: str = "npy", flow_format: str = "npy",
+           normals_format: str = "npy", instances: bool = False,
+           amodal: bool = False) -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
@@ -301,6 +307,16 @@ def render(model, *, clip: str | int | None = None,
     - in a run that draws at random, ``variation``: where the camera looked from, the
       background image and the key light of the frame.
 
+    How ``write`` saves them beside PNG frames (the datasets page says each format's
+    exact meaning):
+
+    - depth_format: ``"npy"`` (float32), ``"png16"`` (16-bit millimetres) or ``"exr"``
+      (float32 OpenEXR, channel Z; needs ``pip install skinrender[exr]``);
+    - flow_format: ``"npy"``, ``"kitti"`` (KITTI's 16-bit PNG) or ``"flo"``
+      (Middlebury's .flo), where the frames also carry ``covered``, the pixels where
+      the flow is defined;
+    - normals_format: ``"npy"`` or ``"png16"`` (16-bit RGB, (n + 1) / 2).
+
     A scene (``skinrender.Scene``) in place of the model renders all its characters
     (see the docs' Scenes page); each frame then carries:
 
@@ -326,9 +342,9 @@ def render(model, *, clip: str | int | None = None,
         depth=depth, mask=mask, annotations=annotations, material=material, floor=floor,
         ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
         motion_clip=motion_clip, map=map, foot_lock=foot_lock, flow=flow, normals=normals,
-        parts=parts,
-        coco=coco, seed=seed, background=background, light=light, instances=instances,
-        amodal=amodal)
+        parts=parts, coco=coco, seed=seed, background=background, light=light,
+        depth_format=depth_format, flow_format=flow_format, normals_format=normals_format,
+        instances=instances, amodal=amodal)
     from .scene import Scene
 
     if isinstance(model, Scene):

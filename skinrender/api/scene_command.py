@@ -59,10 +59,11 @@ class SceneJob:
 
 def scene_job(scene_file, out, *, crowd=None, models=None, motions=None,
               write_scene=None, crf=None, annotations=None, coco=None, fps=None,
-              **values) -> SceneJob:
+              storage_options=(), shard_size: int | None = None, **values) -> SceneJob:
     """The scene (``scene_file``'s, or the crowd the options draw) and its output,
     checked (nothing loaded, nothing written). ``values``: the render's options by the
-    API's names."""
+    API's names; storage_options, shard_size: a URL's or a shard pattern's (see
+    :func:`.targets.frames_target`)."""
     from ..scene.spec import read_scene
     from .options import RenderOptions
     from .targets import frames_target, refuse_inputs, writes_of
@@ -72,9 +73,13 @@ def scene_job(scene_file, out, *, crowd=None, models=None, motions=None,
         crowd_spec(crowd, models, motions, values.get("seed"))
     count = len(spec.characters) or (spec.crowd.count if spec.crowd else 0)
     rate = fps if fps is not None else (None if spec.fps is None else parse_fps(spec.fps))
-    options = RenderOptions.checked(annotations=annotations is not None,
+    from .stored import is_shards
+
+    # shards hold each frame's annotation record
+    options = RenderOptions.checked(annotations=annotations is not None or is_shards(out),
                                     coco=coco is not None, fps=rate, **values)
     target = frames_target(out, options, crf, annotations, still=False, coco=coco,
+                           storage_options=storage_options, shard_size=shard_size,
                            characters=count)
     writes = writes_of(target)
     if scene_file is not None:

@@ -28,8 +28,10 @@ GIF, VIDEO, FRAMES, IMAGE = "gif", "video", "frames", "image"
 class Dataset:
     """What a PNG-frame output writes besides the frames: by_view: each view in its own
     folder (views: how many); depth, mask, flow, normals, parts: the files beside each
-    frame; annotations, coco: the JSON files' paths, or None; instances: a scene's
-    instance image beside each frame; amodal: how many characters' amodal silhouettes."""
+    frame; annotations, coco: the JSON files' paths, or None; depth_format, flow_format,
+    normals_format: how the depth, the flow and the normals are written; instances: a
+    scene's instance image beside each frame; amodal: how many characters' amodal
+    silhouettes."""
 
     by_view: bool = False
     views: int | None = None
@@ -42,6 +44,14 @@ class Dataset:
     coco: Path | None = None
     instances: bool = False
     amodal: int = 0
+    depth_format: str = "npy"
+    flow_format: str = "npy"
+    normals_format: str = "npy"
+
+    @property
+    def formats(self) -> dict:
+        return {"depth_format": self.depth_format, "flow_format": self.flow_format,
+                "normals_format": self.normals_format}
 
     @property
     def companions(self) -> list[str]:
@@ -54,28 +64,42 @@ class Dataset:
 @dataclass(frozen=True)
 class Target:
     """A checked output: kind (GIF, VIDEO, FRAMES or IMAGE), path, fps, crf (a video's;
-    None for the default) and dataset (None: the frames alone)."""
+    None for the default), dataset (None: the frames alone) and stored (where OUT, its
+    annotations or its COCO file is a URL, or OUT shards: :mod:`.stored`); shown: what
+    messages call the output where it is written elsewhere first (a URL's staging
+    folder), else None (its path)."""
 
     kind: str
     path: Path
     fps: Fraction = Fraction(30)
     crf: int | None = None
     dataset: Dataset | None = None
+    stored: object = None      # a .stored.Stored: a URL or shards, not written in place
+    shown: str | None = None
 
 
 def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | None = None,
                   annotations: str | os.PathLike | None = None,
                   still: bool | None = None, coco: str | os.PathLike | None = None,
+                  storage_options=(), shard_size: int | None = None,
                   characters: int = 0) -> Target:
     """The output ``out`` for a render with ``options``, checked (see the module
     docstring); ``annotations``, ``coco``: where the annotations JSON and the COCO file
     go (with ``options.annotations``, ``options.coco``); ``still``: whether one frame
     comes (default: whether the options ask for a still), which may go to a ``.png`` of
-    its own; ``characters``: how many a scene has (its amodal files)."""
-    text = os.fspath(out)
+    its own; storage_options: (key, value) pairs for URL outputs; shard_size: samples
+    per shard for a shard pattern (:mod:`.stored`); ``characters``: how many a scene has
+    (its amodal files)."""
+    from .stored import plain, stored_kind, with_store
+
+    text = plain(os.fspath(out))
+    annotations, coco = plain(annotations), plain(coco)
     path = Path(text)
     still = options.is_still if still is None else still
-    if path.suffix.lower() == ".png" and not FRAME_NUMBER.search(path.name) \
+    stored = stored_kind(text, check_output_folder)
+    if stored is not None:
+        path, kind = stored
+    elif path.suffix.lower() == ".png" and not FRAME_NUMBER.search(path.name) \
             and still and not is_folder(path):
         kind = IMAGE
         check_output_folder(text)
@@ -85,7 +109,8 @@ def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | Non
         kind = GIF if suffix == ".gif" else VIDEO if suffix in FILE_SUFFIXES else FRAMES
     check_settings(path, kind, options, crf)
     dataset = check_dataset(path, kind, options, annotations, coco, characters)
-    return Target(kind, path, options.fps, crf, dataset)
+    return with_store(Target(kind, path, options.fps, crf, dataset), text, storage_options,
+                      shard_size, Dataset)
 
 
 def animation_path(out: str) -> Path:
@@ -144,7 +169,12 @@ def folders_made(folders):
 
 def check_output_folder(out: str | os.PathLike, name: str = "out") -> Path:
     """OUT as a file to write: its folder exists (or a batch makes it) and it is not a
-    folder itself."""
+    folder itself; a URL where only walk's and play's outputs may be one is refused."""
+    from ..output.stores import is_url
+
+    if is_url(out):
+        raise OptionError(name, f"{out!r}: a URL is for the outputs of walk and play and a "
+                          "batch's reports (write this one to a local file)")
     path = Path(out)
     if not is_folder(path.parent, name) and \
             os.path.normpath(os.path.abspath(path.parent)) not in _FOLDERS_MADE.get():
@@ -221,7 +251,10 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
         if given is not None:
             if Path(given).suffix.lower() != ".json":
                 raise OptionError(name, f"{os.fspath(given)!r} is not a .json file name")
-            files[name] = check_output_folder(given, name)
+            from ..output.stores import is_url
+
+            # a URL is checked by writing to its store (.stored), after these checks
+            files[name] = given if is_url(given) else check_output_folder(given, name)
     if "annotations" in files and "coco" in files and \
             os.path.abspath(files["annotations"]) == os.path.abspath(files["coco"]):
         raise OptionError(("annotations", "coco"), "are two files: give them two names")
@@ -229,8 +262,9 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
                    depth=options.depth, mask=options.mask,
                    annotations=files.get("annotations"), flow=options.flow,
                    normals=options.normals, parts=options.parts is not None,
-                   coco=files.get("coco"), instances=options.instances,
-                   amodal=characters if options.amodal else 0)
+                   coco=files.get("coco"), depth_format=options.depth_format,
+                   flow_format=options.flow_format, normals_format=options.normals_format,
+                   instances=options.instances, amodal=characters if options.amodal else 0)
 
 
 def writes_of(target: Target) -> tuple:
@@ -238,6 +272,10 @@ def writes_of(target: Target) -> tuple:
     pattern, for the checks that no output writes over an input or another output)."""
     from ..output.targets import file_writes, frame_writes
 
+    if target.stored is not None:
+        from .stored import stored_writes
+
+        return stored_writes(target, writes_of)
     if target.kind != FRAMES:
         return file_writes(target.path)
     dataset = target.dataset or Dataset()

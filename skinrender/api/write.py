@@ -16,7 +16,9 @@ from .targets import FRAMES, GIF, IMAGE, VIDEO, Target, frames_target
 
 
 def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, coco=None,
-          progress=None) -> Path:
+          progress=None, storage_options=None, shard_size: int | None = None,
+          depth_format: str | None = None, flow_format: str | None = None,
+          normals_format: str | None = None) -> Path:
     """Write ``frames`` to ``out``; returns the output's path.
 
     frames: what ``skinrender.render`` returns (a ``Render``), or any iterable
@@ -32,7 +34,13 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
     video's quality (lower is better; H.264 0-51, default 20; VP9 0-63, default 32);
     annotations: a ``.json`` path for the cameras and joints of every frame (a render
     with ``annotations=True``); coco: a ``.json`` path for the COCO keypoint file (a
-    render with ``coco=True``); progress: called with 1 after each frame (all its views).
+    render with ``coco=True``); progress: called with 1 after each frame (all its views);
+    depth_format, flow_format, normals_format: how the dataset files are written, as
+    ``render`` takes them (default: the render's; ``"npy"`` for other frames).
+    out, annotations and coco may be URLs (``s3://bucket/set/``, any protocol fsspec has;
+    ``storage_options``: a dict of the store's options), and out a shard pattern
+    (``shard-%06d.tar``: WebDataset shards of ``shard_size`` samples, default 1000); a
+    URL's return is the URL (see the manual's "Outputs at URLs, shards").
 
     Example:
 
@@ -49,6 +57,12 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
     from .render import Render
 
     items, options, still = _frames_and_options(frames, fps)
+    formats = {name: value for name, value in (("depth_format", depth_format),
+                                               ("flow_format", flow_format),
+                                               ("normals_format", normals_format))
+               if value is not None}
+    if formats:
+        options = options.with_values(**formats)
     if not isinstance(out, Target):
         from .targets import FRAME_NUMBER
 
@@ -58,14 +72,19 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
             # One frame to one picture: its image alone (a render that asked for dataset
             # files needs PNG frames for them, and is told so).
             options = replace(options, depth=False, mask=False, annotations=False, views=None,
-                              flow=False, normals=False, parts=None, coco=False)
+                              flow=False, normals=False, parts=None, coco=False,
+                              depth_format="npy", flow_format="npy",
+                              normals_format="npy")
         scene = getattr(frames, "scene", None)
         out = frames_target(name, options, crf, annotations, still=still, coco=coco,
+                            storage_options=tuple((storage_options or {}).items()),
+                            shard_size=shard_size,
                             characters=0 if scene is None else len(scene.characters))
     target = out
 
     write_target(items, target, progress)
-    return target.path
+    stored = target.stored
+    return stored.out if stored is not None and stored.out is not None else target.path
 
 
 def folder_name(out) -> str:
@@ -178,6 +197,10 @@ def _open_writer(target: Target, frames):
     """(the writer for the target, whether it takes Frames rather than images)."""
     from ..output import GifWriter, PngWriter, VideoWriter
 
+    if target.stored is not None:      # a URL or shards: written locally, then put there
+        from .stored import open_stored_writer
+
+        return open_stored_writer(target, lambda local: _open_writer(local, frames))
     if target.kind == GIF:
         return GifWriter(target.path, target.fps), False
     if target.kind == VIDEO:
@@ -193,7 +216,8 @@ def _open_writer(target: Target, frames):
                          mask=dataset.mask, annotations=dataset.annotations,
                          joint_names=None if info is None else info.joint_names,
                          flow=dataset.flow, normals=dataset.normals, parts=dataset.parts,
-                         coco=dataset.coco, instances=dataset.instances,
+                         coco=dataset.coco, formats=dataset.formats,
+                         shown=target.shown, instances=dataset.instances,
                          amodal=dataset.amodal), True
 
 

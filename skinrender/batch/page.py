@@ -103,12 +103,14 @@ def card(job: Job, result: Result, picture: Picture, folder: str, manifest_folde
     status = result.status
     seconds = "" if result.seconds is None else f"{result.seconds:.2f} s"
     attempts = f" · {result.attempts} attempts" if result.attempts > 1 else ""
+    node = f" · on {escape(result.node)}" if result.node else ""
     out = shown_path(job.out, manifest_folder)
     lines = [f'<article class="card {STATUS_CLASS[status]}" id="line-{job.line}">',
              picture_html(picture, job, folder),
              '<div class="info">',
              f'<div class="head"><span class="status">{escape(status)}</span>'
-             f'<span>line {job.line}{attempts}</span><span class="time">{seconds}</span></div>',
+             f'<span>line {job.line}{attempts}{node}</span><span class="time">{seconds}</span>'
+             '</div>',
              f'<div class="out"><a href="{href(job.out, folder)}">{escape(out)}</a></div>']
     if picture.video is not None:
         lines.append(f'<details><summary>play the video</summary><video src="'
@@ -137,7 +139,12 @@ def picture_html(picture: Picture, job: Job, folder: str) -> str:
 
 def href(path: str, folder: str) -> str:
     """``path`` as a URL relative to ``folder``: percent-encoded (a space, '#', '%', '?'
-    or a non-ASCII letter is an octet of its UTF-8), then escaped for an attribute."""
+    or a non-ASCII letter is an octet of its UTF-8), then escaped for an attribute (a
+    URL output as it is)."""
+    from ..output.stores import is_url
+
+    if is_url(path):
+        return escape(path, quote=True)
     relative = os.path.relpath(os.path.normpath(path), folder).replace(os.sep, "/")
     return escape(quote(relative, safe="/", errors="surrogateescape"), quote=True)
 
@@ -147,7 +154,12 @@ def data_uri(png: bytes) -> str:
 
 
 def shown_path(path: str, manifest_folder: str) -> str:
-    """A path as the manifest's folder sees it: relative inside it, else absolute."""
+    """A path as the manifest's folder sees it: relative inside it, else absolute (a URL
+    as it is)."""
+    from ..output.stores import is_url
+
+    if is_url(path):
+        return path
     normal = os.path.normpath(path)
     if os.path.commonpath([manifest_folder, normal]) == manifest_folder:
         shown = os.path.relpath(normal, manifest_folder)

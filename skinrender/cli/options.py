@@ -61,12 +61,15 @@ class FiniteFloat(click.FloatRange):
 
 
 def model_option(f):
+    from .human import human_options
+
     f = betas_option(f)
     return click.option("--model", "model_name", default=DEFAULT_MODEL, show_default=True,
                         metavar="NAME|DIR|FILE",
-                        help="A bundled model (ogre, capsule, fish), a model folder, a .glb "
-                             "or .gltf file, a .bvh take (drawn as bones), or a SMPL, SMPL-H "
-                             "or SMPL-X body model (.npz, .pkl, or a folder of them).")(f)
+                        help="A bundled model (ogre, capsule, fish), human (a person: see "
+                             "--body), a model folder, a .glb or .gltf file, a .bvh take "
+                             "(drawn as bones), or a SMPL, SMPL-H or SMPL-X body model "
+                             "(.npz, .pkl, or a folder of them).")(human_options(f))
 
 
 # ctx.meta key: the --betas of the command's model (applied as it loads, see load).

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import click
 
-from ..api.options import LIGHTS, parse_views
+from ..api.options import DEPTH_FORMATS, FLOW_FORMATS, LIGHTS, NORMALS_FORMATS, parse_views
 from .options import (ApiType, ViewAngles, look_options, method_option, render_options,
                       up_option, view_options)
 
@@ -40,9 +40,17 @@ def dataset_options(f):
                      help="Write frame_0000_parts.png beside each frame: 0 where no "
                           "surface, else 1 + the part (a part per joint, or the parts a "
                           "map {\"part\": [joints]} groups; needs PNG frames).")(f)
+    f = click.option("--normals-format", type=click.Choice(NORMALS_FORMATS), default="npy",
+                     show_default=True,
+                     help="png16: frame_0000_normals.png, 16-bit RGB (n + 1) / 2 x "
+                          "65535.")(f)
     f = click.option("--normals", is_flag=True,
                      help="Write frame_0000_normals.npy beside each frame: float32 unit "
                           "normals in the camera's axes (needs PNG frames).")(f)
+    f = click.option("--flow-format", type=click.Choice(FLOW_FORMATS), default="npy",
+                     show_default=True,
+                     help="kitti: KITTI's 16-bit PNG (_flow_forward.png, B = 1 where "
+                          "defined); flo: Middlebury/Sintel .flo (undefined 1e10).")(f)
     f = click.option("--flow", is_flag=True,
                      help="Write frame_0000_flow_forward.npy and _flow_backward.npy beside "
                           "each frame: float32 optical flow in pixels (needs PNG "
@@ -53,6 +61,11 @@ def dataset_options(f):
     f = click.option("--mask", is_flag=True,
                      help="Write frame_0000_mask.png beside each frame: 255 where the model "
                           "is, else 0 (needs PNG frames).")(f)
+    f = click.option("--depth-format", type=click.Choice(DEPTH_FORMATS), default="npy",
+                     show_default=True,
+                     help="png16: frame_0000_depth.png, 16-bit millimetres (units read as "
+                          "metres, 0 no surface); exr: float32 OpenEXR, channel Z (pip "
+                          "install skinrender[exr]).")(f)
     f = click.option("--depth", is_flag=True,
                      help="Write frame_0000_depth.npy beside each frame: float32 distances "
                           "from the camera plane in the model's units, 0 where no surface "
@@ -69,6 +82,34 @@ def dataset_options(f):
     return f
 
 
+class StorageOption(click.ParamType):
+    """--storage-option key=value: the value as JSON where it reads as JSON."""
+
+    name = "KEY=VALUE"
+
+    def convert(self, value, param, ctx):
+        from ..output.stores import parse_storage_option
+
+        if isinstance(value, tuple):
+            return value
+        try:
+            return parse_storage_option(value)
+        except ValueError as e:
+            self.fail(str(e), param, ctx)
+
+
+def storage_options(f):
+    """Where a URL output or shards go: --storage-option and --shard-size."""
+    f = click.option("--shard-size", type=click.IntRange(min=1), default=None, metavar="N",
+                     help="With OUT shards (shard-%06d.tar): samples (frames x views) per "
+                          "shard [default: 1000].")(f)
+    f = click.option("--storage-option", "storage_options", type=StorageOption(),
+                     multiple=True, metavar="KEY=VALUE",
+                     help="An fsspec option for URL outputs (s3://...), such as "
+                          "endpoint_url=http://127.0.0.1:9000; may be given again.")(f)
+    return f
+
+
 def frame_options(f):
     """What walk and play share after their timing options: the size and backend, the
     skinning method, the views, the cameras and dataset outputs, the look, --jobs,
@@ -77,6 +118,7 @@ def frame_options(f):
     f = click.option("--quiet", "-q", is_flag=True, help="No progress bar.")(f)
     f = click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
                      help="Render in this many worker processes (same frames).")(f)
+    f = storage_options(f)
     f = look_options(f)
     f = up_option(f)
     f = dataset_options(f)

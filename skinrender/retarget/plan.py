@@ -26,7 +26,7 @@ orientation from its rest, and A_j = Q_j · G · R_m0 the model's aligned rest:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,8 +36,14 @@ from ..rig import rest_world
 from .body import body_frame, frame_map, hinge_map, rotation_part, unit
 from .hinges import model_axes, source_axes
 from .matching import JointMatch, is_descendant
+from .torso import chain_drivers, shoulder_line
 
 GROUND_KEYS = 600        # the model's lowest point is looked for at this many instants
+# Joints that take only the swing of their source's turn (their bone's direction), not its
+# twist about the bone: a clavicle's twist carries no motion a skin shows, and a take may
+# put half a turn there that the upper arm undoes (Bandai Namco's runs do), which would
+# fold the skin of a shoulder that follows its bones.
+SWING_ROLES = ("left_shoulder", "right_shoulder")
 TIP_ROLES = ("left_hand", "right_hand", "left_foot", "right_foot", "left_fingers",
              "right_fingers")
 
@@ -73,7 +79,13 @@ class Plan:
     the travel and the hips-to-head line); target_hips: the model's hips node, hips_column
     its column in direct. scale: the legs' length ratio, model over source; origin: (3,)
     the model's hips are at origin + scale · the source's hips (world). levels: the
-    model's hierarchy (see :class:`Level`).
+    model's hierarchy (see :class:`Level`). swing: (W,) positions in direct of the joints
+    that take their turn's swing alone (SWING_ROLES), swing_bones: (W, 3) their bones in
+    their rest frames (unit), the direction the swing turns. shoulders: (2,) the source's
+    left and right upper arms (empty where either is unmatched), shoulder_vectors: (M2 + 1,
+    3) the model's right-to-left upper arm line at rest in the rest frame of the hips and
+    of each chain joint: the torso's twist follows the source's shoulder line, not its
+    chest joint's turn.
     """
 
     source: Skeleton
@@ -97,6 +109,10 @@ class Plan:
     scale: float
     origin: np.ndarray
     levels: tuple[Level, ...]
+    swing: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    swing_bones: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    shoulders: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    shoulder_vectors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
@@ -131,6 +147,8 @@ def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
     drivers = np.array(drivers, dtype=np.int64)
     chain_nodes = np.array(chain_t[1:-1], dtype=np.int64)
     scale, origin = travel(match, t_pos, s_pos)
+    swing, swing_bones = swing_joints(match, direct, sources, target, source, t_pos, t_rot)
+    shoulders, shoulder_vectors = shoulder_line(match, hips.target, chain_nodes, t_pos, t_rot)
     return Plan(
         source=source, clip=clip, drivers=drivers,
         rest_inverse=np.swapaxes(s_rot[drivers], -1, -2),
@@ -147,7 +165,26 @@ def build_plan(target_model, source_model, clip, match: JointMatch) -> Plan:
         hips=hips.source, head=head.source, target_hips=hips.target,
         hips_column=int(np.searchsorted(direct, hips.target)),
         scale=scale, origin=origin,
-        levels=levels(target, direct, chain_nodes, hips.target))
+        levels=levels(target, direct, chain_nodes, hips.target),
+        swing=swing, swing_bones=swing_bones, shoulders=shoulders,
+        shoulder_vectors=shoulder_vectors)
+
+
+def swing_joints(match, direct, sources, target, source, t_pos, t_rot):
+    """(W,) the positions in ``direct`` of the joints of SWING_ROLES with a matched child,
+    and (W, 3) each one's bone to that child in its rest frame (unit)."""
+    roles = {p.target: p.role for p in match.pairs}
+    columns, bones = [], []
+    for k, node in enumerate(direct.tolist()):
+        child = matched_child(node, sources, target, source) \
+            if roles.get(node) in SWING_ROLES else None
+        if child is None:
+            continue
+        bone = t_rot[node].T @ (t_pos[child] - t_pos[node])
+        if np.linalg.norm(bone) > 1e-9 * extent(t_pos):
+            columns.append(k)
+            bones.append(unit(bone))
+    return np.array(columns, dtype=np.int64), np.array(bones, dtype=np.float64).reshape(-1, 3)
 
 
 LEFT_RIGHT = ("thigh", "upper_arm", "shin", "foot")    # what tells left from right
@@ -188,47 +225,6 @@ def extent(positions: np.ndarray) -> float:
 def level_order(skeleton: Skeleton, nodes) -> list[int]:
     """``nodes`` ordered parents first."""
     return [int(n) for level in skeleton.levels for n in level if int(n) in nodes]
-
-
-def chain_drivers(chain_t, chain_s, t_pos, s_pos, turn, s_frame, alignments) -> dict:
-    """The torso's drivers: for each model node strictly between hips and head, the two
-    source joints around its segment's midpoint fraction of the arc and the slerp weight
-    between them; its Q (into ``alignments``) and its world segment at rest.
-
-    chain_t, chain_s: the nodes from the hips to the head; t_pos, s_pos: (N, 3) rest
-    positions; turn: G; s_frame: the source's body frame. Returns {"a", "b", "w",
-    "vectors"}: lists, one entry per model node strictly between hips and head."""
-    s_segments = s_pos[chain_s[1:]] - s_pos[chain_s[:-1]]
-    s_lengths = np.linalg.norm(s_segments, axis=-1)
-    total = s_lengths.sum()
-    keep = s_lengths > 1e-6 * total          # zero-length joints turn nothing they carry
-    middles = ((np.cumsum(s_lengths) - s_lengths / 2) / total)[keep]
-    owners = np.asarray(chain_s[:-1])[keep]
-    directions = s_segments[keep] / s_lengths[keep, None]
-    t_segments = t_pos[chain_t[1:]] - t_pos[chain_t[:-1]]
-    t_lengths = np.linalg.norm(t_segments, axis=-1)
-    fractions = (np.cumsum(t_lengths) - t_lengths / 2) / t_lengths.sum()
-    out = {"a": [], "b": [], "w": [], "vectors": []}
-    for i in range(1, len(chain_t) - 1):
-        k = int(np.clip(np.searchsorted(middles, fractions[i], side="right") - 1, 0,
-                        len(middles) - 1))
-        if fractions[i] <= middles[0] or k == len(middles) - 1:
-            a = b = k
-            w = 0.0
-        else:
-            a, b = k, k + 1
-            w = float((fractions[i] - middles[a]) / (middles[b] - middles[a]))
-        direction = unit((1 - w) * directions[a] + w * directions[b])
-        node = chain_t[i]
-        if t_lengths[i] > 1e-6 * t_lengths.sum():
-            alignments[node] = frame_map(turn @ (t_segments[i] / t_lengths[i]), direction, s_frame)
-        else:
-            alignments[node] = alignments[chain_t[i - 1]]
-        out["a"].append(int(owners[a]))
-        out["b"].append(int(owners[b]))
-        out["w"].append(w)
-        out["vectors"].append(t_segments[i])
-    return out
 
 
 def bone_alignment(node, sources, match, target, source, t_pos, s_pos, turn, s_frame, hinges,
@@ -353,4 +349,3 @@ def levels(target: Skeleton, direct: np.ndarray, chain: np.ndarray,
                          columns=columns,
                          hips=next((i for i, n in enumerate(nodes) if int(n) == hips), -1)))
     return tuple(out)
-
