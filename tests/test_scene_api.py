@@ -1,6 +1,6 @@
 """``skinrender.Scene`` and ``skinrender.render(scene, ...)``; a batch line naming a scene;
-and the scene cameras and crowds, on the real camera and placement math (these skip
-until ``skinrender.scene.cameras`` and ``skinrender.scene.crowd`` are there)."""
+and the scene cameras and crowds rendered: a follow camera keeps its hips in the middle
+third, a path camera's frames pass through its keys, a crowd of 15 never overlaps."""
 
 from __future__ import annotations
 
@@ -68,15 +68,9 @@ def test_a_batch_line_names_a_scene(tmp_path):
     assert (tmp_path / "out" / "frame_0001_instances.png").is_file()
 
 
-def real(name: str):
-    return pytest.importorskip(f"skinrender.scene.{name}",
-                               reason=f"skinrender.scene.{name} is another branch's")
-
-
 @pytest.mark.slow
 @pytest.mark.skipif(not (CORPUS / "bvh").is_dir(), reason="no corpus")
 def test_a_follow_camera_keeps_the_hips_in_the_middle_third(tmp_path):
-    real("cameras")
     manny = str(CORPUS / "gltf-motion" / "manny_med_mod.gltf")
     scene = skinrender.Scene(
         [{"model": manny, "motion": str(CORPUS / "bvh" / "cmu_05_20_daz.bvh")}],
@@ -94,7 +88,6 @@ def test_a_follow_camera_keeps_the_hips_in_the_middle_third(tmp_path):
 
 
 def test_a_path_cameras_frames_pass_through_its_keys():
-    real("cameras")
     from skinrender.rendering.camera import look_at
 
     keys = [{"time": 0.0, "eye": [0, 1, 5], "target": [0, 1, 0], "fov": 40},
@@ -112,7 +105,6 @@ def test_a_path_cameras_frames_pass_through_its_keys():
 @pytest.mark.slow
 @pytest.mark.skipif(not (CORPUS / "bvh").is_dir(), reason="no corpus")
 def test_a_crowd_of_fifteen_never_overlaps_its_footprints():
-    real("crowd")
     from skinrender.api.scene import scene_loader
     from skinrender.scene.build import resolve, scene_timeline
     from skinrender.scene.cast import Cast

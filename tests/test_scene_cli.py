@@ -15,7 +15,6 @@ from PIL import Image
 
 from skinrender.cli import main
 
-import scene_standins
 
 SMALL = ["--size", "64x48", "--backend", "osmesa", "--quiet"]
 CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus"
@@ -178,9 +177,7 @@ def crowd_args(tmp_path, seed, *extra):
             *SMALL, "--instances", *extra]
 
 
-def test_the_same_seed_gives_the_same_bytes_and_the_written_scene_renders_them(
-        tmp_path, monkeypatch):
-    scene_standins.install(monkeypatch)
+def test_the_same_seed_gives_the_same_bytes_and_the_written_scene_renders_them(tmp_path):
     first = run(*crowd_args(tmp_path, 5, "--write-scene", tmp_path / "drawn.json"),
                 f"{tmp_path / 'a'}/")
     assert first.exit_code == 0, first.output
@@ -230,8 +227,7 @@ def test_the_schema_and_the_checks_agree():
             spec.check_scene(bad)
 
 
-def test_a_fixed_camera_is_the_annotated_camera_with_its_field_of_view(tmp_path, monkeypatch):
-    scene_standins.install(monkeypatch)
+def test_a_fixed_camera_is_the_annotated_camera_with_its_field_of_view(tmp_path):
     from skinrender.rendering.camera import look_at
 
     eye, target = [3.0, 1.5, 4.0], [0.0, 0.9, 0.0]
@@ -267,10 +263,9 @@ def test_flow_normals_and_parts_of_a_scene(tmp_path):
     assert set(np.unique(parts[instances == 1])) & set(np.unique(parts[instances == 2]))
 
 
-def test_a_set_receives_the_key_lights_shadow(tmp_path, monkeypatch):
+def test_a_set_receives_the_key_lights_shadow(tmp_path):
     """The ogre's shadow on a ground quad: the set's pixels darker where the ogre stands
     than in the same shot with the ogre shrunk to nothing (one fixed camera for both)."""
-    scene_standins.install(monkeypatch)
     (tmp_path / "ground.obj").write_text(
         "v -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\nf 1 3 2\nf 1 4 3\n")
     camera = {"type": "fixed", "eye": [3.5, 2.5, 4.5], "target": [0, 0.6, 0], "fov": 50}
@@ -293,7 +288,6 @@ def test_a_set_receives_the_key_lights_shadow(tmp_path, monkeypatch):
 
 
 def test_a_written_scene_names_the_same_files_from_another_folder(tmp_path, monkeypatch):
-    scene_standins.install(monkeypatch)
     capsule = Path(__file__).resolve().parents[1] / "assets" / "capsule"
     monkeypatch.chdir(capsule.parent)
     (tmp_path / "elsewhere").mkdir()
