@@ -3,9 +3,10 @@ character in a colour of its own, nothing black).
 
     python scripts/scene_figure.py [--frame 2] [OUT.png]
 
-Runs `skinrender scene --crowd 8 --models manny_med_mod.gltf --motions ../shared/corpus/bvh
---seed 2 --floor --instances --frames 4 --size 400x300 --ssaa 2` (the corpus's mannequin
-and its BVH takes) into a temporary folder, then reads the frame and its instances back.
+Runs `skinrender scene --crowd 8 --models human,manny_med_mod.gltf --motions
+../shared/corpus/bvh --seed 2 --floor --instances --frames 4 --size 400x300 --ssaa 2`
+(people built by --model human, the corpus's mannequin and its BVH takes) into a
+temporary folder, then reads the frame and its instances back.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([sys.executable, "-m", "skinrender", "scene", "--crowd", "8",
-                        "--models", str(CORPUS / "gltf-motion" / "manny_med_mod.gltf"),
+                        "--models", "human," + str(CORPUS / "gltf-motion" / "manny_med_mod.gltf"),
                         "--motions", str(CORPUS / "bvh"), "--seed", "2", "--floor",
                         "--instances", "--frames", "4", "--size", "400x300", "--ssaa", "2",
                         "-q", f"{tmp}/"], check=True, cwd=ROOT)
