@@ -299,3 +299,22 @@ def test_a_written_scene_names_the_same_files_from_another_folder(tmp_path, monk
     replay = run("scene", drawn, "--frames", 1, *SMALL, f"{tmp_path / 'b'}/")
     assert replay.exit_code == 0, replay.output
     assert files(tmp_path / "a") == files(tmp_path / "b")
+
+
+def test_human_characters_take_their_body_and_seed(tmp_path):
+    from skinrender.people.paths import data_file
+
+    if not data_file().is_dir():
+        pytest.skip("the human data is not set up (make setup)")
+    scene = write(tmp_path / "people.json", {"characters": [
+        {"model": "human", "body": "random", "seed": 1},
+        {"model": "human", "body": "random", "seed": 2, "position": [1.2, 0]},
+        {"model": "human", "body": "random", "seed": 1, "position": [-1.2, 0]}]})
+    result = run("scene", scene, "--frames", 1, *SMALL, "--instances", "--annotations",
+                 tmp_path / "a.json", f"{tmp_path / 'out'}/")
+    assert result.exit_code == 0, result.output
+    top = json.loads((tmp_path / "a.json").read_text())["characters"]
+    assert all("body" in c for c in top)
+    assert top[0]["body"] == top[2]["body"] != top[1]["body"]     # the seed draws the body
+    instances = np.asarray(Image.open(tmp_path / "out" / "frame_0000_instances.png"))
+    assert set(np.unique(instances)) == {0, 1, 2, 3}
