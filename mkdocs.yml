@@ -65,6 +65,7 @@ nav:
       - The COCO keypoint file: formats/coco.md
   - Motion from another file: motion.md
   - Scenes:
+      - Several characters in one shot: scenes.md
       - Cameras and crowds: scene-cameras-and-crowds.md
   - Models:
       - The bundled models: models.md

@@ -16,9 +16,11 @@ adds to a PNG frame (scripts/bench_groundtruth.py, which also runs alone), `skin
 batch`: 8 ogre walks (30 frames at 400x300) as one batch with --workers 2, as 8 separate
 commands, and as a batch on a local Ray; and loading BVH motion (scripts/bench_bvh.py: a
 10,000-frame, 60-joint take); placing a crowd of 15 and 50 and the scene cameras over
-100,000 frames (scripts/bench_scene.py); people (scripts/bench_human.py: --model human's
-data load, a new person's build, and `pose --model human` against `pose --model ogre`).
-Also the time of `skinrender --help`. Writes out/bench.json and prints markdown tables.
+100,000 frames (scripts/bench_scene.py), a frame of a scene of 1, 2, 5 and 10 ogres and
+a crowd of 15 drawn and placed (scripts/bench_scene_frames.py); people
+(scripts/bench_human.py: --model human's data load, a new person's build, and `pose
+--model human` against `pose --model ogre`). Also the time of `skinrender --help`.
+Writes out/bench.json and prints markdown tables.
 
     python scripts/bench.py [--quick] [--only looks|batch|bvh|groundtruth|scene|human] [--json out/bench.json]
 """
@@ -43,6 +45,7 @@ import bench_groundtruth  # noqa: E402
 import bench_human  # noqa: E402
 import bench_retarget  # noqa: E402
 import bench_scene  # noqa: E402
+import bench_scene_frames  # noqa: E402
 from bench_batch import batch_runs, batch_table  # noqa: E402
 from bench_common import FPS, SIZE, best_time, machine, timed_process  # noqa: E402,F401
 from bench_frames import dataset_cost, frame_split  # noqa: E402
@@ -261,8 +264,8 @@ def main() -> None:
                         help="only the looks' costs (scripts/bench_looks.py), only the "
                              "batch rows (skinrender batch against separate runs), only "
                              "BVH loading (scripts/bench_bvh.py), only the ground "
-                             "truth's (scripts/bench_groundtruth.py), only crowd "
-                             "placement and scene cameras (scripts/bench_scene.py), or "
+                             "truth's (scripts/bench_groundtruth.py), only the "
+                             "scenes' (scripts/bench_scene.py, bench_scene_frames.py), or "
                              "only the people's (scripts/bench_human.py)")
     parser.add_argument("--plain-loop", nargs=3, metavar=("MODEL", "FRAMES", "OUT"),
                         help=argparse.SUPPRESS)
@@ -298,6 +301,7 @@ def main() -> None:
         return
     if args.only == "scene":
         print(bench_scene.table(bench_scene.numbers(1 if args.quick else 3)))
+        print(bench_scene_frames.table(bench_scene_frames.numbers(3 if args.quick else 6)))
         return
     if args.only == "batch":
         with tempfile.TemporaryDirectory() as tmp:
@@ -339,6 +343,8 @@ def main() -> None:
     results["groundtruth"] = bench_groundtruth.numbers(15 if args.quick else 30)
     print("benchmarking crowd placement and scene cameras ...", file=sys.stderr)
     results["scene"] = bench_scene.numbers(1 if args.quick else 3)
+    print("benchmarking scenes' frames ...", file=sys.stderr)
+    results["scene_frames"] = bench_scene_frames.numbers(3 if args.quick else 6)
     if "ogre" in folders:
         print("benchmarking the looks (ogre) ...", file=sys.stderr)
         results["looks"] = look_numbers(folders["ogre"], 5 if args.quick else 10)
@@ -361,6 +367,8 @@ def main() -> None:
     print(bench_groundtruth.table(results["groundtruth"]))
     print()
     print(bench_scene.table(results["scene"]))
+    print()
+    print(bench_scene_frames.table(results["scene_frames"]))
     if "looks" in results:
         print("\n" + look_table(results["looks"]))
     if "batch" in results:

@@ -73,6 +73,8 @@ class RenderOptions:
     depth_format: str = "npy"
     flow_format: str = "npy"
     normals_format: str = "npy"
+    instances: bool = False
+    amodal: bool = False
 
     @classmethod
     def checked(cls, **values) -> "RenderOptions":
@@ -248,4 +250,6 @@ PARSERS = {
     "depth_format": lambda v: _depth_format(v),
     "flow_format": lambda v: parse_choice(v, "flow_format", FLOW_FORMATS),
     "normals_format": lambda v: parse_choice(v, "normals_format", NORMALS_FORMATS),
+    "instances": lambda v: parse_flag(v, "instances"),
+    "amodal": lambda v: parse_flag(v, "amodal"),
 }

@@ -12,15 +12,14 @@ import os
 from fractions import Fraction
 
 from ..errors import SkinrenderError
-from .choices import check_playable, joint_index, pick_clip
 from .motion import options_motion
-from .options import REST, OptionError, RenderOptions
+from .options import OptionError, RenderOptions
+from .shots import shot_for
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:     # the annotations' names, for type checkers
     from ..model import Model
 
-WALK_FRAMES = 60        # the walk's frames when none are asked for
 
 
 class Render:
@@ -39,32 +38,55 @@ class Render:
 
         from ..frames import Extras, RenderInfo
 
+        from ..scene.build import ResolvedScene
+
         if options.varied and options.seed is None:       # drawn once, and recorded
             from ..variation import draw_seed
 
             options = dataclasses.replace(options, seed=draw_seed())
         self.options = options
-        self.motion = options_motion(model, options, loader)
-        if self.motion is not None:
-            model = self.motion.model_for(model)
+        self.scene = model if isinstance(model, ResolvedScene) else None
+        characters = None
+        if self.scene is not None:       # a scene: resolved once, handed down as it is
+            from .scene import scene_parts, scene_shot_for
+
+            self.motion = None
+            shot = scene_shot_for(self.scene, options)
+            model = shot.model
+            parts = scene_parts(self.scene, options.parts)
+            from ..scene.build import character_header
+
+            characters = character_header(self.scene)
+        else:
+            self.motion = options_motion(model, options, loader)
+            if self.motion is not None:
+                model = self.motion.model_for(model)
+            shot = shot_for(model, options, self.motion)
+            parts = part_labels(model, options.parts)
         self.model = model
-        shot = shot_for(model, options, self.motion)
         self.shot = dataclasses.replace(shot, variation=run_variation(options))
-        parts = part_labels(model, options.parts)
-        # A COCO file needs the mask and the joints, asked for or not.
+        # A COCO file needs the mask and the joints, asked for or not; a scene's
+        # per-character records need whose pixels are whose.
+        scene = self.scene is not None
+        annotations = options.annotations or options.coco or (scene and options.amodal)
         self.extras = Extras(depth=options.depth, mask=options.mask or options.coco,
-                             annotations=options.annotations or options.coco,
+                             annotations=annotations,
                              flow=options.flow, normals=options.normals, parts=parts,
+                             instances=options.instances or (scene and annotations),
+                             amodal=options.amodal,
                              covered=options.flow and options.flow_format != "npy")
         timeline, view = self.shot.timeline, self.shot.view
         self.info = RenderInfo(
             fps=options.fps, frames=timeline.frames, views=view.count,
-            by_view=options.views is not None, size=view.size, model=model.name,
+            by_view=options.views is not None, size=view.size,
+            model="scene" if scene else model.name,
             joint_names=tuple(model.joint_names),
             joint_parents=tuple(int(p) for p in model.joint_parents),
             part_names=None if parts is None else tuple(parts.names),
             seed=options.seed if options.varied else None,
-            model_annotations=tuple(model.annotations.items()))
+            # a scene's characters carry their own models' entries
+            model_annotations=() if scene and len(self.scene.characters) > 1
+            else tuple(model.annotations.items()), characters=characters)
         self._frames = None
         self._closed = False
 
@@ -74,7 +96,9 @@ class Render:
         model, the motion's model, and the files options name (a joint map, a parts map,
         the background images), as ``api.targets.refuse_inputs`` takes them."""
         options = self.options
-        sources = [self.model]
+        sources = [self.model] if self.scene is None else list(self.scene.inputs)
+        if self.scene is not None and self.scene.set is not None:
+            sources.append(self.scene.set.model)
         if self.motion is not None:
             sources.append(self.motion.read_from())
         sources += option_files(("the joint map", options.map), ("the parts map", options.parts))
@@ -153,85 +177,6 @@ def model_of(model):
     return model
 
 
-def shot_for(model, options: RenderOptions, motion=None):
-    """The Shot that ``options`` describe for ``model``: a still (a key pose, a point of
-    the walk, an instant of a clip or of the motion, the rest pose), a clip or the motion
-    from its start to its end, or, with neither, the walk of a model with key poses (else
-    its first clip). ``motion``: the options' motion resolved for the model (a
-    :class:`.motion.Motion`)."""
-    from .. import pipeline
-
-    if options.motion is not None and motion is None:
-        motion = options_motion(model, options)
-    if motion is not None:
-        model = motion.model_for(model)
-    view = view_for(model, options)
-    if options.pose == REST:
-        return pipeline.bind_pose_shot(model, view)
-    if options.pose is not None:
-        if options.pose > model.pose_count:
-            have = f"poses 1..{model.pose_count}" if model.pose_count else "no key poses"
-            raise OptionError("pose", f"{model.name} has {have}, not {options.pose}")
-        return pipeline.key_pose_shot(model, options.pose, view)
-    if options.t is not None:
-        return pipeline.walk_point_shot(model, options.t, view)
-    clip = motion.clip if motion is not None else \
-        None if options.clip is None else pick_clip(model, options.clip)
-    if options.at is not None:       # a still of the clip, the motion, or the first clip
-        clip = clip or pick_clip(model, 0)
-        return pipeline.clip_instant_shot(model, clip, options.at, view, float(options.fps))
-    if clip is not None:
-        _no_cycles(options)
-        check_playable(clip, options)
-        return pipeline.play_shot(model, clip, view, float(options.fps), options.frames)
-    if pipeline.key_pose_walk(model) is not None:
-        return pipeline.walk_shot(model, options.frames or WALK_FRAMES, options.cycles, view,
-                                  float(options.fps))
-    if not model.clips:
-        raise OptionError("clip", f"{model.name} has no key poses to walk between and no "
-                          "animation clips")
-    _no_cycles(options)
-    check_playable(model.clips[0], options)
-    return pipeline.play_shot(model, model.clips[0], view, float(options.fps), options.frames)
-
-
-def _no_cycles(options: RenderOptions) -> None:
-    if options.cycles != RenderOptions.cycles:
-        raise OptionError("cycles", "applies to the walk between key poses; a clip plays "
-                          "from its start to its end (frames and fps set how many frames)")
-
-
-def view_for(model, options: RenderOptions):
-    """The ``..looks.View`` of the options, checked against the model."""
-    from ..looks import ALL_JOINTS, View
-
-    weights = options.weights
-    if weights is True:
-        weights = ALL_JOINTS
-    elif weights is not None:
-        weights = joint_index(model, weights)
-    return View(size=options.size, backend=options.backend, method=options.method,
-                orbit=options.camera == "orbit", skeleton=options.skeleton, weights=weights,
-                directions=view_directions(options.view, options.views, options.seed),
-                material=options.material, floor=options.floor, ssaa=options.ssaa,
-                up=options.up)
-
-
-def view_directions(view, views: int | str | None, seed: int | None = None) -> tuple:
-    """The unit directions of ``view`` and ``views`` (K evenly around, or ``"random:K"``
-    drawn with ``seed``): () for the homework's one view."""
-    if view is None and views is None:
-        return ()
-    if isinstance(views, str):
-        from ..variation.views import directions, random_views
-
-        return directions(random_views(seed, int(views.split(":")[1])))
-    from ..rendering.camera import VIEW_DIRECTION, view_direction, views_around
-
-    base = VIEW_DIRECTION if view is None else view_direction(*view)
-    return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
-
-
 def option_files(*named) -> list:
     """(what, [path]) for each (what, value) whose value is a file's path (an option that
     names a file to read), as ``api.targets.refuse_inputs`` takes them."""
@@ -267,7 +212,8 @@ def part_labels(model, parts):
         raise OptionError("parts", str(e)) from None
 
 
-def render(model, *, clip: str | int | None = None, fps: int | float | str | Fraction = 30,
+def render(model, *, clip: str | int | None = None,
+           fps: int | float | str | Fraction | None = None,
            frames: int | None = None, cycles: float = 1.0,
            size: tuple[int, int] | str = (800, 600), method: str = "lbs",
            skeleton: bool = False, weights: bool | str | int | None = None,
@@ -283,7 +229,8 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
            coco: bool = False, seed: int | None = None,
            background: str | os.PathLike | None = None, light: str = "default",
            depth_format: str = "npy", flow_format: str = "npy",
-           normals_format: str = "npy") -> Render:
+           normals_format: str = "npy", instances: bool = False,
+           amodal: bool = False) -> Render:
     """Render ``model`` (a ``skinrender.Model``, or a name or path to
     ``skinrender.load``): an iterator of Frames, drawn as it is
     iterated. The options are the commands' (``skinrender walk``, ``play``, ``pose``),
@@ -370,6 +317,15 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
       the flow is defined;
     - normals_format: ``"npy"`` or ``"png16"`` (16-bit RGB, (n + 1) / 2).
 
+    A scene (``skinrender.Scene``) in place of the model renders all its characters
+    (see the docs' Scenes page); each frame then carries:
+
+    - ``characters``: one ``CharacterFrame`` per character in scene order (with
+      annotations): ``joints_world``, ``joints_visible`` (hidden by another character or
+      the set: False), ``bbox_world``, ``pixels``, ``amodal``, ``visible_fraction``;
+    - instances: (H, W) uint16, 0 where no character is, else 1 + its index;
+    - amodal: each character's whole silhouette as if nothing covered it.
+
     A bad option raises ``skinrender.OptionError`` naming it, before anything is
     loaded or drawn. One renderer (one OpenGL context) serves the whole iterator and is
     released when it ends or is closed (``with skinrender.render(...) as frames:``).
@@ -387,5 +343,17 @@ def render(model, *, clip: str | int | None = None, fps: int | float | str | Fra
         ssaa=ssaa, backend=backend, jobs=jobs, pose=pose, t=t, at=at, up=up, motion=motion,
         motion_clip=motion_clip, map=map, foot_lock=foot_lock, flow=flow, normals=normals,
         parts=parts, coco=coco, seed=seed, background=background, light=light,
-        depth_format=depth_format, flow_format=flow_format, normals_format=normals_format)
+        depth_format=depth_format, flow_format=flow_format, normals_format=normals_format,
+        instances=instances, amodal=amodal)
+    from .scene import Scene
+
+    if isinstance(model, Scene):
+        import dataclasses
+
+        from .values import parse_fps
+
+        scene = model.resolved(options.fps if fps is not None else None, options.frames)
+        if fps is None and scene.fps is not None:
+            options = dataclasses.replace(options, fps=parse_fps(scene.fps))
+        return Render(scene, options)
     return Render(model_of(model), options)

@@ -29,7 +29,9 @@ class Dataset:
     """What a PNG-frame output writes besides the frames: by_view: each view in its own
     folder (views: how many); depth, mask, flow, normals, parts: the files beside each
     frame; annotations, coco: the JSON files' paths, or None; depth_format, flow_format,
-    normals_format: how the depth, the flow and the normals are written."""
+    normals_format: how the depth, the flow and the normals are written; instances: a
+    scene's instance image beside each frame; amodal: how many characters' amodal
+    silhouettes."""
 
     by_view: bool = False
     views: int | None = None
@@ -40,6 +42,8 @@ class Dataset:
     normals: bool = False
     parts: bool = False
     coco: Path | None = None
+    instances: bool = False
+    amodal: int = 0
     depth_format: str = "npy"
     flow_format: str = "npy"
     normals_format: str = "npy"
@@ -77,13 +81,15 @@ class Target:
 def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | None = None,
                   annotations: str | os.PathLike | None = None,
                   still: bool | None = None, coco: str | os.PathLike | None = None,
-                  storage_options=(), shard_size: int | None = None) -> Target:
+                  storage_options=(), shard_size: int | None = None,
+                  characters: int = 0) -> Target:
     """The output ``out`` for a render with ``options``, checked (see the module
     docstring); ``annotations``, ``coco``: where the annotations JSON and the COCO file
     go (with ``options.annotations``, ``options.coco``); ``still``: whether one frame
     comes (default: whether the options ask for a still), which may go to a ``.png`` of
     its own; storage_options: (key, value) pairs for URL outputs; shard_size: samples
-    per shard for a shard pattern (:mod:`.stored`)."""
+    per shard for a shard pattern (:mod:`.stored`); ``characters``: how many a scene has
+    (its amodal files)."""
     from .stored import plain, stored_kind, with_store
 
     text = plain(os.fspath(out))
@@ -102,7 +108,7 @@ def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | Non
         suffix = path.suffix.lower()
         kind = GIF if suffix == ".gif" else VIDEO if suffix in FILE_SUFFIXES else FRAMES
     check_settings(path, kind, options, crf)
-    dataset = check_dataset(path, kind, options, annotations, coco)
+    dataset = check_dataset(path, kind, options, annotations, coco, characters)
     return with_store(Target(kind, path, options.fps, crf, dataset), text, storage_options,
                       shard_size, Dataset)
 
@@ -218,7 +224,8 @@ def check_settings(path: Path, kind: str, options: RenderOptions, crf: int | Non
 
 def check_dataset(path: Path, kind: str, options: RenderOptions,
                   annotations: str | os.PathLike | None,
-                  coco: str | os.PathLike | None = None) -> Dataset | None:
+                  coco: str | os.PathLike | None = None,
+                  characters: int = 0) -> Dataset | None:
     """The dataset outputs asked for, checked against the output (they need PNG frames),
     or None when none is."""
     for name, given, asked in (("annotations", annotations, options.annotations),
@@ -230,7 +237,9 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
                                       ("annotations", options.annotations),
                                       ("flow", options.flow), ("normals", options.normals),
                                       ("parts", options.parts is not None),
-                                      ("coco", options.coco)) if given]
+                                      ("coco", options.coco),
+                                      ("instances", options.instances),
+                                      ("amodal", options.amodal)) if given]
     if not asked:
         return None
     if kind in (GIF, VIDEO, IMAGE):
@@ -254,7 +263,8 @@ def check_dataset(path: Path, kind: str, options: RenderOptions,
                    annotations=files.get("annotations"), flow=options.flow,
                    normals=options.normals, parts=options.parts is not None,
                    coco=files.get("coco"), depth_format=options.depth_format,
-                   flow_format=options.flow_format, normals_format=options.normals_format)
+                   flow_format=options.flow_format, normals_format=options.normals_format,
+                   instances=options.instances, amodal=characters if options.amodal else 0)
 
 
 def writes_of(target: Target) -> tuple:

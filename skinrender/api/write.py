@@ -75,9 +75,11 @@ def write(frames, out, *, fps=None, crf: int | None = None, annotations=None, co
                               flow=False, normals=False, parts=None, coco=False,
                               depth_format="npy", flow_format="npy",
                               normals_format="npy")
+        scene = getattr(frames, "scene", None)
         out = frames_target(name, options, crf, annotations, still=still, coco=coco,
                             storage_options=tuple((storage_options or {}).items()),
-                            shard_size=shard_size)
+                            shard_size=shard_size,
+                            characters=0 if scene is None else len(scene.characters))
     target = out
 
     write_target(items, target, progress)
@@ -215,7 +217,8 @@ def _open_writer(target: Target, frames):
                          joint_names=None if info is None else info.joint_names,
                          flow=dataset.flow, normals=dataset.normals, parts=dataset.parts,
                          coco=dataset.coco, formats=dataset.formats,
-                         shown=target.shown), True
+                         shown=target.shown, instances=dataset.instances,
+                         amodal=dataset.amodal), True
 
 
 def _size_of(item) -> tuple[int, int]:

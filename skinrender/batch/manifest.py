@@ -218,10 +218,18 @@ def parse_line(text: str, number: int, folder: Path, storage_options=()) -> Job:
     reads = tuple(options[key] for key in MODEL_PATHS[1:] + READ_PATHS
                   if isinstance(options.get(key), str))
     out = out if is_url(out) else os.path.join(folder, out)
-    storage = tuple(storage_options) if name in ("walk", "play") and urls else ()
+    storage = tuple(storage_options) if name in ("walk", "play", "scene") and urls else ()
+    scene = None
+    if name == "scene":          # the scene file, as its first argument
+        scene = options.pop("scene", None)
+        if scene is not None and not isinstance(scene, str):
+            raise _LineError(f"'scene' takes a scene file's path, not {json.dumps(scene)}")
+        if scene is not None:
+            scene = os.path.join(folder, scene)
+            reads = reads + (scene,)
     args = [*option_args(name, options),
             *(f"--storage-option={key}={_option_text(value)}" for key, value in storage),
-            "--", out]
+            *([] if scene is None else [scene]), "--", out]
     return Job(line=number, command=name, args=tuple(args), out=out,
                model=str(options.get("model", NO_MODEL_DEFAULT)),
                annotations=annotations if isinstance(annotations, str) else None,

@@ -30,6 +30,8 @@ FLOW_FORWARD_SUFFIX = "_flow_forward.npy"
 FLOW_BACKWARD_SUFFIX = "_flow_backward.npy"
 NORMALS_SUFFIX = "_normals.npy"
 PARTS_SUFFIX = "_parts.png"
+INSTANCES_SUFFIX = "_instances.png"
+AMODAL_SUFFIX = "_amodal_{}.png"
 
 
 def mask_png(mask: np.ndarray) -> np.ndarray:
@@ -107,7 +109,9 @@ def companions(formats: dict | None = None) -> list:
             *_flow_files(formats["flow_format"]),
             (normals[0], "normals", normals[1]),
             (PARTS_SUFFIX, "parts", lambda path, frame: _saved(save_labels, path,
-                                                               frame.parts))]
+                                                               frame.parts)),
+            (INSTANCES_SUFFIX, "instances",
+             lambda path, frame: _saved(save_instances, path, frame.instances))]
 
 
 DEFAULT_FORMATS = {"depth_format": "npy", "flow_format": "npy", "normals_format": "npy"}
@@ -125,12 +129,24 @@ def formats_of(dataset) -> dict:
     return {name: getattr(dataset, name, default) for name, default in DEFAULT_FORMATS.items()}
 
 
+def save_instances(path: Path, instances: np.ndarray) -> None:
+    """(H, W) uint16 instance ids as a 16-bit greyscale PNG."""
+    save_labels(path, np.asarray(instances, dtype=np.uint16))
+
+
+def save_amodal(k: int):
+    """The writer of character k's amodal silhouette (a mask PNG)."""
+    return lambda path, frame: _saved(save_png, path, mask_png(frame.characters[k].amodal))
+
+
 def companion_suffixes(dataset) -> list[str]:
     """The suffixes of the files a dataset (anything with the flags ``depth``, ``mask``,
-    ``flow``, ``normals``, ``parts``, and the formats ``depth_format``, ...) writes beside
-    each frame, in order."""
+    ``flow``, ``normals``, ``parts``, ``instances``, the formats ``depth_format``, ...,
+    and ``amodal``: how many characters' amodal silhouettes) writes beside each frame, in
+    order."""
     return [suffix for suffix, flag, _ in companions(formats_of(dataset))
-            if getattr(dataset, flag, False)]
+            if getattr(dataset, flag, False)] + \
+        [AMODAL_SUFFIX.format(k) for k in range(int(getattr(dataset, "amodal", 0) or 0))]
 
 
 # What each pixel count a writer returns means, for the notice at the end of the run.
@@ -157,10 +173,12 @@ class DatasetWriter(StagedSequence):
                  annotations: str | os.PathLike | None, joint_names=None,
                  flow: bool = False, normals: bool = False, parts: bool = False,
                  coco: str | os.PathLike | None = None, formats: dict | None = None,
-                 shown: str | None = None):
-        flags = dict(depth=depth, mask=mask, flow=flow, normals=normals, parts=parts)
+                 shown: str | None = None, instances: bool = False, amodal: int = 0):
+        flags = dict(depth=depth, mask=mask, flow=flow, normals=normals, parts=parts,
+                     instances=instances)
         files = [(suffix, write) for suffix, flag, write in companions(formats)
                  if flags[flag]]
+        files += [(AMODAL_SUFFIX.format(k), save_amodal(k)) for k in range(amodal)]
         self._writers = [write for _, write in files]
         self._needs_covered = flow and (formats or {}).get("flow_format", "npy") != "npy"
         self._counts: dict[str, list[int]] = {}     # notice -> [pixels, frames]
@@ -169,6 +187,7 @@ class DatasetWriter(StagedSequence):
         self._files: dict[str, object] = {}
         self._joint_names = joint_names
         self._shown = shown
+        self._scene = False
         for path in self._paths.values():
             if path is not None:
                 check_not_folder(path)
@@ -191,8 +210,13 @@ class DatasetWriter(StagedSequence):
             self._files["annotations"].add(frame, file)
         if "coco" in self._files:
             final = self.folder / file
-            self._files["coco"].add(final, frame.mask, frame.joints_pixel, frame.joints_visible,
-                                    frame=frame.index, view=frame.view)
+            if self._scene:
+                self._files["coco"].add_characters(final, frame, frame=frame.index,
+                                                   view=frame.view)
+            else:
+                self._files["coco"].add(final, frame.mask, frame.joints_pixel,
+                                        frame.joints_visible, frame=frame.index,
+                                        view=frame.view)
 
     def _count(self, counts: dict) -> None:
         """Add one file's pixel counts (called in the writing thread only)."""
@@ -215,6 +239,7 @@ class DatasetWriter(StagedSequence):
         """The JSON files, begun at the first frame (its size, the render's names)."""
         height, width = frame.image.shape[:2]
         info = frame.info
+        self._scene = info is not None and info.characters is not None
         names = self._joint_names
         if names is None:
             names = () if info is None else info.joint_names
@@ -228,7 +253,8 @@ class DatasetWriter(StagedSequence):
 
                 self._files["coco"] = CocoFile(
                     self._paths["coco"], (width, height), "model" if info is None
-                    else info.model, names, () if info is None else info.joint_parents)
+                    else info.model, names, () if info is None else info.joint_parents,
+                    characters=info.characters if self._scene else None)
         except BaseException:
             self._discard_last()
             raise
