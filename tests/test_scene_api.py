@@ -106,7 +106,8 @@ def test_a_path_cameras_frames_pass_through_its_keys():
 @pytest.mark.skipif(not (CORPUS / "bvh").is_dir(), reason="no corpus")
 def test_a_crowd_of_fifteen_never_overlaps_its_footprints():
     from skinrender.api.scene import scene_loader
-    from skinrender.scene.build import resolve, scene_timeline
+    from skinrender.scene.build import scene_timeline
+    from skinrender.scene.crowds import resolve
     from skinrender.scene.cast import Cast
     from skinrender.scene.crowds import FOOTPRINT_SHARE, standing_height
     from skinrender.scene.spec import CrowdSpec, SceneSpec

@@ -11,10 +11,9 @@ from __future__ import annotations
 import os
 from fractions import Fraction
 
-from ..errors import SkinrenderError
 from .motion import options_motion
-from .options import OptionError, RenderOptions
-from .shots import shot_for
+from .options import RenderOptions
+from .shots import part_labels, shot_for
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:     # the annotations' names, for type checkers
@@ -192,24 +191,6 @@ def run_variation(options: RenderOptions):
     from ..variation.run import RunVariation
 
     return RunVariation(options.seed, options.background, options.light == "random")
-
-
-def part_labels(model, parts):
-    """The PartLabels that ``parts`` asks for (True: a part per joint; a parts map's path
-    or a dict), or None; a map that names a joint the model lacks, or one twice, is an
-    OptionError."""
-    if parts is None or parts is False:
-        return None
-    from ..groundtruth.parts import default_parts, mapped_parts, read_parts_map
-
-    try:
-        if parts is True:
-            return default_parts(model)
-        if isinstance(parts, dict):
-            return mapped_parts(model, parts)
-        return mapped_parts(model, read_parts_map(parts), source=os.fspath(parts))
-    except SkinrenderError as e:
-        raise OptionError("parts", str(e)) from None
 
 
 def render(model, *, clip: str | int | None = None,

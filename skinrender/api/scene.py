@@ -80,7 +80,7 @@ class Scene:
         :class:`..scene.build.ResolvedScene`), made once (a crowd placed over the frames
         that ``fps`` and ``frames`` make)."""
         if self._resolved is None:
-            from ..scene.build import resolve
+            from ..scene.crowds import resolve
             from .load import load
 
             given = self._models
@@ -134,7 +134,7 @@ def scene_parts(scene, parts):
     import numpy as np
 
     from ..groundtruth.parts import PartLabels
-    from .render import part_labels
+    from .shots import part_labels
 
     names: list[str] = []
     tables = []

@@ -44,7 +44,7 @@ class SceneJob:
         """(the Render of the scene, resolved with ``load`` in place of
         ``skinrender.load``, and a function that saves the scene as drawn to
         ``write_scene``, to call once the frames are written; None without it)."""
-        from ..scene.build import resolve
+        from ..scene.crowds import resolve
         from .render import Render
         from .scene import scene_loader
 

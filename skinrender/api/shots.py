@@ -1,9 +1,13 @@
 """The Shot that a render's options describe for one model (a still, a clip, the motion or
-the walk) and the View it is seen as: what ``skinrender.render`` of a model hands to the
-frame loop (a scene's Shot comes from :mod:`..scene.build`)."""
+the walk), the View it is seen as and the part labels it asks for: what
+``skinrender.render`` of a model hands to the frame loop (a scene's Shot comes from
+:mod:`..scene.build`)."""
 
 from __future__ import annotations
 
+import os
+
+from ..errors import SkinrenderError
 from .choices import check_playable, joint_index, pick_clip
 from .motion import options_motion
 from .options import REST, OptionError, RenderOptions
@@ -88,3 +92,21 @@ def view_directions(view, views: int | str | None, seed: int | None = None) -> t
 
     base = VIEW_DIRECTION if view is None else view_direction(*view)
     return tuple(tuple(float(c) for c in d) for d in views_around(base, views or 1))
+
+
+def part_labels(model, parts):
+    """The PartLabels that ``parts`` asks for (True: a part per joint; a parts map's path
+    or a dict), or None; a map that names a joint the model lacks, or one twice, is an
+    OptionError."""
+    if parts is None or parts is False:
+        return None
+    from ..groundtruth.parts import default_parts, mapped_parts, read_parts_map
+
+    try:
+        if parts is True:
+            return default_parts(model)
+        if isinstance(parts, dict):
+            return mapped_parts(model, parts)
+        return mapped_parts(model, read_parts_map(parts), source=os.fspath(parts))
+    except SkinrenderError as e:
+        raise OptionError("parts", str(e)) from None

@@ -64,16 +64,9 @@ class Loader:
         return list(self._models.values())
 
 
-def resolve(spec: SceneSpec, loader: Loader, fps=None,
-            frames: int | None = None) -> ResolvedScene:
+def resolve_characters(spec: SceneSpec, loader: Loader) -> ResolvedScene:
     """Load what ``spec`` names and resolve each character's clip (its motion
-    retargeted onto its model); a crowd is drawn first (:mod:`.crowds`), placed over the
-    frames of the shot that ``fps`` and ``frames`` (the options', None: the file's)
-    make."""
-    if spec.crowd is not None and not spec.characters:
-        from .crowds import draw_crowd
-
-        spec = draw_crowd(spec, loader, fps, frames)
+    retargeted onto its model); a crowd must be drawn first (:func:`.crowds.resolve`)."""
     characters = tuple(_character(c, loader) for c in spec.characters)
     set_character = None if spec.set is None else _set(spec.set)
     return ResolvedScene(characters, set_character, spec.camera, spec.duration, spec.fps,

@@ -132,3 +132,15 @@ def hips_track(character, times: np.ndarray) -> np.ndarray:
     pose = character.clip.sample(character.model.skeleton, character.clip_times(times))
     node = character.model.joints[hips_joint(character.model)]
     return character.scale * poser.world(pose)[:, node, :, 3][:, [0, 2]]     # (F, 2)
+
+
+def resolve(spec: SceneSpec, loader, fps=None, frames: int | None = None):
+    """The ResolvedScene of ``spec``: its crowd, if it has one, drawn first, placed over
+    the frames of the shot that ``fps`` and ``frames`` (the options', None: the file's)
+    make; then every character loaded and its clip resolved
+    (:func:`.build.resolve_characters`)."""
+    from .build import resolve_characters
+
+    if spec.crowd is not None and not spec.characters:
+        spec = draw_crowd(spec, loader, fps, frames)
+    return resolve_characters(spec, loader)
