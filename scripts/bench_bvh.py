@@ -59,7 +59,7 @@ def best(fn, repeat: int) -> tuple[float, float]:
 
 
 def load_numbers(path: Path, repeat: int) -> dict:
-    from skinrender.bvh_model import model_from_bvh
+    from skinrender.formats.bvh_model import model_from_bvh
     from skinrender.formats.bvh import read_bvh
     from skinrender.loading import load_model
 

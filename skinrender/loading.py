@@ -101,7 +101,7 @@ def load_model(name_or_path: str | os.PathLike) -> Model:
         elif path.is_dir():
             model = model_from_folder(read_folder(path), str(path))
         elif path.suffix.lower() == BVH_SUFFIX:
-            from .bvh_model import load_bvh
+            from .formats.bvh_model import load_bvh
 
             model = load_bvh(path)
         else:

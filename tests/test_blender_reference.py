@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from skinrender.bvh_export import export_bvh, file_order, joint_world
+from skinrender.exporting.bvh import export_bvh, file_order, joint_world
 from skinrender.formats.bvh import read_bvh
 from skinrender.loading import load_model
 

@@ -10,7 +10,7 @@ from click.testing import CliRunner
 
 from skinrender.bones import (LEFT, RIGHT, SIDES, bones_part, colours_of, side,
                               skeleton_bones)
-from skinrender.bvh_model import model_from_bvh
+from skinrender.formats.bvh_model import model_from_bvh
 from skinrender.cli import main
 from skinrender.formats.bvh import parse_bvh
 from skinrender.rendering.parts import encloses_volume, is_closed_oriented

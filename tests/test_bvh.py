@@ -8,7 +8,7 @@ import itertools
 import numpy as np
 import pytest
 
-from skinrender.bvh_model import load_bvh, model_from_bvh
+from skinrender.formats.bvh_model import load_bvh, model_from_bvh
 from skinrender.errors import FormatError
 from skinrender.formats.bvh import parse_bvh, read_bvh
 from skinrender.formats.bvh_write import format_bvh, preorder, write_bvh

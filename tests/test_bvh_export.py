@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from skinrender.bvh_export import bvh_from_model, file_order, joint_world
-from skinrender.bvh_model import model_from_bvh
+from skinrender.exporting.bvh import bvh_from_model, file_order, joint_world
+from skinrender.formats.bvh_model import model_from_bvh
 from skinrender.formats.bvh import parse_bvh, read_bvh
 from skinrender.loading import load_model
 

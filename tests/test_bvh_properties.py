@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import example, given
 from hypothesis import strategies as st
 
-from skinrender.bvh_model import model_from_bvh
+from skinrender.formats.bvh_model import model_from_bvh
 from skinrender.errors import FormatError
 from skinrender.formats.bvh import _numbers, _rows_one_by_one, parse_bvh
 

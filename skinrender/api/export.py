@@ -92,7 +92,7 @@ def export(model, out, *, frames: int = 60, fps=None, cycles: float = 1.0,
         model = replace(model, clips=(resolved.baked(model), *model.clips))
         clip = 0
     if path.suffix.lower() == ".bvh":
-        from ..bvh_export import export_bvh
+        from ..exporting.bvh import export_bvh
 
         export_bvh(model, path, None if clip is None else pick_clip(model, clip), fps)
         return [path]

@@ -21,12 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .animation import Channel, KeyframeClip
-from .bones import skeleton_bones
-from .euler import NO_AXIS, continuous_signs, euler_to_quaternion
-from .formats.bvh import Bvh, joint_translations, read_bvh, translated_joints
-from .model import Model, Skeleton
-from .rig import compose
+from ..animation import Channel, KeyframeClip
+from ..bones import skeleton_bones
+from ..euler import NO_AXIS, continuous_signs, euler_to_quaternion
+from .bvh import Bvh, joint_translations, read_bvh, translated_joints
+from ..model import Model, Skeleton
+from ..rig import compose
 
 
 def load_bvh(path: str | os.PathLike) -> Model:

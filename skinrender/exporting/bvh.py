@@ -21,12 +21,12 @@ import os
 
 import numpy as np
 
-from .model import nearest_joint_parents
-from .euler import matrix_to_euler_zyx, unwrap_degrees
-from .formats.bvh import Bvh
-from .formats.bvh_write import preorder, write_bvh
-from .model import Model
-from .rig import local_transforms, rest_world, world_transforms
+from ..model import nearest_joint_parents
+from ..euler import matrix_to_euler_zyx, unwrap_degrees
+from ..formats.bvh import Bvh
+from ..formats.bvh_write import preorder, write_bvh
+from ..model import Model
+from ..rig import local_transforms, rest_world, world_transforms
 
 DEFAULT_FPS = 30.0
 CHUNK_FRAMES = 1024
@@ -129,7 +129,7 @@ def _shared_even_keys(clip):
 def joint_world(model: Model, clip, times: np.ndarray) -> np.ndarray:
     """(F, N, 4, 4) every node's world transform at ``times`` (the rest pose without a
     clip)."""
-    from .animation import LocalPose
+    from ..animation import LocalPose
 
     skeleton = model.skeleton
     pose = LocalPose.rest(skeleton, len(times)) if clip is None else clip.sample(skeleton, times)
