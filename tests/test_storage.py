@@ -305,3 +305,36 @@ def test_stopped_shards_leave_nothing(tmp_path):
     assert proc.returncode == 130, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["staging"]
     assert list(staging.iterdir()) == []
+
+
+def test_a_store_without_write_permission_is_one_line_before_rendering(tmp_path,
+                                                                      monkeypatch):
+    """No permission to write (what s3fs raises, PermissionError, for S3's AccessDenied:
+    moto's server grants every request, so a store of fsspec's memory filesystem that
+    refuses writes stands in): one line naming the URL, exit 2, nothing rendered."""
+    import fsspec
+    from click.testing import CliRunner
+    from fsspec.implementations.memory import MemoryFileSystem
+
+    from skinrender.cli import main
+
+    class Refusing(MemoryFileSystem):
+        protocol = ("refusing",)
+        store = {}
+        pseudo_dirs = [""]
+
+        def pipe_file(self, path, value, **kwargs):
+            raise PermissionError(13, "Access Denied")
+
+        def _open(self, path, mode="rb", **kwargs):
+            if "w" in mode or "a" in mode:
+                raise PermissionError(13, "Access Denied")
+            return super()._open(path, mode, **kwargs)
+
+    fsspec.register_implementation("refusing", Refusing, clobber=True)
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    result = CliRunner().invoke(main, [*WALK, "--depth", "refusing://bucket/set/"])
+    assert result.exit_code == 2, result.output
+    line, = result.output.strip().splitlines()
+    assert "refusing://bucket/set/" in line and "permission denied" in line, line
+    assert Refusing.store == {} and list(tmp_path.iterdir()) == []
