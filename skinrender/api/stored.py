@@ -112,6 +112,10 @@ def check_url(name: str, url: str, options) -> None:
     from ..errors import SkinrenderError
     from ..output.stores import checked_store
 
+    scheme, _, rest = url.partition("://")
+    if not rest.strip("/"):     # stripped of its slashes it would be a local path, 's3:'
+        raise OptionError(name, f"{url}: names no bucket or folder (such as "
+                          f"{scheme}://bucket/prefix/)")
     folder = url.rstrip("/") if url.endswith("/") or name == "out" and \
         not os.path.splitext(url.rpartition("/")[2])[1] else parent_url(url)[0]
     try:
