@@ -90,6 +90,7 @@ def load_data() -> HumanData:
             raise ValueError("made from another version")
         names = [str(n) for n in z["cube_names"]]
         offsets, members = np.asarray(z["cube_offsets"]), np.asarray(z["cube_vertices"])
+        check_offsets("cube_offsets", offsets, len(names), len(members))
         cubes = {n: members[offsets[i]:offsets[i + 1]] for i, n in enumerate(names)}
         population = {k[len("population_"):]: np.asarray(z[k]) for k in z.names()
                       if k.startswith("population_")}
@@ -100,7 +101,8 @@ def load_data() -> HumanData:
                          target_labels=tuple(str(s) for s in z["target_labels"]),
                          targets=np.asarray(z["targets"]),   # a plain view of the map
                          cubes=cubes, population=population, source=str(path))
-    except (OSError, KeyError, ValueError) as e:
+        check_human(data, offsets, members)
+    except (OSError, KeyError, ValueError, IndexError, TypeError) as e:
         raise SkinrenderError(f"{path}: unreadable human body data ({e}); run "
                               "`python -m skinrender.people.fetch` to remake it") from None
     _RIG_ARRAYS[0] = z
@@ -121,18 +123,16 @@ def load_rig(name: str) -> RigData:
         names = tuple(str(n) for n in z[p + "names"])
         kind, cube = z[p + "head_kind"], z[p + "head_cube"]
         offsets, listed = np.asarray(z[p + "head_offsets"]), np.asarray(z[p + "head_vertices"])
-    except (OSError, ValueError) as e:
+        parents = np.array(z[p + "parents"])
+        triples = z[p + "weight_vertex"], z[p + "weight_bone"], z[p + "weight"]
+        check_rig(data, names, parents, kind, cube, offsets, listed, triples)
+        heads = tuple(data.cubes[str(cube[b])] if kind[b] == 2
+                      else listed[offsets[b]:offsets[b + 1]] for b in range(len(names)))
+        joints, weights = top_influences(*triples, data.vertex_count, len(names))
+    except (OSError, KeyError, ValueError, IndexError, TypeError) as e:
         raise SkinrenderError(f"{data.source}: unreadable rig {name} ({e}); run "
                               "`python -m skinrender.people.fetch` to remake it") from None
-    heads = tuple(data.cubes[str(cube[b])] if kind[b] == 2
-                  else listed[offsets[b]:offsets[b + 1]] for b in range(len(names)))
-    try:
-        joints, weights = top_influences(z[p + "weight_vertex"], z[p + "weight_bone"],
-                                         z[p + "weight"], data.vertex_count, len(names))
-    except (OSError, ValueError) as e:
-        raise SkinrenderError(f"{data.source}: unreadable rig {name} ({e}); run "
-                              "`python -m skinrender.people.fetch` to remake it") from None
-    return RigData(name=name, names=names, parents=np.array(z[p + "parents"]), heads=heads,
+    return RigData(name=name, names=names, parents=parents, heads=heads,
                    joints=joints, weights=weights)
 
 
@@ -157,3 +157,62 @@ def top_influences(vertex, bone, weight, vertices: int, bones: int, keep: int = 
     chosen[empty, 0], total[empty] = 1.0, 1.0
     order[empty, 0] = 0
     return order.astype(np.int64), chosen / total
+
+
+def _indices(what: str, a: np.ndarray, below: int, low: int = 0) -> None:
+    """A ValueError unless ``a`` holds integers from ``low`` to ``below - 1``."""
+    a = np.asarray(a)
+    if a.dtype.kind not in "iu" or a.size and (a.min() < low or a.max() >= below):
+        raise ValueError(f"{what}: not indices from {low} to {below - 1}")
+
+
+def _shape(what: str, a: np.ndarray, *shape) -> None:
+    """A ValueError unless ``a`` has ``shape`` (None: any length on that axis)."""
+    a = np.asarray(a)
+    if a.ndim != len(shape) or any(n is not None and m != n for m, n in zip(a.shape, shape)):
+        raise ValueError(f"{what}: shape {a.shape}, not {shape}")
+
+
+def check_offsets(what: str, offsets: np.ndarray, lists: int, members: int) -> None:
+    """A ValueError unless ``offsets`` (lists + 1,) cut ``members`` items into ``lists``."""
+    _shape(what, offsets, lists + 1)
+    _indices(what, offsets, members + 1)
+    if np.any(np.diff(offsets) < 0):
+        raise ValueError(f"{what}: not in order")
+
+
+def check_human(data: HumanData, offsets: np.ndarray, members: np.ndarray) -> None:
+    """A ValueError naming the first array of the data folder whose shape or indices do
+    not fit the rest (a folder edited or half-written by hand, not by fetch)."""
+    v = data.vertex_count
+    _shape("template", data.template, v, 3)
+    if data.template.dtype.kind != "f" or not np.isfinite(data.template).all():
+        raise ValueError("template: not finite coordinates")
+    _shape("texcoords", data.texcoords, None, 2)
+    _shape("faces", data.faces, None, 4)
+    _indices("faces", data.faces, v)
+    _shape("face_texcoords", data.face_texcoords, len(data.faces), 4)
+    _indices("face_texcoords", data.face_texcoords, len(data.texcoords))
+    _shape("targets", data.targets, len(data.target_labels), v, 3)
+    _indices("cube_vertices", members, v)
+
+
+def check_rig(data: HumanData, names, parents, kind, cube, offsets, listed, triples) -> None:
+    """A ValueError naming the first of a rig's arrays that does not fit the others."""
+    b = len(names)
+    _shape("parents", parents, b)
+    _indices("parents", parents, b, low=-1)
+    _shape("head_kind", kind, b)
+    _shape("head_cube", cube, b)
+    check_offsets("head_offsets", offsets, b, len(listed))
+    _indices("head_vertices", listed, data.vertex_count)
+    missing = {str(c) for k, c in zip(np.asarray(kind), np.asarray(cube)) if k == 2} \
+        - set(data.cubes)
+    if missing:
+        raise ValueError(f"head_cube: no joint cube {sorted(missing)[0]!r}")
+    for what, a in zip(("weight_vertex", "weight_bone", "weight"), triples):
+        _shape(what, a, len(triples[0]))
+    _indices("weight_vertex", triples[0], data.vertex_count)
+    _indices("weight_bone", triples[1], b)
+    if not np.isfinite(triples[2]).all():
+        raise ValueError("weight: not finite")

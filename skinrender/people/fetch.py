@@ -129,7 +129,9 @@ def write_folder(arrays: dict, out: Path) -> None:
     try:
         for key, value in arrays.items():
             np.save(tmp / f"{key}.npy", np.ascontiguousarray(value), allow_pickle=False)
-        if out.exists():
+        if out.is_symlink() or out.is_file():   # not a folder of ours: rmtree refuses it
+            out.unlink()
+        elif out.exists():
             shutil.rmtree(out)
         os.replace(tmp, out)
     except BaseException:
@@ -197,17 +199,37 @@ FALLBACK = {f"toe{t}-{s}.{side}": f"toe1-1.{side}" for t in range(1, 6) for s in
 def ensure() -> Path:
     """The converted data, made from the (fetched, checked) wheel if missing or stale."""
     out = data_file()
-    try:
-        from .data import read_text
-
-        if (read_text(out / "format.npy") == DATA_FORMAT
-                and read_text(out / "wheel_sha256.npy") == ANNY_SHA256):
-            return out
-    except (OSError, ValueError, IndexError):
-        pass
+    if is_whole(out):
+        return out
     out.parent.mkdir(parents=True, exist_ok=True)
     convert(download_wheel(), out)
+    from .data import load_data, load_rig
+
+    load_data.cache_clear()     # what this process read before is replaced
+    load_rig.cache_clear()
     return out
+
+
+def is_whole(out: Path) -> bool:
+    """Whether ``out`` is this version's data, every array of it readable and fitting
+    the others (a truncated, missing or edited file is remade, as the error that found
+    it tells the user to do)."""
+    from .data import load_data, load_rig, read_text
+
+    try:
+        if (read_text(out / "format.npy") != DATA_FORMAT
+                or read_text(out / "wheel_sha256.npy") != ANNY_SHA256):
+            return False
+        for path in out.glob("*.npy"):
+            np.load(path, mmap_mode="r", allow_pickle=False)
+        load_data.cache_clear()
+        load_rig.cache_clear()
+        load_data()
+        for rig in RIG_FILES:
+            load_rig(rig)
+    except (OSError, ValueError, IndexError, SkinrenderError):
+        return False
+    return True
 
 
 def main() -> int:
