@@ -150,3 +150,23 @@ def test_fetch_replaces_a_data_path_that_is_a_file_or_a_link(tmp_path):
         assert np.load(out / "a.npy").tolist() == [0, 1, 2]
         assert sorted(p.name for p in out.parent.iterdir()) == \
             sorted(["human"] + (["elsewhere"] if kind == "link" else []))
+
+
+def test_a_background_url_is_named_as_given_not_as_a_mangled_local_path(tmp_path):
+    # `--background s3://bkt/x.png` said "s3:/bkt/x.png: no such file or folder"
+    result = run("walk", "--frames", "1", "--size", "16x16", "--background",
+                 "s3://bkt/x.png", tmp_path / "o.gif")
+    one_line_error(result, "'--background'", "s3://bkt/x.png: a URL is not read", code=2)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_file_url_background_is_the_file_it_names(tmp_path):
+    from PIL import Image
+
+    Image.new("RGB", (4, 4), (255, 0, 0)).save(tmp_path / "red.png")
+    plain, url = tmp_path / "plain.gif", tmp_path / "url.gif"
+    for out, background in ((plain, tmp_path / "red.png"), (url, f"file://{tmp_path}/red.png")):
+        result = run("walk", "--frames", "1", "--size", "16x16", "--background", background,
+                     out)
+        assert result.exit_code == 0, result.output
+    assert plain.read_bytes() == url.read_bytes()

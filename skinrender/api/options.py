@@ -177,8 +177,13 @@ def _background(value):
     if not isinstance(value, (str, os.PathLike)):
         raise OptionError("background", f"{value!r} is not an image's or a folder's path")
     from ..errors import SkinrenderError
+    from ..output.stores import is_url, local_path
     from ..variation import BackgroundImages
 
+    value = local_path(value)       # file:///x.png is /x.png, as for OUT
+    if is_url(value):       # else read as the local path 's3:/bucket/...', and so named
+        raise OptionError("background", f"{value}: a URL is not read; give a local image "
+                          "or folder")
     try:
         return BackgroundImages(value)
     except SkinrenderError as e:
