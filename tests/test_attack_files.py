@@ -170,3 +170,24 @@ def test_a_file_url_background_is_the_file_it_names(tmp_path):
                      out)
         assert result.exit_code == 0, result.output
     assert plain.read_bytes() == url.read_bytes()
+
+
+# -- patterns whose names the system refuses ------------------------------------------
+
+@pytest.mark.parametrize("pattern", ["f_%0300d.png", "shard-%0300d.tar", "f_%0245d.png"])
+def test_a_pattern_giving_names_too_long_is_a_usage_error_not_a_traceback(
+        pattern, tmp_path):
+    # an OSError (File name too long) traceback, from the first frame's write or the
+    # staging folder's shard; f_%0245d.png's frames fit, its _flow_backward files not
+    out = tmp_path / pattern
+    one_line_error(run("walk", "--frames", "1", "--size", "16x16", "--flow", out),
+                   "OUT", "over the 255 a file name may have", code=2)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_long_pattern_that_fits_is_written(tmp_path):
+    out = tmp_path / ("f_%0" + "234d.png")      # 240 bytes, and 254 with _flow_backward
+    result = run("walk", "--frames", "2", "--size", "16x16", "--flow", out)
+    assert result.exit_code == 0, result.output
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert len(names) == 6 and max(len(n) for n in names) == 254, names

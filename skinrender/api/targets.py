@@ -122,6 +122,9 @@ def animation_path(out: str) -> Path:
     if path.suffix.lower() == ".png":
         name = path.name
         if len(FRAME_NUMBER.findall(name)) == 1 and "%" not in FRAME_NUMBER.sub("", name):
+            from .stored import LONGEST_BESIDE, check_pattern_name
+
+            check_pattern_name(out, name, LONGEST_BESIDE)
             return path
         raise OptionError("out", f"{out!r}: PNG frames need a folder or a pattern with one "
                           "frame number such as walk_%03d.png")
