@@ -191,3 +191,17 @@ def test_a_long_pattern_that_fits_is_written(tmp_path):
     assert result.exit_code == 0, result.output
     names = sorted(p.name for p in tmp_path.iterdir())
     assert len(names) == 6 and max(len(n) for n in names) == 254, names
+
+
+def test_fetch_into_a_cache_it_cannot_make_is_one_line(tmp_path, monkeypatch, capsys):
+    # SKINRENDER_CACHE naming a file: fetch's mkdir raised NotADirectoryError (a traceback)
+    from skinrender.people import fetch
+
+    (tmp_path / "afile").write_text("x")
+    monkeypatch.setenv("SKINRENDER_CACHE", str(tmp_path / "afile"))
+    monkeypatch.setattr(fetch, "convert", lambda wheel, out: pytest.fail("converted"))
+    assert fetch.main() == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("skinrender: error: "), err
+    assert str(tmp_path / "afile") in err[0] and "cannot write: Not a directory" in err[0]
+    assert (tmp_path / "afile").read_text() == "x"

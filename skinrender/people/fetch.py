@@ -238,6 +238,10 @@ def main() -> int:
     except SkinrenderError as e:
         print(f"skinrender: error: {e}", file=sys.stderr)
         return 1
+    except OSError as e:        # the cache folder cannot be made or written
+        print(f"skinrender: error: {e.filename or data_file()}: cannot write: "
+              f"{e.strerror or e}", file=sys.stderr)
+        return 1
     print(f"human body data: {out}")
     return 0
 
