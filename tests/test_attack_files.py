@@ -93,7 +93,7 @@ def test_a_cache_array_that_does_not_fit_is_one_line_not_a_traceback(cache, name
     # each of these was an IndexError or a broadcasting ValueError's traceback
     replace_array(cache, name, value)
     one_line_error(run("info", "--model", "human"), str(cache), "unreadable",
-                   name.removeprefix("rig_cmu_mb_"), "skinrender.people.fetch")
+                   name.removeprefix("rig_cmu_mb_"), "`make setup`", "skinrender.people.fetch")
 
 
 def test_nan_in_the_cached_base_mesh_is_an_error_not_a_spoiled_picture(cache, tmp_path):
@@ -205,3 +205,14 @@ def test_fetch_into_a_cache_it_cannot_make_is_one_line(tmp_path, monkeypatch, ca
     assert len(err) == 1 and err[0].startswith("skinrender: error: "), err
     assert str(tmp_path / "afile") in err[0] and "cannot write: Not a directory" in err[0]
     assert (tmp_path / "afile").read_text() == "x"
+
+
+@pytest.mark.parametrize("damage", ["truncate", "delete"])
+def test_a_damaged_cache_file_names_make_setup(cache, damage):
+    target = cache / "faces.npy"
+    data = target.read_bytes()
+    target.unlink()
+    if damage == "truncate":
+        target.write_bytes(data[:200])
+    one_line_error(run("info", "--model", "human"), str(cache), "unreadable", "faces",
+                   "`make setup`")

@@ -66,10 +66,16 @@ class _Folder:
         self.path = path
 
     def __getitem__(self, key: str) -> np.ndarray:
-        return np.load(self.path / f"{key}.npy", mmap_mode="r", allow_pickle=False)
+        try:
+            return np.load(self.path / f"{key}.npy", mmap_mode="r", allow_pickle=False)
+        except FileNotFoundError:
+            raise ValueError(f"{key}.npy is missing") from None
+        except (OSError, ValueError, EOFError) as e:     # cut short, not an array, ...
+            problem = "not an array of numbers or text" if "pickle" in str(e) else e
+            raise ValueError(f"{key}.npy: {problem}") from None
 
     def text(self, key: str) -> str:
-        return read_text(self.path / f"{key}.npy")
+        return str(self[key].reshape(-1)[0])
 
     def names(self) -> list[str]:
         return sorted(p.stem for p in self.path.glob("*.npy"))
@@ -104,7 +110,8 @@ def load_data() -> HumanData:
         check_human(data, offsets, members)
     except (OSError, KeyError, ValueError, IndexError, TypeError) as e:
         raise SkinrenderError(f"{path}: unreadable human body data ({e}); run "
-                              "`python -m skinrender.people.fetch` to remake it") from None
+                              "`make setup` or `python -m skinrender.people.fetch` to remake "
+                              "it") from None
     _RIG_ARRAYS[0] = z
     return data
 
@@ -131,7 +138,8 @@ def load_rig(name: str) -> RigData:
         joints, weights = top_influences(*triples, data.vertex_count, len(names))
     except (OSError, KeyError, ValueError, IndexError, TypeError) as e:
         raise SkinrenderError(f"{data.source}: unreadable rig {name} ({e}); run "
-                              "`python -m skinrender.people.fetch` to remake it") from None
+                              "`make setup` or `python -m skinrender.people.fetch` to remake "
+                              "it") from None
     return RigData(name=name, names=names, parents=parents, heads=heads,
                    joints=joints, weights=weights)
 
