@@ -216,3 +216,27 @@ def test_a_damaged_cache_file_names_make_setup(cache, damage):
         target.write_bytes(data[:200])
     one_line_error(run("info", "--model", "human"), str(cache), "unreadable", "faces",
                    "`make setup`")
+
+
+# -- shards ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("option", ["--annotations", "--coco"])
+def test_annotations_where_the_shards_index_goes_are_refused(option, tmp_path):
+    # `--annotations out/shard-index.json out/shard-%06d.tar` exited 0 and the
+    # annotations replaced the index: the shards had none
+    index = tmp_path / "shard-index.json"
+    for given in (index, tmp_path / "." / "shard-index.json"):
+        result = run("walk", "--frames", "2", "--size", "16x16", option, given,
+                     tmp_path / "shard-%06d.tar")
+        one_line_error(result, f"'{option}'", "shards' index", code=2)
+        assert list(tmp_path.iterdir()) == []
+
+
+def test_annotations_beside_shards_under_another_name_are_written(tmp_path):
+    result = run("walk", "--frames", "2", "--size", "16x16", "--annotations",
+                 tmp_path / "ann.json", tmp_path / "shard-%06d.tar")
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == \
+        ["ann.json", "shard-000000.tar", "shard-index.json"]
+    import json
+    assert json.loads((tmp_path / "shard-index.json").read_text())["format"] == "webdataset"

@@ -113,6 +113,8 @@ def with_store(target, out: str, storage_options=(), shard_size: int | None = No
     if not urls and not shards:
         return target
     options = tuple(storage_options or ())
+    if shards:
+        check_not_the_index(out, annotations=annotations, coco=coco)
     for name, url in urls:
         check_url(name, url, options)
     if shards and dataset is None:
@@ -122,6 +124,24 @@ def with_store(target, out: str, storage_options=(), shard_size: int | None = No
                     coco=coco if is_url(coco) else None, options=options,
                     shard_size=(shard_size or DEFAULT_SHARD_SIZE) if shards else None)
     return replace(target, stored=stored)
+
+
+def check_not_the_index(out: str, **files) -> None:
+    """An OptionError when the annotations or the COCO file is where the shards' index
+    goes (else written over it, or it over them, and the run said nothing)."""
+    from ..output.shards import index_name
+
+    folder, name = _split(out)
+    index = _join(folder, index_name(name))
+    for option, given in files.items():
+        if given is None:
+            continue
+        given = os.fspath(given)
+        same = given == index if is_url(given) or is_url(index) else \
+            os.path.realpath(given) == os.path.realpath(index)
+        if same:
+            raise OptionError(option, f"{given!r} is where the shards' index goes "
+                              f"({index_name(name)}); give it another name")
 
 
 def check_url(name: str, url: str, options) -> None:
