@@ -174,15 +174,23 @@ def test_a_file_url_background_is_the_file_it_names(tmp_path):
 
 # -- patterns whose names the system refuses ------------------------------------------
 
-@pytest.mark.parametrize("pattern", ["f_%0300d.png", "shard-%0300d.tar", "f_%0245d.png"])
+@pytest.mark.parametrize("pattern", ["f_%0300d.png", "shard-%0300d.tar", "f_%0245d.png",
+                                     "s3://bkt/f_%0300d.png"])
 def test_a_pattern_giving_names_too_long_is_a_usage_error_not_a_traceback(
         pattern, tmp_path):
     # an OSError (File name too long) traceback, from the first frame's write or the
     # staging folder's shard; f_%0245d.png's frames fit, its _flow_backward files not
-    out = tmp_path / pattern
+    out = pattern if "://" in pattern else tmp_path / pattern
     one_line_error(run("walk", "--frames", "1", "--size", "16x16", "--flow", out),
                    "OUT", "over the 255 a file name may have", code=2)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_long_pattern_without_files_beside_is_written(tmp_path):
+    out = tmp_path / ("f_%0" + "245d.png")      # 251 bytes: too long only for --flow's
+    result = run("walk", "--frames", "1", "--size", "16x16", out)
+    assert result.exit_code == 0, result.output
+    assert [len(p.name) for p in tmp_path.iterdir()] == [251]
 
 
 def test_a_long_pattern_that_fits_is_written(tmp_path):

@@ -49,14 +49,12 @@ def is_shards(text) -> bool:
 
 
 NAME_MAX = 255          # bytes in one file name (Linux, macOS); a staging folder is local
-# what a dataset file's name adds to its frame's: frame_0000.png -> frame_0000_flow_backward.png
-LONGEST_BESIDE = len("_flow_backward")
 
 
-def check_pattern_name(text: str, name: str, beside: int = 0) -> None:
-    """An OptionError when the names a pattern (one frame or shard number) gives, and
-    ``beside`` bytes more, are over NAME_MAX: else the system refuses them mid-run."""
-    longest = len(os.fsencode(name % 0)) + beside
+def check_pattern_name(text: str, name: str) -> None:
+    """An OptionError when the names a pattern (one frame or shard number) gives are over
+    NAME_MAX bytes: else the system refuses them mid-run."""
+    longest = len(os.fsencode(name % 0))
     if longest > NAME_MAX:
         raise OptionError("out", f"{text[:60]!r}...: its file names would be {longest} "
                           f"bytes long, over the {NAME_MAX} a file name may have"
@@ -86,7 +84,7 @@ def stored_kind(text: str, check_output_folder) -> tuple[Path, str] | None:
         return Path("frames"), FRAMES
     if suffix == ".png" and len(FRAME_NUMBER.findall(name)) == 1 and \
             "%" not in FRAME_NUMBER.sub("", name):
-        check_pattern_name(text, name, LONGEST_BESIDE)
+        check_pattern_name(text, name)
         return Path(name), FRAMES
     raise OptionError("out", f"{text!r}: a URL OUT is a .gif, .mp4 or .webm object, a "
                       "folder (ending with /), a pattern such as walk_%03d.png, or shards "

@@ -103,6 +103,13 @@ def frames_target(out: str | os.PathLike, options: RenderOptions, crf: int | Non
         kind = GIF if suffix == ".gif" else VIDEO if suffix in FILE_SUFFIXES else FRAMES
     check_settings(path, kind, options, crf)
     dataset = check_dataset(path, kind, options, annotations, coco)
+    if kind == FRAMES and dataset is not None and "%" in path.name and \
+            path.suffix.lower() == ".png":
+        from ..output.sequence import companion
+        from .stored import check_pattern_name
+
+        for suffix in dataset.companions:       # frame_%04d_flow_backward.png, ...
+            check_pattern_name(text, companion(path.name, suffix))
     return with_store(Target(kind, path, options.fps, crf, dataset), text, storage_options,
                       shard_size, Dataset)
 
@@ -122,9 +129,9 @@ def animation_path(out: str) -> Path:
     if path.suffix.lower() == ".png":
         name = path.name
         if len(FRAME_NUMBER.findall(name)) == 1 and "%" not in FRAME_NUMBER.sub("", name):
-            from .stored import LONGEST_BESIDE, check_pattern_name
+            from .stored import check_pattern_name
 
-            check_pattern_name(out, name, LONGEST_BESIDE)
+            check_pattern_name(out, name)
             return path
         raise OptionError("out", f"{out!r}: PNG frames need a folder or a pattern with one "
                           "frame number such as walk_%03d.png")
