@@ -48,6 +48,20 @@ def is_shards(text) -> bool:
     return isinstance(text, str) and SHARD_PATTERN.search(text) is not None
 
 
+NAME_MAX = 255          # bytes in one file name (Linux, macOS); a staging folder is local
+
+
+def check_pattern_name(text: str, name: str) -> None:
+    """An OptionError when the names a pattern (one frame or shard number) gives are over
+    NAME_MAX bytes: else the system refuses them mid-run."""
+    longest = len(os.fsencode(name % 0))
+    if longest > NAME_MAX:
+        raise OptionError("out", f"{text[:60]!r}...: its file names would be {longest} "
+                          f"bytes long, over the {NAME_MAX} a file name may have"
+                          if len(text) > 60 else f"{text!r}: its file names would be "
+                          f"{longest} bytes long, over the {NAME_MAX} a file name may have")
+
+
 def stored_kind(text: str, check_output_folder) -> tuple[Path, str] | None:
     """(the name the checks see, the kind) for a URL or shard-pattern OUT; None for an
     OUT written in place. ``check_output_folder``: .targets' check of a local one."""
@@ -58,6 +72,7 @@ def stored_kind(text: str, check_output_folder) -> tuple[Path, str] | None:
         if len(FRAME_NUMBER.findall(name)) != 1 or "%" in FRAME_NUMBER.sub("", name):
             raise OptionError("out", f"{text!r}: a shard pattern has one number, such as "
                               "shard-%06d.tar")
+        check_pattern_name(text, name)
         return Path(name), FRAMES
     if not is_url(text):
         return None
@@ -69,6 +84,7 @@ def stored_kind(text: str, check_output_folder) -> tuple[Path, str] | None:
         return Path("frames"), FRAMES
     if suffix == ".png" and len(FRAME_NUMBER.findall(name)) == 1 and \
             "%" not in FRAME_NUMBER.sub("", name):
+        check_pattern_name(text, name)
         return Path(name), FRAMES
     raise OptionError("out", f"{text!r}: a URL OUT is a .gif, .mp4 or .webm object, a "
                       "folder (ending with /), a pattern such as walk_%03d.png, or shards "
@@ -95,6 +111,8 @@ def with_store(target, out: str, storage_options=(), shard_size: int | None = No
     if not urls and not shards:
         return target
     options = tuple(storage_options or ())
+    if shards:
+        check_not_the_index(out, annotations=annotations, coco=coco)
     for name, url in urls:
         check_url(name, url, options)
     if shards and dataset is None:
@@ -106,12 +124,34 @@ def with_store(target, out: str, storage_options=(), shard_size: int | None = No
     return replace(target, stored=stored)
 
 
+def check_not_the_index(out: str, **files) -> None:
+    """An OptionError when the annotations or the COCO file is where the shards' index
+    goes (else written over it, or it over them, and the run said nothing)."""
+    from ..output.shards import index_name
+
+    folder, name = _split(out)
+    index = _join(folder, index_name(name))
+    for option, given in files.items():
+        if given is None:
+            continue
+        given = os.fspath(given)
+        same = given == index if is_url(given) or is_url(index) else \
+            os.path.realpath(given) == os.path.realpath(index)
+        if same:
+            raise OptionError(option, f"{given!r} is where the shards' index goes "
+                              f"({index_name(name)}); give it another name")
+
+
 def check_url(name: str, url: str, options) -> None:
     """The store of ``url`` takes an object now (a marker written and deleted), or an
     OptionError naming ``url``."""
     from ..errors import SkinrenderError
     from ..output.stores import checked_store
 
+    scheme, _, rest = url.partition("://")
+    if not rest.strip("/"):     # stripped of its slashes it would be a local path, 's3:'
+        raise OptionError(name, f"{url}: names no bucket or folder (such as "
+                          f"{scheme}://bucket/prefix/)")
     folder = url.rstrip("/") if url.endswith("/") or name == "out" and \
         not os.path.splitext(url.rpartition("/")[2])[1] else parent_url(url)[0]
     try:
