@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SkinrenderError
+from ..errors import FormatError, SkinrenderError
 from .cast import Character
 from .spec import CharacterSpec, SceneSpec, SetSpec
 
@@ -66,16 +66,44 @@ class Loader:
 
 def resolve_characters(spec: SceneSpec, loader: Loader) -> ResolvedScene:
     """Load what ``spec`` names and resolve each character's clip (its motion
-    retargeted onto its model); a crowd must be drawn first (:func:`.crowds.resolve`)."""
-    characters = tuple(_character(c, loader) for c in spec.characters)
+    retargeted onto its model); a crowd must be drawn first (:func:`.crowds.resolve`).
+    A character whose model, motion or clip cannot be had is a SceneFileError at its
+    entry (the field the option names: model, motion, clip, body, ...)."""
+    characters = tuple(_located(spec, k, c, loader) for k, c in enumerate(spec.characters))
     set_character = None if spec.set is None else _set(spec.set)
     return ResolvedScene(characters, set_character, spec.camera, spec.duration, spec.fps,
                          spec, tuple(loader.loaded))
 
 
-def _character(spec: CharacterSpec, loader: Loader) -> Character:
-    model = loader.model(spec.model, body=spec.body, rig=spec.rig, seed=spec.seed,
-                         betas=None if spec.betas is None else list(spec.betas))
+def _located(scene: SceneSpec, k: int, spec: CharacterSpec, loader: Loader) -> Character:
+    """Character ``k``, or its problem as the scene file's, at the field at fault."""
+    from .spec import SceneFileError
+
+    stage = "model"
+    try:
+        model = _model(spec, loader)
+        stage = "motion" if spec.motion is not None else "clip"
+        return _character(spec, loader, model)
+    except (SceneFileError, FormatError):     # a model file's own error names its place
+        raise
+    except SkinrenderError as e:
+        if scene.source is None:
+            raise
+        names = getattr(e, "names", ())
+        field = names[0] if names else stage
+        problem = getattr(e, "problem", None) or str(e)
+        if len(names) > 1:
+            problem = f"{' and '.join(names)}: {problem}"
+        raise SceneFileError(scene.source, f"/characters/{k}/{field}", problem) from None
+
+
+def _model(spec: CharacterSpec, loader: Loader):
+    return loader.model(spec.model, body=spec.body, rig=spec.rig, seed=spec.seed,
+                        betas=None if spec.betas is None else list(spec.betas))
+
+
+def _character(spec: CharacterSpec, loader: Loader, model=None) -> Character:
+    model = _model(spec, loader) if model is None else model
     if spec.motion is not None:       # retargeted once per model and motion
         key = (id(model), spec.motion, spec.motion_clip, spec.map, spec.foot_lock)
         if key not in loader.motions:
@@ -131,7 +159,20 @@ def scene_timeline(scene: ResolvedScene, fps=None, frames: int | None = None):
     if duration <= 0:
         return Timeline(frames or 1, 1.0 / rate, 0.0, rate)
     if frames is None:
-        return Timeline(max(1, round(duration * rate)), 1.0 / rate, duration, rate)
+        from ..animation.timeline import MAX_PLAY_FRAMES
+
+        count = max(1, round(duration * rate))
+        if count > MAX_PLAY_FRAMES:
+            problem = (f"the scene lasts {duration:g} s: {count} frames at {rate:g} fps, "
+                       f"more than the {MAX_PLAY_FRAMES} a render plays; give the frames to "
+                       "spread over it (--frames N) or a lower --fps")
+            source = scene.spec.source if scene.spec is not None else None
+            if scene.duration is not None and source is not None:
+                from .spec import SceneFileError
+
+                raise SceneFileError(source, "/duration", problem)
+            raise SkinrenderError(problem)
+        return Timeline(count, 1.0 / rate, duration, rate)
     return Timeline(frames, duration / frames, duration, rate)
 
 

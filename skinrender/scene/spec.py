@@ -142,9 +142,10 @@ class _Checker:
         return value
 
     def number(self, value, pointer: str, low=None, high=None, above=None) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(pointer, f"must be a number, not {_type(value)}")
+        if not math.isfinite(value):        # JSON's 1e309 reads as infinity
+            self.fail(pointer, f"must be a finite number, not {value}")
         if above is not None and not value > above:
             self.fail(pointer, f"must be above {above:g}, not {value:g}")
         if (low is not None and value < low) or (high is not None and value > high):
