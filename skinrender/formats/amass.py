@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import FormatError
 from ..files import read_bytes
 from ._text import MAX_COORDINATE
-from .smpl_files import npz_array, npz_keys
+from .smpl_files import bounded_float64, npz_array, npz_keys
 
 SMPLH_WIDTH = 156
 MAX_FRAME_SECONDS = 86400.0       # a frame's longest time, as a BVH's Frame Time
@@ -124,15 +124,7 @@ def _numbers(path, key: str, array: np.ndarray, shape: tuple) -> np.ndarray:
         raise FormatError(path, f"shape {got}, expected {wanted}", field=key)
     if np.iscomplexobj(array):
         raise FormatError(path, f"{array.dtype} values: complex, not real numbers", field=key)
-    with np.errstate(over="ignore"):   # a long double beyond float64: inf, refused below
-        array = array.astype(np.float64)
-    if not np.isfinite(array).all():
-        raise FormatError(path, "holds a value that is not finite", field=key)
-    beyond = np.abs(array) > MAX_COORDINATE
-    if beyond.any():
-        raise FormatError(path, f"{array[beyond][0]:g} is beyond the limit of "
-                          f"{MAX_COORDINATE:g} in magnitude", field=key)
-    return array
+    return bounded_float64(path, key, array)
 
 
 def _pose_part(path, key: str, array: np.ndarray, width: int, frames: int | None) -> np.ndarray:

@@ -330,3 +330,20 @@ def sparse_to_dense(path, key: str, state) -> np.ndarray:
     dense = np.zeros((outer, inner))
     np.add.at(dense, (np.repeat(np.arange(outer), np.diff(indptr)), indices), data)
     return dense.T.copy() if form == "csc" else dense
+
+
+def bounded_float64(path, key: str, array: np.ndarray) -> np.ndarray:
+    """``array`` as float64, or a FormatError at ``key``: a value that is not finite, or
+    one beyond MAX_COORDINATE in magnitude (what a BVH's or a model folder's numbers are
+    held to)."""
+    from ._text import MAX_COORDINATE
+
+    with np.errstate(over="ignore"):   # a long double beyond float64: inf, refused below
+        array = array.astype(np.float64)
+    if not np.isfinite(array).all():
+        raise FormatError(path, "holds a value that is not finite", field=key)
+    beyond = np.abs(array) > MAX_COORDINATE
+    if beyond.any():
+        raise FormatError(path, f"{array[beyond][0]:g} is beyond the limit of "
+                          f"{MAX_COORDINATE:g} in magnitude", field=key)
+    return array

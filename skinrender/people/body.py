@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import FormatError, SkinrenderError
 from ..formats._text import MAX_COORDINATE
 from ..formats.folder import NEGATIVE_WEIGHT_TOLERANCE, WEIGHT_SUM_TOLERANCE, inside
-from ..formats.smpl_files import read_body_file
+from ..formats.smpl_files import bounded_float64, read_body_file
 from .smpl import blend_shapes
 
 FAMILIES = {24: "smpl", 52: "smplh", 55: "smplx"}        # joints -> family
@@ -176,15 +176,7 @@ def _check(path, key: str, array: np.ndarray, shape: tuple, what: str) -> np.nda
                 raise FormatError(path, "indices that are not whole numbers (within "
                                   "int64's range)", field=key)
         return array.astype(np.int64)
-    with np.errstate(over="ignore"):   # a long double beyond float64: inf, refused below
-        array = array.astype(np.float64)
-    if not np.isfinite(array).all():
-        raise FormatError(path, "holds a value that is not finite", field=key)
-    beyond = np.abs(array) > MAX_COORDINATE
-    if beyond.any():
-        raise FormatError(path, f"{array[beyond][0]:g} is beyond the limit of "
-                          f"{MAX_COORDINATE:g} in magnitude", field=key)
-    return array
+    return bounded_float64(path, key, array)
 
 
 def _check_weights(path, weights: np.ndarray) -> np.ndarray:
