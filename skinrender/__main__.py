@@ -12,15 +12,15 @@ def run() -> None:
     try:
         with stopping.deferred():      # held for the command, which checks it first
             from .cli import main
-    except KeyboardInterrupt:          # a second signal
+        main(prog_name="skinrender")
+    except KeyboardInterrupt:
+        # A second signal during the imports, or one that landed in skinrender's code
+        # outside the command (the group's own lines around it): nothing is in place yet.
         sys.stderr.write("skinrender: interrupted, no output written\n")
         stopping.hold_for_exit()
         sys.exit(130)
-    try:
-        main(prog_name="skinrender")
     finally:
         stopping.hold_for_exit()
-
 
 if __name__ == "__main__":
     run()

@@ -176,3 +176,39 @@ def test_build_assets_stopped_after_a_file_keeps_it_and_says_so(tmp_path):
     assert proc.stderr.strip() == \
         "skinrender: interrupted; the files written before the stop are kept"
     assert names(tmp_path / "capsule") == ["mesh.obj"]
+
+
+def test_a_stop_that_lands_in_the_groups_own_lines_ends_with_130(monkeypatch, capsys):
+    """A signal raises KeyboardInterrupt when it lands in skinrender's code, also in the
+    few lines of the group's main outside its command's handling (seen in CI as a
+    traceback); it ends the command like any other stop."""
+    from skinrender.cli.main import Main, main
+
+    def landed(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Main, "_run", landed)
+    with pytest.raises(SystemExit) as exit_:
+        main.main(["info", "--model", "capsule"], prog_name="skinrender")
+    assert exit_.value.code == 130
+    assert capsys.readouterr().err == "skinrender: interrupted, no output written\n"
+
+
+def test_a_stop_that_lands_in_the_entry_points_lines_ends_with_130(tmp_path):
+    """The same for ``python -m skinrender``'s own lines, past the command: a signal there
+    is no traceback."""
+    script = tmp_path / "entry.py"
+    script.write_text(
+        "import sys\n"
+        "import skinrender.cli\n"
+        "m = sys.modules['skinrender.cli.main']\n"
+        "def landed(self, *args, **kwargs):\n"
+        "    raise KeyboardInterrupt\n"
+        "m.Main.main = landed\n"
+        "from skinrender.__main__ import run\n"
+        "sys.argv = ['skinrender', 'info', '--model', 'capsule']\n"
+        "run()\n")
+    proc = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr == "skinrender: interrupted, no output written\n"

@@ -49,7 +49,10 @@ class Main(click.Group):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, False, **extra)
         with stopping.armed():
-            code = self._run(args, prog_name, complete_var, **extra)
+            try:
+                code = self._run(args, prog_name, complete_var, **extra)
+            except KeyboardInterrupt:    # landed in these lines, outside invoke's handling
+                code = interrupted()
             stopping.settle()
         sys.exit(code)
 
