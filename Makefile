@@ -17,8 +17,10 @@ demo: setup
 	$(PY) -m skinrender walk --frames 60 --floor --ssaa 2 out/walk.gif
 	@echo "wrote out/walk.gif"
 
+# On every core (pytest-xdist): the suite waits on subprocesses, clusters and servers as
+# much as it computes, and on 2 cores takes about two thirds of the time of one process.
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
 
 # Strict: a broken link or anchor, a missing page or an API object the reference cannot
 # find fails the build (not --quiet, which would hide the warnings from --strict too).
