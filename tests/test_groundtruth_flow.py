@@ -189,3 +189,65 @@ def test_asking_for_flow_leaves_the_images_as_they_are(rendered_fish):
     for a, b in zip(with_flow, without):
         assert np.array_equal(a.image, b.image)
         assert b.flow_forward is None
+
+
+def whole_frame(monkeypatch):
+    """The surface pass cleared and read over the whole picture, as before its box."""
+    import skinrender.rendering.surface_pass as surface_pass
+
+    monkeypatch.setattr(surface_pass, "screen_box", lambda positions, clip, size: (0, 0, *size))
+
+
+def surface_outputs(run, k: int, camera=None) -> dict:
+    here = run.frame(k)
+    if camera is not None:
+        run.renderer.set_camera(camera)
+        run.renderer.render(here.posed)
+        here.camera = camera
+    neighbours_ = [(run.window.posed(j), here.camera) for j in (k - 1, k + 1)]
+    return run.renderer.surface(here.posed, *neighbours_, normals=True, triangles=True)
+
+
+@pytest.mark.parametrize("placement", ["framed", "cut by the edges"])
+def test_the_surface_pass_read_in_its_box_is_the_whole_pictures(fish, monkeypatch,
+                                                                 placement):
+    """Only the box the parts can cover is read back; every output, everywhere in the
+    picture, is what a readback of the whole picture gives, also where the frame cuts
+    the model (a point behind the camera reads the whole picture: the next test)."""
+    camera = None
+    if placement != "framed":
+        camera = fish.window.camera(fish.cameras[0], 3).copy()
+        centre = np.concatenate([p.vertices for p in fish.window.posed(3)]).mean(axis=0)
+        eye = camera[:3, 3]
+        camera[:3, 3] = centre + (eye - centre) * 0.25
+    boxed = surface_outputs(fish, 3, camera)
+    if placement == "cut by the edges":       # the model does cross the picture's edges
+        covered = boxed["triangles"] > 0
+        assert covered[:, 0].any() or covered[0].any() or covered[-1].any()
+    with monkeypatch.context() as m:
+        whole_frame(m)
+        whole = surface_outputs(fish, 3, camera)
+    assert boxed.keys() == whole.keys() == {"forward", "backward", "normals", "triangles"}
+    assert boxed["triangles"].any()
+    for name in whole:
+        np.testing.assert_array_equal(boxed[name], whole[name], err_msg=name)
+
+
+def test_a_box_holds_every_projected_vertex_and_nothing_off_screen():
+    from skinrender.rendering.surface_pass import MARGIN, screen_box
+
+    rng = np.random.default_rng(7)
+    clip = np.array([[1.5, 0, 0, 0], [0, 2.0, 0, 0], [0, 0, -1.0, -0.2], [0, 0, -1.0, 0]])
+    points = rng.uniform([-0.5, -0.4, -3.0], [0.5, 0.4, -2.0], size=(200, 3))
+    x0, y0, x1, y1 = screen_box([points[:50], points[50:]], clip, (320, 240))
+    w = -points[:, 2]
+    x = (points[:, 0] * 1.5 / w + 1) * 160
+    y = (points[:, 1] * 2.0 / w + 1) * 120
+    assert x0 <= x.min() - MARGIN + 1 and x.max() + MARGIN - 1 <= x1
+    assert y0 <= y.min() - MARGIN + 1 and y.max() + MARGIN - 1 <= y1
+    assert x1 - x0 <= x.max() - x.min() + 2 * MARGIN + 2
+    assert screen_box([points + (100.0, 0, 0)], clip, (320, 240)) is None     # off to the side
+    behind = points.copy()
+    behind[0, 2] = 1.0
+    assert screen_box([behind], clip, (320, 240)) == (0, 0, 320, 240)
+    assert screen_box([np.empty((0, 3))], clip, (320, 240)) is None

@@ -16,7 +16,9 @@ A point behind a neighbour's camera has no pixel: NaN.
 
 The picture is drawn upside down (the projection's y negated, the front faces' winding
 with it), so that the rows read back come top row first, as the outputs keep them: the
-arrays read are the outputs, without a copy.
+arrays read are the outputs, without a copy. Only the box of pixels that the parts can
+cover (:func:`screen_box`) is cleared and read back, into arrays of zeros: on a CPU
+rasterizer the readback of a frame's float attachments costs more than drawing them.
 """
 
 from __future__ import annotations
@@ -76,6 +78,48 @@ FORMATS = {"forward": ("GL_RG32F", "GL_RG", "GL_FLOAT", np.float32, 2),
            "triangles": ("GL_R32UI", "GL_RED_INTEGER", "GL_UNSIGNED_INT", np.uint32, 1)}
 ROW_FLOATS = 9      # previous (3), following (3), normal (3)
 UPSIDE_DOWN = np.diag([1.0, -1.0, 1.0, 1.0])
+MARGIN = 2      # pixels around the vertices' projections: more than the rasterizer's snap
+
+
+def screen_box(positions, clip_from_draw: np.ndarray, size: tuple[int, int]):
+    """The pixels that triangles over ``positions`` (a list of (V, 3) draw-coordinate
+    points) can cover when drawn through (4, 4) ``clip_from_draw`` into a (width,
+    height) picture: (x0, y0, x1, y1) in window pixels, x0 <= x < x1, y0 <= y < y1, with
+    :data:`MARGIN` to spare; the whole picture when a point is at or behind the camera's
+    plane (its triangles' projections are not within the points'); None when the points
+    project outside the picture.
+
+    A triangle in front of the camera covers only pixels inside its corners'
+    projections (clipping by the near and far planes only cuts it down)."""
+    width, height = size
+    points = [np.asarray(p, dtype=np.float64) for p in positions if len(p)]
+    if not points:
+        return None
+    points = np.concatenate(points)
+    clip = points @ clip_from_draw[[0, 1, 3], :3].T + clip_from_draw[[0, 1, 3], 3]
+    w = clip[:, 2]
+    if not np.all(w > 0) or not np.all(np.isfinite(clip)):
+        return 0, 0, width, height
+    x = (clip[:, 0] / w + 1.0) * (0.5 * width)
+    y = (clip[:, 1] / w + 1.0) * (0.5 * height)
+    x0 = max(0, int(np.floor(x.min())) - MARGIN)
+    x1 = min(width, int(np.ceil(x.max())) + MARGIN)
+    y0 = max(0, int(np.floor(y.min())) - MARGIN)
+    y1 = min(height, int(np.ceil(y.max())) + MARGIN)
+    if x1 <= x0 or y1 <= y0:
+        return None
+    return x0, y0, x1, y1
+
+
+def zero_outside(array: np.ndarray, box) -> np.ndarray:
+    """``array`` (H, W, ...) with 0 outside the box (x0, y0, x1, y1), which the readback
+    fills: each pixel is written once (zeroing the whole first costs a frame's worth)."""
+    x0, y0, x1, y1 = box
+    array[:y0] = 0
+    array[y1:] = 0
+    array[y0:y1, :x0] = 0
+    array[y0:y1, x1:] = 0
+    return array
 
 
 class SurfacePass:
@@ -137,28 +181,54 @@ class SurfacePass:
         self._vaos[index] = (vao, buffer)
         return vao, buffer
 
-    def draw(self, parts, clip_from_draw: np.ndarray, intrinsics) -> dict[str, np.ndarray]:
+    def draw(self, parts, clip_from_draw: np.ndarray, intrinsics,
+             positions=None) -> dict[str, np.ndarray]:
         """Draw the parts and read each output.
 
         parts: per part, (pyrender primitive, its vertex row's bytes, (n, 9) float32 rows
         of this pass's attributes (one per GL vertex), cull, first triangle); the
         projection times the view matrix, (4, 4); intrinsics: (fx, fy, cx, cy) of the
-        output. Returns output name -> (H, W, C) (or (H, W)) arrays, top row first:
-        forward and backward (H, W, 2) float32, normals (H, W, 3) float32, triangles
-        (H, W) uint32 (0: no surface, else 1 + the triangle's index); 0 where no surface.
+        output; positions: per part, the (n, 3) draw-coordinate positions its primitive
+        holds (they bound the pixels cleared and read, :func:`screen_box`; None: all).
+        Returns output name -> (H, W, C) (or (H, W)) arrays, top row first: forward and
+        backward (H, W, 2) float32, normals (H, W, 3) float32, triangles (H, W) uint32
+        (0: no surface, else 1 + the triangle's index); 0 where no surface.
         """
         gl = self.gl
-        begin_model_pass(gl, self.framebuffer, (self.width, self.height))
+        clip = UPSIDE_DOWN @ clip_from_draw
+        size = (self.width, self.height)
+        box = (0, 0, *size) if positions is None else screen_box(positions, clip, size)
+        if box is None:                      # nothing in the picture
+            return {name: self._array(name, np.zeros) for name in self.outputs}
+        out = {name: zero_outside(self._array(name, np.empty), box) for name in self.outputs}
+        x0, y0, x1, y1 = box
+        begin_model_pass(gl, self.framebuffer, size)
+        gl.glEnable(gl.GL_SCISSOR_TEST)
+        gl.glScissor(x0, y0, x1 - x0, y1 - y0)
+        try:
+            self._clear()
+            self._draw_parts(parts, clip, intrinsics)
+        finally:
+            gl.glDisable(gl.GL_SCISSOR_TEST)
+        for name in self.outputs:
+            self._read(name, out[name], box)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
+        return out
+
+    def _clear(self) -> None:
+        gl = self.gl
         for name in self.outputs:
             slot = OUTPUTS.index(name)
             if name == "triangles":
                 gl.glClearBufferuiv(gl.GL_COLOR, slot, np.zeros(4, dtype=np.uint32))
             else:
                 gl.glClearBufferfv(gl.GL_COLOR, slot, np.zeros(4, dtype=np.float32))
+
+    def _draw_parts(self, parts, clip: np.ndarray, intrinsics) -> None:
+        gl = self.gl
         gl.glUseProgram(self.program)
         gl.glUniformMatrix4fv(self.uniforms["clip_from_draw"], 1, gl.GL_TRUE,
-                              np.ascontiguousarray(UPSIDE_DOWN @ clip_from_draw,
-                                                   dtype=np.float32))
+                              np.ascontiguousarray(clip, dtype=np.float32))
         gl.glUniform4f(self.uniforms["intrinsics"], *(float(v) for v in intrinsics))
         gl.glFrontFace(gl.GL_CW)            # upside down, the front faces wind the other way
         try:
@@ -180,21 +250,30 @@ class SurfacePass:
         finally:
             gl.glFrontFace(gl.GL_CCW)
             gl.glUseProgram(0)
-        out = {name: self._read(name) for name in self.outputs}
-        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
-        return out
 
-    def _read(self, name: str) -> np.ndarray:
+    def _array(self, name: str, make) -> np.ndarray:
+        _, _, _, dtype, channels = FORMATS[name]
+        return make((self.height, self.width) + ((channels,) if channels > 1 else ()),
+                    dtype=dtype)
+
+    def _read(self, name: str, array: np.ndarray, box) -> None:
+        """Read the box (x0, y0, x1, y1) of output ``name`` into the same pixels of
+        ``array`` (rows of the full width: GL_PACK_ROW_LENGTH)."""
+        from OpenGL.raw.GL.VERSION.GL_1_0 import glReadPixels
+
         gl = self.gl
-        _, layout, kind, dtype, channels = FORMATS[name]
-        shape = (self.height, self.width) + ((channels,) if channels > 1 else ())
-        array = np.empty(shape, dtype=dtype)
+        _, layout, kind, _, _ = FORMATS[name]
+        x0, y0, x1, y1 = box
         gl.glBindFramebuffer(gl.GL_READ_FRAMEBUFFER, self.framebuffer)
         gl.glReadBuffer(gl.GL_COLOR_ATTACHMENT0 + OUTPUTS.index(name))
         gl.glPixelStorei(gl.GL_PACK_ALIGNMENT, 4)
-        gl.glReadPixels(0, 0, self.width, self.height, getattr(gl, layout), getattr(gl, kind),
-                        array)
-        return array
+        gl.glPixelStorei(gl.GL_PACK_ROW_LENGTH, self.width)
+        try:
+            address = array.ctypes.data + y0 * array.strides[0] + x0 * array.strides[1]
+            glReadPixels(x0, y0, x1 - x0, y1 - y0, getattr(gl, layout), getattr(gl, kind),
+                         ctypes.c_void_p(address))
+        finally:
+            gl.glPixelStorei(gl.GL_PACK_ROW_LENGTH, 0)
 
     def delete(self) -> None:
         gl = self.gl
