@@ -60,6 +60,18 @@ def begin_model_pass(gl, framebuffer: int, size: tuple[int, int]) -> None:
     gl.glClear(gl.GL_DEPTH_BUFFER_BIT)
 
 
+def draw_spans(gl, primitive, spans=None) -> None:
+    """Draw the bound ``primitive``'s triangles: all, or the (first triangle, triangles)
+    ``spans`` of its index buffer."""
+    if spans is None:
+        gl.glDrawElements(gl.GL_TRIANGLES, primitive.indices.size, gl.GL_UNSIGNED_INT,
+                          ctypes.c_void_p(0))
+        return
+    for first, count in spans:
+        gl.glDrawElements(gl.GL_TRIANGLES, 3 * int(count), gl.GL_UNSIGNED_INT,
+                          ctypes.c_void_p(12 * int(first)))
+
+
 def compile_program(gl, vertex_shader: str, fragment_shader: str, what: str) -> int:
     """A linked program of the two shader sources, in the current context; ``what`` names
     it in the error that a driver's refusal raises."""
@@ -103,28 +115,28 @@ class DepthPass:
         if status != gl.GL_FRAMEBUFFER_COMPLETE:
             raise RuntimeError(f"the depth framebuffer is incomplete (status {status:#x})")
 
-    def draw(self, primitives, culls, clip_from_draw: np.ndarray, back: bool) -> np.ndarray:
+    def draw(self, draws, clip_from_draw: np.ndarray, back: bool) -> np.ndarray:
         """Draw pyrender primitives (already in the context) and read the depth buffer.
 
-        culls: per primitive, whether the colour pass culls its back faces (the front pass
-        follows it; the back pass culls every front face); clip_from_draw: (4, 4) the
-        projection times the view matrix. Returns (H, W) float32 buffer values, top row
-        first.
+        draws: per primitive, (primitive, cull, spans): cull, whether the colour pass
+        culls its back faces (the front pass follows it; the back pass culls every front
+        face); spans, the (first triangle, triangles) ranges of it to draw, or None for
+        all. clip_from_draw: (4, 4) the projection times the view matrix. Returns (H, W)
+        float32 buffer values, top row first.
         """
         gl = self.gl
         begin_model_pass(gl, self.framebuffer, (self.width, self.height))
         gl.glUseProgram(self.program)
         gl.glUniformMatrix4fv(self.matrix, 1, gl.GL_TRUE,
                               np.ascontiguousarray(clip_from_draw, dtype=np.float32))
-        for primitive, cull in zip(primitives, culls):
+        for primitive, cull, spans in draws:
             if back or cull:
                 gl.glEnable(gl.GL_CULL_FACE)
                 gl.glCullFace(gl.GL_FRONT if back else gl.GL_BACK)
             else:
                 gl.glDisable(gl.GL_CULL_FACE)
             primitive._bind()
-            gl.glDrawElements(gl.GL_TRIANGLES, primitive.indices.size, gl.GL_UNSIGNED_INT,
-                              ctypes.c_void_p(0))
+            draw_spans(gl, primitive, spans)
             primitive._unbind()
         gl.glUseProgram(0)
         gl.glCullFace(gl.GL_BACK)

@@ -167,27 +167,70 @@ def pyrender_material(pyrender, material: Material, cull: bool,
         roughnessFactor=material.roughness, alphaMode=mode, doubleSided=not cull)
 
 
-class PartBuffer:
-    """One part's primitive and its per-frame vertex data (see the module docstring)."""
+def group_key(part: DrawPart):
+    """What parts drawn as one must share (:func:`draw_groups`), or None for a part drawn
+    alone: an opaque material (the same one), culling, flat shading, and which vertex
+    attributes the primitive has. Transparent parts are drawn alone, in the draw order
+    that their blending depends on."""
+    material = part.material
+    if material.alpha_mode != "OPAQUE":
+        return None
+    textured = part.texcoords is not None and material.texture is not None
+    return id(material), part.flat, part.cull, textured, part.colors is not None
 
-    def __init__(self, pyrender, part: DrawPart, vertex_count: int,
-                 textures: Textures | None = None):
-        self.part = part
-        faces = np.asarray(part.faces, dtype=np.int64)
-        corners = faces.reshape(-1) if part.flat else None
-        count = len(corners) if part.flat else vertex_count
-        columns = [np.zeros((count, 3)), np.zeros((count, 3))]
-        uv = colors = None
-        if part.texcoords is not None and part.material.texture is not None:
-            uv = part.texcoords[corners] if part.flat else part.texcoords
-            columns.append(uv)
-        if part.colors is not None:
-            colors = part.colors[corners] if part.flat else part.colors
-            columns.append(colors)
-        self.data = np.ascontiguousarray(np.hstack(columns), dtype=np.float32)
-        self.corners = corners
-        self.indices = np.arange(count).reshape(-1, 3) if part.flat else faces
-        material = pyrender_material(pyrender, part.material, part.cull, textures)
+
+def draw_groups(parts: list[DrawPart]) -> list[list[int]]:
+    """The parts' indices grouped into what is drawn as one, each group in the draw
+    order, the groups in the order of their first part: a scene's characters of one
+    model (or any parts of one material) make one draw per material, not per part."""
+    groups: dict = {}
+    alone = 0
+    for index, part in enumerate(parts):
+        key = group_key(part)
+        if key is None:
+            key, alone = ("alone", alone), alone + 1
+        groups.setdefault(key, []).append(index)
+    return list(groups.values())
+
+
+class PartBuffer:
+    """One primitive that draws a group of parts (:func:`draw_groups`, often one part):
+    their vertex rows in turn and their triangles in turn, so that each part's triangles
+    are a contiguous range of the index buffer (``spans``) that a pass can draw alone;
+    and the per-frame vertex data (see the module docstring)."""
+
+    def __init__(self, pyrender, parts, vertex_counts, textures: Textures | None = None):
+        parts = [parts] if isinstance(parts, DrawPart) else list(parts)
+        vertex_counts = [vertex_counts] if np.isscalar(vertex_counts) else list(vertex_counts)
+        self.parts = parts
+        self.part = parts[0]
+        blocks, self._faces, self.rows, self.corners = [], [], [], []
+        textured = self.part.texcoords is not None and self.part.material.texture is not None
+        offset = 0
+        for part, vertex_count in zip(parts, vertex_counts):
+            faces = np.asarray(part.faces, dtype=np.int64)
+            corners = faces.reshape(-1) if part.flat else None
+            count = len(corners) if part.flat else vertex_count
+            columns = [np.zeros((count, 3)), np.zeros((count, 3))]
+            if textured:
+                columns.append(part.texcoords[corners] if part.flat else part.texcoords)
+            if part.colors is not None:
+                columns.append(part.colors[corners] if part.flat else part.colors)
+            blocks.append(np.hstack(columns))
+            self._faces.append((np.arange(count).reshape(-1, 3) if part.flat else faces)
+                               + offset)
+            self.rows.append(slice(offset, offset + count))
+            self.corners.append(corners)
+            offset += count
+        self.data = np.ascontiguousarray(np.vstack(blocks), dtype=np.float32)
+        counts = [len(f) for f in self._faces]
+        # Each part's (first triangle, triangles) in the index buffer.
+        self.spans = list(zip(np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(int),
+                              counts))
+        self.indices = np.concatenate(self._faces)
+        uv = self.data[:, 6:8] if textured else None
+        colors = self.data[:, 8 if textured else 6:] if self.part.colors is not None else None
+        material = pyrender_material(pyrender, self.part.material, self.part.cull, textures)
         self.primitive = pyrender.Primitive(positions=self.data[:, :3], normals=self.data[:, 3:6],
                                             texcoord_0=uv, color_0=colors,
                                             indices=self.indices, material=material)
@@ -195,23 +238,32 @@ class PartBuffer:
         # A mirrored frame draws the same corners in the other order (the triangles wind
         # the other way, glTF's rule), by its index buffer: the vertex rows, and with them
         # a flat part's per-corner texture coordinates and colours, stay as they are.
-        self.mirrored = self._indices_mirrored = False
+        self.mirrored = self._indices_mirrored = (False,) * len(parts)
 
     def fill(self, posed, local) -> None:
-        """Write one frame: ``posed`` has vertices (V, 3) and normals (V, 3), or faces and
-        face_normals (F, 3) for a flat part; ``local(points, out=)`` writes world points
-        in draw coordinates (DrawFrame.local)."""
-        if self.part.flat:
-            local(posed.vertices[self.corners], out=self.data[:, :3])
-            self.data[:, 3:6] = np.repeat(posed.face_normals, 3, axis=0)
-        else:
-            local(posed.vertices, out=self.data[:, :3])
-            self.data[:, 3:6] = posed.normals
-        self.mirrored = posed.mirrored
+        """Write one frame: ``posed``, one PosedPart per part of the group (or one for a
+        group of one), has vertices (V, 3) and normals (V, 3), or faces and face_normals
+        (F, 3) for a flat part; ``local(points, out=)`` writes world points in draw
+        coordinates (DrawFrame.local)."""
+        posed = [posed] if len(self.parts) == 1 and not isinstance(posed, list) else posed
+        for part, rows, corners, now in zip(self.parts, self.rows, self.corners, posed):
+            if part.flat:
+                local(now.vertices[corners], out=self.data[rows, :3])
+                self.data[rows, 3:6] = np.repeat(now.face_normals, 3, axis=0)
+            else:
+                local(now.vertices, out=self.data[rows, :3])
+                self.data[rows, 3:6] = now.normals
+        self.mirrored = tuple(bool(now.mirrored) for now in posed)
+
+    def _current_indices(self) -> np.ndarray:
+        if not any(self.mirrored):
+            return self.indices
+        return np.concatenate([f[:, ::-1] if m else f
+                               for f, m in zip(self._faces, self.mirrored)])
 
     def upload(self, gl) -> None:
         """Overwrite the GPU's copy (pyrender makes it itself at the first render)."""
-        indices = self.indices[:, ::-1] if self.mirrored else self.indices
+        indices = self._current_indices()
         if not self.uploaded:
             self.primitive.positions = self.data[:, :3]
             self.primitive.normals = self.data[:, 3:6]

@@ -18,6 +18,7 @@ class ModelPasses:
     _depth_pass = None
     _triangle_pass = None
     _surface_passes: dict | None = None
+    _renumbered = None          # (the triangle renumbering table or None,), made once
 
     def depth(self, back: bool = False, parts=None) -> np.ndarray:
         """The camera-plane distance (z in camera coordinates, scene units) of the model's
@@ -34,10 +35,7 @@ class ModelPasses:
             if self._depth_pass is None:
                 self._depth_pass = DepthPass(GL, (self.width, self.height))
             frame = self._frame
-            chosen = range(len(self.parts)) if parts is None else parts
-            buffer = self._depth_pass.draw([self._buffers[i].primitive for i in chosen],
-                                           [self.parts[i].cull for i in chosen],
-                                           self._clip_from_draw(), back)
+            buffer = self._depth_pass.draw(self._draws(parts), self._clip_from_draw(), back)
         return linear_depth(buffer, frame.near, frame.far, frame.unit)
 
     def triangles(self) -> np.ndarray:
@@ -54,9 +52,50 @@ class ModelPasses:
             self._renderer._platform.make_current()
             if self._triangle_pass is None:
                 self._triangle_pass = TrianglePass(GL, (self.width, self.height))
-            return self._triangle_pass.draw(
-                [b.primitive for b in self._buffers], [p.cull for p in self.parts],
-                triangle_offsets([len(p.faces) for p in self.parts]), self._clip_from_draw())
+            ids = self._triangle_pass.draw(
+                [b.primitive for b in self._buffers], [b.part.cull for b in self._buffers],
+                triangle_offsets([len(b.indices) for b in self._buffers]),
+                self._clip_from_draw())
+        return self._in_draw_order(ids)
+
+    def _draws(self, parts=None) -> list:
+        """Per group of parts drawn as one (the renderer's ``_groups``), (primitive,
+        cull, spans): the spans of ``parts`` (indices in the draw order; None: all) in its
+        index buffer, None for the whole; groups without any left out."""
+        chosen = None if parts is None else set(int(i) for i in parts)
+        draws = []
+        for group, buffer in zip(self._groups, self._buffers):
+            spans = None
+            if chosen is not None:
+                spans = [span for i, span in zip(group, buffer.spans) if i in chosen]
+                if not spans:
+                    continue
+                if len(spans) == len(group):
+                    spans = None
+            draws.append((buffer.primitive, buffer.part.cull, spans))
+        return draws
+
+    def _in_draw_order(self, ids: np.ndarray) -> np.ndarray:
+        """(H, W) uint32 triangle ids numbered as the groups draw them (each group's
+        parts in turn) -> as the draw order numbers them (:meth:`triangles`)."""
+        table = self._renumbering()
+        return ids if table is None else table[ids]
+
+    def _renumbering(self):
+        """(T + 1,) uint32: 1 + a triangle's index in the draw order, at 1 + its index
+        as the groups draw it (0 at 0); None where the two are the same."""
+        if self._renumbered is None:
+            from .triangles import triangle_offsets
+
+            firsts = triangle_offsets([len(p.faces) for p in self.parts])
+            order = [i for group in self._groups for i in group]
+            table = None
+            if order != sorted(order):
+                table = np.concatenate([[0]] + [
+                    np.arange(firsts[i], firsts[i] + len(self.parts[i].faces)) + 1
+                    for i in order]).astype(np.uint32)
+            self._renumbered = (table,)
+        return self._renumbered[0]
 
     def surface(self, posed, previous=None, following=None, normals: bool = False,
                 triangles: bool = False) -> dict[str, np.ndarray]:
@@ -75,20 +114,23 @@ class ModelPasses:
         flows = [] if previous is None else [
             (neighbour, world_to_camera(pose)) for neighbour, pose in (previous, following)]
         turn = world_to_camera(self._pose)[:3, :3]
-        firsts = triangle_offsets([len(p.faces) for p in self.parts])
+        firsts = triangle_offsets([len(b.indices) for b in self._buffers])
         parts = []
-        for part, buffer, now, first, index in zip(self.parts, self._buffers, posed, firsts,
-                                                   range(len(posed))):
-            corners = np.asarray(part.faces).reshape(-1) if part.flat else None
+        for group, buffer, first in zip(self._groups, self._buffers, firsts):
             rows = np.zeros((len(buffer.data), ROW_FLOATS), dtype=np.float32)
-            for k, (neighbour, to_cam) in enumerate(flows):
-                points = neighbour[index].vertices
-                points = points if corners is None else points[corners]
-                rows[:, 3 * k:3 * k + 3] = points @ to_cam[:3, :3].T + to_cam[:3, 3]
-            if normals:
-                shading = np.repeat(now.face_normals, 3, axis=0) if part.flat else now.normals
-                rows[:, 6:9] = shading @ turn.T
-            parts.append((buffer.primitive, buffer.data.shape[1] * 4, rows, part.cull, first))
+            for index, part, block, corners in zip(group, buffer.parts, buffer.rows,
+                                                   buffer.corners):
+                for k, (neighbour, to_cam) in enumerate(flows):
+                    points = neighbour[index].vertices
+                    points = points if corners is None else points[corners]
+                    rows[block, 3 * k:3 * k + 3] = points @ to_cam[:3, :3].T + to_cam[:3, 3]
+                if normals:
+                    now = posed[index]
+                    shading = np.repeat(now.face_normals, 3, axis=0) if part.flat \
+                        else now.normals
+                    rows[block, 6:9] = shading @ turn.T
+            parts.append((buffer.primitive, buffer.data.shape[1] * 4, rows, buffer.part.cull,
+                          first))
         with stopping.deferred(), self._memory_errors():
             from OpenGL import GL
 
@@ -96,8 +138,12 @@ class ModelPasses:
             passes = self._surface_passes = self._surface_passes or {}
             if outputs not in passes:
                 passes[outputs] = SurfacePass(GL, (self.width, self.height), outputs)
-            return passes[outputs].draw(parts, self._clip_from_draw(),
-                                        intrinsics((self.width, self.height), self._yfov))
+            read = passes[outputs].draw(parts, self._clip_from_draw(),
+                                        intrinsics((self.width, self.height), self._yfov),
+                                        [buffer.data[:, :3] for buffer in self._buffers])
+        if "triangles" in read:
+            read["triangles"] = self._in_draw_order(read["triangles"])
+        return read
 
     def _clip_from_draw(self) -> np.ndarray:
         """(4, 4) the projection times the view matrix of the last upload, in draw

@@ -16,7 +16,8 @@ from .camera import YFOV, DrawFrame
 from .floor import FLOOR, Floor, floor_mesh
 from .lights import (HEADLIGHT, Lighting, check_relightable, direction_to, light_pose,
                      pyrender_light, relight)
-from .parts import DrawPart, PartBuffer, Textures, pyrender_material, texture_limit
+from .parts import (DrawPart, PartBuffer, Textures, draw_groups, pyrender_material,
+                    texture_limit)
 from .passes import ModelPasses
 from .pyrender_fixes import OneContextProgramCache, in_order_added
 from .shadows import KeyShadow
@@ -84,6 +85,8 @@ class Renderer(ModelPasses):
         self._pyrender = pyrender
         # Unused vertices do not move the clip planes.
         self._drawn = [np.unique(p.faces) for p in self.parts]
+        # One draw per group of parts alike (a material shared by a scene's characters).
+        self._groups = draw_groups(self.parts)
         self._buffers = None
         self._pose = np.eye(4)
         self._frame = None
@@ -204,8 +207,9 @@ class Renderer(ModelPasses):
             # One texture per image for all parts, no larger than this render can show.
             textures = Textures(self._pyrender, texture_limit(self.render_size),
                                 self.render_size)
-            self._buffers = [PartBuffer(self._pyrender, part, len(p.vertices), textures)
-                             for part, p in zip(self.parts, posed)]
+            self._buffers = [PartBuffer(self._pyrender, [self.parts[i] for i in group],
+                                        [len(posed[i].vertices) for i in group], textures)
+                             for group in self._groups]
             for buffer in self._buffers:
                 self.scene.add(self._pyrender.Mesh([buffer.primitive]))
         points = np.concatenate([p.vertices if len(d) == len(p.vertices) else p.vertices[d]
@@ -225,8 +229,8 @@ class Renderer(ModelPasses):
         from OpenGL import GL
 
         self._renderer._platform.make_current()
-        for buffer, p in zip(self._buffers, posed):
-            buffer.fill(p, frame.local)
+        for buffer, group in zip(self._buffers, self._groups):
+            buffer.fill([posed[i] for i in group], frame.local)
             buffer.upload(GL)
 
     def draw(self, supersample: bool = True) -> np.ndarray:
