@@ -161,7 +161,7 @@ def plain_loop(folder: str, frames: int, out: str) -> None:
 
     from skinrender.looks import View
     from skinrender.loading import load_model
-    from skinrender.pipeline import walk_shot
+    from skinrender.scene.single import walk_shot
     from skinrender.posing import Poser
 
     model = load_model(folder)

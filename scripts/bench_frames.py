@@ -19,7 +19,7 @@ def frame_split(folder: Path, frames: int) -> dict:
     from skinrender.looks import View, draw_parts
     from skinrender.loading import load_model
     from skinrender.output import GifFrameEncoder
-    from skinrender.pipeline import walk_shot
+    from skinrender.scene.single import walk_shot
     from skinrender.posing import Poser
     from skinrender.rendering import Renderer
 
@@ -96,7 +96,7 @@ def dataset_cost(folder: Path, frames: int, repeat: int) -> dict:
     import skinrender
     from skinrender.looks import View, draw_parts
     from skinrender.loading import load_model
-    from skinrender.pipeline import walk_shot
+    from skinrender.scene.single import walk_shot
     from skinrender.posing import Poser
     from skinrender.rendering import Renderer
 

@@ -40,7 +40,7 @@ def colour_shot(source: str):
     weights view (every joint's colour)."""
     from skinrender.looks import ALL_JOINTS, View
     from skinrender.loading import load_model
-    from skinrender.pipeline import play_shot, walk_shot
+    from skinrender.scene.single import play_shot, walk_shot
 
     model = load_model(source)
     if model.kind == "folder":
@@ -115,7 +115,7 @@ def colour_gif_numbers(tmp: Path, repeat: int) -> dict:
     """Each colour model's shot at SIZE (colour_shot), rendered once and kept in memory, encoded by
     the carried palette and by the per-frame median cut; and the glTF issue's whole run,
     `play --model Fox.glb --frames 60` (when the corpus has the Fox)."""
-    from skinrender.frames import render_frames
+    from skinrender.scene.frames import render_frames
     from skinrender.output import GifFrameEncoder, GifWriter
 
     out, models = {}, colour_models()

@@ -115,7 +115,7 @@ def frame_split(model_name: str, clip_key: str, size, frames: int) -> dict:
     from skinrender.looks import View, draw_parts
     from skinrender.loading import load_model
     from skinrender.output import GifFrameEncoder
-    from skinrender.pipeline import play_shot
+    from skinrender.scene.single import play_shot
     from skinrender.posing import Poser
     from skinrender.rendering import Renderer
 

@@ -116,7 +116,7 @@ def surface_pass_ms(model, shot: dict, frames: int) -> dict:
 
     from skinrender.groundtruth.flow import PoseWindow
     from skinrender.looks import View, make_renderer
-    from skinrender.pipeline import play_shot, walk_shot
+    from skinrender.scene.single import play_shot, walk_shot
     from skinrender.posing import Poser
 
     view = View(SIZE, orbit=shot.get("camera") == "orbit")

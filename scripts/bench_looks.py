@@ -38,10 +38,10 @@ def render_looks(folder: str, backend: str, frames: int, out: str) -> None:
     the medians (ms) to stdout as JSON."""
     import numpy as np
 
-    from skinrender.frames import shot_floor
+    from skinrender.scene.frames import shot_floor
     from skinrender.loading import load_model
     from skinrender.looks import View, make_renderer
-    from skinrender.pipeline import walk_shot
+    from skinrender.scene.single import walk_shot
     from skinrender.posing import Poser
 
     model = load_model(folder)

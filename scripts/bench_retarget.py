@@ -52,7 +52,7 @@ def frame_ms(model, clip, frames: int) -> float:
     """Wall time per frame of the frame loop (posing to readback), the first frame left
     out (it compiles shaders and uploads textures)."""
     from skinrender.animation import Timeline
-    from skinrender.frames import Shot, render_frames
+    from skinrender.scene.frames import Shot, render_frames
     from skinrender.looks import View
 
     shot = Shot(model, clip, Timeline(frames + 1, clip.duration / (frames + 1), clip.duration),

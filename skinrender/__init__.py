@@ -50,7 +50,7 @@ if TYPE_CHECKING:
     from .api import (OptionError, PosedMesh, Render, RenderOptions, Scene, export, load,
                       mesh, render, write)
     from .errors import FormatError, SkinrenderError
-    from .frames import Camera, Frame, RenderInfo
+    from .frame import Camera, Frame, RenderInfo
     from .model import Model
 
 

@@ -7,12 +7,12 @@ from __future__ import annotations
 import numpy as np
 
 from .animation import LocalPose, PoseSequence, Timeline
-from .framing import frame_camera
-from .frames import Shot, render_frames
+from .scene.framing import frame_camera
+from .scene.frames import Shot, render_frames
 from .looks import ALL_JOINTS, View
 from .model import Model
 from .overlays import joint_colours
-from .pipeline import key_pose_walk
+from .scene.single import key_pose_walk
 from .posing import Poser
 
 # (column title, skinning method, weights view with the skeleton?)

@@ -37,7 +37,7 @@ def render_parallel(shot, jobs: int = 2, extras=None, info=None):
     """Yield the shot's Frames in order, as :func:`frames.render_frames` does (``info``
     handed to each), rendered by ``jobs`` worker processes; closing the generator ends
     them."""
-    from .frames import NO_EXTRAS
+    from .scene.frames import NO_EXTRAS
 
     extras = NO_EXTRAS if extras is None else extras
     frames = shot.timeline.frames
@@ -108,7 +108,7 @@ def _work(parent: int, shot, frame_numbers, extras, info, threads, sink,
     if threads is not None:
         os.environ["LP_NUM_THREADS"] = threads
     try:
-        from .frames import render_frames
+        from .scene.frames import render_frames
 
         if not tell:
             from .rendering.parts import keep_notes_quiet

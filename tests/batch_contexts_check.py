@@ -14,7 +14,7 @@ import numpy as np
 
 from skinrender.looks import View
 from skinrender.loading import load_model
-from skinrender.pipeline import bind_pose_shot, render_still
+from skinrender.scene.single import bind_pose_shot, render_still
 from skinrender.rendering import choose_backend, contexts
 
 SIZES = [(64, 48), (96, 72), (80, 60)]

@@ -12,7 +12,7 @@ from skinrender.animation import Timeline
 from skinrender.cli import main
 from skinrender.formats import write_bf, write_dmat, write_names, write_obj
 from skinrender.gltf import load_document
-from skinrender.pipeline import walk_clip
+from skinrender.scene.single import walk_clip
 from skinrender.posing import Poser
 from skinrender.quaternions import axis_angle_to_quaternion
 

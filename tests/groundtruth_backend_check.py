@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 from skinrender.animation import LocalPose, Still, Timeline
-from skinrender.frames import Shot, shot_floor
+from skinrender.scene.frames import Shot, shot_floor
 from skinrender.groundtruth.surface import SurfaceTable, sample_surface
 from skinrender.loading import load_model
 from skinrender.looks import View, make_renderer

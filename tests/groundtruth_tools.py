@@ -13,7 +13,7 @@ from skinrender.groundtruth.flow import PoseWindow
 from skinrender.groundtruth.surface import SurfaceTable, sample_surface
 from skinrender.loading import load_model
 from skinrender.looks import View, make_renderer
-from skinrender.pipeline import play_shot, walk_shot
+from skinrender.scene.single import play_shot, walk_shot
 from skinrender.posing import Poser
 
 from .conftest import CORPUS

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from skinrender.animation import LocalPose, Still, Timeline
-from skinrender.frames import Shot, render_still
+from skinrender.scene.frames import Shot, render_still
 from skinrender.looks import ALL_JOINTS, View
 from skinrender.posing import Poser
 
@@ -82,7 +82,7 @@ def chain_transforms(parents, offsets, rest, rotations) -> np.ndarray:
 
 def walk_camera(model, size, method: str = "lbs", orbit: bool = False):
     """The CameraPath that walk and pose use for a folder model."""
-    from skinrender.framing import frame_camera
+    from skinrender.scene.framing import frame_camera
 
     walk = next(c for c in model.clips if c.name == "walk")
     return frame_camera([Poser(model, method)], walk, Timeline.walk(walk, 1), size[0] / size[1],

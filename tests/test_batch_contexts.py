@@ -11,7 +11,7 @@ import pytest
 
 from skinrender.looks import View, draw_parts
 from skinrender.loading import load_model
-from skinrender.pipeline import bind_pose_shot, render_frames
+from skinrender.scene.single import bind_pose_shot, render_frames
 from skinrender.posing import Poser
 from skinrender.rendering import Renderer, contexts, egl_available, osmesa_available
 

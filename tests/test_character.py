@@ -14,11 +14,11 @@ from click.testing import CliRunner
 from PIL import Image
 
 from skinrender.cli import main
-from skinrender.frames import render_still
+from skinrender.scene.frames import render_still
 from skinrender.looks import View
 from skinrender.gltf import load_document
 from skinrender.loading import bundled_model_names, bundled_models_dir, load_model, resolve_model
-from skinrender.pipeline import bind_pose_shot, clip_instant_shot
+from skinrender.scene.single import bind_pose_shot, clip_instant_shot
 from skinrender.posing import Poser
 from skinrender.rig import rest_world
 

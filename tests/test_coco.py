@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from skinrender.frames import Extras, render_frames
+from skinrender.scene.frames import Extras, render_frames
 from skinrender.groundtruth import rle
 from skinrender.groundtruth.coco import CocoFile, keypoints
 from skinrender.loading import load_model
 from skinrender.looks import View
-from skinrender.pipeline import walk_shot
+from skinrender.scene.single import walk_shot
 
 pycocotools = pytest.importorskip("pycocotools")
 from pycocotools import mask as cocomask  # noqa: E402

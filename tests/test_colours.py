@@ -17,7 +17,7 @@ from skinrender.cli import main
 from skinrender.formats import read_dmat, write_dmat
 from skinrender.looks import View, draw_parts, lighting
 from skinrender.loading import load_model
-from skinrender.pipeline import bind_pose_shot, render_still
+from skinrender.scene.single import bind_pose_shot, render_still
 from skinrender.rendering.lights import HEADLIGHT, THREE_POINT
 from skinrender.srgb import srgb_decode
 

@@ -236,9 +236,9 @@ def test_the_issue_command_on_cesium_man(tmp_path, monkeypatch):
 
 
 def test_each_frame_is_posed_once_for_all_its_views(monkeypatch):
-    from skinrender.frames import render_frames
+    from skinrender.scene.frames import render_frames
     from skinrender.looks import View
-    from skinrender.pipeline import walk_shot
+    from skinrender.scene.single import walk_shot
     from skinrender.posing import Poser
     from skinrender.rendering.camera import VIEW_DIRECTION, views_around
 

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from skinrender.animation import LocalPose, Still, Timeline
 from skinrender.annotations import intrinsics, to_camera, world_to_camera
 from skinrender.cli import main
-from skinrender.frames import Extras, Shot, render_frames
+from skinrender.scene.frames import Extras, Shot, render_frames
 from skinrender.looks import View, draw_parts
 from skinrender.loading import load_model
 from skinrender.posing import Poser

@@ -12,7 +12,7 @@ import pytest
 from skinrender.exporting import export_gltf
 from skinrender.gltf import load_document
 from skinrender.loading import load_model
-from skinrender.pipeline import walk_clip
+from skinrender.scene.single import walk_clip
 from skinrender.rig import rest_world
 from skinrender.skinning import vertex_normals
 

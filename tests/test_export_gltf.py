@@ -167,9 +167,9 @@ def test_the_loader_reads_pose_clips_as_key_poses():
 
 
 def test_walk_and_pose_on_an_exported_file_work_as_on_the_folder(tmp_path):
-    from skinrender.frames import render_still
+    from skinrender.scene.frames import render_still
     from skinrender.looks import View
-    from skinrender.pipeline import key_pose_shot
+    from skinrender.scene.single import key_pose_shot
 
     out = tmp_path / "capsule.glb"
     assert export("--model", "capsule", out).exit_code == 0
@@ -196,7 +196,7 @@ def test_a_gltf_without_pose_clips_still_has_no_walk(tmp_path):
     model = load_model(source)
     assert model.key_poses is None
     from skinrender.errors import SkinrenderError
-    from skinrender.pipeline import walk_clip
+    from skinrender.scene.single import walk_clip
 
     with pytest.raises(SkinrenderError, match="no key poses to walk between"):
         walk_clip(model)

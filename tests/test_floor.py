@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from skinrender.frames import render_frames, shot_floor
+from skinrender.scene.frames import render_frames, shot_floor
 from skinrender.looks import View, draw_parts
 from skinrender.loading import load_model
-from skinrender.pipeline import key_pose_shot, walk_shot
+from skinrender.scene.single import key_pose_shot, walk_shot
 from skinrender.posing import Poser
 from skinrender.rendering import YFOV, Renderer, egl_available
 from skinrender.rendering.lights import THREE_POINT, Lighting, direction_to

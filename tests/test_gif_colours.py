@@ -12,13 +12,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from PIL import Image, ImageSequence
 
-from skinrender.frames import render_frames
+from skinrender.scene.frames import render_frames
 from skinrender.looks import View
 from skinrender.loading import load_model
 from skinrender.output import GifFrameEncoder, GifWriter, colour_keys
 from skinrender.output import palette as palette_module
 from skinrender.output.palette import CarriedPalette, nearest_entries
-from skinrender.pipeline import play_shot
+from skinrender.scene.single import play_shot
 
 from .conftest import CORPUS
 

@@ -12,7 +12,7 @@ from PIL import Image
 from skinrender.looks import View
 from skinrender.gltf import GltfBuilder
 from skinrender.loading import load_model
-from skinrender.pipeline import bind_pose_shot, render_still
+from skinrender.scene.single import bind_pose_shot, render_still
 
 from .gltf_scenes import ARRAY_BUFFER, add_mesh, write
 

@@ -9,7 +9,7 @@ import pytest
 from skinrender.animation import Timeline
 from skinrender.looks import View
 from skinrender.loading import load_model
-from skinrender.pipeline import bind_pose_shot, clip_instant_shot, posed_mesh
+from skinrender.scene.single import bind_pose_shot, clip_instant_shot, posed_mesh
 from skinrender.posing import Poser
 
 from .gltf_scenes import quat_xyzw, rig_reference, rig_scene, write

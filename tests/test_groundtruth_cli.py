@@ -109,7 +109,7 @@ def test_the_background_is_behind_every_output_kind(tmp_path, backgrounds):
 ])
 def test_bad_combinations_are_usage_errors_before_rendering(tmp_path, monkeypatch, args,
                                                             option):
-    from skinrender import frames
+    from skinrender.scene import frames
 
     monkeypatch.setattr(frames, "render_frames", lambda *a, **k: pytest.fail("rendered"))
     monkeypatch.chdir(tmp_path)
@@ -133,7 +133,7 @@ def test_a_background_folder_without_images_is_a_usage_error(tmp_path):
 ])
 def test_a_bad_parts_map_is_a_usage_error_before_rendering(tmp_path, monkeypatch, parts_map,
                                                            words):
-    from skinrender import frames
+    from skinrender.scene import frames
 
     monkeypatch.setattr(frames, "render_frames", lambda *a, **k: pytest.fail("rendered"))
     path = tmp_path / "parts.json"

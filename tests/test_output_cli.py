@@ -11,7 +11,7 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from skinrender import frames
+from skinrender.scene import frames
 from skinrender.cli import main
 from skinrender.output.atomic import TEMPORARY, temporary_name
 

@@ -147,7 +147,7 @@ def test_the_dance_renders(character):
     """The character dances to the Daz take (as `play --motion cmu_05_20_daz.bvh` will):
     a few small frames, each different, each drawing the character."""
     from skinrender.animation import Timeline
-    from skinrender.frames import Shot, render_frames
+    from skinrender.scene.frames import Shot, render_frames
     from skinrender.looks import View
 
     path = CORPUS / "bvh" / "cmu_05_20_daz.bvh"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from skinrender.animation import Timeline
-from skinrender.frames import Extras, Shot, render_frames
+from skinrender.scene.frames import Extras, Shot, render_frames
 from skinrender.loading import load_model
 from skinrender.looks import View
 from skinrender.scene.build import default_clip

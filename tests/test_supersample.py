@@ -14,7 +14,7 @@ from PIL import Image
 from skinrender.animation import pose_rotations
 from skinrender.looks import View, draw_parts
 from skinrender.loading import load_model
-from skinrender.pipeline import key_pose_shot
+from skinrender.scene.single import key_pose_shot
 from skinrender.posing import Poser
 from skinrender.rendering import Renderer, egl_available
 from skinrender.rendering.supersample import Downsampler

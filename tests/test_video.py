@@ -23,9 +23,9 @@ from skinrender.api.options import parse_fps
 from skinrender.errors import SkinrenderError
 from skinrender.loading import load_model
 from skinrender.output import VideoWriter
-from skinrender.frames import render_frames
+from skinrender.scene.frames import render_frames
 from skinrender.looks import ALL_JOINTS, View
-from skinrender.pipeline import walk_shot
+from skinrender.scene.single import walk_shot
 
 from .conftest import ROOT
 from .test_interrupt import start_walk, wait_until_writing

@@ -10,12 +10,12 @@ from PIL import Image
 
 from skinrender.animation import walk_phases
 from skinrender.cli import main
-from skinrender.frames import render_frames
+from skinrender.scene.frames import render_frames
 from skinrender.looks import View
 from skinrender.loading import load_model
 from skinrender.overlays import (JOINT_PALETTE, VIRIDIS, draw_skeleton, heat_colours,
                                  joint_colours, project_points, weight_colours)
-from skinrender.pipeline import walk_shot
+from skinrender.scene.single import walk_shot
 from skinrender.posing import PosedPart
 from skinrender.rendering import VIEW_DIRECTION, CameraPath, Renderer, homework_part, look_at
 from skinrender.skinning import vertex_normals

@@ -19,7 +19,7 @@ from skinrender.groundtruth.parts import default_parts
 from skinrender.groundtruth.surface import SurfaceTable, sample_surface
 from skinrender.loading import load_model
 from skinrender.looks import View, make_renderer
-from skinrender.pipeline import play_shot
+from skinrender.scene.single import play_shot
 from skinrender.posing import Poser
 from skinrender.variation import BackgroundImages, random_views, varied
 from skinrender.variation.views import directions

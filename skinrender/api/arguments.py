@@ -46,7 +46,7 @@ def frame_item(item, k: int, size: tuple[int, int] | None):
     (``size``: (W, H) of the first, which every later one must have)."""
     import numpy as np
 
-    from ..frames import Frame
+    from ..scene.frames import Frame
 
     if isinstance(item, Frame):
         image = item.image

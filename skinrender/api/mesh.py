@@ -133,7 +133,7 @@ def mesh(model, *, pose: int | str | None = None, t: float | None = None,
 
 def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
     """The PosedMesh of a still's checked ``options`` (``loader`` loads a motion file)."""
-    from .. import pipeline
+    from ..scene import single
     from ..posing import Poser
     from ..quaternions import matrix_to_quaternion
     from .motion import options_motion
@@ -145,7 +145,7 @@ def posed_mesh(model, options: RenderOptions, loader=None) -> PosedMesh:
     shot = shot_for(model, options, motion)
     if not model.parts:
         raise SkinrenderError(model.nothing_to_draw())
-    vertices, faces, normals, normal_faces = pipeline.posed_mesh(shot)
+    vertices, faces, normals, normal_faces = single.posed_mesh(shot)
     poser = Poser(model, options.method, options.up)
     time = shot.timeline.times([0])
     joints = poser.world(shot.clip.sample(model.skeleton, time))[0, model.joints]

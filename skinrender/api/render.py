@@ -35,7 +35,7 @@ class Render:
     def __init__(self, model, options: RenderOptions, loader=None):
         import dataclasses
 
-        from ..frames import Extras, RenderInfo
+        from ..scene.frames import Extras, RenderInfo
 
         from ..scene.build import ResolvedScene
 
@@ -143,7 +143,7 @@ class Render:
             from ..parallel import render_parallel
 
             return render_parallel(self.shot, self.options.jobs, self.extras, self.info)
-        from ..frames import render_frames
+        from ..scene.frames import render_frames
 
         return render_frames(self.shot, extras=self.extras, info=self.info)
 

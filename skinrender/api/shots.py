@@ -21,7 +21,7 @@ def shot_for(model, options: RenderOptions, motion=None):
     from its start to its end, or, with neither, the walk of a model with key poses (else
     its first clip). ``motion``: the options' motion resolved for the model (a
     :class:`.motion.Motion`)."""
-    from .. import pipeline
+    from ..scene import single
 
     if options.motion is not None and motion is None:
         motion = options_motion(model, options)
@@ -29,32 +29,32 @@ def shot_for(model, options: RenderOptions, motion=None):
         model = motion.model_for(model)
     view = view_for(model, options)
     if options.pose == REST:
-        return pipeline.bind_pose_shot(model, view)
+        return single.bind_pose_shot(model, view)
     if options.pose is not None:
         if options.pose > model.pose_count:
             have = f"poses 1..{model.pose_count}" if model.pose_count else "no key poses"
             raise OptionError("pose", f"{model.name} has {have}, not {options.pose}")
-        return pipeline.key_pose_shot(model, options.pose, view)
+        return single.key_pose_shot(model, options.pose, view)
     if options.t is not None:
-        return pipeline.walk_point_shot(model, options.t, view)
+        return single.walk_point_shot(model, options.t, view)
     clip = motion.clip if motion is not None else \
         None if options.clip is None else pick_clip(model, options.clip)
     if options.at is not None:       # a still of the clip, the motion, or the first clip
         clip = clip or pick_clip(model, 0)
-        return pipeline.clip_instant_shot(model, clip, options.at, view, float(options.fps))
+        return single.clip_instant_shot(model, clip, options.at, view, float(options.fps))
     if clip is not None:
         _no_cycles(options)
         check_playable(clip, options)
-        return pipeline.play_shot(model, clip, view, float(options.fps), options.frames)
-    if pipeline.key_pose_walk(model) is not None:
-        return pipeline.walk_shot(model, options.frames or WALK_FRAMES, options.cycles, view,
+        return single.play_shot(model, clip, view, float(options.fps), options.frames)
+    if single.key_pose_walk(model) is not None:
+        return single.walk_shot(model, options.frames or WALK_FRAMES, options.cycles, view,
                                   float(options.fps))
     if not model.clips:
         raise OptionError("clip", f"{model.name} has no key poses to walk between and no "
                           "animation clips")
     _no_cycles(options)
     check_playable(model.clips[0], options)
-    return pipeline.play_shot(model, model.clips[0], view, float(options.fps), options.frames)
+    return single.play_shot(model, model.clips[0], view, float(options.fps), options.frames)
 
 
 def _no_cycles(options: RenderOptions) -> None:

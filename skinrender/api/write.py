@@ -103,7 +103,7 @@ def _frames_and_options(frames, fps):
     they are one still)."""
     import numpy as np
 
-    from ..frames import Frame
+    from ..scene.frames import Frame
     from .arguments import frame_item, frames_argument
     from .render import Render
 
@@ -136,7 +136,7 @@ def _chain(first, rest):
 
 def _options_like(frame, fps) -> RenderOptions:
     """The options that frames like ``frame`` were rendered with, as far as writing goes."""
-    from ..frames import Frame
+    from ..scene.frames import Frame
 
     if not isinstance(frame, Frame):
         height, width = frame.shape[:2]

@@ -143,9 +143,9 @@ def render_png(path: str | os.PathLike) -> bytes:
     rest pose (2x2 supersampled), as PNG bytes."""
     from PIL import Image
 
-    from ..frames import render_still
+    from ..scene.frames import render_still
     from ..looks import View
-    from ..pipeline import bind_pose_shot
+    from ..scene.single import bind_pose_shot
 
     path = Path(path)
     model = mesh_model(path) if path.suffix.lower() == ".obj" else _load(path)

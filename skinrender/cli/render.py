@@ -43,7 +43,7 @@ def animate(model_name: str, out: str | None, *, crf: int | None, annotations: s
     writes = writes_of(target)
     model = load(model_name, writes)
     if walk:
-        from ..pipeline import walk_clip
+        from ..scene.single import walk_clip
 
         walk_clip(model)
     frames = Render(model, options, loader=motion_loader(writes))

@@ -44,7 +44,7 @@ def build_gltf(model: Model, frames: int = 60, fps: float = 30.0,
     builder = GltfBuilder(generator=generator)
     if model.kind == "folder":
         # Fail on a model with no walk before any other work.
-        from ..pipeline import walk_clip
+        from ..scene.single import walk_clip
 
         walk_clip(model)
     add_nodes(builder, model.skeleton)

@@ -92,7 +92,7 @@ def walk_rotations(model: Model, frames: int, fps: float, cycles: float,
                    nodes: np.ndarray) -> np.ndarray:
     """(N + 1, M, 4) rotations (w, x, y, z) of ``nodes`` at the walk's frames 0..N-1,
     then frame 0 again."""
-    from ..pipeline import walk_clip
+    from ..scene.single import walk_clip
 
     clip = walk_clip(model)
     timeline = Timeline.walk(clip, frames, cycles, fps)

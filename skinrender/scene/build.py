@@ -124,7 +124,7 @@ def default_clip(model):
     """A character without a motion: its walk between key poses, else its first clip,
     else its rest pose held."""
     from ..animation import LocalPose, Still
-    from ..pipeline import key_pose_walk
+    from .single import key_pose_walk
 
     walk = key_pose_walk(model)
     if walk is not None:
@@ -219,7 +219,7 @@ def cast_joints(cast, times: np.ndarray):
 
 def scene_shot(scene: ResolvedScene, view, fps=None, frames: int | None = None):
     """The Shot of a resolved scene seen as ``view`` (a :class:`..looks.View`)."""
-    from ..frames import Shot
+    from .frames import Shot
     from .cast import Cast
 
     timeline = scene_timeline(scene, fps, frames)

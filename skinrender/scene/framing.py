@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import stopping
-from .posing import Poser
-from .rendering.camera import VIEW_DIRECTION, CameraPath, fit_distance, orbit_angle, \
+from .. import stopping
+from ..posing import Poser
+from ..rendering.camera import VIEW_DIRECTION, CameraPath, fit_distance, orbit_angle, \
     orbit_direction, turned
 
 # Posed points kept between the two passes over the framed poses (centre, then

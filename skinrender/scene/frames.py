@@ -13,18 +13,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .animation import Timeline
-from .frame import Camera, Frame, RenderInfo
+from ..animation import Timeline
+from ..frame import Camera, Frame, RenderInfo
+from ..groundtruth.flow import PoseWindow
+from ..looks import View, make_renderer
+from ..model import Model
+from ..posing import Poser
+from ..rendering import CameraPath
+from ..rendering.camera import YFOV
+from ..rendering.floor import Floor
+from .cast import Cast, Character
 from .framing import cast_cameras, cast_lowest_point, frame_cameras, lowest_point
-from .groundtruth.flow import PoseWindow
-from .looks import View, make_renderer
-from .model import Model
-from .posing import Poser
-from .rendering import CameraPath
-from .rendering.camera import YFOV
-from .rendering.floor import Floor
-from .scene.cast import Cast, Character
-from .scene.truth import SceneTruth
+from .truth import SceneTruth
 
 # The floor's radius, in camera distances: its fade ends past the picture's sides, and
 # its near edge stays in front of the camera (which is 0.94 distances away horizontally).
@@ -176,7 +176,7 @@ def ground_truth(cast: Cast, renderer, extras: Extras):
     pass (:class:`.groundtruth.files.GroundTruth`), or None when none is asked for."""
     if not extras.ground_truth:
         return None
-    from .groundtruth.files import GroundTruth
+    from ..groundtruth.files import GroundTruth
 
     return GroundTruth(cast.draw_models(), renderer, flow=extras.flow,
                        normals=extras.normals, parts=extras.parts, covered=extras.covered)
@@ -198,7 +198,7 @@ def vary(renderer, variation, frame: int, view: int, camera_pose, camera) -> dic
                             variation.backgrounds.image(file, renderer.render_size))
     if not variation.record:
         return None
-    from .variation.records import frame_variation
+    from ..variation.records import frame_variation
 
     return frame_variation(camera_pose, camera.centre,
                            None if file is None else variation.backgrounds.name(file),

@@ -1,17 +1,18 @@
-"""The stages joined up: the shots that the commands render (a clip, the walk, a glTF
-animation, or one held pose, sampled along a timeline), and a shot's first frame as one
-posed mesh. :mod:`.frames` renders them, :mod:`.api` writes them."""
+"""A scene of one: the Shots that the commands render of a single model (a clip, the walk,
+a glTF animation, or one held pose, sampled along a timeline), and a shot's first frame
+as one posed mesh. :mod:`.frames` renders them as it renders a scene's, and
+:mod:`..api` writes them."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .animation import LocalPose, Still, Timeline, WalkClip, blend_pose, pose_rotations
-from .animation.timeline import MAX_STILL_FRAMING
-from .errors import SkinrenderError
+from ..animation import LocalPose, Still, Timeline, WalkClip, blend_pose, pose_rotations
+from ..animation.timeline import MAX_STILL_FRAMING
+from ..errors import SkinrenderError
+from ..looks import View
+from ..model import Model
 from .frames import Extras, Frame, Shot, render_frames, render_still
-from .looks import View
-from .model import Model
 
 __all__ = ["Extras", "Frame", "Shot", "View", "render_frames", "render_still", "walk_clip",
            "walk_shot", "play_shot", "key_pose_shot", "walk_point_shot", "clip_instant_shot",
@@ -91,7 +92,7 @@ def posed_mesh(shot: Shot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     Returns (V, 3) vertices, (F, 3) faces, (M, 3) unit normals and (F, 3) the normal of
     each face corner (vertex normals, or a flat part's face normal).
     """
-    from .posing import Poser
+    from ..posing import Poser
 
     poser = Poser(shot.model, shot.view.method, shot.view.up)
     pose = shot.clip.sample(shot.model.skeleton, shot.timeline.times([0]))
