@@ -36,8 +36,8 @@ __version__ = "0.1.0"
 # (see __main__), and `skinrender --help` stays quick.
 _LAZY = {"load": "api", "render": "api", "write": "api", "mesh": "api", "export": "api",
          "Render": "api", "RenderOptions": "api", "Scene": "api", "PosedMesh": "api", "OptionError": "api",
-         "SkinrenderError": "errors", "FormatError": "errors", "Frame": "frames",
-         "Camera": "frames", "RenderInfo": "frames", "Model": "model"}
+         "SkinrenderError": "errors", "FormatError": "errors", "Frame": "frame",
+         "Camera": "frame", "RenderInfo": "frame", "Model": "model"}
 
 __all__ = ["load", "render", "write", "mesh", "export", "Model", "Frame", "Camera",
            "RenderInfo", "Render", "RenderOptions", "Scene", "PosedMesh", "SkinrenderError",
