@@ -50,8 +50,9 @@ def bundled_model_names() -> list[str]:
     return list(bundled_models())
 
 
-def resolve_model(name_or_path: str | os.PathLike) -> Path:
-    """A model folder, glTF or BVH file from a bundled model's name or a path.
+def resolve_model(name_or_path: str | os.PathLike, what: str = "model") -> Path:
+    """A model folder, glTF or BVH file from a bundled model's name or a path; ``what``
+    names the option's kind in the error for a name that is none of them ("motion").
 
     A bare bundled name (``ogre``, ``fish``) means the bundled model even when the current
     folder holds a folder or file of that name; write ``./ogre`` for that one.
@@ -77,6 +78,10 @@ def resolve_model(name_or_path: str | os.PathLike) -> Path:
     except OSError as e:                    # a name over 255 bytes, say
         raise SkinrenderError(f"{text}: no such model: {e.strerror or e}") from None
     names = ", ".join(bundled_model_names()) or "none"
+    if what == "motion":
+        raise SkinrenderError(f"{text}: no such motion file (a .bvh, a glTF with "
+                              f"animation, an AMASS .npz), nor a model folder or bundled "
+                              f"model (bundled: {names})")
     raise SkinrenderError(f"{text}: no such model folder or file, nor a bundled model "
                           f"(bundled: {names}; or human)")
 

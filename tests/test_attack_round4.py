@@ -346,3 +346,12 @@ def test_duplicate_joint_names_in_a_bvh_are_told_and_a_map_cannot_name_them(tmp_
     with pytest.raises(FormatError, match="names 2 joints of the motion") as raised:
         check_map({"j1": "j1"}, model, model)
     assert raised.value.field == "/j1"
+
+
+def test_a_motion_that_names_nothing_is_said_as_a_motion(tmp_path):
+    missing = tmp_path / "nowhere.bvh"
+    result = CliRunner().invoke(main, ["info", "--model", "ogre", "--motion", str(missing)])
+    assert result.exit_code == 1
+    assert result.output.strip().startswith(f"skinrender: error: {missing}: no such motion "
+                                            "file (a .bvh, a glTF with animation")
+    assert "Traceback" not in result.output and len(result.output.strip().splitlines()) == 1

@@ -210,3 +210,12 @@ def test_the_tally_counts_each_job_by_its_latest_result():
                               "not run": 2}
     assert progress_label(tally) == "batch: 2 done, 0 failed, 2 left"
     assert tally.summary() == "2 done, 0 failed, 1 skipped, 2 not run"
+
+
+def test_a_number_option_given_a_list_says_what_kind_of_value_it_takes(tmp_path):
+    path = tmp_path / "jobs.jsonl"
+    path.write_text(json.dumps({"command": "walk", "frames": [2], "out": "a.gif"}) + "\n")
+    result = CliRunner().invoke(main, ["batch", str(path)])
+    assert result.exit_code == 1
+    assert f"{path}:1: 'frames' takes an integer value (a string or a number), not [2]" \
+        in result.output

@@ -74,6 +74,9 @@ def resolve_motion(model, motion, motion_clip=None, mapping=None, loader=None,
     from ..retarget.mapfile import check_map
 
     if isinstance(motion, (str, os.PathLike)):
+        from ..loading import resolve_model
+
+        resolve_model(motion, "motion")       # a name that is nothing: said as a motion
         if loader is None:
             from .load import load as loader
         source = loader(motion)

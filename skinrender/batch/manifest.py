@@ -295,7 +295,10 @@ def option_args(name: str, options: dict) -> list[str]:
         elif isinstance(value, bool) and getattr(option, "_flag_needs_value", False):
             args += [flag] if value else []      # --weights alone: every joint
         elif isinstance(value, bool) or not isinstance(value, (str, int, float)):
-            raise _LineError(f"'{key}' takes a {option.type.name} value (a string or a "
+            kind = {"integer range": "integer", "float range": "number"}.get(
+                option.type.name, option.type.name)
+            article = "an" if kind[:1].lower() in "aeiou" else "a"
+            raise _LineError(f"'{key}' takes {article} {kind} value (a string or a "
                              f"number), not {json.dumps(value)}")
         else:
             args.append(f"{flag}={value}")
