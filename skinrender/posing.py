@@ -178,7 +178,9 @@ class Poser:
 
     def joint_positions(self, world: np.ndarray) -> np.ndarray:
         """(..., N, 4, 4) world transforms -> (..., J, 3) positions of the model's joints."""
-        return world[..., self.model.joints, :3, 3]
+        # The translations first: an index array beside an integer index (the 3) would put
+        # the joints' axis first for several frames.
+        return world[..., :3, 3][..., self.model.joints, :]
 
     def check_rigid(self, world: np.ndarray, describe_frame=None) -> None:
         """DQS only blends rigid transforms: raise naming the first joint whose G · IBM
