@@ -165,10 +165,15 @@ def test_info_prints_the_body():
     assert list(values) == list(anny.PHENOTYPES)
     assert "stature" in result.output and "kg/m^2" in result.output
     assert "drawn with seed 3" in result.output
-    # The values printed give the same person again, to their six digits.
+    # The values printed give the same person again, exactly.
     again = run("info", "--model", "human", "--body", line.split("--body ")[1])
     stature = [s for s in result.output.splitlines() if "stature" in s][0].split()[2]
     assert stature in again.output
+    import skinrender
+
+    drawn = skinrender.load("human", body="random", seed=3)
+    given = skinrender.load("human", body=line.split("--body ")[1])
+    assert np.array_equal(drawn.parts[0].vertices, given.parts[0].vertices)
 
 
 def test_the_same_seed_is_the_same_person_and_others_differ():

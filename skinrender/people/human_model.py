@@ -109,7 +109,9 @@ def body_entry(spec: HumanSpec, body: dict, years, measured: dict, tone: float) 
 
 def info_lines(entry: dict) -> dict:
     """``info``'s ``body`` section: the phenotypes as --body takes them, the measures."""
-    values = ",".join(f"{k}={entry[k]:.6g}" for k in anny.PHENOTYPES)
+    # Every digit a float64 needs (repr's shortest round trip): the line gives this person
+    # again exactly.
+    values = ",".join(f"{k}={float(entry[k])!r}" for k in anny.PHENOTYPES)
     lines = [f"--body {values}",
              f"stature {entry['stature']:.4f} m, mass {entry['mass']:.2f} kg, bmi "
              f"{entry['bmi']:.2f} kg/m^2 (as Anny measures them)",
