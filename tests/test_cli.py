@@ -245,3 +245,14 @@ def test_a_shorter_run_replaces_the_whole_frame_sequence(tmp_path):
     assert run("walk", "--frames", 3, *SMALL, tmp_path / "walk_%03d.png").exit_code == 0
     assert run("walk", "--frames", 1, *SMALL, tmp_path / "walk_%03d.png").exit_code == 0
     assert sorted(p.name for p in tmp_path.glob("walk_*")) == ["walk_000.png", "walk_0005.png", "walk_1x.png"]
+
+
+def test_an_error_echoes_a_huge_value_by_its_ends_and_a_long_path_whole(tmp_path):
+    huge = "a" * 100_000
+    result = CliRunner().invoke(main, ["info", "--model", "human", "--body", huge])
+    assert result.exit_code == 2
+    line, = result.output.strip().splitlines()
+    assert len(line) < 1000 and "more characters" in line and "is not KEY=VALUE" in line
+    path = str(tmp_path / ("d" * 200) / ("e" * 200) / "x.glb")
+    result = CliRunner().invoke(main, ["info", "--model", path])
+    assert result.exit_code == 1 and path in result.output

@@ -92,8 +92,25 @@ class Main(click.Group):
             raise
 
 
+# Characters of one run of the input that an error line repeats: a path (PATH_MAX) whole.
+LONGEST_ECHO = 4096
+
+
+def shortened(message: str) -> str:
+    """``message`` with any run of more than :data:`LONGEST_ECHO` characters without a
+    space (a value as it was given) cut down to its ends and its length: a 100 kB option
+    is not echoed whole, a path is."""
+    import re
+
+    def cut(match) -> str:
+        text = match.group(0)
+        return f"{text[:200]}...({len(text) - 240} more characters)...{text[-40:]}"
+
+    return re.sub(r"\S{%d,}" % (LONGEST_ECHO + 1), cut, message)
+
+
 def error(message: str, code: int) -> int:
-    click.echo(f"skinrender: error: {message}", err=True)
+    click.echo(f"skinrender: error: {shortened(message)}", err=True)
     return code
 
 
