@@ -16,11 +16,12 @@ def run() -> None:
     except KeyboardInterrupt:
         # A second signal during the imports, or one that landed in skinrender's code
         # outside the command (the group's own lines around it): nothing is in place yet.
+        stopping.hold_for_exit()       # first: a further signal cannot break the line
         sys.stderr.write("skinrender: interrupted, no output written\n")
-        stopping.hold_for_exit()
         sys.exit(130)
     finally:
         stopping.hold_for_exit()
+
 
 if __name__ == "__main__":
     run()

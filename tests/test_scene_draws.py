@@ -30,7 +30,7 @@ def frames_of(scene, **options) -> list:
 def one_by_one(monkeypatch) -> None:
     """Every part drawn alone, as before parts were grouped."""
     monkeypatch.setattr(renderer_module, "draw_groups",
-                        lambda parts: [[i] for i in range(len(parts))])
+                        lambda parts, *counts: [[i] for i in range(len(parts))])
 
 
 def draw_calls(monkeypatch, scene, **options) -> int:
@@ -95,3 +95,47 @@ def test_drawn_as_one_or_part_by_part_every_output_is_the_same(monkeypatch, opti
             assert ca.pixels == cb.pixels
             np.testing.assert_array_equal(ca.amodal, cb.amodal)
     assert any(len(np.unique(f.instances)) == 6 for f in grouped)     # all five seen
+
+
+def test_parts_alike_group_and_translucent_colours_stay_alone():
+    from skinrender.model import GREY
+    from skinrender.rendering.parts import DrawPart, draw_groups
+
+    faces = np.array([[0, 1, 2]])
+    opaque = np.ones((3, 4))
+    see_through = opaque.copy()
+    see_through[1, 3] = 0.5
+    parts = [DrawPart(faces, GREY, colors=opaque), DrawPart(faces, GREY),
+             DrawPart(faces, GREY, colors=see_through), DrawPart(faces, GREY, colors=opaque),
+             DrawPart(faces, GREY)]
+    # pyrender draws a primitive with translucent vertex colours among the transparent
+    # ones, after every opaque one: grouped, its opaque partners would move with it.
+    assert draw_groups(parts) == [[0, 3], [1, 4], [2]]
+
+
+def test_a_group_holds_at_most_what_float32_indices_count(monkeypatch):
+    """pyrender keeps indices as float32: a group is cut before 2^24 vertex rows."""
+    import skinrender.rendering.parts as parts_module
+    from skinrender.model import GREY
+    from skinrender.rendering.parts import DrawPart, draw_groups
+
+    assert parts_module.MAX_GROUP_ROWS == 1 << 24
+    monkeypatch.setattr(parts_module, "MAX_GROUP_ROWS", 10)
+    part = DrawPart(np.array([[0, 1, 2], [1, 2, 3]]), GREY)
+    assert draw_groups([part] * 5, [4] * 5) == [[0, 1], [2, 3], [4]]
+    flat = DrawPart(np.array([[0, 1, 2]]), GREY, flat=True)         # 3 rows a face
+    assert draw_groups([flat] * 4, [3] * 4) == [[0, 1, 2], [3]]
+
+
+def test_groups_cut_short_draw_the_same(monkeypatch):
+    import skinrender.rendering.parts as parts_module
+
+    scene = scene_of("ogre", "ogre", "ogre")
+    grouped = frames_of(scene, depth=True, instances=True)
+    rows = len(skinrender.load("ogre").parts[0].vertices)
+    with monkeypatch.context() as m:
+        m.setattr(parts_module, "MAX_GROUP_ROWS", 2 * rows)        # two ogres a group
+        cut = frames_of(scene, depth=True, instances=True)
+    for a, b in zip(grouped, cut):
+        for name in ("image", "depth", "instances"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)

@@ -52,6 +52,7 @@ class Main(click.Group):
             try:
                 code = self._run(args, prog_name, complete_var, **extra)
             except KeyboardInterrupt:    # landed in these lines, outside invoke's handling
+                stopping.settle()         # decided: a further signal is only recorded
                 code = interrupted()
             stopping.settle()
         sys.exit(code)
@@ -80,6 +81,7 @@ class Main(click.Group):
             with numerical_failures():
                 return super().invoke(ctx)
         except KeyboardInterrupt:
+            stopping.settle()             # decided: a further signal is only recorded
             ctx.exit(interrupted())
         except MemoryError as e:
             ctx.exit(interrupted() if stopping.requested() else out_of_memory(e))

@@ -167,30 +167,56 @@ def pyrender_material(pyrender, material: Material, cull: bool,
         roughnessFactor=material.roughness, alphaMode=mode, doubleSided=not cull)
 
 
+# The most vertex rows one group holds: pyrender keeps a primitive's indices as float32,
+# which holds every integer only up to 2^24.
+MAX_GROUP_ROWS = 1 << 24
+
+
 def group_key(part: DrawPart):
     """What parts drawn as one must share (:func:`draw_groups`), or None for a part drawn
     alone: an opaque material (the same one), culling, flat shading, and which vertex
     attributes the primitive has. Transparent parts are drawn alone, in the draw order
-    that their blending depends on."""
+    that their blending depends on: a transparent material's, and one whose vertex
+    colours are not all opaque (pyrender draws such a primitive with the transparent
+    ones, after every opaque one)."""
     material = part.material
     if material.alpha_mode != "OPAQUE":
+        return None
+    if part.colors is not None and not np.all(np.asarray(part.colors)[:, 3] == 1.0):
         return None
     textured = part.texcoords is not None and material.texture is not None
     return id(material), part.flat, part.cull, textured, part.colors is not None
 
 
-def draw_groups(parts: list[DrawPart]) -> list[list[int]]:
+def draw_rows(part: DrawPart, vertex_count: int) -> int:
+    """The vertex rows a part takes in its primitive: a flat part's corners, else its
+    vertices."""
+    return 3 * len(part.faces) if part.flat else int(vertex_count)
+
+
+def draw_groups(parts: list[DrawPart], vertex_counts=None) -> list[list[int]]:
     """The parts' indices grouped into what is drawn as one, each group in the draw
     order, the groups in the order of their first part: a scene's characters of one
-    model (or any parts of one material) make one draw per material, not per part."""
+    model (or any parts of one material) make one draw per material, not per part.
+    ``vertex_counts``: each part's vertices (for :data:`MAX_GROUP_ROWS`; None: the
+    faces' highest index + 1)."""
     groups: dict = {}
-    alone = 0
+    rows: dict = {}
+    alone = full = 0
     for index, part in enumerate(parts):
         key = group_key(part)
+        count = (int(np.max(part.faces)) + 1 if len(part.faces) else 0) \
+            if vertex_counts is None else vertex_counts[index]
+        needs = draw_rows(part, count)
+        if key is not None and key in groups and rows[key] + needs > MAX_GROUP_ROWS:
+            groups[("full", full)] = groups.pop(key)        # a new group from here
+            rows.pop(key)
+            full += 1
         if key is None:
             key, alone = ("alone", alone), alone + 1
         groups.setdefault(key, []).append(index)
-    return list(groups.values())
+        rows[key] = rows.get(key, 0) + needs
+    return sorted(groups.values(), key=lambda group: group[0])
 
 
 class PartBuffer:
@@ -245,7 +271,8 @@ class PartBuffer:
         group of one), has vertices (V, 3) and normals (V, 3), or faces and face_normals
         (F, 3) for a flat part; ``local(points, out=)`` writes world points in draw
         coordinates (DrawFrame.local)."""
-        posed = [posed] if len(self.parts) == 1 and not isinstance(posed, list) else posed
+        posed = [posed] if len(self.parts) == 1 and not isinstance(posed, (list, tuple)) \
+            else posed
         for part, rows, corners, now in zip(self.parts, self.rows, self.corners, posed):
             if part.flat:
                 local(now.vertices[corners], out=self.data[rows, :3])

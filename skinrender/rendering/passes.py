@@ -63,6 +63,9 @@ class ModelPasses:
         cull, spans): the spans of ``parts`` (indices in the draw order; None: all) in its
         index buffer, None for the whole; groups without any left out."""
         chosen = None if parts is None else set(int(i) for i in parts)
+        if chosen is not None and not chosen <= set(range(len(self.parts))):
+            raise IndexError(f"no parts {sorted(chosen - set(range(len(self.parts))))} "
+                             f"among {len(self.parts)}")
         draws = []
         for group, buffer in zip(self._groups, self._buffers):
             spans = None

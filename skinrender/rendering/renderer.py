@@ -85,9 +85,7 @@ class Renderer(ModelPasses):
         self._pyrender = pyrender
         # Unused vertices do not move the clip planes.
         self._drawn = [np.unique(p.faces) for p in self.parts]
-        # One draw per group of parts alike (a material shared by a scene's characters).
-        self._groups = draw_groups(self.parts)
-        self._buffers = None
+        self._groups = self._buffers = None     # made at the first upload
         self._pose = np.eye(4)
         self._frame = None
         self._depth_pass = None
@@ -207,6 +205,8 @@ class Renderer(ModelPasses):
             # One texture per image for all parts, no larger than this render can show.
             textures = Textures(self._pyrender, texture_limit(self.render_size),
                                 self.render_size)
+            # One draw per group of parts alike (a material shared by a scene's characters).
+            self._groups = draw_groups(self.parts, [len(p.vertices) for p in posed])
             self._buffers = [PartBuffer(self._pyrender, [self.parts[i] for i in group],
                                         [len(posed[i].vertices) for i in group], textures)
                              for group in self._groups]

@@ -185,11 +185,11 @@ class SurfacePass:
              positions=None) -> dict[str, np.ndarray]:
         """Draw the parts and read each output.
 
-        parts: per part, (pyrender primitive, its vertex row's bytes, (n, 9) float32 rows
-        of this pass's attributes (one per GL vertex), cull, first triangle); the
-        projection times the view matrix, (4, 4); intrinsics: (fx, fy, cx, cy) of the
-        output; positions: per part, the (n, 3) draw-coordinate positions its primitive
-        holds (they bound the pixels cleared and read, :func:`screen_box`; None: all).
+        parts: per primitive (a group of parts drawn as one), (pyrender primitive, its
+        vertex row's bytes, (n, 9) float32 rows of this pass's attributes (one per GL
+        vertex), cull, first triangle in the primitives' numbering); the projection times
+        the view matrix, (4, 4); intrinsics: (fx, fy, cx, cy) of the output; positions:
+        per primitive, the (n, 3) draw-coordinate positions it holds (they bound the pixels cleared and read, :func:`screen_box`; None: all).
         Returns output name -> (H, W, C) (or (H, W)) arrays, top row first: forward and
         backward (H, W, 2) float32, normals (H, W, 3) float32, triangles (H, W) uint32
         (0: no surface, else 1 + the triangle's index); 0 where no surface.
@@ -203,9 +203,9 @@ class SurfacePass:
         out = {name: zero_outside(self._array(name, np.empty), box) for name in self.outputs}
         x0, y0, x1, y1 = box
         begin_model_pass(gl, self.framebuffer, size)
-        gl.glEnable(gl.GL_SCISSOR_TEST)
-        gl.glScissor(x0, y0, x1 - x0, y1 - y0)
         try:
+            gl.glEnable(gl.GL_SCISSOR_TEST)
+            gl.glScissor(x0, y0, x1 - x0, y1 - y0)
             self._clear()
             self._draw_parts(parts, clip, intrinsics)
         finally:

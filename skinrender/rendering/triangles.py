@@ -6,8 +6,10 @@ It draws as the depth pass does (:mod:`.depth`: the same vertex shader, so the s
 positions to the bit, the output's size, no multisampling, the colour pass's culling),
 into a framebuffer of its own with an unsigned integer colour attachment (R32UI) and a
 depth buffer: each fragment writes ``first + gl_PrimitiveID + 1``, where ``first`` is its
-part's first triangle in the draw order, so that 0 is "no surface" and the depth test
-keeps the nearest triangle. The pixels it covers are exactly those of the depth pass.
+primitive's first triangle (a primitive draws a group of parts, each part's triangles in
+turn: the renderer renumbers the ids to the parts' draw order), so that 0 is "no
+surface" and the depth test keeps the nearest triangle. The pixels it covers are exactly
+those of the depth pass.
 """
 
 from __future__ import annotations
