@@ -17,7 +17,8 @@ PNG; :func:`mesh` poses a model once as geometry and joints (:class:`PosedMesh`)
 
 The pipeline under them, one module per stage: :mod:`.formats` and :mod:`.gltf` (files)
 -> :mod:`.model` -> :mod:`.animation` -> :mod:`.rig` (forward kinematics) ->
-:mod:`.posing` and :mod:`.skinning` -> :mod:`.rendering` -> :mod:`.output`.
+:mod:`.posing` and :mod:`.skinning` -> :mod:`.scene` (the frame loop: a scene, or a
+model as a scene of one) -> :mod:`.rendering` -> :mod:`.output`.
 """
 
 import os

@@ -1,6 +1,6 @@
 """What one rendered frame is: its image, the camera it was drawn with and what a dataset
 asks for beside it (:class:`Frame`), and what every frame of a render shares
-(:class:`RenderInfo`). The frame loop (:mod:`.frames`) makes them."""
+(:class:`RenderInfo`). The frame loop (:mod:`.scene.frames`) makes them."""
 
 from __future__ import annotations
 

@@ -3,7 +3,7 @@ time, played at its own speed and placed on the floor (turned about the vertical
 scaled, moved). A single-character render is a cast of one, placed nowhere: its poses
 are the model's own, to the bit.
 
-Data flows as in the frame loop (:mod:`..frames`): scene times -> each character's
+Data flows as in the frame loop (:mod:`.frames`): scene times -> each character's
 clip times -> local poses -> world transforms -> posed parts, then the placement, one
 (4, 4) similarity per character, applied to the posed vertices, normals and joints.
 Characters that share a model share its :class:`..posing.Poser` (the model is loaded
