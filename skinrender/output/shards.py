@@ -28,13 +28,12 @@ import io
 import json
 import os
 import re
-import shutil
 import tarfile
 from pathlib import Path
 
 from .. import stopping
 from .targets import number_regex, split_pattern
-from .uploads import upload_all
+from .uploads import StagedWriter, upload_all
 
 MTIME = 0          # every header's: the same run gives the same bytes
 
@@ -72,7 +71,7 @@ def frame_record(frame) -> bytes:
     return json.dumps(data, ensure_ascii=False, sort_keys=False).encode("utf-8")
 
 
-class ShardWriter:
+class ShardWriter(StagedWriter):
     """Frames to shards: ``inner``, a dataset writer with view folders into
     ``staging / "frames"``; the shards go to ``store`` under ``pattern`` (its name,
     ``shard-%06d.tar``), ``shard_size`` samples each; ``after``: the uploads of the
@@ -80,36 +79,28 @@ class ShardWriter:
 
     def __init__(self, inner, staging: Path, store, pattern: str, shard_size: int,
                  after=()):
-        self.inner, self.staging, self.store = inner, staging, store
+        super().__init__(inner, staging)
+        self.store = store
         self.pattern, self.shard_size, self.after = pattern, shard_size, list(after)
         self._counts: dict[int, int] = {}
         self._samples: list[tuple[int, int, bytes]] = []     # (view, number, json)
 
     def append(self, frame) -> None:
-        self.inner.append(frame)
+        super().append(frame)
         number = self._counts.get(frame.view, 0)
         self._counts[frame.view] = number + 1
         self._samples.append((frame.view, number, frame_record(frame)))
 
-    def close(self) -> None:
-        try:
-            self.inner.close()               # the frames' files, finished in staging
-            with stopping.publishing():
-                stopping.mark_written()
-                shards = [self._put_shard(k, self._samples[start:start + self.shard_size])
-                          for k, start in enumerate(range(0, len(self._samples),
-                                                          self.shard_size))]
-                self._delete_stale(len(shards))
-                self._put_index(shards)
-                upload_all(self.after)
-        finally:
-            shutil.rmtree(self.staging, ignore_errors=True)
-
-    def abort(self) -> None:
-        try:
-            self.inner.abort()
-        finally:
-            shutil.rmtree(self.staging, ignore_errors=True)
+    def publish(self) -> None:
+        """The frames' files are finished in staging: shard them into the store."""
+        with stopping.publishing():
+            stopping.mark_written()
+            shards = [self._put_shard(k, self._samples[start:start + self.shard_size])
+                      for k, start in enumerate(range(0, len(self._samples),
+                                                      self.shard_size))]
+            self._delete_stale(len(shards))
+            self._put_index(shards)
+            upload_all(self.after)
 
     def _sample_files(self, view: int, number: int) -> tuple[str, list[tuple[str, Path]]]:
         """(the key, [(member, staged file)]) of one frame and view."""

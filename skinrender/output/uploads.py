@@ -104,12 +104,12 @@ def upload_all(uploads: list[Upload]) -> None:
                     upload.store.put(local, name)
 
 
-class UploadingWriter:
-    """A frame writer into ``staging`` (``inner``) whose files go to their stores when it
-    closes: ``uploads``, in order."""
+class StagedWriter:
+    """A frame writer (``inner``) into a local ``staging`` folder whose files go elsewhere
+    when it closes (:meth:`publish`); the folder is removed either way."""
 
-    def __init__(self, inner, staging: Path, uploads: list[Upload]):
-        self.inner, self.staging, self.uploads = inner, staging, uploads
+    def __init__(self, inner, staging: Path):
+        self.inner, self.staging = inner, staging
 
     def append(self, frame) -> None:
         self.inner.append(frame)
@@ -117,7 +117,7 @@ class UploadingWriter:
     def close(self) -> None:
         try:
             self.inner.close()
-            upload_all(self.uploads)
+            self.publish()
         finally:
             shutil.rmtree(self.staging, ignore_errors=True)
 
@@ -126,3 +126,18 @@ class UploadingWriter:
             self.inner.abort()
         finally:
             shutil.rmtree(self.staging, ignore_errors=True)
+
+    def publish(self) -> None:
+        raise NotImplementedError
+
+
+class UploadingWriter(StagedWriter):
+    """A frame writer into ``staging`` (``inner``) whose files go to their stores when it
+    closes: ``uploads``, in order."""
+
+    def __init__(self, inner, staging: Path, uploads: list[Upload]):
+        super().__init__(inner, staging)
+        self.uploads = uploads
+
+    def publish(self) -> None:
+        upload_all(self.uploads)
