@@ -92,16 +92,24 @@ def screen_box(positions, clip_from_draw: np.ndarray, size: tuple[int, int]):
     A triangle in front of the camera covers only pixels inside its corners'
     projections (clipping by the near and far planes only cuts it down)."""
     width, height = size
-    points = [np.asarray(p, dtype=np.float64) for p in positions if len(p)]
-    if not points:
+    lows, highs = [], []
+    rows = clip_from_draw[[0, 1, 3]].astype(np.float32)    # in float32, as the GPU draws
+    for points in positions:
+        if not len(points):
+            continue
+        # Column by column: the positions are a strided view of the vertex rows.
+        x, y, w = (points[:, 0] * r[0] + points[:, 1] * r[1] + points[:, 2] * r[2] + r[3]
+                   for r in rows)
+        if not (w.min() > 0) or not (np.isfinite(x).all() and np.isfinite(y).all()):
+            return 0, 0, width, height
+        x, y = x / w, y / w
+        lows.append((x.min(), y.min()))
+        highs.append((x.max(), y.max()))
+    if not lows:
         return None
-    points = np.concatenate(points)
-    clip = points @ clip_from_draw[[0, 1, 3], :3].T + clip_from_draw[[0, 1, 3], 3]
-    w = clip[:, 2]
-    if not np.all(w > 0) or not np.all(np.isfinite(clip)):
-        return 0, 0, width, height
-    x = (clip[:, 0] / w + 1.0) * (0.5 * width)
-    y = (clip[:, 1] / w + 1.0) * (0.5 * height)
+    low, high = np.min(lows, axis=0).astype(np.float64), np.max(highs, axis=0).astype(np.float64)
+    x = (np.array([low[0], high[0]]) + 1.0) * (0.5 * width)
+    y = (np.array([low[1], high[1]]) + 1.0) * (0.5 * height)
     x0 = max(0, int(np.floor(x.min())) - MARGIN)
     x1 = min(width, int(np.ceil(x.max())) + MARGIN)
     y0 = max(0, int(np.floor(y.min())) - MARGIN)
