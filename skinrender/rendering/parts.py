@@ -290,11 +290,10 @@ class PartBuffer:
 
     def upload(self, gl) -> None:
         """Overwrite the GPU's copy (pyrender makes it itself at the first render)."""
-        indices = self._current_indices()
         if not self.uploaded:
             self.primitive.positions = self.data[:, :3]
             self.primitive.normals = self.data[:, 3:6]
-            self.primitive.indices = indices
+            self.primitive.indices = self._current_indices()
             self._indices_mirrored = self.mirrored
             return
         gl.glBindBuffer(gl.GL_ARRAY_BUFFER, self.primitive._buffers[0])
@@ -302,7 +301,7 @@ class PartBuffer:
         gl.glBindBuffer(gl.GL_ARRAY_BUFFER, 0)
         if self.mirrored != self._indices_mirrored:
             # The copy-write target: the element array binding belongs to a vertex array.
-            rows = np.ascontiguousarray(indices, dtype=np.uint32)
+            rows = np.ascontiguousarray(self._current_indices(), dtype=np.uint32)
             gl.glBindBuffer(gl.GL_COPY_WRITE_BUFFER, self.primitive._buffers[-1])
             gl.glBufferSubData(gl.GL_COPY_WRITE_BUFFER, 0, rows.nbytes, rows)
             gl.glBindBuffer(gl.GL_COPY_WRITE_BUFFER, 0)
