@@ -253,6 +253,12 @@ def test_an_error_echoes_a_huge_value_by_its_ends_and_a_long_path_whole(tmp_path
     assert result.exit_code == 2
     line, = result.output.strip().splitlines()
     assert len(line) < 1000 and "more characters" in line and "is not KEY=VALUE" in line
-    path = str(tmp_path / ("d" * 200) / ("e" * 200) / "x.glb")
-    result = CliRunner().invoke(main, ["info", "--model", path])
-    assert result.exit_code == 1 and path in result.output
+    for path in (str(tmp_path / ("d" * 200) / ("e" * 200) / "x.glb"),
+                 str(tmp_path.joinpath(*["f" * 200] * 30) / "x.glb")):    # past PATH_MAX
+        result = CliRunner().invoke(main, ["info", "--model", path])
+        assert result.exit_code == 1 and path in result.output
+        assert len(result.output.strip().splitlines()) == 1
+    result = CliRunner().invoke(main, ["walk", "--size", "9" * 10_000 + "x72", "o.gif"])
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    line, = result.output.strip().splitlines()
+    assert "Invalid value for '--size'" in line and len(line) < 1000

@@ -43,8 +43,10 @@ def parse_size(value, name: str = "size") -> tuple[int, int]:
     if isinstance(value, str):
         match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", value)
         if not match:
-            raise OptionError(name, f"{value!r} is not a size like 800x600")
-        width, height = int(match[1]), int(match[2])
+            raise OptionError(name, f"{_shown(value)} is not a size like 800x600")
+        # Past 9 digits any number is out of range (and int() refuses thousands of them).
+        width, height = (int(d) if len(d.lstrip("0")) <= 9 else MAX_SIZE + 1
+                         for d in (match[1], match[2]))
     else:
         try:
             width, height = value

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import click
@@ -100,12 +101,14 @@ LONGEST_ECHO = 4096
 
 def shortened(message: str) -> str:
     """``message`` with any run of more than :data:`LONGEST_ECHO` characters without a
-    space (a value as it was given) cut down to its ends and its length: a 100 kB option
-    is not echoed whole, a path is."""
+    space and without a path's separator (a value as it was given) cut down to its ends
+    and its length: a 100 kB option is not echoed whole, a path is."""
     import re
 
     def cut(match) -> str:
         text = match.group(0)
+        if "/" in text or os.sep in text:      # a path: named whole, however long
+            return text
         return f"{text[:200]}...({len(text) - 240} more characters)...{text[-40:]}"
 
     return re.sub(r"\S{%d,}" % (LONGEST_ECHO + 1), cut, message)
