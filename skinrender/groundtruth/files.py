@@ -53,18 +53,32 @@ class GroundTruth:
         (PosedParts, (4, 4) camera pose) (:class:`.flow.PoseWindow` gives them). Computed
         on the GPU, where the rasterizer interpolates the surface
         (``Renderer.surface``); :meth:`exact` computes the same in float64 on the CPU."""
+        return self.finish(self.start(posed, camera_pose, previous, following))
+
+    def start(self, posed, camera_pose: np.ndarray, previous=None, following=None):
+        """:meth:`compute`'s pass drawn, not read (``Renderer.surface_start``): called after
+        the frame's upload and before its draw, the rasterizer draws it while the colour
+        pass is set up. Returns what :meth:`finish` takes."""
         if not self.wanted:
-            return FrameTruth()
+            return None
         if self.flow and (previous is None or following is None):
             raise ValueError("flow needs the previous and the following frame")
-        read = self.renderer.surface(posed, previous if self.flow else None,
-                                     following if self.flow else None, normals=self.normals,
-                                     triangles=self.parts is not None or self.covered)
+        return self.renderer.surface_start(posed, previous if self.flow else None,
+                                           following if self.flow else None,
+                                           normals=self.normals,
+                                           triangles=self.parts is not None,
+                                           covered=self.covered)
+
+    def finish(self, started) -> FrameTruth:
+        """The frame's ground truth, read from the pass :meth:`start` drew."""
+        if started is None:
+            return FrameTruth()
+        read = self.renderer.surface_finish(started)
         return FrameTruth(
             flow_forward=read.get("forward"), flow_backward=read.get("backward"),
             normals=read.get("normals"),
             parts=None if self.parts is None else self.parts.of_triangles(read["triangles"]),
-            covered=read["triangles"] > 0 if self.covered else None)
+            covered=read.get("covered"))
 
     def exact(self, posed, camera_pose: np.ndarray, previous=None, following=None) -> FrameTruth:
         """What :meth:`compute` gives, computed on the CPU in float64 from the triangle

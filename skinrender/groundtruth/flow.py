@@ -76,7 +76,7 @@ class PoseWindow:
         frame's posed parts are every character's, placed, in scene order."""
         window = cls.__new__(cls)
         window.poser, window.clip, window.timeline, window.keep = None, None, timeline, keep
-        window._posed, window._blocks = OrderedDict(), OrderedDict()
+        window._posed, window._blocks, window._cameras = OrderedDict(), OrderedDict(), {}
         window._sample = cast.sample
         window._pose = cast.posed
         return window
@@ -88,6 +88,7 @@ class PoseWindow:
         self._pose = lambda state, row: poser.pose_frame(*state, row)
         self._posed: OrderedDict[int, list] = OrderedDict()
         self._blocks: OrderedDict[int, tuple] = OrderedDict()   # block -> (world, pose)
+        self._cameras: dict[int, tuple] = {}     # id(path) -> (path, {frame: pose})
 
     def posed(self, frame: int) -> list:
         """Frame ``frame``'s PosedParts."""
@@ -115,7 +116,17 @@ class PoseWindow:
 
     def camera(self, path, frame: int) -> np.ndarray:
         """(4, 4) the pose of camera ``path`` at frame ``frame``: a CameraPath at the
-        frame's phase, or a scene's camera track (anything with ``frame_pose``) at it."""
+        frame's phase, or a scene's camera track (anything with ``frame_pose``) at it.
+        The last ``keep`` frames' poses of each path are kept: a frame's next neighbour
+        is the one after's previous."""
+        _, poses = self._cameras.setdefault(id(path), (path, OrderedDict()))
+        if frame in poses:
+            return poses[frame]
         if hasattr(path, "frame_pose"):
-            return path.frame_pose(frame)
-        return path.pose(float(self.timeline.phases([frame])[0]))
+            pose = path.frame_pose(frame)
+        else:
+            pose = path.pose(float(self.timeline.phases([frame])[0]))
+        poses[frame] = pose
+        while len(poses) > self.keep:
+            poses.popitem(last=False)
+        return pose

@@ -101,19 +101,30 @@ class ModelPasses:
         return self._renumbered[0]
 
     def surface(self, posed, previous=None, following=None, normals: bool = False,
-                triangles: bool = False) -> dict[str, np.ndarray]:
+                triangles: bool = False, covered: bool = False) -> dict[str, np.ndarray]:
         """The flow, normals and triangles of the model as uploaded last, from the GPU
         (:mod:`.surface_pass`): ``posed``, the PosedParts drawn; ``previous`` and
         ``following`` (for the flow), each the neighbour frame's (PosedParts, (4, 4)
-        camera pose); ``normals``, ``triangles``: whether to read them. Returns what was
-        asked of "forward", "backward" (H, W, 2), "normals" (H, W, 3) float32 and
-        "triangles" (H, W) uint32, top row first, 0 where no surface."""
+        camera pose); ``normals``, ``triangles``, ``covered``: whether to read them.
+        Returns what was asked of "forward", "backward" (H, W, 2), "normals" (H, W, 3)
+        float32, "triangles" (H, W) uint32 and "covered" (H, W) bool (where the
+        triangles are), top row first, 0 where no surface."""
+        return self.surface_finish(self.surface_start(posed, previous, following, normals,
+                                                      triangles, covered))
+
+    def surface_start(self, posed, previous=None, following=None, normals: bool = False,
+                      triangles: bool = False, covered: bool = False):
+        """:meth:`surface`'s pass drawn and not yet read: called between ``upload`` and
+        ``draw``, the rasterizer (a CPU one: llvmpipe's threads) draws it while the colour
+        pass is being set up. Returns what :meth:`surface_finish` takes, once ``draw``
+        (and any other pass) is done."""
         from ..annotations import intrinsics, world_to_camera
         from .surface_pass import ROW_FLOATS, SurfacePass
         from .triangles import triangle_offsets
 
         outputs = (("forward", "backward") if previous is not None else ()) \
-            + (("normals",) if normals else ()) + (("triangles",) if triangles else ())
+            + (("normals",) if normals else ()) \
+            + (("triangles",) if triangles or covered else ())
         flows = [] if previous is None else [
             (neighbour, world_to_camera(pose)) for neighbour, pose in (previous, following)]
         turn = world_to_camera(self._pose)[:3, :3]
@@ -141,9 +152,19 @@ class ModelPasses:
             passes = self._surface_passes = self._surface_passes or {}
             if outputs not in passes:
                 passes[outputs] = SurfacePass(GL, (self.width, self.height), outputs)
-            read = passes[outputs].draw(parts, self._clip_from_draw(),
-                                        intrinsics((self.width, self.height), self._yfov),
-                                        [buffer.data[:, :3] for buffer in self._buffers])
+            started = passes[outputs].start(
+                parts, self._clip_from_draw(), intrinsics((self.width, self.height), self._yfov),
+                [buffer.data[:, :3] for buffer in self._buffers], covered=covered)
+        return passes[outputs], started, triangles
+
+    def surface_finish(self, pending) -> dict[str, np.ndarray]:
+        """The outputs of a :meth:`surface_start` (what :meth:`surface` returns)."""
+        surface_pass, started, triangles = pending
+        with stopping.deferred(), self._memory_errors():
+            self._renderer._platform.make_current()
+            read = surface_pass.finish(started)
+        if not triangles:
+            read.pop("triangles", None)
         if "triangles" in read:
             read["triangles"] = self._in_draw_order(read["triangles"])
         return read

@@ -188,12 +188,22 @@ class Renderer(ModelPasses):
             image = np.ascontiguousarray(image)
         self._background = image
 
-    def render(self, posed: list) -> np.ndarray:
+    def render(self, posed: list, before_draw=None) -> np.ndarray:
         """Draw the parts posed as given (one PosedPart per DrawPart: vertices, faces,
-        normals or face_normals); returns (H, W, 3) uint8 RGB."""
+        normals or face_normals); returns (H, W, 3) uint8 RGB. ``before_draw``, if given,
+        is called between the upload and the draw (to start a pass of the same upload
+        that is read after it, :meth:`surface_start`); at the first draw, after it
+        (pyrender makes a part's GPU buffers as it first draws it)."""
         stopping.check()
         self.upload(posed)
-        return self.draw()
+        if before_draw is None:
+            return self.draw()
+        if all(buffer.uploaded for buffer in self._buffers):
+            before_draw()
+            return self.draw()
+        image = self.draw()
+        before_draw()
+        return image
 
     def upload(self, posed: list) -> None:
         """Fit the draw frame to the posed parts and send their vertex data to the GPU."""

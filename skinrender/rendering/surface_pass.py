@@ -18,7 +18,8 @@ The picture is drawn upside down (the projection's y negated, the front faces' w
 with it), so that the rows read back come top row first, as the outputs keep them: the
 arrays read are the outputs, without a copy. Only the box of pixels that the parts can
 cover (:func:`screen_box`) is cleared and read back, into arrays of zeros: on a CPU
-rasterizer the readback of a frame's float attachments costs more than drawing them.
+rasterizer the readback of a frame's float attachments costs more than drawing them. The
+arrays are used again once nothing holds them (:mod:`.reuse`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import ctypes
 import numpy as np
 
 from .depth import begin_model_pass, compile_program
+from .reuse import ReusedArrays, hand_out
 
 VERTEX_SHADER = """#version 330 core
 layout(location = 0) in vec3 position;
@@ -119,17 +121,6 @@ def screen_box(positions, clip_from_draw: np.ndarray, size: tuple[int, int]):
     return x0, y0, x1, y1
 
 
-def zero_outside(array: np.ndarray, box) -> np.ndarray:
-    """``array`` (H, W, ...) with 0 outside the box (x0, y0, x1, y1), which the readback
-    fills: each pixel is written once (zeroing the whole first costs a frame's worth)."""
-    x0, y0, x1, y1 = box
-    array[:y0] = 0
-    array[y1:] = 0
-    array[y0:y1, :x0] = 0
-    array[y0:y1, x1:] = 0
-    return array
-
-
 class SurfacePass:
     """A framebuffer of ``size`` (width, height) with an attachment per output asked for
     (of OUTPUTS), and the program that fills it, made in the current OpenGL context and
@@ -165,6 +156,9 @@ class SurfacePass:
         if status != gl.GL_FRAMEBUFFER_COMPLETE:
             raise RuntimeError(f"the surface framebuffer is incomplete (status {status:#x})")
         self._vaos: dict[int, tuple[int, int]] = {}     # part -> (vertex array, buffer)
+        shapes = {name: ((self.height, self.width) + ((channels,) if channels > 1 else ()),
+                         dtype) for name, (*_, dtype, channels) in FORMATS.items()}
+        self._arrays = ReusedArrays({**shapes, "covered": ((self.height, self.width), bool)})
 
     def _vao(self, index: int, primitive, stride: int) -> tuple[int, int]:
         """Part ``index``'s vertex array: the colour pass's positions and indices, and a
@@ -190,7 +184,7 @@ class SurfacePass:
         return vao, buffer
 
     def draw(self, parts, clip_from_draw: np.ndarray, intrinsics,
-             positions=None) -> dict[str, np.ndarray]:
+             positions=None, covered: bool = False) -> dict[str, np.ndarray]:
         """Draw the parts and read each output.
 
         parts: per primitive (a group of parts drawn as one), (pyrender primitive, its
@@ -200,28 +194,50 @@ class SurfacePass:
         per primitive, the (n, 3) draw-coordinate positions it holds (they bound the pixels cleared and read, :func:`screen_box`; None: all).
         Returns output name -> (H, W, C) (or (H, W)) arrays, top row first: forward and
         backward (H, W, 2) float32, normals (H, W, 3) float32, triangles (H, W) uint32
-        (0: no surface, else 1 + the triangle's index); 0 where no surface.
+        (0: no surface, else 1 + the triangle's index); 0 where no surface; with
+        ``covered`` (and the triangles among the outputs) also "covered", (H, W) bool,
+        where the triangles are. The arrays are read-only, and are not written again
+        while anything holds them (:mod:`.reuse`).
         """
+        return self.finish(self.start(parts, clip_from_draw, intrinsics, positions, covered))
+
+    def start(self, parts, clip_from_draw: np.ndarray, intrinsics, positions=None,
+              covered: bool = False) -> tuple:
+        """:meth:`draw` without the readback: the parts drawn (the rasterizer may still be
+        at it), for :meth:`finish` to read once other work has been given it (the colour
+        pass), so that a CPU rasterizer draws this while that is being set up. Returns
+        what :meth:`finish` takes."""
         gl = self.gl
         clip = UPSIDE_DOWN @ clip_from_draw
         size = (self.width, self.height)
         box = (0, 0, *size) if positions is None else screen_box(positions, clip, size)
+        names = self.outputs + (("covered",) if covered else ())
+        if box is not None:
+            begin_model_pass(gl, self.framebuffer, size)
+            try:
+                gl.glEnable(gl.GL_SCISSOR_TEST)
+                gl.glScissor(box[0], box[1], box[2] - box[0], box[3] - box[1])
+                self._clear()
+                self._draw_parts(parts, clip, intrinsics)
+            finally:
+                gl.glDisable(gl.GL_SCISSOR_TEST)
+                gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
+        return box, names
+
+    def finish(self, started: tuple) -> dict[str, np.ndarray]:
+        """The outputs of a :meth:`start`, read back (what :meth:`draw` returns)."""
+        box, names = started
+        out = {name: self._arrays.get(name, box) for name in names}
         if box is None:                      # nothing in the picture
-            return {name: self._array(name, np.zeros) for name in self.outputs}
-        out = {name: zero_outside(self._array(name, np.empty), box) for name in self.outputs}
+            return hand_out(out)
         x0, y0, x1, y1 = box
-        begin_model_pass(gl, self.framebuffer, size)
-        try:
-            gl.glEnable(gl.GL_SCISSOR_TEST)
-            gl.glScissor(x0, y0, x1 - x0, y1 - y0)
-            self._clear()
-            self._draw_parts(parts, clip, intrinsics)
-        finally:
-            gl.glDisable(gl.GL_SCISSOR_TEST)
         for name in self.outputs:
             self._read(name, out[name], box)
-        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
-        return out
+        self.gl.glBindFramebuffer(self.gl.GL_FRAMEBUFFER, 0)
+        if "covered" in out:
+            inside = np.s_[y0:y1, x0:x1]
+            np.not_equal(out["triangles"][inside], 0, out=out["covered"][inside])
+        return hand_out(out)
 
     def _clear(self) -> None:
         gl = self.gl
@@ -258,11 +274,6 @@ class SurfacePass:
         finally:
             gl.glFrontFace(gl.GL_CCW)
             gl.glUseProgram(0)
-
-    def _array(self, name: str, make) -> np.ndarray:
-        _, _, _, dtype, channels = FORMATS[name]
-        return make((self.height, self.width) + ((channels,) if channels > 1 else ()),
-                    dtype=dtype)
 
     def _read(self, name: str, array: np.ndarray, box) -> None:
         """Read the box (x0, y0, x1, y1) of output ``name`` into the same pixels of

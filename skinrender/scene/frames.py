@@ -156,7 +156,10 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
                     camera_pose, yfov = camera_at(camera, timeline, k, phases[i])
                     varied = vary(renderer, shot.variation, k, v, camera_pose, camera)
                     renderer.set_camera(camera_pose, yfov)
-                    image = renderer.render(parts)
+                    started = []
+                    begin = None if truth is None else \
+                        (lambda: started.append(_truth_start(truth, parts, window, camera, k)))
+                    image = renderer.render(parts, begin)
                     drawn_camera = Camera(camera_pose, view.size, yfov)
                     image = looks.overlay(image, posed, drawn_camera)
                     frame = Frame(k, v, float(times[i]),
@@ -164,7 +167,7 @@ def render_frames(shot: Shot, only=None, extras: Extras = NO_EXTRAS,
                                   drawn_camera, variation=varied, info=info)
                     frame = looks.read(frame, renderer, posed)
                     if truth is not None:
-                        frame = _with_truth(frame, truth, parts, window, camera)
+                        frame = _with_truth(frame, truth.finish(started[0]))
                     yield frame
     finally:
         if renderer is not None:
@@ -205,14 +208,20 @@ def vary(renderer, variation, frame: int, view: int, camera_pose, camera) -> dic
                            lighting)
 
 
-def _with_truth(frame: Frame, truth, parts, window, camera) -> Frame:
-    """The frame with its flow (the neighbour frames of the view from ``window``),
-    normals and parts, from the triangle pass of what the renderer drew last."""
+def _truth_start(truth, parts, window, camera, k: int):
+    """Frame ``k``'s surface pass begun, for its flow (the neighbour frames of the view
+    from ``window``), normals and parts: drawn from the frame's upload before the colour
+    pass, which a CPU rasterizer then draws while the colour pass is set up; read by
+    ``truth.finish``."""
     previous = following = None
     if window is not None:
-        previous = (window.posed(frame.index - 1), window.camera(camera, frame.index - 1))
-        following = (window.posed(frame.index + 1), window.camera(camera, frame.index + 1))
-    computed = truth.compute(parts, frame.camera.pose, previous, following)
+        previous = (window.posed(k - 1), window.camera(camera, k - 1))
+        following = (window.posed(k + 1), window.camera(camera, k + 1))
+    return truth.start(parts, None, previous, following)
+
+
+def _with_truth(frame: Frame, computed) -> Frame:
+    """The frame with its ground truth (a :class:`..groundtruth.files.FrameTruth`)."""
     return dataclasses.replace(frame, flow_forward=computed.flow_forward,
                                flow_backward=computed.flow_backward,
                                normals=computed.normals, parts=computed.parts,
