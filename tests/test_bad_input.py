@@ -413,10 +413,18 @@ def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, monkeypatch):
 
     from PIL import Image
 
+    from skinrender.output import png
+
     def full(self, *args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(Image.Image, "save", full)
+    def full_frame(path, image):        # the disk fills as the frame's file is written
+        with open(path, "wb") as f:
+            f.write(b"\x89PNG")
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Image.Image, "save", full)        # a single image (Pillow's)
+    monkeypatch.setattr(png, "save_png", full_frame)      # the frames (skinrender's)
     (tmp_path / "frames").mkdir()
     for out in ("frames", "pose.png"):
         command = ["walk", "--frames", "2"] if out == "frames" else ["pose", "--pose", "2"]

@@ -20,7 +20,7 @@ FAULTS = [  # (command, moment, fault): a MemoryError (or OpenGL's) at that mome
     ("pose", "before:PIL.Image:Image.save", "MemoryError"),            # encoding the PNG
     ("compare", "before:skinrender.compare:assemble_sheet", "MemoryError"),
     ("walk", "before:skinrender.output.gif:GifFrameEncoder.encode", "MemoryError"),  # a thread
-    ("walk-frames", "before:PIL.Image:Image.save", "MemoryError"),
+    ("walk-frames", "before:skinrender.output.png:png_pieces", "MemoryError"),   # a frame
     ("info", "before:skinrender.loading:load_model", "MemoryError"),
 ]
 

@@ -212,10 +212,9 @@ def check_parts_map(mapping, source: str | os.PathLike = "parts map") -> dict[st
 def write_labels(path: str | os.PathLike, labels: np.ndarray) -> None:
     """Save (H, W) uint8 or uint16 labels as a grey PNG of that depth (numpy and Pillow
     read it back as the same array)."""
-    from PIL import Image
+    from ..output.png import save_png
 
     labels = np.ascontiguousarray(labels)
     if labels.dtype not in (np.uint8, np.uint16):
         raise ValueError(f"labels are uint8 or uint16, not {labels.dtype}")
-    # Pillow makes uint8 "L" and uint16 "I;16", written as 8- and 16-bit grey
-    Image.fromarray(labels).save(path, format="PNG", compress_level=1)
+    save_png(path, labels)

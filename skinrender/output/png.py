@@ -4,13 +4,20 @@
 from __future__ import annotations
 
 import os
+import struct
+import zlib
 
 import numpy as np
+from isal import isal_zlib
 
 from .atomic import atomic_path
+from .png16 import LEVEL, SIGNATURE, chunk
 from .sequence import FRAME_PATTERN, StagedSequence, sequence_pattern
 
 __all__ = ["FRAME_PATTERN", "PngWriter", "save_png", "sequence_pattern", "write_png"]
+
+UP = 2                          # the PNG filter type of every row
+COLOUR_TYPES = {2: 0, 3: 2}     # image dimensions -> PNG colour type (grey, truecolour)
 
 
 class PngWriter(StagedSequence):
@@ -29,10 +36,43 @@ class PngWriter(StagedSequence):
 
 
 def save_png(path: str | os.PathLike, image: np.ndarray) -> None:
-    """An image as a PNG file, quickly (zlib level 1: frames are many, and large)."""
-    from PIL import Image
+    """An image, (H, W) or (H, W, 3) uint8 or uint16, as a PNG file, quickly: frames are
+    many and large (:func:`png_bytes`)."""
+    with open(path, "wb") as f:
+        for piece in png_pieces(image):
+            f.write(piece)
 
-    Image.fromarray(image).save(path, format="PNG", compress_level=1)
+
+def png_bytes(image: np.ndarray) -> bytes:
+    """The PNG file of an image, (H, W) grey or (H, W, 3) RGB, uint8 or uint16: every row
+    "Up"-filtered (each byte less the byte above it, as PNG defines it) and deflated by
+    ISA-L at level 1, one stream. Pillow's PNG encoder (zlib's level 1, its filters) took
+    13 ms of CPU for an 800x600 frame of the Fox, this 0.4 ms, and the files are no larger
+    (docs/speed.md)."""
+    return b"".join(png_pieces(image))
+
+
+def png_pieces(image: np.ndarray) -> list[bytes]:
+    """:func:`png_bytes` in pieces, in order (written one by one: no copy of the whole)."""
+    image = np.asarray(image)
+    if image.dtype not in (np.uint8, np.uint16) or image.ndim not in (2, 3) or \
+            (image.ndim == 3 and image.shape[2] != 3) or 0 in image.shape[:2]:
+        raise ValueError(f"a PNG image is (H, W) or (H, W, 3) uint8 or uint16, not "
+                         f"{image.dtype} {image.shape}")
+    height, width = image.shape[:2]
+    bits = 8 * image.dtype.itemsize
+    raw = np.ascontiguousarray(image, dtype=image.dtype.newbyteorder(">")) \
+        .view(np.uint8).reshape(height, -1)
+    lines = np.empty((height, 1 + raw.shape[1]), np.uint8)
+    lines[:, 0] = UP
+    lines[0, 1:] = raw[0]
+    np.subtract(raw[1:], raw[:-1], out=lines[1:, 1:])      # wraps mod 256, as PNG's Up
+    data = isal_zlib.compress(lines, LEVEL)
+    header = struct.pack(">IIBBBBB", width, height, bits, COLOUR_TYPES[image.ndim], 0, 0, 0)
+    return [SIGNATURE, chunk(b"IHDR", header),
+            struct.pack(">I", len(data)) + b"IDAT", data,
+            struct.pack(">I", zlib.crc32(data, zlib.crc32(b"IDAT")) & 0xFFFFFFFF),
+            chunk(b"IEND", b"")]
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray) -> None:

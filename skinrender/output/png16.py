@@ -90,9 +90,9 @@ def _pieces(band, height, top, fill) -> list[bytes]:
     for piece in stream:
         crc = zlib.crc32(piece, crc)
     header = struct.pack(">IIBBBBB", width, height, 16, COLOUR_TYPES[channels], 0, 0, 0)
-    return [SIGNATURE, _chunk(b"IHDR", header),
+    return [SIGNATURE, chunk(b"IHDR", header),
             struct.pack(">I", sum(len(piece) for piece in stream)) + b"IDAT", *stream,
-            struct.pack(">I", crc & 0xFFFFFFFF), _chunk(b"IEND", b"")]
+            struct.pack(">I", crc & 0xFFFFFFFF), chunk(b"IEND", b"")]
 
 
 def _scanlines(values: np.ndarray, channels: int) -> np.ndarray:
@@ -172,6 +172,7 @@ def adler32_combine(first: int, second: int, second_length: int) -> int:
     return (b << 16) | a
 
 
-def _chunk(kind: bytes, data: bytes) -> bytes:
+def chunk(kind: bytes, data: bytes) -> bytes:
+    """A PNG chunk: its length, kind, data and CRC."""
     return struct.pack(">I", len(data)) + kind + data + \
         struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
