@@ -31,6 +31,8 @@ FLO_MAGIC = b"PIEH"           # 202021.25 as a little-endian float32
 FLO_UNKNOWN = np.float32(1e10)   # Middlebury's UNKNOWN_FLOW (readers: > 1e9 is unknown)
 
 
+BOTH_FINITE = np.uint16(0x0101)    # two True bytes, in either byte order
+
 # A KITTI pixel as PNG stores it: R and G (big-endian, one 32-bit word), then B.
 PIXEL = np.dtype([("rg", ">u4"), ("b", ">u2")])
 
@@ -52,11 +54,17 @@ def kitti_band(flow: np.ndarray, covered: np.ndarray) -> tuple[np.ndarray, int, 
         return np.empty((0, width, 3), ">u2"), 0, 0
     top, bottom, left, right = box
     flow, covered = flow[top:bottom, left:right], covered[top:bottom, left:right]
-    known = defined(flow, covered)
     steps = scratch("kitti steps", flow.shape, np.float32)
     with np.errstate(invalid="ignore", over="ignore"):
         np.multiply(flow, np.float32(KITTI_SCALE), out=steps)     # exact: a power of two
         np.rint(steps, out=steps)
+    # Defined: covered, and both components finite; the pair's two flags read as one
+    # 16-bit word (faster than a component at a time).
+    finite = scratch("kitti finite", steps.shape, bool)
+    np.isfinite(flow, out=finite)
+    known = scratch("kitti known", covered.shape, bool)
+    np.equal(finite.view(np.uint16)[..., 0], BOTH_FINITE, out=known)
+    known &= covered
     # Both components of an undefined pixel to +0.0 at once (its bits are all zero).
     both = steps.view(np.uint64)[..., 0]
     np.multiply(both, known, out=both)
