@@ -4,8 +4,10 @@ to a PNG frame, measured as a user meets it: the whole PNG-frames run (posing, r
 encoding, files written, as ``skinrender.write(skinrender.render(...), folder)`` does it,
 which is what the commands call) with and without the option, per frame; the same frames
 only computed (iterated, nothing written), which separates the passes' cost from the
-files'; what the surface pass itself costs (the GPU pass and its readback, for each
-output alone); and the peak memory of 20 and 100 frames. Also runs alone:
+files'; the options of the issue's 25 % budget again in back-to-back pairs with the plain
+run (the median share, and the range); what the surface pass itself costs (the GPU pass and its readback, for each
+output alone); a frame's PNG written as the frames are and as Pillow writes it; and the
+peak memory of 20 and 100 frames. Also runs alone:
 
     python scripts/bench_groundtruth.py [--frames 30] [--models fox]
 """
@@ -109,6 +111,33 @@ def added(model, shot: dict, frames: int, repeat: int = 5) -> dict:
             "computed_share": shares(False)}
 
 
+# The options the issue's 25 % budget is for, measured again in back-to-back pairs.
+BUDGET = ("flow kitti", "normals png16")
+
+
+def paired(model, shot: dict, frames: int, pairs: int = 7) -> dict:
+    """Each BUDGET option's share of the plain run, in ``pairs`` pairs of runs made one
+    right after the other (which runs first alternates): a slower minute of the machine
+    falls on both runs of a pair, where the best-of runs of :func:`added` can pair a
+    quiet plain run with a loaded one. Returns option -> {"wall": sorted shares, "cpu":
+    sorted shares}."""
+    shares = {name: {"wall": [], "cpu": []} for name in BUDGET}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(pairs):
+            for name in BUDGET:
+                order = ("plain", name) if i % 2 == 0 else (name, "plain")
+                wall, cpu = {}, {}
+                for run in order:
+                    folder = Path(tmp) / f"{run}{i}"
+                    used: dict = {}
+                    wall[run] = run_ms(model, shot, OPTIONS[run], frames, folder, used)
+                    cpu[run] = used["ms"]
+                    shutil.rmtree(folder)
+                shares[name]["wall"].append(wall[name] / wall["plain"] - 1)
+                shares[name]["cpu"].append(cpu[name] / cpu["plain"] - 1)
+    return {name: {k: sorted(v) for k, v in got.items()} for name, got in shares.items()}
+
+
 def surface_pass_ms(model, shot: dict, frames: int) -> dict:
     """Median ms of the surface pass alone on the shot's frames (draw + readback), for
     the flow, the normals and the triangles (the parts) each asked alone."""
@@ -182,6 +211,36 @@ def kitti_write_ms(model, shot: dict, files: int = 30) -> dict:
             "kb": size / 1024}
 
 
+def png_write_ms(model, shot: dict, files: int = 30) -> dict:
+    """Median CPU ms to encode and write one of the shot's 800x600 frames as PNG, as the
+    frames are written (``save_png``) and as Pillow writes it at zlib's level 1 (what
+    skinrender used before), and the files' sizes in kB."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from skinrender.output.png import save_png
+
+    images = [f.image for f in skinrender.render(model, size=SIZE, frames=4, **shot)]
+
+    def pillow(path, image):
+        Image.fromarray(image).save(path, format="PNG", compress_level=1)
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, save in (("skinrender", save_png), ("pillow", pillow)):
+            cpu, size = [], 0
+            for i in range(files):
+                path = Path(tmp) / f"{name}{i}.png"
+                thread = time.thread_time()
+                save(path, images[i % len(images)])
+                cpu.append(time.thread_time() - thread)
+                size = max(size, path.stat().st_size)
+            out[name] = {"cpu_ms": float(np.median(cpu)) * 1e3, "kb": size / 1024}
+    return out
+
+
 def numbers(frames: int = 30, models=None) -> dict:
     out = {}
     write = array_write_ms()
@@ -189,9 +248,11 @@ def numbers(frames: int = 30, models=None) -> dict:
         if models is not None and name not in models:
             continue
         out[name] = added(model, shot, frames)
+        out[name]["paired"] = paired(model, shot, frames)
         out[name]["surface_pass_ms"] = surface_pass_ms(model, shot, frames)
         out[name]["array_write_ms"] = write
         out[name]["kitti_write"] = kitti_write_ms(model, shot)
+        out[name]["png_write"] = png_write_ms(model, shot)
     if "ogre" in out and models is None:
         out["ogre"]["memory"] = memory(ROOT / "assets" / "ogre")
     return out
@@ -230,6 +291,11 @@ def table(results: dict) -> str:
         rows.append((f"{label}, CPU ms a frame (added)",
                      lambda r, w=what: f"{r['cpu_ms'][w]:.1f} "
                                        f"(+{100 * r['cpu_share'][w]:.0f} %)"))
+    for what in BUDGET:
+        for kind, unit in (("wall", "ms"), ("cpu", "CPU ms")):
+            rows.append((f"with {LABELS[what]}, added {unit} in back-to-back pairs: median "
+                         "(lowest to highest)",
+                         lambda r, w=what, k=kind: spread(r["paired"][w][k])))
     rows.append(("frames only computed (not written), plain, ms a frame",
                  lambda r: f"{r['computed_ms']['plain']:.1f}"))
     for what in ("flow", "normals"):
@@ -245,6 +311,11 @@ def table(results: dict) -> str:
     rows.append(("one KITTI flow PNG encoded and written alone, ms wall (CPU), largest kB",
                  lambda r: f"{r['kitti_write']['ms']:.1f} ({r['kitti_write']['cpu_ms']:.1f}), "
                            f"{r['kitti_write']['kb']:.0f}"))
+    rows.append(("one frame's PNG encoded and written, CPU ms (largest kB): skinrender's; "
+                 "Pillow's at level 1",
+                 lambda r: "{:.1f} ({:.0f}); {:.1f} ({:.0f})".format(
+                     r["png_write"]["skinrender"]["cpu_ms"], r["png_write"]["skinrender"]["kb"],
+                     r["png_write"]["pillow"]["cpu_ms"], r["png_write"]["pillow"]["kb"])))
     lines = ["| ground truth, 800x600 | " + " | ".join(names) + " |",
              "|---|" + "---|" * len(names)]
     lines += [f"| {label} | " + " | ".join(cell(results[n]) for n in names) + " |"
@@ -255,6 +326,14 @@ def table(results: dict) -> str:
                      f"{m['peak_rss_20_mb']:.0f} MB for 20 frames, {m['peak_rss_100_mb']:.0f} MB "
                      "for 100.")
     return "\n".join(lines)
+
+
+def spread(shares: list) -> str:
+    """A sorted list of shares as "median (lowest to highest)", in per cent."""
+    median = shares[len(shares) // 2] if len(shares) % 2 else \
+        (shares[len(shares) // 2 - 1] + shares[len(shares) // 2]) / 2
+    return f"+{100 * median:.0f} % ({len(shares)} pairs: {100 * shares[0]:+.0f} to " \
+           f"{100 * shares[-1]:+.0f} %)"
 
 
 def main() -> None:
