@@ -4,10 +4,12 @@ to a PNG frame, measured as a user meets it: the whole PNG-frames run (posing, r
 encoding, files written, as ``skinrender.write(skinrender.render(...), folder)`` does it,
 which is what the commands call) with and without the option, per frame; the same frames
 only computed (iterated, nothing written), which separates the passes' cost from the
-files'; the options of the issue's 25 % budget again in back-to-back pairs with the plain
-run (the median share, and the range); what the surface pass itself costs (the GPU pass and its readback, for each
-output alone); a frame's PNG written as the frames are and as Pillow writes it; and the
-peak memory of 20 and 100 frames. Also runs alone:
+files'; the options of the issue's 25 % budget again in back-to-back pairs with the
+plain run (the median share, and the range); what the surface pass itself costs (the GPU
+pass and its readback, for each output alone), and what it adds to a frame drawn after
+the colour pass or begun before it; where a frame's CPU time goes, by thread; a frame's
+PNG written as the frames are and as Pillow writes it; and the peak memory of 20 and 100
+frames. Also runs alone:
 
     python scripts/bench_groundtruth.py [--frames 30] [--models fox]
 """
@@ -171,6 +173,84 @@ def surface_pass_ms(model, shot: dict, frames: int) -> dict:
     return {name: float(np.median(values[1:])) * 1e3 for name, values in times.items()}
 
 
+def early_pass_ms(model, shot: dict, frames: int = 24, repeat: int = 6) -> dict:
+    """What the flow's surface pass adds to a frame (best of ``repeat`` loops of
+    ``frames`` frames, upload, draw and readback, less the same loop without the pass),
+    drawn after the colour pass ("after") and, as the frame loop draws it, between the
+    upload and the colour pass, read after it ("before")."""
+    from skinrender.groundtruth.flow import PoseWindow
+    from skinrender.looks import View, make_renderer
+    from skinrender.scene.single import play_shot, walk_shot
+    from skinrender.posing import Poser
+
+    view = View(SIZE, orbit=shot.get("camera") == "orbit")
+    built = (play_shot(model, model.clip(shot["clip"]), view) if "clip" in shot
+             else walk_shot(model, frames, 1.0, view))
+    poser = Poser(model)
+    camera = built.framed_camera(poser)
+    window = PoseWindow(poser, built.clip, built.timeline)
+    best = {"plain": float("inf"), "after": float("inf"), "before": float("inf")}
+    with make_renderer(model, built.view) as renderer:
+        for _ in range(repeat):
+            for mode in best:
+                start = time.perf_counter()
+                for k in range(frames):
+                    renderer.set_camera(window.camera(camera, k))
+                    posed = window.posed(k)
+                    around = [(window.posed(j), window.camera(camera, j)) for j in (k - 1, k + 1)]
+                    if mode == "after":
+                        renderer.render(posed)
+                        renderer.surface(posed, *around, covered=True)
+                    elif mode == "before":
+                        started = []
+                        renderer.render(posed, lambda: started.append(
+                            renderer.surface_start(posed, *around, covered=True)))
+                        renderer.surface_finish(started[0])
+                    else:
+                        renderer.render(posed)
+                best[mode] = min(best[mode], (time.perf_counter() - start) * 1e3 / frames)
+    return {mode: best[mode] - best["plain"] for mode in ("after", "before")}
+
+
+def thread_cpu_ms(model, shot: dict, frames: int, repeat: int = 5) -> dict:
+    """Where a written frame's CPU time goes, plain and with the KITTI flow: median ms a
+    frame of the whole process, of the main thread (posing, the passes' Python and
+    OpenGL calls, waiting excluded), of the writing thread (its encoding and writing) and
+    the rest (llvmpipe's rasterizing threads)."""
+    import numpy as np
+
+    from skinrender.output import sequence
+
+    spent: list = []
+    staged = sequence.write_staged
+
+    def timed(job):
+        start = time.thread_time()
+        staged(job)
+        spent.append(time.thread_time() - start)
+
+    sequence.write_staged = timed
+    runs = {"plain": [], "flow kitti": []}
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            for i in range(repeat):
+                for name in runs:
+                    spent.clear()
+                    folder = Path(tmp) / f"{name}{i}"
+                    process, main = time.process_time(), time.thread_time()
+                    skinrender.write(skinrender.render(model, size=SIZE, frames=frames, **shot,
+                                                       **OPTIONS[name]), folder)
+                    total = (time.process_time() - process) * 1e3 / frames
+                    main = (time.thread_time() - main) * 1e3 / frames
+                    writer = sum(spent) * 1e3 / frames
+                    runs[name].append((total, main, writer, total - main - writer))
+                    shutil.rmtree(folder)
+    finally:
+        sequence.write_staged = staged
+    return {name: dict(zip(("all", "main", "writer", "rest"), np.median(values, axis=0)))
+            for name, values in runs.items()}
+
+
 def array_write_ms(files: int = 60) -> float:
     """Median ms to write one frame's forward flow array at 800x600 (3.84 MB) as the
     dataset writer does, alone (no rendering beside it), into ``files`` new files."""
@@ -250,6 +330,8 @@ def numbers(frames: int = 30, models=None) -> dict:
         out[name] = added(model, shot, frames)
         out[name]["paired"] = paired(model, shot, frames)
         out[name]["surface_pass_ms"] = surface_pass_ms(model, shot, frames)
+        out[name]["early_pass_ms"] = early_pass_ms(model, shot)
+        out[name]["thread_cpu_ms"] = thread_cpu_ms(model, shot, frames)
         out[name]["array_write_ms"] = write
         out[name]["kitti_write"] = kitti_write_ms(model, shot)
         out[name]["png_write"] = png_write_ms(model, shot)
@@ -306,6 +388,14 @@ def table(results: dict) -> str:
                         ("triangles", "triangles (for the parts)")):
         rows.append((f"surface pass for {label}, ms",
                      lambda r, w=what: f"{r['surface_pass_ms'][w]:.1f}"))
+    rows.append(("the flow's surface pass, ms added to a frame: drawn after the colour pass; "
+                 "begun before it (as the frames are)",
+                 lambda r: f"{r['early_pass_ms']['after']:.1f}; {r['early_pass_ms']['before']:.1f}"))
+    for what, label in (("plain", "plain"), ("flow kitti", LABELS["flow kitti"])):
+        rows.append((f"{label}, CPU ms a frame: all (main thread, writing thread, the rest: "
+                     "llvmpipe)",
+                     lambda r, w=what: "{all:.1f} ({main:.1f}, {writer:.1f}, {rest:.1f})".format(
+                         **r["thread_cpu_ms"][w])))
     rows.append(("one flow array (3.84 MB) written alone, no rendering beside it, ms",
                  lambda r: f"{r['array_write_ms']:.1f}"))
     rows.append(("one KITTI flow PNG encoded and written alone, ms wall (CPU), largest kB",

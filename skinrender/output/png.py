@@ -46,9 +46,8 @@ def save_png(path: str | os.PathLike, image: np.ndarray) -> None:
 def png_bytes(image: np.ndarray) -> bytes:
     """The PNG file of an image, (H, W) grey or (H, W, 3) RGB, uint8 or uint16: every row
     "Up"-filtered (each byte less the byte above it, as PNG defines it) and deflated by
-    ISA-L at level 1, one stream. Pillow's PNG encoder (zlib's level 1, its filters) took
-    13 ms of CPU for an 800x600 frame of the Fox, this 0.4 ms, and the files are no larger
-    (docs/speed.md)."""
+    ISA-L at level 1, one stream: about a tenth of the CPU time of Pillow's encoder at
+    zlib's level 1 for an 800x600 frame, and no larger (docs/speed.md, ``make bench``)."""
     return b"".join(png_pieces(image))
 
 
