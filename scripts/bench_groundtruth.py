@@ -365,25 +365,25 @@ def table(results: dict) -> str:
                  if what != "all three" else "with all three")
         rows.append((f"{label}, ms a frame (added)",
                      lambda r, w=what: f"{r['frame_ms'][w]:.1f} "
-                                       f"(+{100 * r['added_share'][w]:.0f} %)"))
+                                       f"({100 * r['added_share'][w]:+.0f} %)"))
     rows.append(("PNG frames, plain, CPU ms a frame (all threads)",
                  lambda r: f"{r['cpu_ms']['plain']:.1f}"))
     for what in ("flow", "normals", "flow kitti", "normals png16", "depth png16"):
         label = f"with {LABELS[what]}" if what in LABELS else f"with --{what}"
         rows.append((f"{label}, CPU ms a frame (added)",
                      lambda r, w=what: f"{r['cpu_ms'][w]:.1f} "
-                                       f"(+{100 * r['cpu_share'][w]:.0f} %)"))
+                                       f"({100 * r['cpu_share'][w]:+.0f} %)"))
     for what in BUDGET:
-        for kind, unit in (("wall", "ms"), ("cpu", "CPU ms")):
-            rows.append((f"with {LABELS[what]}, added {unit} in back-to-back pairs: median "
-                         "(lowest to highest)",
+        for kind, unit in (("wall", "wall time"), ("cpu", "CPU time")):
+            rows.append((f"with {LABELS[what]}, {unit} added in back-to-back pairs: median "
+                         "share (lowest to highest)",
                          lambda r, w=what, k=kind: spread(r["paired"][w][k])))
     rows.append(("frames only computed (not written), plain, ms a frame",
                  lambda r: f"{r['computed_ms']['plain']:.1f}"))
     for what in ("flow", "normals"):
         rows.append((f"computed with --{what}, ms a frame (added)",
                      lambda r, w=what: f"{r['computed_ms'][w]:.1f} "
-                                       f"(+{100 * r['computed_share'][w]:.0f} %)"))
+                                       f"({100 * r['computed_share'][w]:+.0f} %)"))
     for what, label in (("flow", "flow, forward + backward"), ("normals", "normals"),
                         ("triangles", "triangles (for the parts)")):
         rows.append((f"surface pass for {label}, ms",
@@ -422,7 +422,7 @@ def spread(shares: list) -> str:
     """A sorted list of shares as "median (lowest to highest)", in per cent."""
     median = shares[len(shares) // 2] if len(shares) % 2 else \
         (shares[len(shares) // 2 - 1] + shares[len(shares) // 2]) / 2
-    return f"+{100 * median:.0f} % ({len(shares)} pairs: {100 * shares[0]:+.0f} to " \
+    return f"{100 * median:+.0f} % ({len(shares)} pairs: {100 * shares[0]:+.0f} to " \
            f"{100 * shares[-1]:+.0f} %)"
 
 

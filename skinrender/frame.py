@@ -157,8 +157,9 @@ class Frame:
     parts) 0 where no surface, else 1 + the part; covered: (H, W) bool, the pixels where
     the surface pass saw the model (the mask's), with a flow format that marks where the
     flow is defined (``flow_format="kitti"`` or ``"flo"``). The flow, the normals and
-    ``covered`` are read-only: once nothing holds them, their memory takes a later
-    frame's (copy one to change it). variation: in a run that draws at
+    ``covered`` of a frame rendered in this process are read-only: once nothing holds
+    them, their memory takes a later frame's (copy one to change it; with ``jobs`` above
+    1 they arrive as copies). variation: in a run that draws at
     random, where this frame's camera looked from, its background image and its key
     light (``azimuth``, ``elevation``, ``background``, ``light``). info: what the
     render's frames share (``RenderInfo``). instances: (H, W) uint16, 0 where no

@@ -411,3 +411,19 @@ def test_an_exr_on_a_full_disk_is_an_oserror_with_its_reason(tmpfs):
         save_depth_exr(tmpfs / "d.exr", depth)
     assert "No space left on device" in caught.value.strerror, caught.value.strerror
     assert str(tmpfs) not in caught.value.strerror          # named by the writer, not here
+
+
+def test_a_frame_whose_mask_is_0_and_255_marks_the_same_kitti_pixels(written, tmp_path):
+    """A Frame made by hand (its mask read back from a PNG, 0 and 255) gives the KITTI flow
+    the rendered frame gives: the mask is where the flow is defined from."""
+    import dataclasses
+
+    frames, folders = written
+    k = 1
+    mask = np.where(frames[k].covered, 255, 0).astype(np.uint8)
+    by_hand = dataclasses.replace(frames[k], covered=None, mask=mask, depth=None,
+                                  normals=None)
+    skinrender.write([by_hand], tmp_path / "out", flow_format="kitti")
+    for way in ("forward", "backward"):
+        mine = (tmp_path / "out" / f"frame_0000_flow_{way}.png").read_bytes()
+        assert mine == (folders["kitti"] / f"frame_{k:04d}_flow_{way}.png").read_bytes()

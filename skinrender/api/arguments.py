@@ -50,11 +50,14 @@ def frame_item(item, k: int, size: tuple[int, int] | None):
 
     if isinstance(item, Frame):
         image = item.image
+        if not _is_rgb(image):
+            raise OptionError("frames", f"item {k} is a Frame whose image is "
+                              f"{_described(image)}, not an (H, W, 3) uint8 image")
     elif isinstance(item, np.ndarray):
         image = item
-        if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
-            raise OptionError("frames", f"item {k} is a {image.dtype} array of shape "
-                              f"{image.shape}, not an (H, W, 3) uint8 image")
+        if not _is_rgb(image):
+            raise OptionError("frames", f"item {k} is {_described(image)}, not an (H, W, 3) "
+                              "uint8 image")
     else:
         raise OptionError("frames", f"item {k} is {_shown(item)}, not a skinrender.Frame "
                           "(what skinrender.render yields) nor an (H, W, 3) uint8 image")
@@ -62,6 +65,21 @@ def frame_item(item, k: int, size: tuple[int, int] | None):
         raise OptionError("frames", f"item {k} is {image.shape[1]}x{image.shape[0]}, and "
                           f"the first was {size[0]}x{size[1]}: every frame has one size")
     return item
+
+
+def _is_rgb(image) -> bool:
+    import numpy as np
+
+    return isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3 \
+        and image.shape[2] == 3
+
+
+def _described(image) -> str:
+    import numpy as np
+
+    if isinstance(image, np.ndarray):
+        return f"a {image.dtype} array of shape {image.shape}"
+    return _shown(image)
 
 
 def frames_argument(value):

@@ -64,7 +64,7 @@ def kitti_band(flow: np.ndarray, covered: np.ndarray) -> tuple[np.ndarray, int, 
     np.isfinite(flow, out=finite)
     known = scratch("kitti known", covered.shape, bool)
     np.equal(finite.view(np.uint16)[..., 0], BOTH_FINITE, out=known)
-    known &= covered
+    np.logical_and(known, covered, out=known)        # covered may be any array of truth
     # Both components of an undefined pixel to +0.0 at once (its bits are all zero).
     both = steps.view(np.uint64)[..., 0]
     np.multiply(both, known, out=both)

@@ -17,7 +17,8 @@ from .sequence import FRAME_PATTERN, StagedSequence, sequence_pattern
 __all__ = ["FRAME_PATTERN", "PngWriter", "save_png", "sequence_pattern", "write_png"]
 
 UP = 2                          # the PNG filter type of every row
-COLOUR_TYPES = {2: 0, 3: 2}     # image dimensions -> PNG colour type (grey, truecolour)
+COLOUR_TYPES = {1: 0, 2: 4, 3: 2, 4: 6}   # channels -> PNG colour type (grey, grey and
+#                                           alpha, truecolour, truecolour and alpha)
 
 
 class PngWriter(StagedSequence):
@@ -36,15 +37,17 @@ class PngWriter(StagedSequence):
 
 
 def save_png(path: str | os.PathLike, image: np.ndarray) -> None:
-    """An image, (H, W) or (H, W, 3) uint8 or uint16, as a PNG file, quickly: frames are
-    many and large (:func:`png_bytes`)."""
+    """An image, (H, W) grey or (H, W, C) with C = 2 (grey and alpha), 3 (RGB) or 4 (RGBA),
+    uint8 or uint16, as a PNG file, quickly: frames are many and large (:func:`png_bytes`).
+    An array of another shape or type is a ValueError before the file is opened."""
+    pieces = png_pieces(image)
     with open(path, "wb") as f:
-        for piece in png_pieces(image):
+        for piece in pieces:
             f.write(piece)
 
 
 def png_bytes(image: np.ndarray) -> bytes:
-    """The PNG file of an image, (H, W) grey or (H, W, 3) RGB, uint8 or uint16: every row
+    """The PNG file of an image (as :func:`save_png` takes it): every row
     "Up"-filtered (each byte less the byte above it, as PNG defines it) and deflated by
     ISA-L at level 1, one stream: about a tenth of the CPU time of Pillow's encoder at
     zlib's level 1 for an 800x600 frame, and no larger (docs/speed.md, ``make bench``)."""
@@ -54,20 +57,21 @@ def png_bytes(image: np.ndarray) -> bytes:
 def png_pieces(image: np.ndarray) -> list[bytes]:
     """:func:`png_bytes` in pieces, in order (written one by one: no copy of the whole)."""
     image = np.asarray(image)
-    if image.dtype not in (np.uint8, np.uint16) or image.ndim not in (2, 3) or \
-            (image.ndim == 3 and image.shape[2] != 3) or 0 in image.shape[:2]:
-        raise ValueError(f"a PNG image is (H, W) or (H, W, 3) uint8 or uint16, not "
-                         f"{image.dtype} {image.shape}")
+    channels = 1 if image.ndim == 2 else image.shape[-1]
+    if image.dtype.kind != "u" or image.dtype.itemsize not in (1, 2) or \
+            image.ndim not in (2, 3) or channels not in COLOUR_TYPES or 0 in image.shape[:2]:
+        raise ValueError(f"a PNG image is (H, W) or (H, W, 2, 3 or 4) uint8 or uint16, not "
+                         f"{image.dtype.name} {image.shape}")
     height, width = image.shape[:2]
     bits = 8 * image.dtype.itemsize
-    raw = np.ascontiguousarray(image, dtype=image.dtype.newbyteorder(">")) \
+    raw = np.ascontiguousarray(image, dtype=f">u{image.dtype.itemsize}") \
         .view(np.uint8).reshape(height, -1)
     lines = np.empty((height, 1 + raw.shape[1]), np.uint8)
     lines[:, 0] = UP
     lines[0, 1:] = raw[0]
     np.subtract(raw[1:], raw[:-1], out=lines[1:, 1:])      # wraps mod 256, as PNG's Up
     data = isal_zlib.compress(lines, LEVEL)
-    header = struct.pack(">IIBBBBB", width, height, bits, COLOUR_TYPES[image.ndim], 0, 0, 0)
+    header = struct.pack(">IIBBBBB", width, height, bits, COLOUR_TYPES[channels], 0, 0, 0)
     return [SIGNATURE, chunk(b"IHDR", header),
             struct.pack(">I", len(data)) + b"IDAT", data,
             struct.pack(">I", zlib.crc32(data, zlib.crc32(b"IDAT")) & 0xFFFFFFFF),

@@ -2,9 +2,8 @@
 
 A pass that reads back a few megabytes a frame into new arrays pays for new memory every
 frame: the kernel faults each new page in and zeroes it (on the development machine, a
-small virtual machine, some microseconds a page: 1 to 4 ms a frame for the surface
-pass's three outputs, see docs/speed.md), and the array outside what the pass draws must
-be zeroed besides. :class:`ReusedArrays` hands an array out again once its reference
+small virtual machine, some microseconds a page; see docs/speed.md), and the array
+outside what the pass draws must be zeroed besides. :class:`ReusedArrays` hands an array out again once its reference
 count says that nothing else refers to it (no frame, no view, no memoryview: each holds a
 reference to the array that owns the memory), so a run's readbacks land in pages the
 process already has; and it remembers the box each array was last given, outside which
