@@ -117,7 +117,8 @@ class ModelPasses:
         """:meth:`surface`'s pass drawn and not yet read: called between ``upload`` and
         ``draw``, the rasterizer (a CPU one: llvmpipe's threads) draws it while the colour
         pass is being set up. Returns what :meth:`surface_finish` takes, once ``draw``
-        (and any other pass) is done."""
+        (and any other pass) is done; one pass at a time (a second one asking for the same
+        outputs would draw over the first before it is read)."""
         from ..annotations import intrinsics, world_to_camera
         from .surface_pass import ROW_FLOATS, SurfacePass
         from .triangles import triangle_offsets

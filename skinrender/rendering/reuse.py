@@ -21,9 +21,22 @@ import sys
 import numpy as np
 
 KEEP = 6        # arrays kept per output: a frame drawing, a writer's queue of 3, one writing
-# sys.getrefcount of an array that only the kept list refers to: the list's slot and the
-# call's own argument.
-UNHELD = 2
+
+
+def _unheld() -> int | None:
+    """What ``sys.getrefcount`` says, as :meth:`ReusedArrays.get` asks it, of an array that
+    only the kept list refers to (on CPython 3.11, 2: the list's slot and the call's
+    argument), measured on this interpreter; None on a free-threaded build, whose counts
+    cannot tell (nothing is then used again)."""
+    if hasattr(sys, "_is_gil_enabled") and not sys._is_gil_enabled():
+        return None
+    kept = [[np.empty(1), None]]
+    for entry in kept:
+        return sys.getrefcount(entry[0])
+    return None
+
+
+UNHELD = _unheld()
 
 
 def zero_stale(array: np.ndarray, old, new) -> None:
@@ -56,7 +69,7 @@ class ReusedArrays:
         everywhere)."""
         kept = self._kept[name]
         for entry in kept:
-            if sys.getrefcount(entry[0]) == UNHELD:
+            if UNHELD is not None and sys.getrefcount(entry[0]) == UNHELD:
                 entry[0].flags.writeable = True
                 if entry[1] is not None:
                     zero_stale(entry[0], entry[1], box)
