@@ -16,6 +16,11 @@ class SkinrenderError(Exception):
     """A problem the user can fix, reported as a single line without a traceback."""
 
 
+class RetargetError(SkinrenderError):
+    """A motion whose skeleton does not map onto a model's (no joint matched for a role
+    the retargeting needs, or pairs that cross)."""
+
+
 class FormatError(SkinrenderError):
     """A file that does not follow its format, located by file and line or field.
 

@@ -318,3 +318,44 @@ def test_human_characters_take_their_body_and_seed(tmp_path):
     assert top[0]["body"] == top[2]["body"] != top[1]["body"]     # the seed draws the body
     instances = np.asarray(Image.open(tmp_path / "out" / "frame_0000_instances.png"))
     assert set(np.unique(instances)) == {0, 1, 2, 3}
+
+
+def takes_folder(tmp_path: Path, with_good: bool = True) -> Path:
+    """A folder of BVH takes: three of a skeleton no model here maps onto, and (with_good)
+    the ogre's own walk exported as BVH."""
+    import skinrender
+
+    from .bvh_helpers import big_bvh
+
+    folder = tmp_path / "takes"
+    folder.mkdir()
+    for i in range(3):
+        (folder / f"odd{i}.bvh").write_text(big_bvh(3, 6, seed=i))
+    if with_good:
+        skinrender.export(skinrender.load("ogre"), folder / "walk.bvh")
+    return folder
+
+
+def test_a_crowd_passes_over_a_take_its_model_cannot_play_with_a_note(tmp_path):
+    folder = takes_folder(tmp_path)
+    result = run("scene", "--crowd", 3, "--models", "ogre", "--motions", folder, "--seed", 3,
+                 "--frames", 2, *SMALL, "--write-scene", tmp_path / "drawn.json",
+                 f"{tmp_path / 'out'}/")
+    assert result.exit_code == 0, result.output
+    drawn = json.loads((tmp_path / "drawn.json").read_text())["characters"]
+    assert [Path(c["motion"]).name for c in drawn] == ["walk.bvh"] * 3
+    notes = [line for line in result.stderr.splitlines() if line.startswith("skinrender: note")]
+    assert notes and all("cannot" in n or "none of its joints" in n for n in notes)
+    assert all(n.endswith("a character drawn to play it plays walk.bvh instead") for n in notes)
+    assert len(list((tmp_path / "out").glob("frame_*.png"))) == 2
+
+
+def test_a_crowd_none_of_whose_takes_fits_is_one_line_and_writes_nothing(tmp_path):
+    folder = takes_folder(tmp_path, with_good=False)
+    result = run("scene", "--crowd", 2, "--models", "ogre", "--motions", folder, "--seed", 1,
+                 "--frames", 2, *SMALL, f"{tmp_path / 'out'}/")
+    assert result.exit_code == 1
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"skinrender: error: {folder}: none of its 3 "
+                                                   "motions can be retargeted onto ogre")
+    assert not (tmp_path / "out").exists()

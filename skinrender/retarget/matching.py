@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SkinrenderError
+from ..errors import RetargetError, SkinrenderError
 from .joints import candidate_joints, label
 from .mapfile import check_map
 from .names import normalized
@@ -105,7 +105,7 @@ def match_joints(source, target, mapping: dict | None = None) -> JointMatch:
         pairs=pairs, exact=False,
         conventions=(s_convention and s_convention.title, t_convention and t_convention.title))
     if not pairs:
-        raise SkinrenderError(f"{match.source_label}: none of its joints matches a joint of "
+        raise RetargetError(f"{match.source_label}: none of its joints matches a joint of "
                               f"the model {match.target_label}; name the pairs in a MAP.json "
                               '({"source joint": "model joint"}) and pass --map MAP.json')
     if same_rig(source.skeleton, target.skeleton, pairs):
@@ -114,7 +114,7 @@ def match_joints(source, target, mapping: dict | None = None) -> JointMatch:
         return finish(dataclasses.replace(match, rebased=True), True, s_nodes, t_nodes)
     missing = missing_roles({p.role for p in pairs if p.role})
     if missing:
-        raise SkinrenderError(
+        raise RetargetError(
             f"{match.source_label}: cannot retarget onto {match.target_label}: no joint "
             f"matched for {', '.join(missing)}; name the pairs in a MAP.json "
             '({"source joint": "model joint"}) and pass --map MAP.json')
@@ -234,7 +234,7 @@ def finish(match: JointMatch, exact: bool, s_nodes, t_nodes, source=None,
         for path, names, what, rig in ((t_torso, target.names, match.target_label, "model"),
                                        (s_torso, source.names, match.source_label, "motion")):
             if path is None:
-                raise SkinrenderError(f"{what}: the {rig}'s head joint is not below its hips "
+                raise RetargetError(f"{what}: the {rig}'s head joint is not below its hips "
                                       "joint; name the pairs in a MAP.json and pass --map "
                                       "MAP.json")
         torso = (tuple(t_torso), tuple(s_torso))
@@ -249,7 +249,7 @@ def finish(match: JointMatch, exact: bool, s_nodes, t_nodes, source=None,
         lost = missing_roles({p.role for p in pairs if p.role})
         if lost:     # pairs that cross: say one below the hips in one rig, above in the other
             names = f"{target.names[hips.target]} <- {source.names[hips.source]}"
-            raise SkinrenderError(
+            raise RetargetError(
                 f"{match.source_label}: cannot retarget onto {match.target_label}: the "
                 f"joints for {', '.join(lost)} are not below the hips pair ({names}) in "
                 "both rigs; the pairs cross: check the joint map (--map)")

@@ -9,11 +9,12 @@ The same seed draws the same crowd: every draw comes from one generator, in orde
 from __future__ import annotations
 
 import dataclasses
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import SkinrenderError
+from ..errors import RetargetError, SkinrenderError
 from .spec import CharacterSpec, SceneSpec
 
 MODEL_SUFFIXES = (".glb", ".gltf")
@@ -72,7 +73,7 @@ def draw_crowd(spec: SceneSpec, loader, fps=None, frames: int | None = None) -> 
     """``spec`` with its crowd drawn into characters (positions and headings placed so
     that no footprints meet in any frame of the shot that ``fps`` and ``frames`` make,
     see :func:`.build.scene_timeline`)."""
-    from .build import ResolvedScene, _character, scene_timeline
+    from .build import ResolvedScene, scene_timeline
 
     crowd = spec.crowd
     rng = np.random.default_rng(crowd.seed)
@@ -86,7 +87,9 @@ def draw_crowd(spec: SceneSpec, loader, fps=None, frames: int | None = None) -> 
     drawn = [CharacterSpec(model=model, motion=motions[int(rng.integers(len(motions)))],
                            body=body, seed=seed)
              for model, (body, seed) in zip(picked, bodies)]
-    characters = [_character(c, loader) for c in drawn]
+    fitted = [fitted_character(c, motions, crowd.motions, loader, rng) for c in drawn]
+    drawn = [spec for spec, _ in fitted]
+    characters = [character for _, character in fitted]
     radii = np.array([FOOTPRINT_SHARE * standing_height(c.model) for c in characters])
     timeline = scene_timeline(ResolvedScene(tuple(characters), duration=spec.duration,
                                             fps=spec.fps), fps, frames)
@@ -98,6 +101,36 @@ def draw_crowd(spec: SceneSpec, loader, fps=None, frames: int | None = None) -> 
                    for c, p, h, t in zip(drawn, np.asarray(positions), np.asarray(headings),
                                          tracks))
     return dataclasses.replace(spec, characters=placed, crowd=None)
+
+
+def fitted_character(spec: CharacterSpec, motions: list, folder, loader, rng):
+    """(``spec``, its Character), or where the motion drawn cannot be retargeted onto the
+    model (a take of another kind of skeleton among the folder's), the same with another
+    of the folder's motions, tried in an order drawn from ``rng``, with a note on stderr;
+    none fitting is one error naming the folder and the model."""
+    from .build import _character
+
+    try:
+        return spec, _character(spec, loader)
+    except RetargetError as e:
+        failure = e
+    if spec.motion is None:
+        raise failure
+    for i in rng.permutation(len(motions)):
+        motion = motions[int(i)]
+        if motion == spec.motion:
+            continue
+        other = dataclasses.replace(spec, motion=motion)
+        try:
+            character = _character(other, loader)
+        except RetargetError:
+            continue
+        reason = str(failure).split(";")[0]       # the hint to pass --map is not for a crowd
+        print(f"skinrender: note: {reason}; a character drawn to play it plays "
+              f"{Path(motion).name} instead", file=sys.stderr)
+        return other, character
+    raise SkinrenderError(f"{folder}: none of its {len(motions)} motions can be retargeted "
+                          f"onto {spec.model} (the first drawn: {failure})")
 
 
 def standing_height(model) -> float:
