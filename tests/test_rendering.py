@@ -162,3 +162,21 @@ def test_outward_winding_is_recognized_far_from_the_origin():
     for shift in (0.0, 1e6, 1e9):
         assert encloses_volume(part.vertices + shift, part.faces)
         assert not encloses_volume(part.vertices + shift, part.faces[:, ::-1])
+
+
+def test_opengl_imported_first_without_a_platform_is_one_line():
+    """A script that imports OpenGL (or pyrender) before skinrender, with no
+    PYOPENGL_PLATFORM, gets one error saying what to do, not a traceback."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
+    script = ("import OpenGL.GL\nimport skinrender\nfrom skinrender.errors import "
+              "SkinrenderError\ntry:\n    skinrender.render('capsule', size=(32, 24), "
+              "frames=1).__next__()\nexcept SkinrenderError as e:\n    print('ERROR', e)\n")
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          env=env, timeout=120)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    assert proc.stdout.startswith("ERROR OpenGL was imported in this process before "
+                                  "skinrender chose its platform (PYOPENGL_PLATFORM is unset)")

@@ -67,6 +67,12 @@ def choose_backend(requested: str = "auto") -> str:
         raise SkinrenderError(f"unknown backend {requested!r} (choose from {', '.join(BACKENDS)})")
     current = _imported_platform()
     if current is not None:
+        if current not in ("egl", "osmesa"):
+            raise SkinrenderError(
+                f"OpenGL was imported in this process before skinrender chose its platform "
+                f"(PYOPENGL_PLATFORM is {os.environ.get('PYOPENGL_PLATFORM') or 'unset'}): "
+                "import skinrender before pyrender or OpenGL, or set PYOPENGL_PLATFORM to "
+                "egl or osmesa")
         if requested in ("auto", current):
             return current
         raise SkinrenderError(f"OpenGL is already set up for {current} in this process; "
