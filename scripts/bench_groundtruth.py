@@ -390,7 +390,7 @@ def table(results: dict) -> str:
                      lambda r, w=what: f"{r['surface_pass_ms'][w]:.1f}"))
     rows.append(("the flow's surface pass, ms added to a frame: drawn after the colour pass; "
                  "begun before it (as the frames are)",
-                 lambda r: f"{r['early_pass_ms']['after']:.1f}; {r['early_pass_ms']['before']:.1f}"))
+                 lambda r: "{after:.1f}; {before:.1f}".format(**r["early_pass_ms"])))
     for what, label in (("plain", "plain"), ("flow kitti", LABELS["flow kitti"])):
         rows.append((f"{label}, CPU ms a frame: all (main thread, writing thread, the rest: "
                      "llvmpipe)",

@@ -111,8 +111,9 @@ def _scanlines(values: np.ndarray, channels: int) -> np.ndarray:
 
 
 def _segment(data) -> tuple[bytes, tuple[int, int]]:
-    """Raw deflate of ``data`` (bytes, or a contiguous uint8 array) ending in a sync flush (byte-aligned, not final, free of
-    references before it), with its (Adler-32, length)."""
+    """Raw deflate of ``data`` (bytes, or a contiguous uint8 array) ending in a sync flush
+    (byte-aligned, not final, free of references before it), with its (Adler-32,
+    length)."""
     compressor = isal_zlib.compressobj(LEVEL, isal_zlib.DEFLATED, -15)
     deflated = compressor.compress(data) + compressor.flush(isal_zlib.Z_SYNC_FLUSH)
     return deflated, (isal_zlib.adler32(data), memoryview(data).nbytes)

@@ -107,7 +107,8 @@ class Renderer(ModelPasses):
             raise
         except Exception as e:
             raise SkinrenderError(f"cannot create an offscreen {self.backend} context ({e}); "
-                                  f"install 'sudo apt-get install {PACKAGES[self.backend]}'") from None
+                                  f"install 'sudo apt-get install {PACKAGES[self.backend]}'") \
+                from None
         inner = self._renderer._renderer
         if not isinstance(inner._program_cache, OneContextProgramCache):   # a kept context's is
             inner._program_cache = OneContextProgramCache(inner._program_cache, pyrender)

@@ -3,15 +3,15 @@
 A pass that reads back a few megabytes a frame into new arrays pays for new memory every
 frame: the kernel faults each new page in and zeroes it (on the development machine, a
 small virtual machine, some microseconds a page; see docs/speed.md), and the array
-outside what the pass draws must be zeroed besides. :class:`ReusedArrays` hands an array out again once its reference
-count says that nothing else refers to it (no frame, no view, no memoryview: each holds a
-reference to the array that owns the memory), so a run's readbacks land in pages the
-process already has; and it remembers the box each array was last given, outside which
-the array is zero, so that only what the old box covered outside the new one is zeroed.
-An array that the caller keeps is never written again: it stays the caller's, and a new
-one takes its place. The caller hands its arrays out read-only (:func:`hand_out`), so that
-no one changes an array that is then used again on the belief that it is zero outside its
-box.
+outside what the pass draws must be zeroed besides. :class:`ReusedArrays` hands an array
+out again once its reference count says that nothing else refers to it (no frame, no
+view, no memoryview: each holds a reference to the array that owns the memory), so a
+run's readbacks land in pages the process already has; and it remembers the box each
+array was last given, outside which the array is zero, so that only what the old box
+covered outside the new one is zeroed. An array that the caller keeps is never written
+again: it stays the caller's, and a new one takes its place. The caller hands its arrays
+out read-only (:func:`hand_out`), so that no one changes an array that is then used
+again on the belief that it is zero outside its box.
 """
 
 from __future__ import annotations

@@ -191,7 +191,8 @@ class SurfacePass:
         vertex row's bytes, (n, 9) float32 rows of this pass's attributes (one per GL
         vertex), cull, first triangle in the primitives' numbering); the projection times
         the view matrix, (4, 4); intrinsics: (fx, fy, cx, cy) of the output; positions:
-        per primitive, the (n, 3) draw-coordinate positions it holds (they bound the pixels cleared and read, :func:`screen_box`; None: all).
+        per primitive, the (n, 3) draw-coordinate positions it holds (they bound the
+        pixels cleared and read, :func:`screen_box`; None: all).
         Returns output name -> (H, W, C) (or (H, W)) arrays, top row first: forward and
         backward (H, W, 2) float32, normals (H, W, 3) float32, triangles (H, W) uint32
         (0: no surface, else 1 + the triangle's index); 0 where no surface; with
