@@ -180,3 +180,10 @@ def test_opengl_imported_first_without_a_platform_is_one_line():
     assert "Traceback" not in proc.stderr, proc.stderr
     assert proc.stdout.startswith("ERROR OpenGL was imported in this process before "
                                   "skinrender chose its platform (PYOPENGL_PLATFORM is unset)")
+    # A bare `import OpenGL` (to set its flags) chooses no platform yet: skinrender does.
+    bare = ("import OpenGL\nOpenGL.ERROR_CHECKING = False\nimport skinrender\nframe = next("
+            "iter(skinrender.render('capsule', size=(32, 24), frames=1)))\n"
+            "print(frame.image.shape)\n")
+    proc = subprocess.run([sys.executable, "-c", bare], capture_output=True, text=True,
+                          env=env, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip() == "(24, 32, 3)", proc.stderr

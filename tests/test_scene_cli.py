@@ -347,6 +347,7 @@ def test_a_crowd_passes_over_a_take_its_model_cannot_play_with_a_note(tmp_path):
     notes = [line for line in result.stderr.splitlines() if line.startswith("skinrender: note")]
     assert notes and all("cannot" in n or "none of its joints" in n for n in notes)
     assert all(n.endswith("a character drawn to play it plays walk.bvh instead") for n in notes)
+    assert len(set(notes)) == len(notes) and not any("--map" in n for n in notes)  # once each
     assert len(list((tmp_path / "out").glob("frame_*.png"))) == 2
 
 
@@ -358,4 +359,5 @@ def test_a_crowd_none_of_whose_takes_fits_is_one_line_and_writes_nothing(tmp_pat
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"skinrender: error: {folder}: none of its 3 "
                                                    "motions can be retargeted onto ogre")
+    assert "--map" not in lines[0]                # a crowd has no joint map to pass
     assert not (tmp_path / "out").exists()

@@ -96,7 +96,7 @@ def choose_backend(requested: str = "auto") -> str:
 
 def _imported_platform() -> str | None:
     """The platform PyOpenGL was set up with in this process, if it was imported."""
-    if "OpenGL" not in sys.modules:
+    if "OpenGL.platform" not in sys.modules:       # a bare `import OpenGL` chooses none yet
         return None
     return os.environ.get("PYOPENGL_PLATFORM") or "unknown"
 

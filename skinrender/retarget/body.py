@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import SkinrenderError
+from ..errors import RetargetError
 
 
 def rotation_part(linear: np.ndarray) -> np.ndarray:
@@ -32,11 +32,11 @@ def body_frame(up: np.ndarray, hip_line: np.ndarray, where: str) -> np.ndarray:
     so that a character standing up +y with its left at +x faces +z (glTF's convention).
     """
     if np.linalg.norm(up) <= 1e-9 * np.linalg.norm(hip_line):
-        raise SkinrenderError(f"{where}: its head is at its hips at rest")
+        raise RetargetError(f"{where}: its head is at its hips at rest")
     u = unit(up)
     left = hip_line - np.dot(hip_line, u) * u
     if np.linalg.norm(left) <= 1e-6 * max(np.linalg.norm(hip_line), np.linalg.norm(up)):
-        raise SkinrenderError(f"{where}: its left and right joints lie on the hips-to-head "
+        raise RetargetError(f"{where}: its left and right joints lie on the hips-to-head "
                               "line at rest: left and right cannot be told apart")
     left = unit(left)
     return np.stack([left, u, np.cross(left, u)], axis=-1)

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import SkinrenderError
+from ..errors import RetargetError, SkinrenderError
 from ..model import Skeleton
 from ..rig import rest_world
 from .body import body_frame, frame_map, hinge_map, rotation_part, unit
@@ -308,7 +308,7 @@ def travel(match: JointMatch, t_pos: np.ndarray, s_pos: np.ndarray):
     model_legs, source_legs = (sum(x) / 2 for x in zip(*lengths))
     for legs, label in ((source_legs, match.source_label), (model_legs, match.target_label)):
         if legs <= 0:
-            raise SkinrenderError(f"{label}: its legs have no length at rest")
+            raise RetargetError(f"{label}: its legs have no length at rest")
     scale = model_legs / source_legs
     hips = match.role_pair("hips")
     return scale, t_pos[hips.target] - scale * s_pos[hips.source]

@@ -87,7 +87,8 @@ def draw_crowd(spec: SceneSpec, loader, fps=None, frames: int | None = None) -> 
     drawn = [CharacterSpec(model=model, motion=motions[int(rng.integers(len(motions)))],
                            body=body, seed=seed)
              for model, (body, seed) in zip(picked, bodies)]
-    fitted = [fitted_character(c, motions, crowd.motions, loader, rng) for c in drawn]
+    told: set = set()
+    fitted = [fitted_character(c, motions, crowd.motions, loader, rng, told) for c in drawn]
     drawn = [spec for spec, _ in fitted]
     characters = [character for _, character in fitted]
     radii = np.array([FOOTPRINT_SHARE * standing_height(c.model) for c in characters])
@@ -103,11 +104,12 @@ def draw_crowd(spec: SceneSpec, loader, fps=None, frames: int | None = None) -> 
     return dataclasses.replace(spec, characters=placed, crowd=None)
 
 
-def fitted_character(spec: CharacterSpec, motions: list, folder, loader, rng):
+def fitted_character(spec: CharacterSpec, motions: list, folder, loader, rng, told: set):
     """(``spec``, its Character), or where the motion drawn cannot be retargeted onto the
     model (a take of another kind of skeleton among the folder's), the same with another
-    of the folder's motions, tried in an order drawn from ``rng``, with a note on stderr;
-    none fitting is one error naming the folder and the model."""
+    of the folder's motions, tried in an order drawn from ``rng``, with a note on stderr
+    (each note once: ``told`` holds those given); none fitting is one error naming the
+    folder and the model."""
     from .build import _character
 
     try:
@@ -116,6 +118,7 @@ def fitted_character(spec: CharacterSpec, motions: list, folder, loader, rng):
         failure = e
     if spec.motion is None:
         raise failure
+    reason = str(failure).split(";")[0]       # the hint to pass --map is not for a crowd
     for i in rng.permutation(len(motions)):
         motion = motions[int(i)]
         if motion == spec.motion:
@@ -125,12 +128,14 @@ def fitted_character(spec: CharacterSpec, motions: list, folder, loader, rng):
             character = _character(other, loader)
         except RetargetError:
             continue
-        reason = str(failure).split(";")[0]       # the hint to pass --map is not for a crowd
-        print(f"skinrender: note: {reason}; a character drawn to play it plays "
-              f"{Path(motion).name} instead", file=sys.stderr)
+        note = (f"{reason}; a character drawn to play it plays {Path(motion).name} "
+                "instead")
+        if note not in told:                      # once, however many draw it
+            told.add(note)
+            print(f"skinrender: note: {note}", file=sys.stderr)
         return other, character
     raise SkinrenderError(f"{folder}: none of its {len(motions)} motions can be retargeted "
-                          f"onto {spec.model} (the first drawn: {failure})")
+                          f"onto {spec.model} (the first drawn: {reason})")
 
 
 def standing_height(model) -> float:
