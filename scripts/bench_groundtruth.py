@@ -140,22 +140,29 @@ def paired(model, shot: dict, frames: int, pairs: int = 7) -> dict:
     return {name: {k: sorted(v) for k, v in got.items()} for name, got in shares.items()}
 
 
-def surface_pass_ms(model, shot: dict, frames: int) -> dict:
-    """Median ms of the surface pass alone on the shot's frames (draw + readback), for
-    the flow, the normals and the triangles (the parts) each asked alone."""
-    import numpy as np
-
+def shot_window(model, shot: dict, frames: int):
+    """The shot built as the frame loop builds it: (Shot, its framed camera, a PoseWindow
+    over its frames)."""
     from skinrender.groundtruth.flow import PoseWindow
-    from skinrender.looks import View, make_renderer
-    from skinrender.scene.single import play_shot, walk_shot
+    from skinrender.looks import View
     from skinrender.posing import Poser
+    from skinrender.scene.single import play_shot, walk_shot
 
     view = View(SIZE, orbit=shot.get("camera") == "orbit")
     built = (play_shot(model, model.clip(shot["clip"]), view) if "clip" in shot
              else walk_shot(model, frames, 1.0, view))
     poser = Poser(model)
-    camera = built.framed_camera(poser)
-    window = PoseWindow(poser, built.clip, built.timeline)
+    return built, built.framed_camera(poser), PoseWindow(poser, built.clip, built.timeline)
+
+
+def surface_pass_ms(model, shot: dict, frames: int) -> dict:
+    """Median ms of the surface pass alone on the shot's frames (draw + readback), for
+    the flow, the normals and the triangles (the parts) each asked alone."""
+    import numpy as np
+
+    from skinrender.looks import make_renderer
+
+    built, camera, window = shot_window(model, shot, frames)
     asks = {"flow": {}, "normals": {"normals": True}, "triangles": {"triangles": True}}
     times = {name: [] for name in asks}
     with make_renderer(model, built.view) as renderer:
@@ -178,17 +185,9 @@ def early_pass_ms(model, shot: dict, frames: int = 24, repeat: int = 6) -> dict:
     ``frames`` frames, upload, draw and readback, less the same loop without the pass),
     drawn after the colour pass ("after") and, as the frame loop draws it, between the
     upload and the colour pass, read after it ("before")."""
-    from skinrender.groundtruth.flow import PoseWindow
-    from skinrender.looks import View, make_renderer
-    from skinrender.scene.single import play_shot, walk_shot
-    from skinrender.posing import Poser
+    from skinrender.looks import make_renderer
 
-    view = View(SIZE, orbit=shot.get("camera") == "orbit")
-    built = (play_shot(model, model.clip(shot["clip"]), view) if "clip" in shot
-             else walk_shot(model, frames, 1.0, view))
-    poser = Poser(model)
-    camera = built.framed_camera(poser)
-    window = PoseWindow(poser, built.clip, built.timeline)
+    built, camera, window = shot_window(model, shot, frames)
     best = {"plain": float("inf"), "after": float("inf"), "before": float("inf")}
     with make_renderer(model, built.view) as renderer:
         for _ in range(repeat):

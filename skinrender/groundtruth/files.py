@@ -53,9 +53,9 @@ class GroundTruth:
         (PosedParts, (4, 4) camera pose) (:class:`.flow.PoseWindow` gives them). Computed
         on the GPU, where the rasterizer interpolates the surface
         (``Renderer.surface``); :meth:`exact` computes the same in float64 on the CPU."""
-        return self.finish(self.start(posed, camera_pose, previous, following))
+        return self.finish(self.start(posed, previous, following))
 
-    def start(self, posed, camera_pose: np.ndarray, previous=None, following=None):
+    def start(self, posed, previous=None, following=None):
         """:meth:`compute`'s pass drawn, not read (``Renderer.surface_start``): called after
         the frame's upload and before its draw, the rasterizer draws it while the colour
         pass is set up. Returns what :meth:`finish` takes."""

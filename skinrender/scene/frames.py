@@ -217,7 +217,7 @@ def _truth_start(truth, parts, window, camera, k: int):
     if window is not None:
         previous = (window.posed(k - 1), window.camera(camera, k - 1))
         following = (window.posed(k + 1), window.camera(camera, k + 1))
-    return truth.start(parts, None, previous, following)
+    return truth.start(parts, previous, following)
 
 
 def _with_truth(frame: Frame, computed) -> Frame:
