@@ -84,6 +84,8 @@ def test_frames_kept_and_frames_let_go_have_the_same_ground_truth():
     for name in names:          # nobody changes what is used again for a later frame
         with pytest.raises(ValueError, match="read-only"):
             getattr(kept[0], name)[0, 0] = 1
+        with pytest.raises(ValueError):                 # nor unlocks it to
+            getattr(kept[0], name).flags.writeable = True
 
 
 def test_the_surface_pass_begun_before_the_colour_pass_reads_what_it_reads_after_it():

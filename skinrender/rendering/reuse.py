@@ -83,8 +83,13 @@ class ReusedArrays:
 
 
 def hand_out(arrays: dict) -> dict:
-    """``arrays`` (name -> array from :meth:`ReusedArrays.get`, filled), each made
-    read-only."""
-    for array in arrays.values():
+    """``arrays`` (name -> array from :meth:`ReusedArrays.get`, filled) as read-only views
+    of themselves, made read-only too: numpy lets the owner of memory be made writable
+    again (``flags.writeable = True``), not a view of a read-only array, so no one can
+    write into memory that a later frame takes. A view holds its array, as the count
+    in :meth:`ReusedArrays.get` needs."""
+    out = {}
+    for name, array in arrays.items():
         array.flags.writeable = False
-    return arrays
+        out[name] = array.view()
+    return out
